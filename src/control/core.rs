@@ -1,0 +1,394 @@
+//! The control core: one period of AC, AAC or SAAC with the safety layer around it.
+//! Pure: no I/O, no clock, no allocation; time and feedback are passed in.
+
+use super::admittance::Admittance;
+use super::derivative::Derivative;
+use super::estimator::Estimator;
+use super::limits::CommandLimiter;
+use super::phase::PhaseDetector;
+use super::ramp::Ramp;
+use crate::cycle::{ControllerKind, Cycle, Faults, Mode, Phase};
+use crate::profile::{self, Gains, Profile};
+
+/// What the robot and the sensor said this period.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Feedback {
+    /// Measured tool position.
+    pub x_m: f64,
+    /// Measured contact force, before tare.
+    pub f_n: f64,
+}
+
+/// Operator commands the core applies at a period boundary.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum CoreCommand {
+    /// Start (or resume) the force loop: approach, contact, track.
+    Start,
+    /// Freeze `x_c` where it is.
+    Hold,
+    /// Move up to the safe height at the retract speed.
+    Retract,
+    /// Switch law, bumpless.
+    SetController(ControllerKind),
+    /// New force target, reached through the rate limit.
+    SetForce(f64),
+    /// New gains, already validated by `profile::check_gains`.
+    SetGains(Gains),
+    /// Average the force over this many periods and take it as the zero.
+    Tare(u32),
+    /// Clear latched faults (the mode stays as it is until the next Start).
+    ClearFaults,
+}
+
+/// Why a command was refused.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum Refused {
+    #[error("{0}")]
+    Invalid(String),
+    #[error("faults are latched: clear them first")]
+    Faulted,
+    #[error("tare only in free space")]
+    NotFree,
+}
+
+/// Parameters the core keeps from the profile.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Params {
+    period_s: f64,
+    ac_x_d_m: f64,
+    safe_x_m: f64,
+    retract_speed_m_per_s: f64,
+    force_max_n: Option<f64>,
+    sensor_range_n: Option<f64>,
+    position_range_m: Option<[f64; 2]>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Tare {
+    remaining: u32,
+    count: u32,
+    sum_n: f64,
+}
+
+#[derive(Debug, Clone)]
+pub struct ControlCore {
+    params: Params,
+    gains: Gains,
+    controller: ControllerKind,
+    mode: Mode,
+    faults: Faults,
+    f_d: Ramp,
+    estimator: Estimator,
+    admittance: Admittance,
+    de_f: Derivative,
+    limiter: CommandLimiter,
+    phase: PhaseDetector,
+    x_d_m: f64,
+    tare_offset_n: f64,
+    tare: Option<Tare>,
+    /// Last good feedback, for the fields of a period whose feedback is bad.
+    last_good: Feedback,
+    n: u64,
+}
+
+impl ControlCore {
+    /// A core at the start position, in `mode` (Run for headless runs, Idle for the console).
+    pub fn new(p: &Profile, mode: Mode) -> Self {
+        let c = &p.control;
+        let estimator = Estimator::new(
+            c.k_hat0_n_per_m,
+            c.x_hat0_m,
+            c.k_hat_range_n_per_m,
+            c.x_hat_range_m,
+        );
+        let mut core = ControlCore {
+            params: Params {
+                period_s: c.period_s,
+                ac_x_d_m: p.ac_x_d_m(),
+                safe_x_m: p.safe_x_m(),
+                retract_speed_m_per_s: p.start.retract_speed_m_per_s,
+                force_max_n: p.limits.force_max_n,
+                sensor_range_n: p.limits.sensor_range_n,
+                position_range_m: p.limits.position_range_m,
+            },
+            gains: c.gains,
+            controller: c.controller,
+            mode,
+            faults: Faults::NONE,
+            f_d: Ramp::new(p.set_point.f_d_n, p.set_point.f_d_rate_n_per_s),
+            estimator,
+            admittance: Admittance::default(),
+            de_f: Derivative::new(c.de_f_cutoff_hz, c.period_s),
+            limiter: CommandLimiter::new(
+                p.start.x_m,
+                p.limits.box_m,
+                p.limits.v_max_m_per_s,
+                p.limits.a_max_m_per_s2,
+            ),
+            phase: PhaseDetector::new(p.phase),
+            x_d_m: 0.0,
+            tare_offset_n: 0.0,
+            tare: None,
+            last_good: Feedback {
+                x_m: p.start.x_m,
+                f_n: 0.0,
+            },
+            n: 0,
+        };
+        core.x_d_m = core.reference();
+        core.rebase();
+        core
+    }
+
+    pub fn controller(&self) -> ControllerKind {
+        self.controller
+    }
+    pub fn mode(&self) -> Mode {
+        self.mode
+    }
+    pub fn faults(&self) -> Faults {
+        self.faults
+    }
+    pub fn gains(&self) -> Gains {
+        self.gains
+    }
+    pub fn phase(&self) -> Phase {
+        self.phase.phase()
+    }
+    pub fn time_in_phase_s(&self) -> f64 {
+        self.phase.in_phase_s
+    }
+    pub fn f_d_target_n(&self) -> f64 {
+        self.f_d.target
+    }
+    pub fn x_c_m(&self) -> f64 {
+        self.limiter.last_m()
+    }
+    pub fn tare_offset_n(&self) -> f64 {
+        self.tare_offset_n
+    }
+    pub fn period_s(&self) -> f64 {
+        self.params.period_s
+    }
+
+    /// Latch faults found outside the core (stale feedback, deadline misses, backend),
+    /// with the engine's reaction already chosen by the caller through `command`.
+    pub fn raise(&mut self, f: Faults) {
+        self.faults.insert(f);
+    }
+
+    /// Apply an operator command at the coming period boundary.
+    pub fn command(&mut self, cmd: CoreCommand) -> Result<(), Refused> {
+        match cmd {
+            CoreCommand::Start => {
+                if !self.faults.is_empty() {
+                    return Err(Refused::Faulted);
+                }
+                if self.mode != Mode::Run {
+                    self.mode = Mode::Run;
+                    self.x_d_m = self.reference();
+                    self.rebase();
+                }
+            }
+            CoreCommand::Hold => self.mode = Mode::Hold,
+            CoreCommand::Retract => self.mode = Mode::Retract,
+            CoreCommand::SetController(k) => {
+                if k != self.controller {
+                    // AC keeps the reference the adaptive law had reached: no step in x_d.
+                    if k == ControllerKind::Ac {
+                        self.params.ac_x_d_m = self.x_d_m;
+                    }
+                    self.controller = k;
+                    self.x_d_m = self.reference();
+                    self.rebase();
+                }
+            }
+            CoreCommand::SetForce(f) => {
+                if !(f.is_finite() && f > 0.0) {
+                    return Err(Refused::Invalid(format!("f_d = {f}: must be a finite force > 0")));
+                }
+                if let Some(max) = self.params.force_max_n {
+                    if f >= max {
+                        return Err(Refused::Invalid(format!(
+                            "f_d = {f}: must be below the force limit {max} N"
+                        )));
+                    }
+                }
+                self.f_d.target = f;
+            }
+            CoreCommand::SetGains(g) => {
+                profile::check_gains(&g).map_err(|inv| {
+                    Refused::Invalid(format!("{} = {}: {}", inv.key, inv.value, inv.reason))
+                })?;
+                self.gains = g;
+            }
+            CoreCommand::Tare(periods) => {
+                if self.phase.phase() != Phase::Free {
+                    return Err(Refused::NotFree);
+                }
+                if periods == 0 {
+                    return Err(Refused::Invalid("tare needs at least one sample".into()));
+                }
+                self.tare = Some(Tare {
+                    remaining: periods,
+                    count: 0,
+                    sum_n: 0.0,
+                });
+            }
+            CoreCommand::ClearFaults => self.faults = Faults::NONE,
+        }
+        Ok(())
+    }
+
+    /// The admittance reference of the current law.
+    fn reference(&self) -> f64 {
+        match self.controller {
+            ControllerKind::Ac => self.params.ac_x_d_m,
+            ControllerKind::Aac | ControllerKind::Saac => self.estimator.reference(self.f_d.value),
+        }
+    }
+
+    /// Re-seat the admittance state on the command that is out, so that `x_c = x_d − e`
+    /// continues without a step whatever changed (start, resume, switch of law).
+    fn rebase(&mut self) {
+        self.admittance.e_m = self.x_d_m - self.limiter.last_m();
+    }
+
+    /// Check feedback; returns the faults it shows.
+    fn check(&self, fb: &Feedback, f_n: f64) -> Faults {
+        let mut bad = Faults::NONE;
+        let force_ok = f_n.is_finite() && self.params.sensor_range_n.is_none_or(|r| f_n.abs() <= r);
+        if !force_ok {
+            bad.insert(Faults::BAD_FORCE);
+        }
+        let pos_ok = fb.x_m.is_finite()
+            && self
+                .params
+                .position_range_m
+                .is_none_or(|[lo, hi]| fb.x_m >= lo && fb.x_m <= hi);
+        if !pos_ok {
+            bad.insert(Faults::BAD_POSITION);
+        }
+        if force_ok {
+            if let Some(max) = self.params.force_max_n {
+                if f_n > max {
+                    bad.insert(Faults::FORCE_LIMIT);
+                }
+            }
+        }
+        bad
+    }
+
+    /// One control period at time `t_s` with this period's feedback.
+    pub fn step(&mut self, t_s: f64, fb: Feedback) -> Cycle {
+        let period_s = self.params.period_s;
+        let f_n = fb.f_n - self.tare_offset_n;
+        let bad = self.check(&fb, f_n);
+        let good = !bad.intersects(Faults::BAD_FORCE.union(Faults::BAD_POSITION));
+        if !bad.is_empty() {
+            self.faults.insert(bad);
+            // Reactions: an overload backs off; bad data freezes the arm where it is.
+            self.mode = if bad.contains(Faults::FORCE_LIMIT) {
+                Mode::Retract
+            } else if self.mode == Mode::Retract {
+                Mode::Retract
+            } else {
+                Mode::Hold
+            };
+        }
+        if good {
+            self.last_good = Feedback { x_m: fb.x_m, f_n };
+            self.tare_sample(f_n);
+        }
+        let used = self.last_good;
+        let f_d_n = self.f_d.step(period_s);
+        let e_f_n = f_d_n - used.f_n;
+
+        let mut f_hat_n = self.estimator.predict(used.x_m);
+        let mut eps_n = f_hat_n - used.f_n;
+        let mut de_f = self.de_f.value();
+        let x_prop_m = match self.mode {
+            Mode::Run => {
+                de_f = self.de_f.step(e_f_n, period_s);
+                let upd = self.estimator.update(used.x_m, used.f_n, &self.gains, period_s);
+                if upd.clamped {
+                    self.faults.insert(Faults::ESTIMATE_BOUND);
+                }
+                f_hat_n = upd.f_hat_n;
+                eps_n = upd.eps_n;
+                self.x_d_m = self.reference();
+                let u_n = match self.controller {
+                    ControllerKind::Ac | ControllerKind::Aac => e_f_n,
+                    ControllerKind::Saac => self.gains.k_p * e_f_n + self.gains.k_d_s * de_f,
+                };
+                self.admittance.step(u_n, &self.gains, period_s);
+                self.x_d_m - self.admittance.e_m
+            }
+            Mode::Retract => {
+                let x = self.limiter.last_m();
+                let up = self.params.retract_speed_m_per_s * period_s;
+                if x < self.params.safe_x_m {
+                    (x + up).min(self.params.safe_x_m)
+                } else {
+                    x
+                }
+            }
+            Mode::Hold | Mode::Idle => self.limiter.last_m(),
+        };
+        let stop = matches!(self.mode, Mode::Hold | Mode::Idle);
+        let (x_c_m, limited) = self.limiter.apply(x_prop_m, period_s, stop);
+        if self.mode == Mode::Run {
+            if x_c_m != x_prop_m {
+                // Anti-windup: the model follows what was really commanded.
+                self.rebase();
+            }
+        } else {
+            // Out of Run the derivative restarts, so a resume sees no spike in ė_f.
+            self.de_f.reset();
+        }
+        let phase = if good {
+            self.phase.step(used.f_n, f_d_n, period_s)
+        } else {
+            self.phase.phase()
+        };
+
+        let cycle = Cycle {
+            n: self.n,
+            t_s,
+            f_d_n,
+            f_e_n: f_n,
+            f_hat_n,
+            e_f_n,
+            de_f_n_per_s: de_f,
+            x_m: fb.x_m,
+            x_c_m,
+            x_d_m: self.x_d_m,
+            e_m: self.admittance.e_m,
+            de_m_per_s: self.admittance.de_m_per_s,
+            k_hat_n_per_m: self.estimator.k_hat_n_per_m,
+            x_hat_m: self.estimator.x_hat_m,
+            eps_n,
+            phase,
+            mode: self.mode,
+            controller: self.controller,
+            faults: self.faults,
+            limited,
+            period_error_us: 0.0,
+            compute_us: 0.0,
+        };
+        self.n += 1;
+        cycle
+    }
+
+    fn tare_sample(&mut self, f_n: f64) {
+        if let Some(t) = &mut self.tare {
+            t.sum_n += f_n;
+            t.count += 1;
+            t.remaining -= 1;
+            if t.remaining == 0 {
+                self.tare_offset_n += t.sum_n / f64::from(t.count);
+                self.tare = None;
+            }
+        }
+    }
+}

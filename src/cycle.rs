@@ -1,0 +1,228 @@
+//! The one currency of the program: everything that happened in one control period.
+//!
+//! The control thread makes one `Cycle` per period; the logger writes it, the console
+//! draws it, review reads it back and the metrics are computed on a slice of them.
+
+use serde::{Deserialize, Serialize};
+
+use crate::json_f64;
+
+/// Which force-control law drives the admittance model.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum ControllerKind {
+    /// Plain admittance control with a fixed reference `x_d` (eq. 3).
+    Ac,
+    /// Adaptive admittance control (eqs. 9–19).
+    Aac,
+    /// Smooth adaptive admittance control: AAC plus the pre-PD term (eq. 20).
+    #[default]
+    Saac,
+}
+
+impl ControllerKind {
+    pub const ALL: [ControllerKind; 3] = [ControllerKind::Ac, ControllerKind::Aac, ControllerKind::Saac];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            ControllerKind::Ac => "ac",
+            ControllerKind::Aac => "aac",
+            ControllerKind::Saac => "saac",
+        }
+    }
+
+    pub fn parse(s: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|c| c.name().eq_ignore_ascii_case(s))
+    }
+}
+
+impl std::fmt::Display for ControllerKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// Contact phase from the phase detector.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum Phase {
+    /// No contact force.
+    #[default]
+    Free,
+    /// In contact, force not yet inside the tracking band.
+    Contact,
+    /// `|e_f|` has stayed within the band for the dwell time.
+    Tracking,
+}
+
+impl Phase {
+    pub fn name(self) -> &'static str {
+        match self {
+            Phase::Free => "free",
+            Phase::Contact => "contact",
+            Phase::Tracking => "tracking",
+        }
+    }
+}
+
+/// What the command path is doing, independent of the contact phase.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum Mode {
+    /// Not started: `x_c` stays at the start position.
+    Idle,
+    /// The force loop drives `x_c`.
+    #[default]
+    Run,
+    /// `x_c` is frozen where it is.
+    Hold,
+    /// `x_c` moves up to the safe height at a limited speed.
+    Retract,
+}
+
+impl Mode {
+    pub fn name(self) -> &'static str {
+        match self {
+            Mode::Idle => "idle",
+            Mode::Run => "run",
+            Mode::Hold => "hold",
+            Mode::Retract => "retract",
+        }
+    }
+}
+
+/// Fault flags, one bit each. A set bit is latched until the operator clears it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
+#[serde(transparent)]
+pub struct Faults(pub u32);
+
+impl Faults {
+    /// Measured force above the force limit.
+    pub const FORCE_LIMIT: Faults = Faults(1 << 0);
+    /// Force feedback NaN, infinite or outside the sensor's range.
+    pub const BAD_FORCE: Faults = Faults(1 << 1);
+    /// Position feedback NaN, infinite or implausible.
+    pub const BAD_POSITION: Faults = Faults(1 << 2);
+    /// No fresh feedback for too many periods.
+    pub const STALE_FEEDBACK: Faults = Faults(1 << 3);
+    /// The workspace box clamped `x_c` (a warning unless repeated).
+    pub const WORKSPACE_LIMIT: Faults = Faults(1 << 4);
+    /// The speed or acceleration limit clamped `x_c` (a warning unless repeated).
+    pub const SPEED_LIMIT: Faults = Faults(1 << 5);
+    /// An estimate reached its clamp.
+    pub const ESTIMATE_BOUND: Faults = Faults(1 << 6);
+    /// A burst of missed deadlines.
+    pub const DEADLINE_MISS: Faults = Faults(1 << 7);
+    /// The backend reported a failure (bus, transport).
+    pub const BACKEND: Faults = Faults(1 << 8);
+
+    /// Every named flag with its log name, in bit order.
+    pub const NAMED: [(Faults, &'static str); 9] = [
+        (Faults::FORCE_LIMIT, "force_limit"),
+        (Faults::BAD_FORCE, "bad_force"),
+        (Faults::BAD_POSITION, "bad_position"),
+        (Faults::STALE_FEEDBACK, "stale_feedback"),
+        (Faults::WORKSPACE_LIMIT, "workspace_limit"),
+        (Faults::SPEED_LIMIT, "speed_limit"),
+        (Faults::ESTIMATE_BOUND, "estimate_bound"),
+        (Faults::DEADLINE_MISS, "deadline_miss"),
+        (Faults::BACKEND, "backend"),
+    ];
+
+    pub const NONE: Faults = Faults(0);
+
+    pub fn contains(self, other: Faults) -> bool {
+        self.0 & other.0 == other.0 && other.0 != 0
+    }
+
+    pub fn intersects(self, other: Faults) -> bool {
+        self.0 & other.0 != 0
+    }
+
+    pub fn is_empty(self) -> bool {
+        self.0 == 0
+    }
+
+    pub fn insert(&mut self, other: Faults) {
+        self.0 |= other.0;
+    }
+
+    pub fn union(self, other: Faults) -> Faults {
+        Faults(self.0 | other.0)
+    }
+
+    /// Flags set in `self` but not in `before`.
+    pub fn newly_set(self, before: Faults) -> Faults {
+        Faults(self.0 & !before.0)
+    }
+
+    /// Names of the set flags, in bit order.
+    pub fn names(self) -> impl Iterator<Item = &'static str> {
+        Faults::NAMED
+            .into_iter()
+            .filter(move |(f, _)| self.contains(*f))
+            .map(|(_, n)| n)
+    }
+}
+
+/// Everything about one control period. Plain `Copy` data, no heap.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct Cycle {
+    /// Period index from the run's start.
+    pub n: u64,
+    /// Control time of this period, from the run's start.
+    #[serde(with = "json_f64")]
+    pub t_s: f64,
+    /// Desired force after the set-point ramp.
+    #[serde(with = "json_f64")]
+    pub f_d_n: f64,
+    /// Measured contact force after tare; raw sensor value, so it may be non-finite.
+    #[serde(with = "json_f64")]
+    pub f_e_n: f64,
+    /// Predicted force `k̂_e (x̂_e − x)`, eq. (9).
+    #[serde(with = "json_f64")]
+    pub f_hat_n: f64,
+    /// Force error `f_d − f_e` used by the law (last good value when feedback is bad).
+    #[serde(with = "json_f64")]
+    pub e_f_n: f64,
+    /// Filtered derivative of the force error.
+    #[serde(with = "json_f64")]
+    pub de_f_n_per_s: f64,
+    /// Measured tool position; raw feedback, so it may be non-finite.
+    #[serde(with = "json_f64")]
+    pub x_m: f64,
+    /// Position command sent to the servo for the next period (after limits).
+    #[serde(with = "json_f64")]
+    pub x_c_m: f64,
+    /// Admittance reference.
+    #[serde(with = "json_f64")]
+    pub x_d_m: f64,
+    /// Admittance state `e = x_d − x_c`.
+    #[serde(with = "json_f64")]
+    pub e_m: f64,
+    /// Its rate.
+    #[serde(with = "json_f64")]
+    pub de_m_per_s: f64,
+    /// Environment stiffness estimate.
+    #[serde(with = "json_f64")]
+    pub k_hat_n_per_m: f64,
+    /// Environment rest-position estimate.
+    #[serde(with = "json_f64")]
+    pub x_hat_m: f64,
+    /// Prediction error `ε = f̂_e − f_e`.
+    #[serde(with = "json_f64")]
+    pub eps_n: f64,
+    pub phase: Phase,
+    pub mode: Mode,
+    pub controller: ControllerKind,
+    /// Latched faults.
+    pub faults: Faults,
+    /// Limits that acted in this period (not latched).
+    pub limited: Faults,
+    /// Wake-up time minus the period's deadline (0 at fast pace).
+    #[serde(with = "json_f64")]
+    pub period_error_us: f64,
+    /// Time spent computing this period.
+    #[serde(with = "json_f64")]
+    pub compute_us: f64,
+}

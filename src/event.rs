@@ -1,0 +1,236 @@
+//! Events: phase changes, switches, faults, operator actions. `Copy` and heap-free so
+//! that the control thread can hand them over on a ring; formatted on the writer side.
+
+use crate::cycle::{ControllerKind, Cycle, Faults, Mode, Phase};
+
+/// Severity, with the numbers of foxglove.Log's `level` enum.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Level {
+    Debug = 1,
+    Info = 2,
+    Warning = 3,
+    Error = 4,
+    Fatal = 5,
+}
+
+impl Level {
+    pub fn from_foxglove(v: u8) -> Option<Level> {
+        Some(match v {
+            1 => Level::Debug,
+            2 => Level::Info,
+            3 => Level::Warning,
+            4 => Level::Error,
+            5 => Level::Fatal,
+            _ => return None,
+        })
+    }
+}
+
+/// A short fixed-size label (for marks), so that an event needs no allocation.
+#[derive(Clone, Copy, PartialEq, Eq)]
+pub struct Label {
+    len: u8,
+    bytes: [u8; Label::CAP],
+}
+
+impl Label {
+    pub const CAP: usize = 48;
+
+    /// Truncates at a character boundary to fit.
+    pub fn new(s: &str) -> Label {
+        let mut end = s.len().min(Self::CAP);
+        while !s.is_char_boundary(end) {
+            end -= 1;
+        }
+        let mut bytes = [0u8; Self::CAP];
+        bytes[..end].copy_from_slice(&s.as_bytes()[..end]);
+        Label {
+            len: end as u8,
+            bytes,
+        }
+    }
+
+    pub fn as_str(&self) -> &str {
+        // Built from a &str cut at a char boundary, so always valid UTF-8.
+        std::str::from_utf8(&self.bytes[..usize::from(self.len)]).unwrap_or("")
+    }
+}
+
+impl std::fmt::Debug for Label {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{:?}", self.as_str())
+    }
+}
+
+/// What happened.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum EventKind {
+    RunStarted,
+    RunEnded,
+    PhaseChanged {
+        from: Phase,
+        to: Phase,
+    },
+    ModeChanged {
+        from: Mode,
+        to: Mode,
+    },
+    ControllerSwitched {
+        from: ControllerKind,
+        to: ControllerKind,
+    },
+    FaultRaised(Faults),
+    FaultsCleared,
+    /// An operator command was applied (`name`, optional value).
+    Command {
+        name: &'static str,
+        value: Option<f64>,
+    },
+    /// An operator command was refused.
+    Refused {
+        name: &'static str,
+    },
+    Mark(Label),
+    /// Something the program could not do but carries on without (e.g. SCHED_FIFO refused).
+    Warning(&'static str),
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Event {
+    pub t_s: f64,
+    pub kind: EventKind,
+}
+
+impl Event {
+    pub fn level(&self) -> Level {
+        match self.kind {
+            EventKind::FaultRaised(f)
+                if f.intersects(Faults::WORKSPACE_LIMIT.union(Faults::SPEED_LIMIT))
+                    && f.0 & !(Faults::WORKSPACE_LIMIT.0 | Faults::SPEED_LIMIT.0) == 0 =>
+            {
+                Level::Warning
+            }
+            EventKind::FaultRaised(_) => Level::Error,
+            EventKind::Refused { .. } | EventKind::Warning(_) => Level::Warning,
+            _ => Level::Info,
+        }
+    }
+
+    /// The event's short name, the `name` field of foxglove.Log.
+    pub fn name(&self) -> &'static str {
+        match self.kind {
+            EventKind::RunStarted => "run_started",
+            EventKind::RunEnded => "run_ended",
+            EventKind::PhaseChanged { .. } => "phase",
+            EventKind::ModeChanged { .. } => "mode",
+            EventKind::ControllerSwitched { .. } => "switch",
+            EventKind::FaultRaised(_) => "fault",
+            EventKind::FaultsCleared => "faults_cleared",
+            EventKind::Command { .. } => "command",
+            EventKind::Refused { .. } => "refused",
+            EventKind::Mark(_) => "mark",
+            EventKind::Warning(_) => "warning",
+        }
+    }
+
+    /// Human-readable text (allocates: call it off the control thread).
+    pub fn message(&self) -> String {
+        match self.kind {
+            EventKind::RunStarted => "run started".into(),
+            EventKind::RunEnded => "run ended".into(),
+            EventKind::PhaseChanged { from, to } => format!("phase {} -> {}", from.name(), to.name()),
+            EventKind::ModeChanged { from, to } => format!("mode {} -> {}", from.name(), to.name()),
+            EventKind::ControllerSwitched { from, to } => format!("controller {from} -> {to}"),
+            EventKind::FaultRaised(f) => format!("fault {}", f.names().collect::<Vec<_>>().join(",")),
+            EventKind::FaultsCleared => "faults cleared".into(),
+            EventKind::Command { name, value: Some(v) } => format!("command {name}={v}"),
+            EventKind::Command { name, value: None } => format!("command {name}"),
+            EventKind::Refused { name } => format!("refused {name}"),
+            EventKind::Mark(l) => format!("mark {}", l.as_str()),
+            EventKind::Warning(w) => format!("warning {w}"),
+        }
+    }
+}
+
+/// The events that the step from `prev` to `cur` shows: derived from the cycles alone,
+/// so that a live view and a review of the log find the same ones.
+pub fn changes(prev: &Cycle, cur: &Cycle, out: &mut impl FnMut(Event)) {
+    let t_s = cur.t_s;
+    if prev.phase != cur.phase {
+        out(Event {
+            t_s,
+            kind: EventKind::PhaseChanged {
+                from: prev.phase,
+                to: cur.phase,
+            },
+        });
+    }
+    if prev.mode != cur.mode {
+        out(Event {
+            t_s,
+            kind: EventKind::ModeChanged {
+                from: prev.mode,
+                to: cur.mode,
+            },
+        });
+    }
+    if prev.controller != cur.controller {
+        out(Event {
+            t_s,
+            kind: EventKind::ControllerSwitched {
+                from: prev.controller,
+                to: cur.controller,
+            },
+        });
+    }
+    let new = cur.faults.newly_set(prev.faults);
+    if !new.is_empty() {
+        out(Event {
+            t_s,
+            kind: EventKind::FaultRaised(new),
+        });
+    }
+    if !prev.faults.is_empty() && cur.faults.is_empty() {
+        out(Event {
+            t_s,
+            kind: EventKind::FaultsCleared,
+        });
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn label_truncates_at_a_char_boundary() {
+        let long = "é".repeat(40); // 80 bytes
+        let l = Label::new(&long);
+        assert_eq!(l.as_str(), "é".repeat(24));
+        assert_eq!(Label::new("pass 1").as_str(), "pass 1");
+    }
+
+    #[test]
+    fn changes_between_cycles() {
+        let a = Cycle::default();
+        let mut b = a;
+        b.phase = Phase::Contact;
+        b.controller = ControllerKind::Aac;
+        b.faults = Faults::FORCE_LIMIT;
+        let mut got = vec![];
+        changes(&a, &b, &mut |e| got.push(e.message()));
+        assert_eq!(
+            got,
+            vec![
+                "phase free -> contact",
+                "controller saac -> aac",
+                "fault force_limit"
+            ]
+        );
+        let mut c = b;
+        c.faults = Faults::NONE;
+        got.clear();
+        changes(&b, &c, &mut |e| got.push(e.message()));
+        assert_eq!(got, vec!["faults cleared"]);
+    }
+}

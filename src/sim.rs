@@ -1,0 +1,87 @@
+//! The built-in simulated cell: servo, environment and force sensor, advanced one
+//! control period per command. Deterministic for a given seed.
+
+pub mod environment;
+pub mod rng;
+pub mod schedule;
+pub mod sensor;
+pub mod servo;
+
+use crate::control::Feedback;
+use crate::profile::{Profile, SimParams};
+use environment::Environment;
+use rng::Rng;
+use sensor::Sensor;
+use servo::Servo;
+
+#[derive(Debug, Clone)]
+pub struct Simulator {
+    params: SimParams,
+    period_s: f64,
+    t_s: f64,
+    rng: Rng,
+    servo: Servo,
+    env: Environment,
+    sensor: Sensor,
+}
+
+impl Simulator {
+    pub fn new(p: &Profile) -> Self {
+        let s = &p.sim;
+        let mut sim = Simulator {
+            params: s.clone(),
+            period_s: p.control.period_s,
+            t_s: 0.0,
+            rng: Rng::new(s.seed),
+            servo: Servo::new(s.servo, p.start.x_m),
+            env: Environment::new(s.environment, s.x_e_m),
+            sensor: Sensor::new(s.sensor, p.control.period_s),
+        };
+        // Settle the contact state at the start position without advancing time.
+        let k = sim.params.stiffness.at(0.0);
+        sim.env.substep(sim.servo.x_m, 0.0, k, 0.0);
+        sim
+    }
+
+    /// Simulated time.
+    pub fn t_s(&self) -> f64 {
+        self.t_s
+    }
+
+    /// The true contact force (what the sensor would read without bias or noise).
+    pub fn true_force_n(&self) -> f64 {
+        self.env.force_n
+    }
+
+    /// The true stiffness now.
+    pub fn k_e_n_per_m(&self) -> f64 {
+        self.params.stiffness.at(self.t_s)
+    }
+
+    /// What the robot and the sensor report now.
+    pub fn measure(&mut self) -> Feedback {
+        Feedback {
+            x_m: self.servo.x_m,
+            f_n: self.sensor.read(self.env.force_n, &mut self.rng),
+        }
+    }
+
+    /// Apply the command for the coming period and advance to its end.
+    pub fn advance(&mut self, x_c_m: f64) {
+        self.servo.command(x_c_m);
+        let n = self.params.substeps.max(1);
+        let h = self.period_s / f64::from(n);
+        for i in 0..n {
+            let t = self.t_s + h * f64::from(i);
+            self.servo.substep(h);
+            let k = self.params.stiffness.at(t);
+            self.env.substep(self.servo.x_m, self.servo.v_m_per_s, k, h);
+        }
+        self.t_s += self.period_s;
+        // The force the sensor sees at the new instant (ideal spring: at the new position).
+        let k = self.params.stiffness.at(self.t_s);
+        if matches!(self.params.environment, crate::profile::Environment::Ideal) {
+            self.env.substep(self.servo.x_m, self.servo.v_m_per_s, k, 0.0);
+        }
+    }
+}
