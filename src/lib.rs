@@ -7,3 +7,4 @@ pub mod event;
 pub mod json_f64;
 pub mod profile;
 pub mod sim;
+pub mod log;

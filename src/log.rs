@@ -1,0 +1,1 @@
+//! MCAP logs: schemas, writer, reader.
