@@ -1,10 +1,19 @@
 //! saac-console: force-tracking admittance control (AC, AAC, SAAC) for an AUBO-i5
 //! polishing cell, after Liu and Li, Robotica 41 (2023) 1991–2011.
 
+pub mod app;
+pub mod backend;
+pub mod cli;
 pub mod control;
 pub mod cycle;
+pub mod engine;
 pub mod event;
+pub mod headless;
 pub mod json_f64;
-pub mod profile;
-pub mod sim;
 pub mod log;
+pub mod log_store;
+pub mod metrics;
+pub mod profile;
+pub mod report;
+pub mod sim;
+pub mod timefmt;

@@ -1,1 +1,18 @@
-fn main() {}
+//! `saac`: CLI dispatch and error handling only.
+
+use std::process::ExitCode;
+
+use clap::Parser;
+use saac_console::app;
+use saac_console::cli::Cli;
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match app::dispatch(cli) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {}", e.message);
+            ExitCode::from(e.status)
+        }
+    }
+}

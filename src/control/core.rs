@@ -288,9 +288,8 @@ impl ControlCore {
         if !bad.is_empty() {
             self.faults.insert(bad);
             // Reactions: an overload backs off; bad data freezes the arm where it is.
-            self.mode = if bad.contains(Faults::FORCE_LIMIT) {
-                Mode::Retract
-            } else if self.mode == Mode::Retract {
+            // A retract under way carries on.
+            self.mode = if bad.contains(Faults::FORCE_LIMIT) || self.mode == Mode::Retract {
                 Mode::Retract
             } else {
                 Mode::Hold

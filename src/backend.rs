@@ -1,0 +1,35 @@
+//! The cell the control loop talks to: the built-in simulator or, later, the CAN link.
+//! Chosen at run time from the profile, so one binary holds every backend.
+
+use crate::control::Feedback;
+use crate::sim::Simulator;
+
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum BackendError {
+    #[error("backend: {0}")]
+    Failed(&'static str),
+}
+
+pub trait Backend: Send {
+    /// Short name for the status bar and the log.
+    fn name(&self) -> &'static str;
+    /// This period's feedback, or `None` if no fresh sample arrived (stale).
+    fn read(&mut self) -> Result<Option<Feedback>, BackendError>;
+    /// The position command for the coming period.
+    fn write(&mut self, x_c_m: f64) -> Result<(), BackendError>;
+}
+
+impl Backend for Simulator {
+    fn name(&self) -> &'static str {
+        "sim"
+    }
+
+    fn read(&mut self) -> Result<Option<Feedback>, BackendError> {
+        Ok(Some(self.measure()))
+    }
+
+    fn write(&mut self, x_c_m: f64) -> Result<(), BackendError> {
+        self.advance(x_c_m);
+        Ok(())
+    }
+}

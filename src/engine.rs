@@ -1,0 +1,109 @@
+//! The engine: a dedicated control thread that runs the loop at the profile's period and
+//! hands every period over lock-free; a consumer thread logs it and keeps the metrics.
+
+pub mod command;
+pub mod control_loop;
+pub mod pacer;
+pub mod sink;
+
+use std::thread;
+
+use crate::backend::Backend;
+use crate::control::ControlCore;
+use crate::cycle::Cycle;
+use crate::event::Event;
+pub use command::{Command, Scheduled};
+pub use control_loop::LoopStats;
+pub use pacer::Pace;
+pub use sink::Sink;
+
+/// What the control thread hands over: a period, or an event it alone knows of.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Record {
+    Cycle { cycle: Cycle, log_time_ns: u64 },
+    Event { event: Event, log_time_ns: u64 },
+}
+
+/// Capacity of the hand-off ring: 4 s of periods at 200 Hz, so that a stalled disk has
+/// time to recover before anything is dropped.
+pub const RING_CAPACITY: usize = 800;
+
+/// Everything a run needs.
+pub struct RunSpec {
+    pub core: ControlCore,
+    pub backend: Box<dyn Backend>,
+    pub pace: Pace,
+    /// Stop after this many periods; `None` runs until a Stop command.
+    pub periods: Option<u64>,
+    /// Scripted commands, by time.
+    pub script: Vec<Scheduled>,
+    /// Wall-clock epoch of the run's start, for log times.
+    pub start_epoch_ns: u64,
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum EngineError {
+    #[error("cannot start the control thread: {0}")]
+    Spawn(std::io::Error),
+    #[error("the control thread panicked: {0}")]
+    ControlPanicked(String),
+    #[error("the log thread panicked: {0}")]
+    SinkPanicked(String),
+    #[error("log: {0}")]
+    Sink(String),
+}
+
+/// How a run ended.
+pub struct RunOutcome<S> {
+    pub sink: S,
+    pub stats: LoopStats,
+}
+
+fn panic_text(p: Box<dyn std::any::Any + Send>) -> String {
+    p.downcast_ref::<&str>()
+        .map(|s| s.to_string())
+        .or_else(|| p.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "unknown panic".into())
+}
+
+/// Hand everything queued to the sink; returns whether there was anything.
+fn drain<S: Sink>(consumer: &mut rtrb::Consumer<Record>, sink: &mut S, error: &mut Option<String>) -> bool {
+    let mut got = false;
+    while let Ok(r) = consumer.pop() {
+        got = true;
+        // After a sink failure keep draining, so that the loop never waits on a dead log.
+        if error.is_none() {
+            if let Err(e) = sink.record(&r) {
+                *error = Some(e);
+            }
+        }
+    }
+    got
+}
+
+/// Run to completion: the control loop on its own thread, the sink on this one.
+pub fn run<S: Sink>(spec: RunSpec, mut sink: S) -> Result<RunOutcome<S>, EngineError> {
+    let (producer, mut consumer) = rtrb::RingBuffer::<Record>::new(RING_CAPACITY);
+    let handle = thread::Builder::new()
+        .name("saac-control".into())
+        .spawn(move || control_loop::run(spec, producer))
+        .map_err(EngineError::Spawn)?;
+
+    let mut sink_error = None;
+    while !handle.is_finished() {
+        if !drain(&mut consumer, &mut sink, &mut sink_error) {
+            thread::sleep(std::time::Duration::from_millis(1));
+        }
+        if let Err(e) = sink.idle() {
+            sink_error.get_or_insert(e);
+        }
+    }
+    let joined = handle.join();
+    // Whatever the loop pushed before it ended (or panicked) still goes to the log.
+    drain(&mut consumer, &mut sink, &mut sink_error);
+    let stats = joined.map_err(|p| EngineError::ControlPanicked(panic_text(p)))?;
+    if let Some(e) = sink_error {
+        return Err(EngineError::Sink(e));
+    }
+    Ok(RunOutcome { sink, stats })
+}

@@ -1,0 +1,88 @@
+//! Where the periods go off the control thread: the metrics, the log, a viewer.
+
+use super::Record;
+use crate::cycle::Cycle;
+use crate::event::{self, Event};
+use crate::metrics::MetricsAccumulator;
+
+/// A consumer of the control thread's records. Runs off the control thread.
+pub trait Sink {
+    fn record(&mut self, r: &Record) -> Result<(), String>;
+    /// Called when the ring is empty (time-based work such as flushing).
+    fn idle(&mut self) -> Result<(), String> {
+        Ok(())
+    }
+}
+
+/// Metrics plus the events derived from consecutive cycles, with an optional
+/// downstream that receives the cycles and all events (the log writer).
+pub struct RunSink<D> {
+    pub metrics: MetricsAccumulator,
+    pub downstream: D,
+    prev: Option<Cycle>,
+    pub events: u64,
+}
+
+/// Something that stores cycles and events (the MCAP writer, or nothing).
+pub trait Store {
+    fn cycle(&mut self, c: &Cycle, log_time_ns: u64) -> Result<(), String>;
+    fn event(&mut self, e: &Event, log_time_ns: u64) -> Result<(), String>;
+    fn idle(&mut self) -> Result<(), String> {
+        Ok(())
+    }
+}
+
+/// A store that keeps nothing (`--no-log`).
+pub struct NoStore;
+
+impl Store for NoStore {
+    fn cycle(&mut self, _: &Cycle, _: u64) -> Result<(), String> {
+        Ok(())
+    }
+    fn event(&mut self, _: &Event, _: u64) -> Result<(), String> {
+        Ok(())
+    }
+}
+
+impl<D: Store> RunSink<D> {
+    pub fn new(metrics: MetricsAccumulator, downstream: D) -> Self {
+        RunSink {
+            metrics,
+            downstream,
+            prev: None,
+            events: 0,
+        }
+    }
+}
+
+impl<D: Store> Sink for RunSink<D> {
+    fn record(&mut self, r: &Record) -> Result<(), String> {
+        match r {
+            Record::Cycle { cycle, log_time_ns } => {
+                self.metrics.push(cycle);
+                let mut result = Ok(());
+                if let Some(prev) = self.prev {
+                    let down = &mut self.downstream;
+                    let count = &mut self.events;
+                    event::changes(&prev, cycle, &mut |e| {
+                        *count += 1;
+                        if result.is_ok() {
+                            result = down.event(&e, *log_time_ns);
+                        }
+                    });
+                }
+                self.prev = Some(*cycle);
+                result?;
+                self.downstream.cycle(cycle, *log_time_ns)
+            }
+            Record::Event { event, log_time_ns } => {
+                self.events += 1;
+                self.downstream.event(event, *log_time_ns)
+            }
+        }
+    }
+
+    fn idle(&mut self) -> Result<(), String> {
+        self.downstream.idle()
+    }
+}

@@ -1,0 +1,144 @@
+//! `saac run --headless`: a whole run without a terminal UI, then its report.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::Context;
+
+use crate::control::ControlCore;
+use crate::cycle::{ControllerKind, Mode};
+use crate::engine::sink::{NoStore, RunSink};
+use crate::engine::{self, Pace, RunSpec, Scheduled};
+use crate::log::{LogWriter, RunMeta};
+use crate::metrics::MetricsAccumulator;
+use crate::profile::{self, Profile};
+use crate::report::Report;
+use crate::sim::Simulator;
+use crate::timefmt;
+
+/// Where the log goes.
+#[derive(Debug, Clone, PartialEq)]
+pub enum LogChoice {
+    /// `logs/<UTC time>-<profile>-<controller>.mcap`.
+    Default,
+    File(PathBuf),
+    Off,
+}
+
+#[derive(Debug, Clone)]
+pub struct Options {
+    pub profile_path: PathBuf,
+    pub controller: Option<ControllerKind>,
+    pub duration_s: Option<f64>,
+    pub pace: Pace,
+    pub log: LogChoice,
+    pub script: Vec<Scheduled>,
+    pub window_s: Option<[f64; 2]>,
+}
+
+/// The default log folder and file name of a run.
+pub fn default_log_path(start_epoch_ns: u64, profile: &str, controller: ControllerKind) -> PathBuf {
+    Path::new("logs").join(format!(
+        "{}-{profile}-{controller}.mcap",
+        timefmt::compact_utc(start_epoch_ns)
+    ))
+}
+
+/// Load a profile and apply the command line's overrides to it.
+pub fn resolve_profile(opts: &Options) -> Result<(Profile, String), profile::ProfileError> {
+    let (mut p, text) = profile::load(&opts.profile_path)?;
+    if let Some(c) = opts.controller {
+        p.control.controller = c;
+    }
+    if let Some(w) = opts.window_s {
+        p.metrics.window = w;
+    }
+    if let Some(d) = opts.duration_s {
+        p.metrics.duration_s = d;
+    }
+    Ok((p, text))
+}
+
+/// The metadata a log of this run carries.
+pub fn run_meta(
+    p: &Profile,
+    profile_path: &Path,
+    text: &str,
+    backend: &str,
+    pace: Pace,
+    start_epoch_ns: u64,
+) -> RunMeta {
+    RunMeta {
+        program_version: env!("CARGO_PKG_VERSION").to_string(),
+        profile_name: p.name.clone(),
+        profile_file_name: profile_path
+            .file_name()
+            .map_or_else(|| "profile.toml".into(), |n| n.to_string_lossy().into_owned()),
+        profile_text: text.to_string(),
+        profile_resolved_toml: toml::to_string(p).unwrap_or_default(),
+        backend: backend.to_string(),
+        controller: p.control.controller.to_string(),
+        pace: pace.name().to_string(),
+        period_s: p.control.period_s,
+        start_epoch_ns,
+    }
+}
+
+/// Run the profile's simulator headless and report.
+pub fn run(opts: &Options, profile: Profile, text: &str) -> anyhow::Result<Report> {
+    let start_epoch_ns = timefmt::now_epoch_ns();
+    let periods = (profile.metrics.duration_s / profile.control.period_s).round() as u64;
+    let core = ControlCore::new(&profile, Mode::Run);
+    let backend = Box::new(Simulator::new(&profile));
+    let backend_name = "sim";
+    let mut script = opts.script.clone();
+    script.sort_by(|a, b| a.t_s.total_cmp(&b.t_s));
+    let spec = RunSpec {
+        core,
+        backend,
+        pace: opts.pace,
+        periods: Some(periods),
+        script,
+        start_epoch_ns,
+    };
+    let metrics = MetricsAccumulator::new(
+        profile.metrics.window,
+        profile.phase.band_frac,
+        profile.control.period_s,
+    );
+
+    let log_path = match &opts.log {
+        LogChoice::Off => None,
+        LogChoice::File(p) => Some(p.clone()),
+        LogChoice::Default => Some(default_log_path(
+            start_epoch_ns,
+            &profile.name,
+            profile.control.controller,
+        )),
+    };
+    let metrics = match &log_path {
+        None => engine::run(spec, RunSink::new(metrics, NoStore))?.sink.metrics,
+        Some(path) => {
+            let meta = run_meta(
+                &profile,
+                &opts.profile_path,
+                text,
+                backend_name,
+                opts.pace,
+                start_epoch_ns,
+            );
+            let writer = LogWriter::create(path, &meta)
+                .with_context(|| format!("cannot create the log {}", path.display()))?;
+            let out = engine::run(spec, RunSink::new(metrics, writer))?;
+            out.sink
+                .downstream
+                .finish()
+                .with_context(|| format!("cannot finish the log {}", path.display()))?;
+            out.sink.metrics
+        }
+    };
+    Ok(Report {
+        profile: profile.name.clone(),
+        metrics: metrics.finish(),
+        log: log_path.map(|p| p.display().to_string()),
+    })
+}

@@ -1,0 +1,18 @@
+//! The MCAP writer as the engine's store.
+
+use crate::cycle::Cycle;
+use crate::engine::sink::Store;
+use crate::event::Event;
+use crate::log::LogWriter;
+
+impl Store for LogWriter {
+    fn cycle(&mut self, c: &Cycle, log_time_ns: u64) -> Result<(), String> {
+        self.write_cycle(c, log_time_ns).map_err(|e| e.to_string())
+    }
+    fn event(&mut self, e: &Event, log_time_ns: u64) -> Result<(), String> {
+        self.write_event(e, log_time_ns).map_err(|e| e.to_string())
+    }
+    fn idle(&mut self) -> Result<(), String> {
+        self.maybe_flush().map_err(|e| e.to_string())
+    }
+}

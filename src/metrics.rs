@@ -1,0 +1,252 @@
+//! Run metrics, computed in one pass over the cycles: the live run and `saac report`
+//! on its log feed the same accumulator, so the two reports cannot disagree.
+
+use serde::{Deserialize, Serialize};
+
+use crate::cycle::{ControllerKind, Cycle, Faults, Phase};
+
+/// A fault and when it was first raised.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FaultRecord {
+    pub fault: String,
+    pub t_s: f64,
+}
+
+/// A controller switch.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SwitchRecord {
+    pub t_s: f64,
+    pub from: ControllerKind,
+    pub to: ControllerKind,
+}
+
+/// Force-tracking figures of a run (or of a slice of one).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Metrics {
+    pub controller: ControllerKind,
+    pub duration_s: f64,
+    pub cycles: u64,
+    /// First contact, from the run's start.
+    pub t_contact_s: Option<f64>,
+    /// Settling time measured from contact: from then on `|e_f| ≤ band · f_d`.
+    pub t_settle_s: Option<f64>,
+    /// The same instant measured from the run's start.
+    pub t_settle_from_start_s: Option<f64>,
+    /// Largest `f_e − f_d` after contact (0 if the force never exceeded the set-point).
+    pub overshoot_n: f64,
+    pub window_s: [f64; 2],
+    /// Periods inside the window.
+    pub window_cycles: u64,
+    /// Mean of `e_f²` over the window.
+    pub mse_n2: Option<f64>,
+    pub mean_abs_error_n: Option<f64>,
+    pub max_abs_error_n: Option<f64>,
+    pub k_hat_final: f64,
+    pub x_hat_final: f64,
+    pub faults: Vec<FaultRecord>,
+    pub switches: Vec<SwitchRecord>,
+}
+
+#[derive(Debug, Clone)]
+pub struct MetricsAccumulator {
+    window_s: [f64; 2],
+    band_frac: f64,
+    period_s: f64,
+    first: Option<Cycle>,
+    last: Option<Cycle>,
+    cycles: u64,
+    t_contact_s: Option<f64>,
+    /// Time of the first sample after the last out-of-band sample since contact.
+    settled_since_s: Option<f64>,
+    overshoot_n: f64,
+    win_n: u64,
+    win_sum_sq: f64,
+    win_sum_abs: f64,
+    win_max_abs: f64,
+    faults: Vec<FaultRecord>,
+    switches: Vec<SwitchRecord>,
+}
+
+impl MetricsAccumulator {
+    pub fn new(window_s: [f64; 2], band_frac: f64, period_s: f64) -> Self {
+        MetricsAccumulator {
+            window_s,
+            band_frac,
+            period_s,
+            first: None,
+            last: None,
+            cycles: 0,
+            t_contact_s: None,
+            settled_since_s: None,
+            overshoot_n: 0.0,
+            win_n: 0,
+            win_sum_sq: 0.0,
+            win_sum_abs: 0.0,
+            win_max_abs: 0.0,
+            faults: Vec::new(),
+            switches: Vec::new(),
+        }
+    }
+
+    pub fn push(&mut self, c: &Cycle) {
+        let prev_faults = self.last.map_or(Faults::NONE, |l| l.faults);
+        if let Some(l) = self.last {
+            if l.controller != c.controller {
+                self.switches.push(SwitchRecord {
+                    t_s: c.t_s,
+                    from: l.controller,
+                    to: c.controller,
+                });
+            }
+        }
+        for name in c.faults.newly_set(prev_faults).names() {
+            if !self.faults.iter().any(|f| f.fault == name) {
+                self.faults.push(FaultRecord {
+                    fault: name.to_string(),
+                    t_s: c.t_s,
+                });
+            }
+        }
+        if self.first.is_none() {
+            self.first = Some(*c);
+        }
+        self.last = Some(*c);
+        self.cycles += 1;
+
+        // e_f as measured (the raw force, not the last good one the law used).
+        let err_n = c.f_d_n - c.f_e_n;
+        if self.t_contact_s.is_none() && c.phase != Phase::Free {
+            self.t_contact_s = Some(c.t_s);
+        }
+        if self.t_contact_s.is_some() {
+            let in_band = err_n.abs() <= self.band_frac * c.f_d_n.abs();
+            if !in_band {
+                self.settled_since_s = None;
+            } else if self.settled_since_s.is_none() {
+                self.settled_since_s = Some(c.t_s);
+            }
+            if -err_n > self.overshoot_n {
+                self.overshoot_n = -err_n;
+            }
+        }
+        // Half a period of slack so that [10, 20] holds both ends of a 5 ms grid.
+        let tol = 0.5 * self.period_s;
+        // Bad samples (NaN, inf) are faults of their own; they do not poison the statistics.
+        if err_n.is_finite() && c.t_s >= self.window_s[0] - tol && c.t_s <= self.window_s[1] + tol {
+            self.win_n += 1;
+            self.win_sum_sq += err_n * err_n;
+            self.win_sum_abs += err_n.abs();
+            self.win_max_abs = self.win_max_abs.max(err_n.abs());
+        }
+    }
+
+    pub fn finish(&self) -> Metrics {
+        let settle_abs = self.settled_since_s;
+        let win = |v: f64| (self.win_n > 0).then_some(v);
+        Metrics {
+            controller: self.first.map_or(ControllerKind::default(), |c| c.controller),
+            duration_s: self.cycles as f64 * self.period_s,
+            cycles: self.cycles,
+            t_contact_s: self.t_contact_s,
+            t_settle_s: match (settle_abs, self.t_contact_s) {
+                (Some(s), Some(c)) => Some(s - c),
+                _ => None,
+            },
+            t_settle_from_start_s: settle_abs,
+            overshoot_n: self.overshoot_n,
+            window_s: self.window_s,
+            window_cycles: self.win_n,
+            mse_n2: win(self.win_sum_sq / self.win_n.max(1) as f64),
+            mean_abs_error_n: win(self.win_sum_abs / self.win_n.max(1) as f64),
+            max_abs_error_n: win(self.win_max_abs),
+            k_hat_final: self.last.map_or(f64::NAN, |c| c.k_hat_n_per_m),
+            x_hat_final: self.last.map_or(f64::NAN, |c| c.x_hat_m),
+            faults: self.faults.clone(),
+            switches: self.switches.clone(),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn cyc(n: u64, f_e: f64, phase: Phase) -> Cycle {
+        Cycle {
+            n,
+            t_s: n as f64 * 0.5,
+            f_d_n: 10.0,
+            f_e_n: f_e,
+            phase,
+            ..Cycle::default()
+        }
+    }
+
+    #[test]
+    fn figures_by_hand() {
+        // t:    0    0.5   1.0   1.5   2.0   2.5   3.0
+        // f_e:  0    4     11    9.4   10.2  9.8   10.1
+        let seq = [
+            (0.0, Phase::Free),
+            (4.0, Phase::Contact),
+            (11.0, Phase::Contact),
+            (9.4, Phase::Contact),
+            (10.2, Phase::Contact),
+            (9.8, Phase::Tracking),
+            (10.1, Phase::Tracking),
+        ];
+        let mut m = MetricsAccumulator::new([2.0, 3.0], 0.05, 0.5);
+        for (i, (f, p)) in seq.iter().enumerate() {
+            m.push(&cyc(i as u64, *f, *p));
+        }
+        let r = m.finish();
+        assert_eq!(r.cycles, 7);
+        assert_eq!(r.duration_s, 3.5);
+        assert_eq!(r.t_contact_s, Some(0.5));
+        // Last out-of-band sample is 9.4 at 1.5 s; settled from 2.0 s, i.e. 1.5 s after contact.
+        assert_eq!(r.t_settle_from_start_s, Some(2.0));
+        assert_eq!(r.t_settle_s, Some(1.5));
+        assert!((r.overshoot_n - 1.0).abs() < 1e-12);
+        // Window [2, 3]: errors −0.2, 0.2, −0.1 → MSE = (0.04 + 0.04 + 0.01)/3 = 0.03.
+        assert_eq!(r.window_cycles, 3);
+        assert!((r.mse_n2.unwrap() - 0.03).abs() < 1e-12);
+        assert!((r.mean_abs_error_n.unwrap() - 0.5 / 3.0).abs() < 1e-12);
+        assert!((r.max_abs_error_n.unwrap() - 0.2).abs() < 1e-12);
+    }
+
+    #[test]
+    fn never_settles_when_the_run_ends_out_of_band() {
+        let mut m = MetricsAccumulator::new([0.0, 1.0], 0.05, 0.5);
+        m.push(&cyc(0, 0.0, Phase::Free));
+        m.push(&cyc(1, 10.0, Phase::Contact));
+        m.push(&cyc(2, 12.0, Phase::Contact));
+        let r = m.finish();
+        assert_eq!(r.t_settle_s, None);
+        assert_eq!(m.finish().t_contact_s, Some(0.5));
+    }
+
+    #[test]
+    fn records_faults_and_switches_once() {
+        let mut m = MetricsAccumulator::new([0.0, 1.0], 0.05, 0.5);
+        let mut c = cyc(0, 0.0, Phase::Free);
+        m.push(&c);
+        c.n = 1;
+        c.t_s = 0.5;
+        c.faults = Faults::FORCE_LIMIT;
+        c.controller = ControllerKind::Aac;
+        m.push(&c);
+        c.n = 2;
+        c.t_s = 1.0;
+        m.push(&c);
+        let r = m.finish();
+        assert_eq!(
+            r.faults,
+            vec![FaultRecord {
+                fault: "force_limit".into(),
+                t_s: 0.5
+            }]
+        );
+        assert_eq!(r.switches.len(), 1);
+        assert_eq!(r.controller, ControllerKind::Saac);
+    }
+}

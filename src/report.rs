@@ -1,0 +1,99 @@
+//! The end-of-run report: the metrics plus where the run came from, as text or JSON.
+
+use serde::{Deserialize, Serialize};
+
+use crate::metrics::Metrics;
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Report {
+    pub profile: String,
+    #[serde(flatten)]
+    pub metrics: Metrics,
+    /// The log file, or null with `--no-log`.
+    pub log: Option<String>,
+}
+
+fn opt(v: Option<f64>, unit: &str) -> String {
+    v.map_or_else(|| "-".to_string(), |x| format!("{x:.4} {unit}"))
+}
+
+impl Report {
+    pub fn to_json(&self) -> String {
+        // A report is plain data: serialising it cannot fail.
+        serde_json::to_string(self).unwrap_or_else(|e| format!("{{\"error\":\"{e}\"}}"))
+    }
+
+    pub fn to_text(&self) -> String {
+        let m = &self.metrics;
+        let mut s = String::new();
+        let mut line = |k: &str, v: String| s.push_str(&format!("{k:<22} {v}\n"));
+        line("profile", self.profile.clone());
+        line("controller", m.controller.to_string());
+        line(
+            "duration",
+            format!("{:.3} s ({} periods)", m.duration_s, m.cycles),
+        );
+        line("contact at", opt(m.t_contact_s, "s"));
+        line("settled after contact", opt(m.t_settle_s, "s"));
+        line("settled from start", opt(m.t_settle_from_start_s, "s"));
+        line("overshoot", format!("{:.4} N", m.overshoot_n));
+        line(
+            "window",
+            format!(
+                "[{}, {}] s, {} periods",
+                m.window_s[0], m.window_s[1], m.window_cycles
+            ),
+        );
+        line("MSE", opt(m.mse_n2, "N²"));
+        line("mean |e_f|", opt(m.mean_abs_error_n, "N"));
+        line("max |e_f|", opt(m.max_abs_error_n, "N"));
+        line("k̂_e final", format!("{:.3} N/m", m.k_hat_final));
+        line("x̂_e final", format!("{:.6} m", m.x_hat_final));
+        let faults = if m.faults.is_empty() {
+            "none".to_string()
+        } else {
+            m.faults
+                .iter()
+                .map(|f| format!("{} at {:.3} s", f.fault, f.t_s))
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        line("faults", faults);
+        if !m.switches.is_empty() {
+            let sw = m
+                .switches
+                .iter()
+                .map(|w| format!("{}→{} at {:.3} s", w.from, w.to, w.t_s))
+                .collect::<Vec<_>>();
+            line("switches", sw.join(", "));
+        }
+        line("log", self.log.clone().unwrap_or_else(|| "none".into()));
+        s
+    }
+}
+
+/// `saac report LOG`: the same report, recomputed from the log with the same code.
+pub fn from_log(path: &std::path::Path, window_s: Option<[f64; 2]>) -> anyhow::Result<Report> {
+    use anyhow::Context;
+    let contents = crate::log::read_log(path, true).with_context(|| format!("{}", path.display()))?;
+    if let Some(note) = &contents.recovered_note {
+        eprintln!("warning: {}: {note}", path.display());
+    }
+    let toml_text = contents
+        .meta
+        .as_ref()
+        .map(|m| m.profile_resolved_toml.clone())
+        .context("the log has no profile metadata")?;
+    let profile = crate::profile::parse(&toml_text, std::path::Path::new("(logged profile)"))?;
+    let window = window_s.unwrap_or(profile.metrics.window);
+    let mut acc =
+        crate::metrics::MetricsAccumulator::new(window, profile.phase.band_frac, profile.control.period_s);
+    for c in &contents.cycles {
+        acc.push(c);
+    }
+    Ok(Report {
+        profile: profile.name,
+        metrics: acc.finish(),
+        log: Some(path.display().to_string()),
+    })
+}
