@@ -47,7 +47,15 @@ fn assert_table_1(p: &Profile) {
     let c = &p.control;
     let g = &c.gains;
     assert_eq!(
-        (g.m_kg, g.b_n_s_per_m, g.k_n_per_m, g.k_p, g.k_d_s, g.alpha, g.beta),
+        (
+            g.m_kg,
+            g.b_n_s_per_m,
+            g.k_n_per_m,
+            g.k_p,
+            g.k_d_s,
+            g.alpha,
+            g.beta
+        ),
         (5.0, 600.0, 1000.0, 3.0, 0.1, 1.0, 1.0),
         "{}",
         p.name
@@ -64,7 +72,12 @@ fn assert_table_1(p: &Profile) {
     assert_eq!(p.sim.sensor.noise_n, 1e-4);
     assert_eq!(p.sim.sensor.bias_n, 0.0);
     assert_eq!(p.sim.sensor.cutoff_hz, None);
-    assert_eq!(p.limits, profile::Limits::default(), "{}: the paper has no limits", p.name);
+    assert_eq!(
+        p.limits,
+        profile::Limits::default(),
+        "{}: the paper has no limits",
+        p.name
+    );
     assert_eq!(p.set_point.f_d_rate_n_per_s, None);
     assert_eq!(p.metrics.window, [10.0, 20.0]);
     assert_eq!(p.metrics.duration_s, 20.0);
@@ -120,7 +133,15 @@ fn paper_experiment_matches_table_2() {
     let c = &p.control;
     let g = &c.gains;
     assert_eq!(
-        (g.m_kg, g.b_n_s_per_m, g.k_n_per_m, g.k_p, g.k_d_s, g.alpha, g.beta),
+        (
+            g.m_kg,
+            g.b_n_s_per_m,
+            g.k_n_per_m,
+            g.k_p,
+            g.k_d_s,
+            g.alpha,
+            g.beta
+        ),
         (5.0, 600.0, 1500.0, 5.0, 0.2, 1.0, 1.0)
     );
     assert_eq!(c.period_s, 0.005);
