@@ -30,7 +30,17 @@ fn load(name: &str) -> Profile {
 #[test]
 fn every_shipped_profile_loads() {
     let all = shipped();
-    assert!(all.len() >= 7, "expected the shipped profiles, found {all:?}");
+    for name in [
+        "paper-s1",
+        "paper-s2",
+        "paper-s3",
+        "paper-s4",
+        "paper-experiment",
+        "spring-plate",
+    ] {
+        let path = profiles_dir().join(format!("{name}.toml"));
+        assert!(all.contains(&path), "{} is missing", path.display());
+    }
     for path in all {
         let (p, text) = profile::load(&path).unwrap_or_else(|e| panic!("{e}"));
         // The file name is the profile's name, so logs and files match up.
