@@ -3,6 +3,7 @@
 
 pub mod error;
 mod load;
+mod tagged;
 mod validate;
 
 pub use error::ProfileError;
@@ -235,8 +236,9 @@ impl SimParams {
     }
 }
 
+// Read through a flat table (see `tagged`) so that errors keep their key and line.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+#[serde(tag = "kind", rename_all = "snake_case", try_from = "tagged::EnvironmentTable")]
 pub enum Environment {
     /// The paper's massless spring: `f = k_e (x_e − x)` while `x < x_e`.
     Ideal,
@@ -244,10 +246,10 @@ pub enum Environment {
     SpringPlate {
         plate_mass_kg: f64,
         plate_damping_n_s_per_m: f64,
-        #[serde(default)]
+        /// Default 0.
         friction_n: f64,
         contact_stiffness_n_per_m: f64,
-        #[serde(default)]
+        /// Default 0.
         contact_damping_n_s_per_m: f64,
     },
 }
@@ -258,7 +260,7 @@ fn default_substeps() -> u32 {
 
 /// `k_e` over time.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+#[serde(tag = "kind", rename_all = "snake_case", try_from = "tagged::StiffnessTable")]
 pub enum StiffnessSchedule {
     Constant {
         k_n_per_m: f64,
@@ -278,17 +280,17 @@ pub enum StiffnessSchedule {
 
 /// Position servo: second order plus a transport delay.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+#[serde(tag = "kind", rename_all = "snake_case", try_from = "tagged::ServoTable")]
 pub enum Servo {
     /// `x` follows `x_c` exactly (after the delay).
     Ideal {
-        #[serde(default)]
+        /// Default 0.
         delay_periods: u32,
     },
     SecondOrder {
         bandwidth_hz: f64,
         damping_ratio: f64,
-        #[serde(default)]
+        /// Default 0.
         delay_periods: u32,
     },
 }

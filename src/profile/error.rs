@@ -16,12 +16,17 @@ pub enum ProfileError {
         line: usize,
         message: String,
     },
-    /// Unknown key, missing key or wrong type.
-    #[error("{path}{}: {key}: {message}", line.map(|l| format!(":{l}")).unwrap_or_default())]
+    /// Unknown key, missing key or wrong type; `value` is the offending source text.
+    #[error(
+        "{path}{}: {key}{}: {message}",
+        line.map(|l| format!(":{l}")).unwrap_or_default(),
+        value.as_ref().map(|v| format!(" = {v}")).unwrap_or_default()
+    )]
     Field {
         path: PathBuf,
         line: Option<usize>,
         key: String,
+        value: Option<String>,
         message: String,
     },
     /// A value of the right type that makes no physical sense.

@@ -1,6 +1,7 @@
 //! Reading a profile: TOML syntax, then types with the path of the offending key,
 //! then physical validation.
 
+use std::ops::Range;
 use std::path::{Path, PathBuf};
 
 use super::error::{line_of, ProfileError};
@@ -21,29 +22,150 @@ pub fn parse(text: &str, path: &Path) -> Result<Profile, ProfileError> {
     let path: PathBuf = path.to_path_buf();
     // Syntax first, so that a broken file is reported as such and not as a type error.
     if let Err(e) = text.parse::<toml::Table>() {
-        return Err(ProfileError::Syntax {
-            line: e.span().map(|s| line_of(text, s.start)).unwrap_or(1),
-            message: one_line(e.message()),
-            path,
-        });
+        return Err(syntax_error(text, e.span(), e.message(), path));
     }
-    let de = toml::Deserializer::parse(text).map_err(|e| ProfileError::Syntax {
-        line: e.span().map(|s| line_of(text, s.start)).unwrap_or(1),
-        message: one_line(e.message()),
-        path: path.clone(),
-    })?;
+    let de = toml::Deserializer::parse(text)
+        .map_err(|e| syntax_error(text, e.span(), e.message(), path.clone()))?;
     let profile: Profile = serde_path_to_error::deserialize(de).map_err(|e| {
         let key = e.path().to_string();
         let inner = e.into_inner();
-        ProfileError::Field {
-            line: inner.span().map(|s| line_of(text, s.start)),
-            key: if key == "." { "(top level)".into() } else { key },
-            message: one_line(inner.message()),
-            path: path.clone(),
-        }
+        field_error(text, &key, inner.span(), inner.message(), path.clone())
     })?;
     profile.validate().map_err(|inv| inv.in_file(path))?;
     Ok(profile)
+}
+
+fn syntax_error(text: &str, span: Option<Range<usize>>, message: &str, path: PathBuf) -> ProfileError {
+    let snippet = span.clone().and_then(|s| text.get(s)).unwrap_or_default();
+    let message = one_line(message);
+    // toml says only "duplicate key"; name it (a repeated table header lands here too).
+    let message = if message == "duplicate key" && !snippet.is_empty() {
+        format!("duplicate key: `{}` is defined twice", one_line(snippet))
+    } else {
+        message
+    };
+    ProfileError::Syntax {
+        line: span.map(|s| line_of(text, s.start)).unwrap_or(1),
+        message,
+        path,
+    }
+}
+
+/// Turn serde's wording into the profile's: keys, not fields; full key paths; the bad
+/// value's source text for type errors.
+fn field_error(
+    text: &str,
+    key: &str,
+    span: Option<Range<usize>>,
+    message: &str,
+    path: PathBuf,
+) -> ProfileError {
+    let top = key == ".";
+    let mut key = if top { String::new() } else { key.to_string() };
+    let mut line = span.clone().map(|s| line_of(text, s.start));
+    let mut value = None;
+    let message = one_line(message);
+    let message = if let Some((name, tail)) = backticked_after(&message, "unknown field ") {
+        // Inside a flattened table the path may stop at the table: add the key.
+        if !key.ends_with(name) {
+            key = join(&key, name);
+        }
+        format!("unknown key{tail}")
+    } else if let Some((name, tail)) = backticked_after(&message, "key ") {
+        // From `tagged`: a key another kind uses. The span is its table; point at the key.
+        key = join(&key, name);
+        if let Some(l) = span.as_ref().and_then(|s| key_line(text, s.start, name)) {
+            line = Some(l);
+        }
+        tail.trim().to_string()
+    } else if let Some((name, tail)) = backticked_after(&message, "missing key ") {
+        // From `tagged`: a key this kind needs.
+        key = join(&key, name);
+        format!("missing;{}", tail.trim_start_matches(','))
+    } else if let Some((name, _)) = backticked_after(&message, "missing field ") {
+        key = join(&key, name);
+        if top {
+            // The span of a missing top-level key is the whole file: no useful line.
+            line = None;
+        }
+        "missing; this key is required".to_string()
+    } else {
+        if ["invalid type", "invalid value", "invalid length"]
+            .iter()
+            .any(|p| message.starts_with(p))
+        {
+            // The value's own text; inside a `kind` table the span may be the table
+            // header, which is no value.
+            if let Some(s) = span.filter(|s| is_value(text, s)) {
+                value = text.get(s).map(|v| truncate(&one_line(v), 60));
+            }
+        }
+        plain_words(&message)
+    };
+    ProfileError::Field {
+        path,
+        line,
+        key: if key.is_empty() { "(top level)".into() } else { key },
+        value,
+        message,
+    }
+}
+
+/// The line of `name = ...` in the table that starts at `from`.
+fn key_line(text: &str, from: usize, name: &str) -> Option<usize> {
+    let first = line_of(text, from);
+    text.lines()
+        .enumerate()
+        .skip(first)
+        .take_while(|(_, l)| !l.trim_start().starts_with('['))
+        .find(|(_, l)| {
+            l.trim_start()
+                .strip_prefix(name)
+                .is_some_and(|rest| rest.trim_start().starts_with('='))
+        })
+        .map(|(i, _)| i + 1)
+}
+
+/// A value has its key before it on the line; a table header starts its line.
+fn is_value(text: &str, span: &Range<usize>) -> bool {
+    let before = text.get(..span.start).unwrap_or_default();
+    let line = before.rsplit('\n').next().unwrap_or_default();
+    !span.is_empty() && !line.trim().is_empty()
+}
+
+/// `prefix` then a backticked name: the name and the rest of the message.
+fn backticked_after<'a>(message: &'a str, prefix: &str) -> Option<(&'a str, &'a str)> {
+    let rest = message.strip_prefix(prefix)?.strip_prefix('`')?;
+    let end = rest.find('`')?;
+    Some((&rest[..end], &rest[end + 1..]))
+}
+
+fn join(key: &str, name: &str) -> String {
+    if key.is_empty() {
+        name.to_string()
+    } else {
+        format!("{key}.{name}")
+    }
+}
+
+/// Serde speaks Rust; a profile speaks TOML.
+fn plain_words(message: &str) -> String {
+    message
+        .replace("invalid type: map", "invalid type: table")
+        .replace("invalid type: sequence", "invalid type: array")
+        .replace("expected f64", "expected a number")
+        .replace("expected u32", "expected a whole number >= 0")
+        .replace("expected u64", "expected a whole number >= 0")
+}
+
+fn truncate(s: &str, max_chars: usize) -> String {
+    if s.chars().count() <= max_chars {
+        s.to_string()
+    } else {
+        let mut t: String = s.chars().take(max_chars).collect();
+        t.push('…');
+        t
+    }
 }
 
 fn one_line(s: &str) -> String {

@@ -6,11 +6,33 @@ use super::{Environment, Gains, Profile, Servo, StiffnessSchedule, MAX_DELAY_PER
 
 type Check = Result<(), Invalid>;
 
+/// A number as a profile would spell it: `nan`, `inf`, `1e6`, `0.005`.
+struct Num(f64);
+
+impl std::fmt::Display for Num {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let v = self.0;
+        if v.is_nan() {
+            f.write_str("nan")
+        } else if v.is_infinite() {
+            f.write_str(if v > 0.0 { "inf" } else { "-inf" })
+        } else if v == 0.0 || (1e-3..1e6).contains(&v.abs()) {
+            write!(f, "{v}")
+        } else {
+            write!(f, "{v:e}")
+        }
+    }
+}
+
+fn pair(r: [f64; 2]) -> String {
+    format!("[{}, {}]", Num(r[0]), Num(r[1]))
+}
+
 fn finite(key: &str, v: f64) -> Check {
     if v.is_finite() {
         Ok(())
     } else {
-        Err(Invalid::new(key, v, "must be a finite number"))
+        Err(Invalid::new(key, Num(v), "must be a finite number"))
     }
 }
 
@@ -19,7 +41,7 @@ fn positive(key: &str, v: f64) -> Check {
     if v > 0.0 {
         Ok(())
     } else {
-        Err(Invalid::new(key, v, "must be > 0"))
+        Err(Invalid::new(key, Num(v), "must be > 0"))
     }
 }
 
@@ -28,32 +50,30 @@ fn non_negative(key: &str, v: f64) -> Check {
     if v >= 0.0 {
         Ok(())
     } else {
-        Err(Invalid::new(key, v, "must be >= 0"))
+        Err(Invalid::new(key, Num(v), "must be >= 0"))
     }
 }
 
 fn range(key: &str, r: [f64; 2]) -> Check {
-    finite(key, r[0])?;
-    finite(key, r[1])?;
+    if !(r[0].is_finite() && r[1].is_finite()) {
+        return Err(Invalid::new(key, pair(r), "must be finite numbers"));
+    }
     if r[0] < r[1] {
         Ok(())
     } else {
-        Err(Invalid::new(
-            key,
-            format!("[{}, {}]", r[0], r[1]),
-            "needs low < high",
-        ))
+        Err(Invalid::new(key, pair(r), "needs low < high"))
     }
 }
 
-fn inside(key: &str, v: f64, r: [f64; 2], what: &str) -> Check {
+/// `r` must contain the value of `what_key`.
+fn inside(key: &str, r: [f64; 2], what_key: &str, v: f64) -> Check {
     if v >= r[0] && v <= r[1] {
         Ok(())
     } else {
         Err(Invalid::new(
             key,
-            format!("[{}, {}]", r[0], r[1]),
-            format!("excludes {what} {v}"),
+            pair(r),
+            format!("excludes {what_key} = {}", Num(v)),
         ))
     }
 }
@@ -86,21 +106,32 @@ impl Profile {
         let c = &self.control;
         positive("control.period_s", c.period_s)?;
         if c.period_s > 1.0 {
-            return Err(Invalid::new("control.period_s", c.period_s, "must be <= 1 s"));
+            return Err(Invalid::new("control.period_s", Num(c.period_s), "must be <= 1 s"));
         }
         check_gains(&c.gains)?;
         range("control.k_hat_range_n_per_m", c.k_hat_range_n_per_m)?;
-        positive("control.k_hat_range_n_per_m", c.k_hat_range_n_per_m[0])?;
+        if c.k_hat_range_n_per_m[0] <= 0.0 {
+            return Err(Invalid::new(
+                "control.k_hat_range_n_per_m",
+                pair(c.k_hat_range_n_per_m),
+                "the lower end must be > 0: x_d = x̂_e - f_d / k̂_e needs k̂_e > 0",
+            ));
+        }
         positive("control.k_hat0_n_per_m", c.k_hat0_n_per_m)?;
         inside(
             "control.k_hat_range_n_per_m",
-            c.k_hat0_n_per_m,
             c.k_hat_range_n_per_m,
-            "k_hat0_n_per_m",
+            "control.k_hat0_n_per_m",
+            c.k_hat0_n_per_m,
         )?;
         range("control.x_hat_range_m", c.x_hat_range_m)?;
         finite("control.x_hat0_m", c.x_hat0_m)?;
-        inside("control.x_hat_range_m", c.x_hat0_m, c.x_hat_range_m, "x_hat0_m")?;
+        inside(
+            "control.x_hat_range_m",
+            c.x_hat_range_m,
+            "control.x_hat0_m",
+            c.x_hat0_m,
+        )?;
         if let Some(x) = c.ac_x_d_m {
             finite("control.ac_x_d_m", x)?;
         }
@@ -110,13 +141,17 @@ impl Profile {
             if hz >= nyquist {
                 return Err(Invalid::new(
                     "control.de_f_cutoff_hz",
-                    hz,
-                    format!("must be below the Nyquist rate {nyquist} Hz"),
+                    Num(hz),
+                    format!(
+                        "must be below the Nyquist rate 1/(2 control.period_s) = {} Hz",
+                        Num(nyquist)
+                    ),
                 ));
             }
         }
 
-        positive("set_point.f_d_n", self.set_point.f_d_n)?;
+        let f_d = self.set_point.f_d_n;
+        positive("set_point.f_d_n", f_d)?;
         if let Some(r) = self.set_point.f_d_rate_n_per_s {
             positive("set_point.f_d_rate_n_per_s", r)?;
         }
@@ -126,12 +161,63 @@ impl Profile {
             finite("start.safe_x_m", s)?;
         }
         positive("start.retract_speed_m_per_s", self.start.retract_speed_m_per_s)?;
+        // The key that sets the retract height, for messages.
+        let safe_key = if self.start.safe_x_m.is_some() {
+            "start.safe_x_m"
+        } else {
+            "the safe height (start.x_m)"
+        };
 
+        self.validate_limits(safe_key)?;
+
+        let p = &self.phase;
+        positive("phase.contact_n", p.contact_n)?;
+        if p.contact_n >= f_d {
+            return Err(Invalid::new(
+                "phase.contact_n",
+                Num(p.contact_n),
+                format!("must be below set_point.f_d_n = {}, or contact is never seen", Num(f_d)),
+            ));
+        }
+        non_negative("phase.release_n", p.release_n)?;
+        if p.release_n > p.contact_n {
+            return Err(Invalid::new(
+                "phase.release_n",
+                Num(p.release_n),
+                format!("must be <= phase.contact_n = {}", Num(p.contact_n)),
+            ));
+        }
+        positive("phase.band_frac", p.band_frac)?;
+        if p.band_frac >= 1.0 {
+            return Err(Invalid::new("phase.band_frac", Num(p.band_frac), "must be < 1"));
+        }
+        non_negative("phase.dwell_s", p.dwell_s)?;
+        non_negative("phase.release_dwell_s", p.release_dwell_s)?;
+
+        let m = &self.metrics;
+        range("metrics.window", m.window)?;
+        if m.window[0] < 0.0 {
+            return Err(Invalid::new("metrics.window", pair(m.window), "must start at t >= 0"));
+        }
+        positive("metrics.duration_s", m.duration_s)?;
+        if m.window[1] > m.duration_s {
+            return Err(Invalid::new(
+                "metrics.window",
+                pair(m.window),
+                format!("ends after metrics.duration_s = {}", Num(m.duration_s)),
+            ));
+        }
+
+        self.validate_sim()
+    }
+
+    fn validate_limits(&self, safe_key: &str) -> Check {
         let l = &self.limits;
+        let f_d = self.set_point.f_d_n;
         if let Some(b) = l.box_m {
             range("limits.box_m", b)?;
-            inside("limits.box_m", self.start.x_m, b, "the start position start.x_m")?;
-            inside("limits.box_m", self.safe_x_m(), b, "the safe height")?;
+            inside("limits.box_m", b, "start.x_m", self.start.x_m)?;
+            inside("limits.box_m", b, safe_key, self.safe_x_m())?;
         }
         if let Some(v) = l.v_max_m_per_s {
             positive("limits.v_max_m_per_s", v)?;
@@ -141,57 +227,45 @@ impl Profile {
         }
         if let Some(f) = l.force_max_n {
             positive("limits.force_max_n", f)?;
-            if f <= self.set_point.f_d_n {
+            if f <= f_d {
                 return Err(Invalid::new(
                     "limits.force_max_n",
-                    f,
-                    format!("must exceed set_point.f_d_n = {}", self.set_point.f_d_n),
+                    Num(f),
+                    format!("must exceed set_point.f_d_n = {}", Num(f_d)),
                 ));
             }
         }
         if let Some(r) = l.sensor_range_n {
             positive("limits.sensor_range_n", r)?;
+            // A reading past the range is bad feedback (hold), so a force limit beyond it
+            // could never trip and retract.
+            let (what, below) = match l.force_max_n {
+                Some(f) => ("limits.force_max_n", f),
+                None => ("set_point.f_d_n", f_d),
+            };
+            if r <= below {
+                return Err(Invalid::new(
+                    "limits.sensor_range_n",
+                    Num(r),
+                    format!("must exceed {what} = {}", Num(below)),
+                ));
+            }
         }
         if let Some(r) = l.position_range_m {
             range("limits.position_range_m", r)?;
-            inside(
-                "limits.position_range_m",
-                self.start.x_m,
-                r,
-                "the start position start.x_m",
-            )?;
+            inside("limits.position_range_m", r, "start.x_m", self.start.x_m)?;
+            inside("limits.position_range_m", r, safe_key, self.safe_x_m())?;
         }
-
-        let p = &self.phase;
-        positive("phase.contact_n", p.contact_n)?;
-        non_negative("phase.release_n", p.release_n)?;
-        if p.release_n > p.contact_n {
-            return Err(Invalid::new(
-                "phase.release_n",
-                p.release_n,
-                format!("must be <= phase.contact_n = {}", p.contact_n),
-            ));
-        }
-        positive("phase.band_frac", p.band_frac)?;
-        if p.band_frac >= 1.0 {
-            return Err(Invalid::new("phase.band_frac", p.band_frac, "must be < 1"));
-        }
-        non_negative("phase.dwell_s", p.dwell_s)?;
-        non_negative("phase.release_dwell_s", p.release_dwell_s)?;
-
-        let m = &self.metrics;
-        non_negative("metrics.window", m.window[0])?;
-        range("metrics.window", m.window)?;
-        positive("metrics.duration_s", m.duration_s)?;
-
-        self.validate_sim()
+        Ok(())
     }
 
     fn validate_sim(&self) -> Check {
         let s = &self.sim;
         finite("sim.x_e_m", s.x_e_m)?;
         match &s.stiffness {
-            StiffnessSchedule::Constant { k_n_per_m } => positive("sim.stiffness.k_n_per_m", *k_n_per_m)?,
+            StiffnessSchedule::Constant { k_n_per_m } => {
+                positive("sim.stiffness.k_n_per_m", *k_n_per_m)?
+            }
             StiffnessSchedule::Sinusoid {
                 k0_n_per_m,
                 amplitude_n_per_m,
@@ -203,25 +277,39 @@ impl Profile {
                 if amplitude_n_per_m.abs() >= *k0_n_per_m {
                     return Err(Invalid::new(
                         "sim.stiffness.amplitude_n_per_m",
-                        amplitude_n_per_m,
-                        "must be smaller than k0_n_per_m, or the spring goes non-positive",
+                        Num(*amplitude_n_per_m),
+                        format!(
+                            "must be smaller than sim.stiffness.k0_n_per_m = {}, or k_e reaches 0",
+                            Num(*k0_n_per_m)
+                        ),
                     ));
                 }
             }
             StiffnessSchedule::Steps { k0_n_per_m, steps } => {
                 positive("sim.stiffness.k0_n_per_m", *k0_n_per_m)?;
                 let mut last_t = f64::NEG_INFINITY;
-                for (i, [t, k]) in steps.iter().copied().enumerate() {
+                for (i, step) in steps.iter().copied().enumerate() {
                     let key = format!("sim.stiffness.steps[{i}]");
-                    non_negative(&key, t)?;
-                    positive(&key, k)?;
+                    let [t, k] = step;
+                    if !(t.is_finite() && t >= 0.0 && k.is_finite() && k > 0.0) {
+                        return Err(Invalid::new(key, pair(step), "needs [time >= 0 s, k > 0 N/m]"));
+                    }
                     if t <= last_t {
-                        return Err(Invalid::new(key, t, "step times must increase"));
+                        return Err(Invalid::new(
+                            key,
+                            pair(step),
+                            format!("step times must increase: the step before is at {} s", Num(last_t)),
+                        ));
                     }
                     last_t = t;
                 }
             }
         }
+        // Before the plate and servo checks, which divide by it.
+        if !(1..=1000).contains(&s.substeps) {
+            return Err(Invalid::new("sim.substeps", s.substeps, "must be 1 to 1000"));
+        }
+        let h = self.control.period_s / f64::from(s.substeps);
         if let Environment::SpringPlate {
             plate_mass_kg,
             plate_damping_n_s_per_m,
@@ -241,9 +329,11 @@ impl Profile {
                 "sim.environment.contact_damping_n_s_per_m",
                 contact_damping_n_s_per_m,
             )?;
-            // Explicit integration of the stiff contact needs ω·h well below 1.
-            let omega = ((contact_stiffness_n_per_m + s.stiffness.max_n_per_m()) / plate_mass_kg).sqrt();
-            let wh = omega * self.control.period_s / f64::from(s.substeps.max(1));
+            // Explicit integration of the stiff contact needs ω·h well below 1, and the
+            // damping c·h/m below 2 (with margin).
+            let omega =
+                ((contact_stiffness_n_per_m + s.stiffness.max_n_per_m()) / plate_mass_kg).sqrt();
+            let wh = omega * h;
             if wh > 0.3 {
                 return Err(Invalid::new(
                     "sim.substeps",
@@ -251,9 +341,14 @@ impl Profile {
                     format!("too few for this plate: ω·h = {wh:.2} > 0.3; raise it or soften the contact"),
                 ));
             }
-        }
-        if !(1..=1000).contains(&s.substeps) {
-            return Err(Invalid::new("sim.substeps", s.substeps, "must be 1 to 1000"));
+            let ch = (plate_damping_n_s_per_m + contact_damping_n_s_per_m) * h / plate_mass_kg;
+            if ch > 1.0 {
+                return Err(Invalid::new(
+                    "sim.substeps",
+                    s.substeps,
+                    format!("too few for this plate's damping: c·h/m = {ch:.2} > 1; raise it or lower the damping"),
+                ));
+            }
         }
         let delay = match s.servo {
             Servo::Ideal { delay_periods } => delay_periods,
@@ -264,12 +359,11 @@ impl Profile {
             } => {
                 positive("sim.servo.bandwidth_hz", bandwidth_hz)?;
                 positive("sim.servo.damping_ratio", damping_ratio)?;
-                let wh = 2.0 * std::f64::consts::PI * bandwidth_hz * self.control.period_s
-                    / f64::from(s.substeps.max(1));
+                let wh = 2.0 * std::f64::consts::PI * bandwidth_hz * h;
                 if wh > 0.3 {
                     return Err(Invalid::new(
                         "sim.servo.bandwidth_hz",
-                        bandwidth_hz,
+                        Num(bandwidth_hz),
                         format!("too fast for sim.substeps = {}: ω·h = {wh:.2} > 0.3", s.substeps),
                     ));
                 }
@@ -289,5 +383,27 @@ impl Profile {
             positive("sim.sensor.cutoff_hz", hz)?;
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Num;
+
+    #[test]
+    fn numbers_print_as_a_profile_spells_them() {
+        let cases = [
+            (0.0, "0"),
+            (0.005, "0.005"),
+            (-0.25, "-0.25"),
+            (1500.0, "1500"),
+            (1e6, "1e6"),
+            (-1e-4, "-1e-4"),
+            (f64::NAN, "nan"),
+            (f64::NEG_INFINITY, "-inf"),
+        ];
+        for (v, s) in cases {
+            assert_eq!(Num(v).to_string(), s);
+        }
     }
 }
