@@ -238,7 +238,11 @@ impl SimParams {
 
 // Read through a flat table (see `tagged`) so that errors keep their key and line.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "kind", rename_all = "snake_case", try_from = "tagged::EnvironmentTable")]
+#[serde(
+    tag = "kind",
+    rename_all = "snake_case",
+    try_from = "tagged::EnvironmentTable"
+)]
 pub enum Environment {
     /// The paper's massless spring: `f = k_e (x_e − x)` while `x < x_e`.
     Ideal,

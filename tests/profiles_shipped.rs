@@ -57,7 +57,15 @@ fn assert_table_1(p: &Profile) {
     let c = &p.control;
     let g = &c.gains;
     assert_eq!(
-        (g.m_kg, g.b_n_s_per_m, g.k_n_per_m, g.k_p, g.k_d_s, g.alpha, g.beta),
+        (
+            g.m_kg,
+            g.b_n_s_per_m,
+            g.k_n_per_m,
+            g.k_p,
+            g.k_d_s,
+            g.alpha,
+            g.beta
+        ),
         (5.0, 600.0, 1000.0, 3.0, 0.1, 1.0, 1.0),
         "{}",
         p.name
@@ -74,7 +82,12 @@ fn assert_table_1(p: &Profile) {
     assert_eq!(p.sim.sensor.noise_n, 1e-4);
     assert_eq!(p.sim.sensor.bias_n, 0.0);
     assert_eq!(p.sim.sensor.cutoff_hz, None);
-    assert_eq!(p.limits, profile::Limits::default(), "{}: the paper has no limits", p.name);
+    assert_eq!(
+        p.limits,
+        profile::Limits::default(),
+        "{}: the paper has no limits",
+        p.name
+    );
     assert_eq!(p.set_point.f_d_rate_n_per_s, None);
     assert_eq!(p.metrics.window, [10.0, 20.0]);
     assert_eq!(p.metrics.duration_s, 20.0);
@@ -130,7 +143,15 @@ fn paper_experiment_matches_table_2() {
     let c = &p.control;
     let g = &c.gains;
     assert_eq!(
-        (g.m_kg, g.b_n_s_per_m, g.k_n_per_m, g.k_p, g.k_d_s, g.alpha, g.beta),
+        (
+            g.m_kg,
+            g.b_n_s_per_m,
+            g.k_n_per_m,
+            g.k_p,
+            g.k_d_s,
+            g.alpha,
+            g.beta
+        ),
         (5.0, 600.0, 1500.0, 5.0, 0.2, 1.0, 1.0)
     );
     assert_eq!(c.period_s, 0.005);
@@ -161,4 +182,18 @@ fn spring_plate_has_limits_on() {
     assert!(p.set_point.f_d_rate_n_per_s.is_some());
     assert!(p.control.de_f_cutoff_hz.is_some());
     assert!(p.sim.sensor.cutoff_hz.is_some());
+}
+
+#[test]
+fn shipped_profiles_round_trip_through_toml_and_json() {
+    // Logs and the console write profiles back out; what they write must read back in.
+    for path in shipped() {
+        let (p, _) = profile::load(&path).unwrap_or_else(|e| panic!("{e}"));
+        let text = toml::to_string(&p).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        let back = profile::parse(&text, &path).unwrap_or_else(|e| panic!("{e}\n{text}"));
+        assert_eq!(back, p, "{}", path.display());
+        let json = serde_json::to_string(&p).expect("profile to JSON");
+        let back: Profile = serde_json::from_str(&json).expect("profile from JSON");
+        assert_eq!(back, p, "{}", path.display());
+    }
 }

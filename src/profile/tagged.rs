@@ -120,10 +120,7 @@ impl TryFrom<StiffnessTable> for StiffnessSchedule {
                 let k = "sinusoid";
                 reject_unused(
                     k,
-                    &[
-                        ("k_n_per_m", t.k_n_per_m.is_some()),
-                        ("steps", t.steps.is_some()),
-                    ],
+                    &[("k_n_per_m", t.k_n_per_m.is_some()), ("steps", t.steps.is_some())],
                 )?;
                 Ok(StiffnessSchedule::Sinusoid {
                     k0_n_per_m: required(k, "k0_n_per_m", t.k0_n_per_m)?,

@@ -106,7 +106,11 @@ impl Profile {
         let c = &self.control;
         positive("control.period_s", c.period_s)?;
         if c.period_s > 1.0 {
-            return Err(Invalid::new("control.period_s", Num(c.period_s), "must be <= 1 s"));
+            return Err(Invalid::new(
+                "control.period_s",
+                Num(c.period_s),
+                "must be <= 1 s",
+            ));
         }
         check_gains(&c.gains)?;
         range("control.k_hat_range_n_per_m", c.k_hat_range_n_per_m)?;
@@ -114,7 +118,7 @@ impl Profile {
             return Err(Invalid::new(
                 "control.k_hat_range_n_per_m",
                 pair(c.k_hat_range_n_per_m),
-                "the lower end must be > 0: x_d = x̂_e - f_d / k̂_e needs k̂_e > 0",
+                "the lower end must be > 0: x_d = x̂_e - f_d / k̂_e divides by k̂_e",
             ));
         }
         positive("control.k_hat0_n_per_m", c.k_hat0_n_per_m)?;
@@ -176,7 +180,10 @@ impl Profile {
             return Err(Invalid::new(
                 "phase.contact_n",
                 Num(p.contact_n),
-                format!("must be below set_point.f_d_n = {}, or contact is never seen", Num(f_d)),
+                format!(
+                    "must be below set_point.f_d_n = {}, or contact is never seen",
+                    Num(f_d)
+                ),
             ));
         }
         non_negative("phase.release_n", p.release_n)?;
@@ -197,7 +204,11 @@ impl Profile {
         let m = &self.metrics;
         range("metrics.window", m.window)?;
         if m.window[0] < 0.0 {
-            return Err(Invalid::new("metrics.window", pair(m.window), "must start at t >= 0"));
+            return Err(Invalid::new(
+                "metrics.window",
+                pair(m.window),
+                "must start at t >= 0",
+            ));
         }
         positive("metrics.duration_s", m.duration_s)?;
         if m.window[1] > m.duration_s {
@@ -263,9 +274,7 @@ impl Profile {
         let s = &self.sim;
         finite("sim.x_e_m", s.x_e_m)?;
         match &s.stiffness {
-            StiffnessSchedule::Constant { k_n_per_m } => {
-                positive("sim.stiffness.k_n_per_m", *k_n_per_m)?
-            }
+            StiffnessSchedule::Constant { k_n_per_m } => positive("sim.stiffness.k_n_per_m", *k_n_per_m)?,
             StiffnessSchedule::Sinusoid {
                 k0_n_per_m,
                 amplitude_n_per_m,
@@ -298,7 +307,10 @@ impl Profile {
                         return Err(Invalid::new(
                             key,
                             pair(step),
-                            format!("step times must increase: the step before is at {} s", Num(last_t)),
+                            format!(
+                                "step times must increase: the step before is at {} s",
+                                Num(last_t)
+                            ),
                         ));
                     }
                     last_t = t;
@@ -331,8 +343,7 @@ impl Profile {
             )?;
             // Explicit integration of the stiff contact needs ω·h well below 1, and the
             // damping c·h/m below 2 (with margin).
-            let omega =
-                ((contact_stiffness_n_per_m + s.stiffness.max_n_per_m()) / plate_mass_kg).sqrt();
+            let omega = ((contact_stiffness_n_per_m + s.stiffness.max_n_per_m()) / plate_mass_kg).sqrt();
             let wh = omega * h;
             if wh > 0.3 {
                 return Err(Invalid::new(
