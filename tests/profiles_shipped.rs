@@ -30,7 +30,17 @@ fn load(name: &str) -> Profile {
 #[test]
 fn every_shipped_profile_loads() {
     let all = shipped();
-    assert!(all.len() >= 7, "expected the shipped profiles, found {all:?}");
+    for name in [
+        "paper-s1",
+        "paper-s2",
+        "paper-s3",
+        "paper-s4",
+        "paper-experiment",
+        "spring-plate",
+    ] {
+        let path = profiles_dir().join(format!("{name}.toml"));
+        assert!(all.contains(&path), "{} is missing", path.display());
+    }
     for path in all {
         let (p, text) = profile::load(&path).unwrap_or_else(|e| panic!("{e}"));
         // The file name is the profile's name, so logs and files match up.
@@ -172,4 +182,18 @@ fn spring_plate_has_limits_on() {
     assert!(p.set_point.f_d_rate_n_per_s.is_some());
     assert!(p.control.de_f_cutoff_hz.is_some());
     assert!(p.sim.sensor.cutoff_hz.is_some());
+}
+
+#[test]
+fn shipped_profiles_round_trip_through_toml_and_json() {
+    // Logs and the console write profiles back out; what they write must read back in.
+    for path in shipped() {
+        let (p, _) = profile::load(&path).unwrap_or_else(|e| panic!("{e}"));
+        let text = toml::to_string(&p).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        let back = profile::parse(&text, &path).unwrap_or_else(|e| panic!("{e}\n{text}"));
+        assert_eq!(back, p, "{}", path.display());
+        let json = serde_json::to_string(&p).expect("profile to JSON");
+        let back: Profile = serde_json::from_str(&json).expect("profile from JSON");
+        assert_eq!(back, p, "{}", path.display());
+    }
 }
