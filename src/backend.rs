@@ -17,6 +17,9 @@ pub trait Backend: Send {
     fn read(&mut self) -> Result<Option<Feedback>, BackendError>;
     /// The position command for the coming period.
     fn write(&mut self, x_c_m: f64) -> Result<(), BackendError>;
+    /// Leave the cell safe at the end of a run (a real cell: stop the drives holding).
+    /// Implementors also make `Drop` safe, for a control thread that panicked.
+    fn shutdown(&mut self) {}
 }
 
 impl Backend for Simulator {

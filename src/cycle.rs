@@ -222,7 +222,9 @@ pub struct Cycle {
     /// Wake-up time minus the period's deadline (0 at fast pace).
     #[serde(with = "json_f64")]
     pub period_error_us: f64,
-    /// Time spent computing this period.
+    /// Time spent computing this period (feedback read to command written).
     #[serde(with = "json_f64")]
     pub compute_us: f64,
+    /// Periods the log ring has dropped since the run's start (realtime only).
+    pub dropped: u64,
 }

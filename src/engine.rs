@@ -4,6 +4,8 @@
 pub mod command;
 pub mod control_loop;
 pub mod pacer;
+pub mod rt;
+pub mod signals;
 pub mod sink;
 
 use std::thread;
@@ -39,6 +41,32 @@ pub struct RunSpec {
     pub script: Vec<Scheduled>,
     /// Wall-clock epoch of the run's start, for log times.
     pub start_epoch_ns: u64,
+    /// SCHED_FIFO, mlockall, CPU pinning for the control thread.
+    pub rt: rt::RtSettings,
+    /// Live operator commands (the console).
+    pub commands: Option<rtrb::Consumer<Command>>,
+    /// Rings to viewers (the console): they get every record, or lose some if they lag.
+    pub viewers: Vec<rtrb::Producer<Record>>,
+    /// Stop on SIGINT/SIGTERM (see `signals::install`).
+    pub watch_signals: bool,
+}
+
+impl RunSpec {
+    /// A run with no live commands, viewers, signals or real-time settings.
+    pub fn new(core: ControlCore, backend: Box<dyn Backend>, pace: Pace, periods: Option<u64>) -> Self {
+        RunSpec {
+            core,
+            backend,
+            pace,
+            periods,
+            script: Vec::new(),
+            start_epoch_ns: 0,
+            rt: rt::RtSettings::default(),
+            commands: None,
+            viewers: Vec::new(),
+            watch_signals: false,
+        }
+    }
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -71,10 +99,13 @@ fn drain<S: Sink>(consumer: &mut rtrb::Consumer<Record>, sink: &mut S, error: &m
     let mut got = false;
     while let Ok(r) = consumer.pop() {
         got = true;
-        // After a sink failure keep draining, so that the loop never waits on a dead log.
+        // After a sink failure (an error or a panic) keep draining, so that the loop
+        // never waits on a dead log.
         if error.is_none() {
-            if let Err(e) = sink.record(&r) {
-                *error = Some(e);
+            match std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| sink.record(&r))) {
+                Ok(Ok(())) => {}
+                Ok(Err(e)) => *error = Some(e),
+                Err(p) => *error = Some(format!("the log writer panicked: {}", panic_text(p))),
             }
         }
     }

@@ -92,14 +92,10 @@ pub fn run(opts: &Options, profile: Profile, text: &str) -> anyhow::Result<Repor
     let backend_name = "sim";
     let mut script = opts.script.clone();
     script.sort_by(|a, b| a.t_s.total_cmp(&b.t_s));
-    let spec = RunSpec {
-        core,
-        backend,
-        pace: opts.pace,
-        periods: Some(periods),
-        script,
-        start_epoch_ns,
-    };
+    let mut spec = RunSpec::new(core, backend, opts.pace, Some(periods));
+    spec.script = script;
+    spec.start_epoch_ns = start_epoch_ns;
+    spec.watch_signals = true;
     let metrics = MetricsAccumulator::new(
         profile.metrics.window,
         profile.phase.band_frac,

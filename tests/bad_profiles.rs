@@ -96,7 +96,7 @@ fn check_profile(path: &Path) -> std::process::Output {
 }
 
 #[test]
-#[ignore = "needs the CLI"]
+
 fn the_cli_refuses_every_bad_profile_with_exit_2_and_one_line() {
     let mut failures = Vec::new();
     for (path, expect) in cases() {
@@ -121,7 +121,7 @@ fn the_cli_refuses_every_bad_profile_with_exit_2_and_one_line() {
 }
 
 #[test]
-#[ignore = "needs the CLI"]
+
 fn the_cli_accepts_a_shipped_profile() {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("profiles/paper-s1.toml");
     let out = check_profile(&path);

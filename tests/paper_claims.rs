@@ -19,14 +19,13 @@ fn profile(name: &str) -> Profile {
 fn run(p: &Profile, controller: ControllerKind) -> Metrics {
     let mut p = p.clone();
     p.control.controller = controller;
-    let spec = RunSpec {
-        core: ControlCore::new(&p, Mode::Run),
-        backend: Box::new(Simulator::new(&p)),
-        pace: Pace::Fast,
-        periods: Some((p.metrics.duration_s / p.control.period_s).round() as u64),
-        script: vec![],
-        start_epoch_ns: 0,
-    };
+    let periods = Some((p.metrics.duration_s / p.control.period_s).round() as u64);
+    let spec = RunSpec::new(
+        ControlCore::new(&p, Mode::Run),
+        Box::new(Simulator::new(&p)),
+        Pace::Fast,
+        periods,
+    );
     let acc = MetricsAccumulator::new(p.metrics.window, p.phase.band_frac, p.control.period_s);
     engine::run(spec, RunSink::new(acc, NoStore))
         .unwrap()

@@ -15,14 +15,13 @@ use saac_console::sim::Simulator;
 fn rust_metrics(path: &Path, c: ControllerKind) -> Metrics {
     let mut p = profile::load(path).unwrap().0;
     p.control.controller = c;
-    let spec = RunSpec {
-        core: ControlCore::new(&p, Mode::Run),
-        backend: Box::new(Simulator::new(&p)),
-        pace: Pace::Fast,
-        periods: Some((p.metrics.duration_s / p.control.period_s).round() as u64),
-        script: vec![],
-        start_epoch_ns: 0,
-    };
+    let periods = Some((p.metrics.duration_s / p.control.period_s).round() as u64);
+    let spec = RunSpec::new(
+        ControlCore::new(&p, Mode::Run),
+        Box::new(Simulator::new(&p)),
+        Pace::Fast,
+        periods,
+    );
     let acc = MetricsAccumulator::new(p.metrics.window, p.phase.band_frac, p.control.period_s);
     engine::run(spec, RunSink::new(acc, NoStore))
         .unwrap()

@@ -374,6 +374,7 @@ impl ControlCore {
             limited,
             period_error_us: 0.0,
             compute_us: 0.0,
+            dropped: 0,
         };
         self.n += 1;
         cycle

@@ -4,7 +4,7 @@
 
 use super::command::Command;
 use super::pacer::{monotonic_ns, Pace, Pacer};
-use super::{Record, RunSpec};
+use super::{rt, signals, Record, RunSpec};
 use crate::control::{ControlCore, CoreCommand, Feedback};
 use crate::cycle::Faults;
 use crate::event::{Event, EventKind};
@@ -13,72 +13,84 @@ use crate::event::{Event, EventKind};
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct LoopStats {
     pub periods: u64,
-    /// Records the hand-off ring could not take (realtime only; fast pace waits instead).
+    /// Records the log ring could not take (realtime only; fast pace waits instead).
     pub dropped: u64,
+    /// Records the viewer rings could not take, summed over viewers.
+    pub viewer_dropped: u64,
+    /// The run ended on a Stop command or a signal, not on its period count.
     pub stopped: bool,
+    /// The signal that stopped it, if any.
+    pub signal: Option<i32>,
 }
 
 /// Periods without fresh feedback before the loop holds.
 pub const STALE_LIMIT_PERIODS: u32 = 4;
+/// Missed deadlines within the last 64 periods that make a burst (then: hold).
+pub const MISSED_BURST: u32 = 3;
+/// Commands taken from the ring in one period at the most, so a flood cannot stall it.
+const MAX_COMMANDS_PER_PERIOD: usize = 16;
 
 struct Out {
-    producer: rtrb::Producer<Record>,
+    log: rtrb::Producer<Record>,
+    viewers: Vec<rtrb::Producer<Record>>,
     pace: Pace,
     dropped: u64,
+    viewer_dropped: u64,
 }
 
 impl Out {
     fn push(&mut self, mut r: Record) {
         loop {
-            match self.producer.push(r) {
-                Ok(()) => return,
+            match self.log.push(r) {
+                Ok(()) => break,
                 Err(rtrb::PushError::Full(back)) => {
                     // Simulated time can wait for the log; real time cannot.
-                    if self.pace == Pace::Realtime || self.producer.is_abandoned() {
+                    if self.pace == Pace::Realtime || self.log.is_abandoned() {
                         self.dropped += 1;
-                        return;
+                        break;
                     }
                     r = back;
                     std::thread::yield_now();
                 }
             }
         }
+        // A viewer that falls behind loses periods, never the loop's time.
+        for v in &mut self.viewers {
+            if v.push(r).is_err() && !v.is_abandoned() {
+                self.viewer_dropped += 1;
+            }
+        }
+    }
+
+    fn event(&mut self, t_s: f64, kind: EventKind, log_time_ns: u64) {
+        self.push(Record::Event {
+            event: Event { t_s, kind },
+            log_time_ns,
+        });
     }
 }
 
+/// Apply one operator command; returns true for Stop.
 fn apply(core: &mut ControlCore, cmd: Command, t_s: f64, log_time_ns: u64, out: &mut Out) -> bool {
     let (name, value) = cmd.describe();
     let result = match cmd {
         Command::Core(c) => core.command(c),
         Command::Gain(g, v) => core.command(CoreCommand::SetGains(g.set(core.gains(), v))),
         Command::Mark(label) => {
-            out.push(Record::Event {
-                event: Event {
-                    t_s,
-                    kind: EventKind::Mark(label),
-                },
-                log_time_ns,
-            });
+            out.event(t_s, EventKind::Mark(label), log_time_ns);
             return false;
         }
-        Command::Stop => {
-            // Stop freezes the arm where it is before the run ends.
-            let _ = core.command(CoreCommand::Hold);
-            Ok(())
-        }
+        Command::Stop => Ok(()),
     };
     let kind = match result {
         Ok(()) => EventKind::Command { name, value },
         Err(_) => EventKind::Refused { name },
     };
-    out.push(Record::Event {
-        event: Event { t_s, kind },
-        log_time_ns,
-    });
+    out.event(t_s, kind, log_time_ns);
     matches!(cmd, Command::Stop)
 }
 
-pub fn run(spec: RunSpec, producer: rtrb::Producer<Record>) -> LoopStats {
+pub fn run(spec: RunSpec, log: rtrb::Producer<Record>) -> LoopStats {
     let RunSpec {
         mut core,
         mut backend,
@@ -86,43 +98,83 @@ pub fn run(spec: RunSpec, producer: rtrb::Producer<Record>) -> LoopStats {
         periods,
         script,
         start_epoch_ns,
+        rt: rt_settings,
+        mut commands,
+        viewers,
+        watch_signals,
     } = spec;
     let period_s = core.period_s();
+    let refused = rt::apply(&rt_settings);
     let pacer = Pacer::new(pace, period_s);
     let mut out = Out {
-        producer,
+        log,
+        viewers,
         pace,
         dropped: 0,
+        viewer_dropped: 0,
     };
+    let log_time = |n: u64, wake_ns: u64| match pace {
+        Pace::Fast => start_epoch_ns + n * pacer.period_ns(),
+        Pace::Realtime => start_epoch_ns + wake_ns.saturating_sub(pacer.start_ns()),
+    };
+    out.event(0.0, EventKind::RunStarted, log_time(0, pacer.start_ns()));
+    for w in refused {
+        out.event(0.0, EventKind::Warning(w), log_time(0, pacer.start_ns()));
+    }
+
     let mut next = 0usize;
     let mut stale = 0u32;
     let mut last_fb = Feedback {
         x_m: core.x_c_m(),
         f_n: 0.0,
     };
-    let mut stopped = false;
+    let mut missed_window = 0u64;
+    let mut stop = false;
+    let mut signal = None;
     let mut n: u64 = 0;
-    let log_time = |n: u64, wake_ns: u64| match pace {
-        Pace::Fast => start_epoch_ns + n * pacer.period_ns(),
-        Pace::Realtime => start_epoch_ns + wake_ns.saturating_sub(pacer.start_ns()),
-    };
-    out.push(Record::Event {
-        event: Event {
-            t_s: 0.0,
-            kind: EventKind::RunStarted,
-        },
-        log_time_ns: log_time(0, pacer.start_ns()),
-    });
 
-    while periods.is_none_or(|p| n < p) && !stopped {
+    while periods.is_none_or(|p| n < p) {
         let (wake_ns, late_ns) = pacer.wait(n);
         let t_s = n as f64 * period_s;
         let log_time_ns = log_time(n, wake_ns);
 
+        // A period that starts more than one period late is a missed deadline.
+        missed_window = (missed_window << 1) | u64::from(late_ns > pacer.period_ns());
+        if missed_window.count_ones() >= MISSED_BURST && !core.faults().contains(Faults::DEADLINE_MISS) {
+            core.raise(Faults::DEADLINE_MISS);
+            let _ = core.command(CoreCommand::Hold);
+        }
+
         // Commands due by now, applied at this period boundary.
         while next < script.len() && script[next].t_s <= t_s + 0.5 * period_s {
-            stopped |= apply(&mut core, script[next].command, t_s, log_time_ns, &mut out);
+            stop |= apply(&mut core, script[next].command, t_s, log_time_ns, &mut out);
             next += 1;
+        }
+        if let Some(ring) = commands.as_mut() {
+            for _ in 0..MAX_COMMANDS_PER_PERIOD {
+                match ring.pop() {
+                    Ok(cmd) => stop |= apply(&mut core, cmd, t_s, log_time_ns, &mut out),
+                    Err(_) => break,
+                }
+            }
+        }
+        if watch_signals && signal.is_none() {
+            if let Some(sig) = signals::requested() {
+                signal = Some(sig);
+                stop = true;
+                out.event(
+                    t_s,
+                    EventKind::Command {
+                        name: signals::name(sig),
+                        value: None,
+                    },
+                    log_time_ns,
+                );
+            }
+        }
+        if stop {
+            // The safe state: the arm stays where it is; this last period commands it.
+            let _ = core.command(CoreCommand::Hold);
         }
 
         let fb = match backend.read() {
@@ -154,20 +206,24 @@ pub fn run(spec: RunSpec, producer: rtrb::Producer<Record>) -> LoopStats {
             cycle.period_error_us = late_ns as f64 / 1e3;
         }
         cycle.compute_us = monotonic_ns().saturating_sub(wake_ns) as f64 / 1e3;
+        cycle.dropped = out.dropped;
         out.push(Record::Cycle { cycle, log_time_ns });
         n += 1;
+        if stop {
+            break;
+        }
     }
-    let end_ns = log_time(n, monotonic_ns());
-    out.push(Record::Event {
-        event: Event {
-            t_s: n as f64 * period_s,
-            kind: EventKind::RunEnded,
-        },
-        log_time_ns: end_ns,
-    });
+    backend.shutdown();
+    out.event(
+        n as f64 * period_s,
+        EventKind::RunEnded,
+        log_time(n, monotonic_ns()),
+    );
     LoopStats {
         periods: n,
         dropped: out.dropped,
-        stopped,
+        viewer_dropped: out.viewer_dropped,
+        stopped: stop,
+        signal,
     }
 }
