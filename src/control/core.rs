@@ -47,7 +47,7 @@ pub enum Refused {
     Invalid(String),
     #[error("faults are latched: clear them first")]
     Faulted,
-    #[error("tare only in free space")]
+    #[error("tare only in free space or before the first start")]
     NotFree,
 }
 
@@ -188,6 +188,9 @@ impl ControlCore {
                     self.mode = Mode::Run;
                     self.x_d_m = self.reference();
                     self.rebase();
+                    // The arm is at rest: a rate left from before a hold would make the
+                    // resume start at the old speed.
+                    self.admittance.de_m_per_s = 0.0;
                 }
             }
             CoreCommand::Hold => self.mode = Mode::Hold,
@@ -223,7 +226,9 @@ impl ControlCore {
                 self.gains = g;
             }
             CoreCommand::Tare(periods) => {
-                if self.phase.phase() != Phase::Free {
+                // Before the first Start the arm has not left the start position, and an
+                // untared bias (a tool's weight) may already look like contact.
+                if self.phase.phase() != Phase::Free && self.mode != Mode::Idle {
                     return Err(Refused::NotFree);
                 }
                 if periods == 0 {
@@ -254,10 +259,11 @@ impl ControlCore {
         self.admittance.e_m = self.x_d_m - self.limiter.last_m();
     }
 
-    /// Check feedback; returns the faults it shows.
+    /// Check feedback; `f_n` is the force after tare. Returns the faults it shows.
     fn check(&self, fb: &Feedback, f_n: f64) -> Faults {
         let mut bad = Faults::NONE;
-        let force_ok = f_n.is_finite() && self.params.sensor_range_n.is_none_or(|r| f_n.abs() <= r);
+        // The range is the sensor's: it applies to the raw reading, not to the tared force.
+        let force_ok = f_n.is_finite() && self.params.sensor_range_n.is_none_or(|r| fb.f_n.abs() <= r);
         if !force_ok {
             bad.insert(Faults::BAD_FORCE);
         }
@@ -287,10 +293,9 @@ impl ControlCore {
         let good = !bad.intersects(Faults::BAD_FORCE.union(Faults::BAD_POSITION));
         if !bad.is_empty() {
             self.faults.insert(bad);
-            // Reactions: an overload backs off; bad data freezes the arm where it is.
-            self.mode = if bad.contains(Faults::FORCE_LIMIT) {
-                Mode::Retract
-            } else if self.mode == Mode::Retract {
+            // Reactions: an overload backs off; bad data freezes the arm where it is, unless
+            // it is already backing off.
+            self.mode = if bad.contains(Faults::FORCE_LIMIT) || self.mode == Mode::Retract {
                 Mode::Retract
             } else {
                 Mode::Hold
@@ -322,12 +327,18 @@ impl ControlCore {
                     ControllerKind::Saac => self.gains.k_p * e_f_n + self.gains.k_d_s * de_f,
                 };
                 self.admittance.step(u_n, &self.gains, period_s);
+                if !(self.admittance.e_m.is_finite() && self.admittance.de_m_per_s.is_finite()) {
+                    // An overflow (absurd but accepted input or gains) would stay NaN for
+                    // good: restart the model at rest on the command that is out.
+                    self.admittance.de_m_per_s = 0.0;
+                    self.rebase();
+                }
                 self.x_d_m - self.admittance.e_m
             }
             Mode::Retract => {
                 let x = self.limiter.last_m();
                 let up = self.params.retract_speed_m_per_s * period_s;
-                if x < self.params.safe_x_m {
+                if x < self.params.safe_x_m && !self.limiter.bound_down(period_s) {
                     (x + up).min(self.params.safe_x_m)
                 } else {
                     x
@@ -335,7 +346,13 @@ impl ControlCore {
             }
             Mode::Hold | Mode::Idle => self.limiter.last_m(),
         };
-        let stop = matches!(self.mode, Mode::Hold | Mode::Idle);
+        // A retract that finds the arm moving down too fast to turn round under the
+        // acceleration limit stops it at once, like a hold, rather than press on.
+        let stop = match self.mode {
+            Mode::Hold | Mode::Idle => true,
+            Mode::Retract => self.limiter.bound_down(period_s),
+            Mode::Run => false,
+        };
         let (x_c_m, limited) = self.limiter.apply(x_prop_m, period_s, stop);
         if self.mode == Mode::Run {
             if x_c_m != x_prop_m {

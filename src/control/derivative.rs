@@ -34,6 +34,10 @@ impl Derivative {
         };
         self.prev = Some(v);
         self.value += self.a * (raw - self.value);
+        if !self.value.is_finite() {
+            // An overflow would stay NaN in the filter for good: start again from this sample.
+            self.value = 0.0;
+        }
         self.value
     }
 
@@ -70,6 +74,19 @@ mod tests {
         // Constant input: raw 0, decays by (1 − a).
         let v2 = d.step(1.0, 0.005);
         assert!((v2 - v * (1.0 - 0.239_057)).abs() < 1e-3);
+    }
+
+    #[test]
+    fn an_overflow_does_not_stick() {
+        // (1e308 − (−1e308)) / T overflows; the next difference would give inf − inf = NaN.
+        let mut d = Derivative::new(Some(10.0), 0.005);
+        d.step(-1e308, 0.005);
+        assert_eq!(d.step(1e308, 0.005), 0.0);
+        d.step(1.0, 0.005);
+        assert!(d.step(1.0, 0.005).is_finite());
+        // Back to normal: a ramp of 1 per period is 200 /s, filtered from zero.
+        let v = d.step(2.0, 0.005);
+        assert!(v > 0.0 && v < 200.0, "{v}");
     }
 
     #[test]

@@ -96,7 +96,7 @@ mod tests {
         assert!((u.eps_n - 7.5).abs() < 1e-12);
         assert!((u.f_hat_n - 7.5).abs() < 1e-12);
         assert!(!u.clamped);
-        assert!((est.k_hat_n_per_m - 1499.990_437_5).abs() < 1e-9);
+        assert!((est.k_hat_n_per_m - 1_499.990_437_5).abs() < 1e-9);
         assert!((est.x_hat_m - (-0.250_026_593_75)).abs() < 1e-14);
         // eq. (19) with f_d = 10.
         assert!((est.reference(10.0) - (est.x_hat_m - 10.0 / est.k_hat_n_per_m)).abs() < 1e-15);

@@ -34,6 +34,12 @@ impl CommandLimiter {
         self.x_prev_m
     }
 
+    /// Whether the acceleration limit keeps the next command moving down whatever is asked.
+    pub fn bound_down(&self, period_s: f64) -> bool {
+        self.a_max_m_per_s2
+            .is_some_and(|a| self.v_prev_m_per_s + a * period_s < 0.0)
+    }
+
     /// Limit a proposed command; returns it and the limits that acted.
     /// `stop` drops the acceleration limit: a hold must never be delayed by it.
     pub fn apply(&mut self, x_prop_m: f64, period_s: f64, stop: bool) -> (f64, Faults) {
@@ -107,6 +113,19 @@ mod tests {
         let (x3, f) = l.apply(x2, T, true);
         assert_eq!(x3, x2);
         assert!(f.is_empty());
+    }
+
+    #[test]
+    fn bound_down_by_hand() {
+        // a_max = 1 m/s², T = 5 ms: Δv ≤ 0.005 m/s, so from −0.01 m/s the next command still goes down.
+        let mut l = CommandLimiter::new(0.0, None, None, Some(1.0));
+        assert!(!l.bound_down(T));
+        l.v_prev_m_per_s = -0.01;
+        assert!(l.bound_down(T));
+        l.v_prev_m_per_s = -0.004;
+        assert!(!l.bound_down(T));
+        let free = CommandLimiter::new(0.0, None, None, None);
+        assert!(!free.bound_down(T));
     }
 
     #[test]
