@@ -1,0 +1,158 @@
+//! The control step must not allocate (it runs on the 200 Hz thread). A counting global
+//! allocator counts the allocations of this thread while `COUNTING` is on.
+
+mod common;
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+
+use common::{s1, Loop, TableI, T_S};
+use saac_console::control::{ControlCore, CoreCommand, Feedback, Refused};
+use saac_console::cycle::{ControllerKind, Mode};
+
+struct Counting;
+
+thread_local! {
+    // Const-initialised Cells: reading them never allocates, so the allocator may use them.
+    static COUNTING: Cell<bool> = const { Cell::new(false) };
+    static ALLOCATIONS: Cell<u64> = const { Cell::new(0) };
+}
+
+fn note() {
+    if COUNTING.with(Cell::get) {
+        ALLOCATIONS.with(|a| a.set(a.get() + 1));
+    }
+}
+
+// SAFETY: defers every operation to `System`; only counts on the side.
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        note();
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
+        note();
+        unsafe { System.alloc_zeroed(layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        note();
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+/// Allocations made by `f` on this thread.
+fn allocations<R>(f: impl FnOnce() -> R) -> (u64, R) {
+    ALLOCATIONS.with(|a| a.set(0));
+    COUNTING.with(|c| c.set(true));
+    let r = f();
+    COUNTING.with(|c| c.set(false));
+    (ALLOCATIONS.with(Cell::get), r)
+}
+
+#[test]
+fn the_counter_sees_an_allocation() {
+    let (n, v) = allocations(|| vec![1u8; 16]);
+    assert_eq!(v.len(), 16);
+    assert!(n >= 1);
+}
+
+#[test]
+fn ten_thousand_steps_do_not_allocate() {
+    // Closed loop S1 (free space, contact, tracking) under each law, SAAC with sensor noise.
+    for p in [
+        TableI {
+            sensor: "noise_n = 1.0e-4".into(),
+            ..TableI::default()
+        }
+        .build(),
+        s1("aac"),
+        s1("ac"),
+    ] {
+        let mut core = ControlCore::new(&p, Mode::Run);
+        // Feedback is gathered outside the count; only the core's steps are counted.
+        let mut fbs = Vec::with_capacity(10_000);
+        let mut shadow = Loop::new(&p);
+        for _ in 0..10_000 {
+            fbs.push(shadow.sim.measure());
+            let c = shadow.core.step(shadow.n as f64 * T_S, fbs[fbs.len() - 1]);
+            shadow.sim.advance(c.x_c_m);
+            shadow.n += 1;
+        }
+        let (n, last) = allocations(|| {
+            let mut last = None;
+            for (i, fb) in fbs.iter().enumerate() {
+                last = Some(core.step(i as f64 * T_S, *fb));
+            }
+            last
+        });
+        assert_eq!(n, 0, "{} allocations in 10 000 steps", n);
+        assert!(last.is_some_and(|c| c.x_c_m.is_finite()));
+    }
+}
+
+#[test]
+fn the_simulator_does_not_allocate_per_period() {
+    let mut l = Loop::new(&s1("saac"));
+    let (n, _) = allocations(|| l.run(10_000));
+    assert_eq!(n, 0, "{n} allocations in 10 000 closed-loop periods");
+}
+
+#[test]
+fn accepted_commands_do_not_allocate() {
+    let p = TableI {
+        limits: "force_max_n = 50.0".into(),
+        ..TableI::default()
+    }
+    .build();
+    let mut l = Loop::new(&p);
+    l.run(10);
+    let gains = l.core.gains();
+    let bad = Feedback {
+        x_m: f64::NAN,
+        f_n: 0.0,
+    };
+    let (n, results) = allocations(|| {
+        let mut ok = 0u32;
+        let mut refused_quietly = 0u32;
+        for round in 0..1000 {
+            for cmd in [
+                CoreCommand::SetController(ControllerKind::Aac),
+                CoreCommand::SetController(ControllerKind::Ac),
+                CoreCommand::SetController(ControllerKind::Saac),
+                CoreCommand::SetForce(12.0),
+                CoreCommand::SetGains(gains),
+                CoreCommand::Tare(5),
+                CoreCommand::Hold,
+                CoreCommand::Start,
+                CoreCommand::Retract,
+                CoreCommand::ClearFaults,
+                CoreCommand::Start,
+            ] {
+                ok += u32::from(l.core.command(cmd).is_ok());
+            }
+            // A refusal without a message: Start with a fault latched.
+            l.core.step(round as f64 * T_S, bad);
+            refused_quietly += u32::from(l.core.command(CoreCommand::Start) == Err(Refused::Faulted));
+            l.core.command(CoreCommand::ClearFaults).ok();
+        }
+        (ok, refused_quietly)
+    });
+    assert_eq!(n, 0, "{n} allocations in 13 000 commands");
+    assert_eq!(results, (11_000, 1000));
+}
+
+#[test]
+fn only_refusals_with_a_message_allocate() {
+    // An invalid value is refused with a message naming it: that String is the one
+    // expected allocation on the command path.
+    let mut l = Loop::new(&s1("saac"));
+    let (n, r) = allocations(|| l.core.command(CoreCommand::SetForce(f64::NAN)));
+    assert!(matches!(r, Err(Refused::Invalid(_))));
+    assert!(n >= 1);
+}
