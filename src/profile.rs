@@ -30,7 +30,57 @@ pub struct Profile {
     pub phase: PhaseParams,
     #[serde(default)]
     pub metrics: MetricsParams,
+    /// Thresholds of the engine's safe reactions.
+    #[serde(default)]
+    pub safety: SafetyParams,
+    /// Optional real-time settings of the control thread.
+    #[serde(default)]
+    pub realtime: crate::engine::rt::RtSettings,
     pub sim: SimParams,
+}
+
+/// When a fault becomes a reaction (see the README's fault table).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SafetyParams {
+    /// Periods without fresh feedback before the loop holds.
+    #[serde(default = "SafetyParams::default_stale")]
+    pub stale_periods: u32,
+    /// Time the arm holds on bad feedback (NaN, inf, out of range) before it retracts.
+    #[serde(default = "SafetyParams::default_bad_hold")]
+    pub bad_data_hold_s: f64,
+    /// Consecutive periods clamped by the box or the speed limits before the loop holds.
+    #[serde(default = "SafetyParams::default_limit_hits")]
+    pub limit_hits_to_hold: u32,
+    /// Missed deadlines within the last 64 periods that make a burst (then: hold).
+    #[serde(default = "SafetyParams::default_missed")]
+    pub missed_deadline_burst: u32,
+}
+
+impl SafetyParams {
+    fn default_stale() -> u32 {
+        4
+    }
+    fn default_bad_hold() -> f64 {
+        0.5
+    }
+    fn default_limit_hits() -> u32 {
+        100
+    }
+    fn default_missed() -> u32 {
+        3
+    }
+}
+
+impl Default for SafetyParams {
+    fn default() -> Self {
+        SafetyParams {
+            stale_periods: Self::default_stale(),
+            bad_data_hold_s: Self::default_bad_hold(),
+            limit_hits_to_hold: Self::default_limit_hits(),
+            missed_deadline_burst: Self::default_missed(),
+        }
+    }
 }
 
 /// Gains and estimator settings of the control law (design note, eqs. 3, 17–20).
@@ -228,6 +278,38 @@ pub struct SimParams {
     pub servo: Servo,
     #[serde(default)]
     pub sensor: Sensor,
+    /// Faults the simulator injects, to test every safe reaction closed-loop.
+    #[serde(default)]
+    pub fault: Vec<SimFault>,
+}
+
+/// An injected fault: `[[sim.fault]] kind = "spike", at = 3.0, duration = 0.05, value = 80.0`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SimFault {
+    pub kind: SimFaultKind,
+    /// Start, in control time.
+    pub at: f64,
+    /// Length; at least one period.
+    pub duration: f64,
+    /// Spike: force added (N); delay: extra periods of feedback delay; others: unused.
+    #[serde(default)]
+    pub value: Option<f64>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SimFaultKind {
+    /// No feedback at all (the backend reports no fresh sample).
+    Dropout,
+    /// `value` newtons added to the force reading.
+    Spike,
+    /// The force reading is NaN.
+    Nan,
+    /// The readings freeze at their last value (a stuck sensor still "fresh").
+    Stuck,
+    /// Feedback arrives `value` periods late.
+    Delay,
 }
 
 impl SimParams {

@@ -8,7 +8,7 @@ use super::limits::CommandLimiter;
 use super::phase::PhaseDetector;
 use super::ramp::Ramp;
 use crate::cycle::{ControllerKind, Cycle, Faults, Mode, Phase};
-use crate::profile::{self, Gains, Profile};
+use crate::profile::{self, Gains, Profile, SafetyParams};
 
 /// What the robot and the sensor said this period.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -61,6 +61,7 @@ struct Params {
     force_max_n: Option<f64>,
     sensor_range_n: Option<f64>,
     position_range_m: Option<[f64; 2]>,
+    safety: SafetyParams,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -110,6 +111,7 @@ impl ControlCore {
                 force_max_n: p.limits.force_max_n,
                 sensor_range_n: p.limits.sensor_range_n,
                 position_range_m: p.limits.position_range_m,
+                safety: p.safety,
             },
             gains: c.gains,
             controller: c.controller,
@@ -166,6 +168,10 @@ impl ControlCore {
     }
     pub fn tare_offset_n(&self) -> f64 {
         self.tare_offset_n
+    }
+    /// Thresholds of the safe reactions.
+    pub fn safety(&self) -> SafetyParams {
+        self.params.safety
     }
     pub fn period_s(&self) -> f64 {
         self.params.period_s

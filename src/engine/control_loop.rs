@@ -23,10 +23,6 @@ pub struct LoopStats {
     pub signal: Option<i32>,
 }
 
-/// Periods without fresh feedback before the loop holds.
-pub const STALE_LIMIT_PERIODS: u32 = 4;
-/// Missed deadlines within the last 64 periods that make a burst (then: hold).
-pub const MISSED_BURST: u32 = 3;
 /// Commands taken from the ring in one period at the most, so a flood cannot stall it.
 const MAX_COMMANDS_PER_PERIOD: usize = 16;
 
@@ -104,6 +100,7 @@ pub fn run(spec: RunSpec, log: rtrb::Producer<Record>) -> LoopStats {
         watch_signals,
     } = spec;
     let period_s = core.period_s();
+    let safety = core.safety();
     let refused = rt::apply(&rt_settings);
     let pacer = Pacer::new(pace, period_s);
     let mut out = Out {
@@ -140,7 +137,9 @@ pub fn run(spec: RunSpec, log: rtrb::Producer<Record>) -> LoopStats {
 
         // A period that starts more than one period late is a missed deadline.
         missed_window = (missed_window << 1) | u64::from(late_ns > pacer.period_ns());
-        if missed_window.count_ones() >= MISSED_BURST && !core.faults().contains(Faults::DEADLINE_MISS) {
+        if missed_window.count_ones() >= safety.missed_deadline_burst
+            && !core.faults().contains(Faults::DEADLINE_MISS)
+        {
             core.raise(Faults::DEADLINE_MISS);
             let _ = core.command(CoreCommand::Hold);
         }
@@ -185,7 +184,7 @@ pub fn run(spec: RunSpec, log: rtrb::Producer<Record>) -> LoopStats {
             }
             Ok(None) => {
                 stale = stale.saturating_add(1);
-                if stale == STALE_LIMIT_PERIODS {
+                if stale == safety.stale_periods {
                     core.raise(Faults::STALE_FEEDBACK);
                     let _ = core.command(CoreCommand::Hold);
                 }
