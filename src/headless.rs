@@ -96,6 +96,7 @@ pub fn run(opts: &Options, profile: Profile, text: &str) -> anyhow::Result<Repor
     spec.script = script;
     spec.start_epoch_ns = start_epoch_ns;
     spec.watch_signals = true;
+    spec.rt = profile.realtime;
     let metrics = MetricsAccumulator::new(
         profile.metrics.window,
         profile.phase.band_frac,
@@ -111,8 +112,11 @@ pub fn run(opts: &Options, profile: Profile, text: &str) -> anyhow::Result<Repor
             profile.control.controller,
         )),
     };
-    let metrics = match &log_path {
-        None => engine::run(spec, RunSink::new(metrics, NoStore))?.sink.metrics,
+    let (metrics, warnings) = match &log_path {
+        None => {
+            let sink = engine::run(spec, RunSink::new(metrics, NoStore))?.sink;
+            (sink.metrics, sink.warnings)
+        }
         Some(path) => {
             let meta = run_meta(
                 &profile,
@@ -129,12 +133,13 @@ pub fn run(opts: &Options, profile: Profile, text: &str) -> anyhow::Result<Repor
                 .downstream
                 .finish()
                 .with_context(|| format!("cannot finish the log {}", path.display()))?;
-            out.sink.metrics
+            (out.sink.metrics, out.sink.warnings)
         }
     };
     Ok(Report {
         profile: profile.name.clone(),
         metrics: metrics.finish(),
+        warnings,
         log: log_path.map(|p| p.display().to_string()),
     })
 }

@@ -35,10 +35,15 @@ impl LogWriter {
         Ok(PathBuf::new())
     }
 }
+pub struct LoggedEvent {
+    pub name: String,
+    pub message: String,
+}
 pub struct LogContents {
     pub meta: Option<RunMeta>,
     pub cycles: Vec<Cycle>,
     pub recovered_note: Option<String>,
+    pub events: Vec<LoggedEvent>,
 }
 pub fn read_log(_p: &Path, _t: bool) -> Result<LogContents, LogError> {
     Err(LogError)

@@ -1,9 +1,29 @@
 //! Run metrics, computed in one pass over the cycles: the live run and `saac report`
 //! on its log feed the same accumulator, so the two reports cannot disagree.
 
+pub mod histogram;
+
 use serde::{Deserialize, Serialize};
 
 use crate::cycle::{ControllerKind, Cycle, Faults, Phase};
+use histogram::Histogram;
+
+/// Loop timing of a run, from the cycles' own timing fields.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Timing {
+    /// Wake-up minus deadline (0 at fast pace).
+    pub period_error_p50_us: f64,
+    pub period_error_p99_us: f64,
+    pub period_error_max_us: f64,
+    /// Feedback read to command written.
+    pub compute_p50_us: f64,
+    pub compute_p99_us: f64,
+    pub compute_max_us: f64,
+    /// Periods that started more than one period after their deadline.
+    pub missed_deadlines: u64,
+    /// Periods the log ring dropped.
+    pub dropped: u64,
+}
 
 /// A fault and when it was first raised.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -45,6 +65,7 @@ pub struct Metrics {
     pub x_hat_final: f64,
     pub faults: Vec<FaultRecord>,
     pub switches: Vec<SwitchRecord>,
+    pub timing: Timing,
 }
 
 #[derive(Debug, Clone)]
@@ -65,6 +86,10 @@ pub struct MetricsAccumulator {
     win_max_abs: f64,
     faults: Vec<FaultRecord>,
     switches: Vec<SwitchRecord>,
+    period_error: Histogram,
+    compute: Histogram,
+    missed: u64,
+    dropped: u64,
 }
 
 impl MetricsAccumulator {
@@ -85,6 +110,10 @@ impl MetricsAccumulator {
             win_max_abs: 0.0,
             faults: Vec::new(),
             switches: Vec::new(),
+            period_error: Histogram::new(),
+            compute: Histogram::new(),
+            missed: 0,
+            dropped: 0,
         }
     }
 
@@ -112,6 +141,12 @@ impl MetricsAccumulator {
         }
         self.last = Some(*c);
         self.cycles += 1;
+        self.period_error.push(c.period_error_us);
+        self.compute.push(c.compute_us);
+        if c.period_error_us > self.period_s * 1e6 {
+            self.missed += 1;
+        }
+        self.dropped = self.dropped.max(c.dropped);
 
         // e_f as measured (the raw force, not the last good one the law used).
         let err_n = c.f_d_n - c.f_e_n;
@@ -163,6 +198,16 @@ impl MetricsAccumulator {
             x_hat_final: self.last.map_or(f64::NAN, |c| c.x_hat_m),
             faults: self.faults.clone(),
             switches: self.switches.clone(),
+            timing: Timing {
+                period_error_p50_us: self.period_error.quantile_us(0.5),
+                period_error_p99_us: self.period_error.quantile_us(0.99),
+                period_error_max_us: self.period_error.max_us(),
+                compute_p50_us: self.compute.quantile_us(0.5),
+                compute_p99_us: self.compute.quantile_us(0.99),
+                compute_max_us: self.compute.max_us(),
+                missed_deadlines: self.missed,
+                dropped: self.dropped,
+            },
         }
     }
 }
@@ -223,6 +268,29 @@ mod tests {
         let r = m.finish();
         assert_eq!(r.t_settle_s, None);
         assert_eq!(m.finish().t_contact_s, Some(0.5));
+    }
+
+    #[test]
+    fn timing_by_hand() {
+        // Period 0.5 s = 500,000 µs: one period 600,000 µs late is a missed deadline.
+        let mut m = MetricsAccumulator::new([0.0, 1.0], 0.05, 0.5);
+        for (i, (late, comp, dropped)) in [(10.5, 3.5, 0), (20.5, 4.5, 0), (600_000.0, 5.5, 2)]
+            .iter()
+            .enumerate()
+        {
+            let mut c = cyc(i as u64, 0.0, Phase::Free);
+            c.period_error_us = *late;
+            c.compute_us = *comp;
+            c.dropped = *dropped;
+            m.push(&c);
+        }
+        let t = m.finish().timing;
+        assert_eq!(t.period_error_p50_us, 21.0);
+        assert_eq!(t.period_error_max_us, 600_000.0);
+        assert_eq!(t.compute_p50_us, 5.0);
+        assert_eq!(t.compute_max_us, 5.5);
+        assert_eq!(t.missed_deadlines, 1);
+        assert_eq!(t.dropped, 2);
     }
 
     #[test]

@@ -9,6 +9,8 @@ pub struct Report {
     pub profile: String,
     #[serde(flatten)]
     pub metrics: Metrics,
+    /// What the run could not do but carried on without (e.g. SCHED_FIFO refused).
+    pub warnings: Vec<String>,
     /// The log file, or null with `--no-log`.
     pub log: Option<String>,
 }
@@ -67,6 +69,26 @@ impl Report {
                 .collect::<Vec<_>>();
             line("switches", sw.join(", "));
         }
+        let t = &m.timing;
+        line(
+            "period error",
+            format!(
+                "p50 {:.1} µs, p99 {:.1} µs, max {:.1} µs",
+                t.period_error_p50_us, t.period_error_p99_us, t.period_error_max_us
+            ),
+        );
+        line(
+            "compute",
+            format!(
+                "p50 {:.1} µs, p99 {:.1} µs, max {:.1} µs",
+                t.compute_p50_us, t.compute_p99_us, t.compute_max_us
+            ),
+        );
+        line("missed deadlines", t.missed_deadlines.to_string());
+        line("dropped periods", t.dropped.to_string());
+        for w in &self.warnings {
+            line("warning", w.clone());
+        }
         line("log", self.log.clone().unwrap_or_else(|| "none".into()));
         s
     }
@@ -91,9 +113,16 @@ pub fn from_log(path: &std::path::Path, window_s: Option<[f64; 2]>) -> anyhow::R
     for c in &contents.cycles {
         acc.push(c);
     }
+    let warnings = contents
+        .events
+        .iter()
+        .filter(|e| e.name == "warning")
+        .map(|e| e.message.clone())
+        .collect();
     Ok(Report {
         profile: profile.name,
         metrics: acc.finish(),
+        warnings,
         log: Some(path.display().to_string()),
     })
 }

@@ -21,6 +21,8 @@ pub struct RunSink<D> {
     pub downstream: D,
     prev: Option<Cycle>,
     pub events: u64,
+    /// Messages of the run's warning events (refused real-time settings and the like).
+    pub warnings: Vec<String>,
 }
 
 /// Something that stores cycles and events (the MCAP writer, or nothing).
@@ -51,6 +53,7 @@ impl<D: Store> RunSink<D> {
             downstream,
             prev: None,
             events: 0,
+            warnings: Vec::new(),
         }
     }
 }
@@ -77,6 +80,9 @@ impl<D: Store> Sink for RunSink<D> {
             }
             Record::Event { event, log_time_ns } => {
                 self.events += 1;
+                if let crate::event::EventKind::Warning(_) = event.kind {
+                    self.warnings.push(event.message());
+                }
                 self.downstream.event(event, *log_time_ns)
             }
         }
