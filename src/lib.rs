@@ -5,6 +5,6 @@ pub mod control;
 pub mod cycle;
 pub mod event;
 pub mod json_f64;
+pub mod log;
 pub mod profile;
 pub mod sim;
-pub mod log;
