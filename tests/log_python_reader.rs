@@ -1,0 +1,86 @@
+//! The log read by an independent implementation: the PyPI `mcap` package, through
+//! tests/python/check_mcap.py.
+
+mod common;
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+use common::*;
+
+const SCRIPT: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/python/check_mcap.py");
+
+/// Whether python3 can import mcap and zstandard. Without them the test is skipped,
+/// except on CI (which installs them), where that is a failure.
+fn python_mcap_available() -> bool {
+    let ok = Command::new("python3")
+        .args(["-c", "import mcap.reader, zstandard"])
+        .output()
+        .is_ok_and(|o| o.status.success());
+    if !ok && std::env::var_os("CI").is_some() {
+        panic!("CI is set but python3 cannot import mcap and zstandard (pip install mcap zstandard)");
+    }
+    if !ok {
+        eprintln!("skipped: python mcap not installed (pip install mcap zstandard)");
+    }
+    ok
+}
+
+fn check(path: &Path, periods: Option<usize>) -> Output {
+    let mut cmd = Command::new("python3");
+    cmd.arg(SCRIPT).arg(path);
+    if let Some(n) = periods {
+        cmd.args(["--periods", &n.to_string()]);
+    }
+    cmd.output().unwrap()
+}
+
+fn text(o: &Output) -> String {
+    format!(
+        "{}{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    )
+}
+
+#[test]
+fn python_mcap_reads_the_log() {
+    if !python_mcap_available() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("run.mcap");
+    write_run(&path, &synthetic_cycles(2500), &synthetic_events(), 600).finish().unwrap();
+
+    let ok = check(&path, Some(2500));
+    assert!(ok.status.success(), "{}", text(&ok));
+    let out = text(&ok);
+    assert!(out.starts_with("ok "), "{out}");
+    assert!(out.contains("2500 periods (n 0..2499), 13 events"), "{out}");
+    assert!(out.contains("attachment flat.toml"), "{out}");
+    assert_eq!(out.lines().count(), 1, "{out}");
+
+    // The script does fail: on a wrong count and on a cut-off file.
+    let wrong = check(&path, Some(2501));
+    assert_eq!(wrong.status.code(), Some(1), "{}", text(&wrong));
+    assert!(text(&wrong).contains("2500 periods, expected 2501"), "{}", text(&wrong));
+    let bytes = std::fs::read(&path).unwrap();
+    let cut = dir.path().join("cut.mcap");
+    std::fs::write(&cut, &bytes[..bytes.len() / 2]).unwrap();
+    let failed = check(&cut, None);
+    assert_eq!(failed.status.code(), Some(1), "{}", text(&failed));
+    assert!(text(&failed).starts_with("FAIL "), "{}", text(&failed));
+}
+
+#[test]
+fn python_mcap_reads_a_log_with_no_periods() {
+    if !python_mcap_available() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("empty_run.mcap");
+    write_run(&path, &[], &[], 0).finish().unwrap();
+    let ok = check(&path, Some(0));
+    assert!(ok.status.success(), "{}", text(&ok));
+    assert!(text(&ok).contains("0 periods, 0 events"), "{}", text(&ok));
+}
