@@ -21,7 +21,9 @@ fn run(periods: usize, flush_every: usize) -> Run {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("run.mcap");
     let cycles = synthetic_cycles(periods);
-    write_run(&path, &cycles, &synthetic_events(), flush_every).finish().unwrap();
+    write_run(&path, &cycles, &synthetic_events(), flush_every)
+        .finish()
+        .unwrap();
     let bytes = std::fs::read(&path).unwrap();
     Run {
         _dir: dir,
@@ -41,7 +43,10 @@ fn write_file(dir: &Path, name: &str, bytes: &[u8]) -> PathBuf {
 fn chunk_end(bytes: &[u8], k: usize) -> (usize, u64) {
     let summary = mcap::Summary::read(bytes).unwrap().unwrap();
     let c = &summary.chunk_indexes[k];
-    ((c.chunk_start_offset + c.chunk_length) as usize, c.message_end_time)
+    (
+        (c.chunk_start_offset + c.chunk_length) as usize,
+        c.message_end_time,
+    )
 }
 
 #[test]
@@ -52,23 +57,35 @@ fn a_truncated_file_reads_back_tolerantly_as_a_prefix() {
     let mut last_count = 0;
     // From just past the preamble to one byte short of the end, in file order.
     let (after_preamble, _) = chunk_end(&r.bytes, 0);
-    let mut cuts: Vec<usize> = (1..20).map(|i| after_preamble + (len - after_preamble) * i / 20).collect();
+    let mut cuts: Vec<usize> = (1..20)
+        .map(|i| after_preamble + (len - after_preamble) * i / 20)
+        .collect();
     cuts.extend([len - 1, len - 8, len - 30]);
     cuts.sort();
     for cut in cuts {
         let p = write_file(dir.path(), "cut.mcap", &r.bytes[..cut]);
         let strict = read_log(&p, false);
-        assert!(matches!(strict, Err(LogError::Damaged { .. })), "cut at {cut}: {strict:?}");
+        assert!(
+            matches!(strict, Err(LogError::Damaged { .. })),
+            "cut at {cut}: {strict:?}"
+        );
 
         let log = read_log(&p, true).unwrap();
         assert!(!log.complete, "cut at {cut}");
         let note = log.recovered_note.clone().unwrap();
         assert!(note.contains("truncated"), "cut at {cut}: {note}");
-        assert!(note.contains(&format!("recovered {} periods", log.cycles.len())), "{note}");
+        assert!(
+            note.contains(&format!("recovered {} periods", log.cycles.len())),
+            "{note}"
+        );
         assert_prefix(&log.cycles, &r.cycles);
         assert!(log.cycles.len() >= last_count, "cut at {cut} lost periods");
         last_count = log.cycles.len();
-        assert_eq!(log.meta, Some(sample_meta()), "the preamble is whole at cut {cut}");
+        assert_eq!(
+            log.meta,
+            Some(sample_meta()),
+            "the preamble is whole at cut {cut}"
+        );
     }
     // Cut inside the summary: every period survives.
     assert_eq!(last_count, 3000);
@@ -81,7 +98,9 @@ fn a_cut_at_a_chunk_boundary_keeps_exactly_the_whole_chunks() {
     // Chunk 0 holds the schemas and channels; chunks 1.. hold 400 periods each.
     for k in 1..=3 {
         let (end, last_time) = chunk_end(&r.bytes, k);
-        let expected = (0..r.cycles.len()).filter(|&i| cycle_time_ns(i) <= last_time).count();
+        let expected = (0..r.cycles.len())
+            .filter(|&i| cycle_time_ns(i) <= last_time)
+            .count();
         assert_eq!(expected, 400 * k);
         let log = read_log(&write_file(dir.path(), "cut.mcap", &r.bytes[..end]), true).unwrap();
         assert_eq!(log.cycles.len(), expected, "chunk {k}");
@@ -174,7 +193,9 @@ fn foreign(path: &Path, topic: &str, schema: (&str, &str), encoding: &str, data:
     let file = std::io::BufWriter::new(std::fs::File::create(path).unwrap());
     let mut w = mcap::Writer::new(file).unwrap();
     let schema_id = w.add_schema(schema.0, schema.1, b"{}").unwrap();
-    let channel = w.add_channel(schema_id, topic, encoding, &BTreeMap::new()).unwrap();
+    let channel = w
+        .add_channel(schema_id, topic, encoding, &BTreeMap::new())
+        .unwrap();
     for seq in 0..10 {
         let header = mcap::records::MessageHeader {
             channel_id: channel,
@@ -191,15 +212,36 @@ fn foreign(path: &Path, topic: &str, schema: (&str, &str), encoding: &str, data:
 fn an_mcap_from_another_program_is_not_a_saac_log() {
     let dir = tempfile::tempdir().unwrap();
     let other = dir.path().join("other.mcap");
-    foreign(&other, "/imu", ("sensor.Imu", "jsonschema"), "json", br#"{"ax":1}"#);
+    foreign(
+        &other,
+        "/imu",
+        ("sensor.Imu", "jsonschema"),
+        "json",
+        br#"{"ax":1}"#,
+    );
     let wrong_schema = dir.path().join("wrong_schema.mcap");
-    foreign(&wrong_schema, "/saac/cycle", ("other.Cycle", "jsonschema"), "json", b"{}");
+    foreign(
+        &wrong_schema,
+        "/saac/cycle",
+        ("other.Cycle", "jsonschema"),
+        "json",
+        b"{}",
+    );
     let wrong_encoding = dir.path().join("wrong_encoding.mcap");
-    foreign(&wrong_encoding, "/saac/cycle", ("saac.Cycle", "jsonschema"), "cbor", b"{}");
+    foreign(
+        &wrong_encoding,
+        "/saac/cycle",
+        ("saac.Cycle", "jsonschema"),
+        "cbor",
+        b"{}",
+    );
     for tolerant in [false, true] {
         let err = read_log(&other, tolerant).unwrap_err();
         assert!(matches!(err, LogError::NotSaac { .. }), "{err}");
-        assert!(err.to_string().contains("not a saac log: no /saac/cycle channel"), "{err}");
+        assert!(
+            err.to_string().contains("not a saac log: no /saac/cycle channel"),
+            "{err}"
+        );
         for p in [&wrong_schema, &wrong_encoding] {
             let err = read_log(p, tolerant).unwrap_err();
             assert!(matches!(err, LogError::NotSaac { .. }), "{err}");
@@ -212,11 +254,19 @@ fn an_mcap_from_another_program_is_not_a_saac_log() {
 fn a_saac_topic_with_bad_messages_is_an_error_or_a_prefix() {
     let dir = tempfile::tempdir().unwrap();
     let p = dir.path().join("bad_json.mcap");
-    foreign(&p, "/saac/cycle", ("saac.Cycle", "jsonschema"), "json", br#"{"n": "three"}"#);
+    foreign(
+        &p,
+        "/saac/cycle",
+        ("saac.Cycle", "jsonschema"),
+        "json",
+        br#"{"n": "three"}"#,
+    );
     let err = read_log(&p, false).unwrap_err();
-    assert!(err.to_string().contains("/saac/cycle message 0 does not decode"), "{err}");
+    assert!(
+        err.to_string().contains("/saac/cycle message 0 does not decode"),
+        "{err}"
+    );
     let log = read_log(&p, true).unwrap();
     assert!(log.cycles.is_empty());
     assert!(log.recovered_note.unwrap().contains("does not decode"));
 }
-

@@ -50,7 +50,9 @@ fn python_mcap_reads_the_log() {
     }
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("run.mcap");
-    write_run(&path, &synthetic_cycles(2500), &synthetic_events(), 600).finish().unwrap();
+    write_run(&path, &synthetic_cycles(2500), &synthetic_events(), 600)
+        .finish()
+        .unwrap();
 
     let ok = check(&path, Some(2500));
     assert!(ok.status.success(), "{}", text(&ok));
@@ -63,7 +65,11 @@ fn python_mcap_reads_the_log() {
     // The script does fail: on a wrong count and on a cut-off file.
     let wrong = check(&path, Some(2501));
     assert_eq!(wrong.status.code(), Some(1), "{}", text(&wrong));
-    assert!(text(&wrong).contains("2500 periods, expected 2501"), "{}", text(&wrong));
+    assert!(
+        text(&wrong).contains("2500 periods, expected 2501"),
+        "{}",
+        text(&wrong)
+    );
     let bytes = std::fs::read(&path).unwrap();
     let cut = dir.path().join("cut.mcap");
     std::fs::write(&cut, &bytes[..bytes.len() / 2]).unwrap();

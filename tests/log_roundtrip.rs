@@ -35,7 +35,10 @@ fn cycles_events_and_metadata_round_trip_exactly() {
         assert_eq!(got.log_time_ns, cycle_time_ns(slot));
     }
     // Known values, independent of the formatting code.
-    assert_eq!((log.events[0].name.as_str(), log.events[0].level), ("run_started", 2));
+    assert_eq!(
+        (log.events[0].name.as_str(), log.events[0].level),
+        ("run_started", 2)
+    );
     assert_eq!(log.events[4].message, "fault force_limit,bad_force");
     assert_eq!(log.events[4].level, 4);
     assert_eq!(log.events[5].level, 3); // a speed limit alone is a warning
@@ -47,10 +50,12 @@ fn cycles_events_and_metadata_round_trip_exactly() {
 fn non_finite_values_are_stored_as_strings() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("run.mcap");
-    let mut c = saac_console::cycle::Cycle::default();
-    c.f_e_n = f64::NAN;
-    c.x_m = f64::NEG_INFINITY;
-    c.k_hat_n_per_m = f64::INFINITY;
+    let c = saac_console::cycle::Cycle {
+        f_e_n: f64::NAN,
+        x_m: f64::NEG_INFINITY,
+        k_hat_n_per_m: f64::INFINITY,
+        ..Default::default()
+    };
     let mut w = LogWriter::create(&path, &sample_meta()).unwrap();
     w.write_cycle(&c, START_EPOCH_NS).unwrap();
     w.finish().unwrap();
@@ -75,7 +80,9 @@ fn non_finite_values_are_stored_as_strings() {
 fn the_file_has_foxglove_schemas_channels_metadata_and_attachment() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("run.mcap");
-    write_run(&path, &synthetic_cycles(100), &synthetic_events(), 0).finish().unwrap();
+    write_run(&path, &synthetic_cycles(100), &synthetic_events(), 0)
+        .finish()
+        .unwrap();
     let bytes = std::fs::read(&path).unwrap();
     let summary = mcap::Summary::read(&bytes).unwrap().unwrap();
 
@@ -98,8 +105,20 @@ fn the_file_has_foxglove_schemas_channels_metadata_and_attachment() {
     assert_eq!(
         topics,
         vec![
-            ("/saac/cycle".into(), "json".into(), "saac.Cycle".into(), "jsonschema".into(), v1.clone()),
-            ("/saac/event".into(), "json".into(), "foxglove.Log".into(), "jsonschema".into(), v1),
+            (
+                "/saac/cycle".into(),
+                "json".into(),
+                "saac.Cycle".into(),
+                "jsonschema".into(),
+                v1.clone()
+            ),
+            (
+                "/saac/event".into(),
+                "json".into(),
+                "foxglove.Log".into(),
+                "jsonschema".into(),
+                v1
+            ),
         ]
     );
     for s in summary.schemas.values() {
@@ -128,7 +147,10 @@ fn the_file_has_foxglove_schemas_channels_metadata_and_attachment() {
 
     assert_eq!(summary.attachment_indexes.len(), 1);
     let a = mcap::read::attachment(&bytes, &summary.attachment_indexes[0]).unwrap();
-    assert_eq!((a.name.as_str(), a.media_type.as_str()), ("flat.toml", "application/toml"));
+    assert_eq!(
+        (a.name.as_str(), a.media_type.as_str()),
+        ("flat.toml", "application/toml")
+    );
     assert_eq!(&a.data[..], PROFILE_TEXT.as_bytes());
 }
 
@@ -136,10 +158,16 @@ fn the_file_has_foxglove_schemas_channels_metadata_and_attachment() {
 fn chunks_stay_bounded_without_flushes() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("run.mcap");
-    write_run(&path, &synthetic_cycles(PERIODS), &[], 0).finish().unwrap();
+    write_run(&path, &synthetic_cycles(PERIODS), &[], 0)
+        .finish()
+        .unwrap();
     let bytes = std::fs::read(&path).unwrap();
     let summary = mcap::Summary::read(&bytes).unwrap().unwrap();
-    let sizes: Vec<u64> = summary.chunk_indexes.iter().map(|c| c.uncompressed_size).collect();
+    let sizes: Vec<u64> = summary
+        .chunk_indexes
+        .iter()
+        .map(|c| c.uncompressed_size)
+        .collect();
     // A cycle message is under 1 KiB, so a chunk closes within 1 KiB past the target.
     assert!(sizes.len() >= 3, "{sizes:?}");
     assert!(sizes.iter().all(|&s| s <= CHUNK_SIZE_BYTES + 1024), "{sizes:?}");
@@ -151,7 +179,9 @@ fn chunks_stay_bounded_without_flushes() {
 fn a_tolerant_read_of_a_sound_file_is_the_strict_read() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("run.mcap");
-    write_run(&path, &synthetic_cycles(500), &synthetic_events(), 100).finish().unwrap();
+    write_run(&path, &synthetic_cycles(500), &synthetic_events(), 100)
+        .finish()
+        .unwrap();
     let (tolerant, strict) = (read_log(&path, true).unwrap(), read_log(&path, false).unwrap());
     // Field by field: the cycles hold NaN, which `==` never equals.
     assert_eq!(tolerant.cycles.len(), 500);
@@ -172,9 +202,35 @@ fn create_makes_parent_dirs_and_never_overwrites() {
     let before = std::fs::read(&path).unwrap();
     match LogWriter::create(&path, &sample_meta()) {
         Err(LogError::Io { source, .. }) => assert_eq!(source.kind(), std::io::ErrorKind::AlreadyExists),
-        other => panic!("expected AlreadyExists, got {:?}", other.map(|w| w.path().to_path_buf())),
+        other => panic!(
+            "expected AlreadyExists, got {:?}",
+            other.map(|w| w.path().to_path_buf())
+        ),
     }
     assert_eq!(std::fs::read(&path).unwrap(), before);
     let log = read_log(&path, false).unwrap();
     assert!(log.cycles.is_empty() && log.events.is_empty() && log.complete);
+}
+
+/// An hour at 5 ms. Ignored by default (slow in a debug build); run with
+/// `cargo test --release --test log_roundtrip -- --ignored --nocapture`.
+#[test]
+#[ignore]
+fn an_hour_of_periods_reads_back() {
+    const HOUR: usize = 720_000;
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("hour.mcap");
+    let cycles = synthetic_cycles(HOUR);
+    let t = std::time::Instant::now();
+    write_run(&path, &cycles, &synthetic_events(), 200)
+        .finish()
+        .unwrap();
+    let written = t.elapsed();
+    let t = std::time::Instant::now();
+    let log = read_log(&path, false).unwrap();
+    let read = t.elapsed();
+    assert_eq!(log.cycles.len(), HOUR);
+    assert_prefix(&log.cycles, &cycles);
+    let mib = std::fs::metadata(&path).unwrap().len() as f64 / (1024.0 * 1024.0);
+    eprintln!("{HOUR} periods: {mib:.1} MiB, written in {written:?}, read in {read:?}");
 }

@@ -138,10 +138,7 @@ pub fn synthetic_events() -> Vec<Event> {
     kinds
         .into_iter()
         .enumerate()
-        .map(|(i, kind)| Event {
-            t_s: i as f64,
-            kind,
-        })
+        .map(|(i, kind)| Event { t_s: i as f64, kind })
         .collect()
 }
 
