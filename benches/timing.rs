@@ -36,7 +36,14 @@ fn bare_loop(periods: u64) -> Row {
         h.push(late as f64 / 1e3);
     }
     let drift = monotonic_ns() as f64 - (start + periods * PERIOD_NS) as f64;
-    Row { name: "bare clock_nanosleep", p50: h.quantile_us(0.5), p99: h.quantile_us(0.99), max: h.max_us(), missed, drift_ms: drift / 1e6 }
+    Row {
+        name: "bare clock_nanosleep",
+        p50: h.quantile_us(0.5),
+        p99: h.quantile_us(0.99),
+        max: h.max_us(),
+        missed,
+        drift_ms: drift / 1e6,
+    }
 }
 
 fn naive_loop(periods: u64) -> Row {
@@ -53,7 +60,14 @@ fn naive_loop(periods: u64) -> Row {
         h.push(late / 1e3);
     }
     let drift = start.elapsed().as_nanos() as f64 - (periods * PERIOD_NS) as f64;
-    Row { name: "naive thread::sleep(5 ms)", p50: h.quantile_us(0.5), p99: h.quantile_us(0.99), max: h.max_us(), missed, drift_ms: drift / 1e6 }
+    Row {
+        name: "naive thread::sleep(5 ms)",
+        p50: h.quantile_us(0.5),
+        p99: h.quantile_us(0.99),
+        max: h.max_us(),
+        missed,
+        drift_ms: drift / 1e6,
+    }
 }
 
 fn engine_run(seconds: f64) -> Row {
@@ -90,7 +104,10 @@ fn engine_run(seconds: f64) -> Row {
 
 fn main() {
     // `cargo bench` passes `--bench`; nothing else to parse.
-    let seconds: f64 = std::env::var("TIMING_SECONDS").ok().and_then(|s| s.parse().ok()).unwrap_or(30.0);
+    let seconds: f64 = std::env::var("TIMING_SECONDS")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(30.0);
     let busy = std::env::var("TIMING_BUSY").is_ok_and(|v| v == "1");
     let periods = (seconds * 1e9 / PERIOD_NS as f64) as u64;
     let stop = Arc::new(AtomicBool::new(false));
@@ -109,8 +126,14 @@ fn main() {
     if let Some(h) = spinner {
         let _ = h.join();
     }
-    println!("{:<28} {:>10} {:>10} {:>10} {:>8} {:>12}", "loop", "p50 µs", "p99 µs", "max µs", "missed", "drift ms");
+    println!(
+        "{:<28} {:>10} {:>10} {:>10} {:>8} {:>12}",
+        "loop", "p50 µs", "p99 µs", "max µs", "missed", "drift ms"
+    );
     for r in rows {
-        println!("{:<28} {:>10.1} {:>10.1} {:>10.1} {:>8} {:>12.3}", r.name, r.p50, r.p99, r.max, r.missed, r.drift_ms);
+        println!(
+            "{:<28} {:>10.1} {:>10.1} {:>10.1} {:>8} {:>12.3}",
+            r.name, r.p50, r.p99, r.max, r.missed, r.drift_ms
+        );
     }
 }

@@ -226,5 +226,7 @@ pub struct Cycle {
     #[serde(with = "json_f64")]
     pub compute_us: f64,
     /// Periods the log ring has dropped since the run's start (realtime only).
+    /// Absent from logs of schema 1 before it was added: reads as 0.
+    #[serde(default)]
     pub dropped: u64,
 }

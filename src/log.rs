@@ -1,50 +1,51 @@
-//! TEMP STUB
-use crate::cycle::Cycle;
-use crate::event::Event;
-use std::path::{Path, PathBuf};
+//! MCAP logs: schemas, writer, reader.
+//!
+//! One file per run: `/saac/cycle` carries one `Cycle` per control period, `/saac/event`
+//! carries events as foxglove.Log, both JSON in zstd chunks, so Foxglove opens the file as is.
+
+mod bounds;
+mod decode;
+pub mod meta;
+pub mod reader;
+pub mod schema;
+pub mod writer;
+
+use std::path::PathBuf;
+
+pub use meta::RunMeta;
+pub use reader::{read_log, LogContents, LoggedEvent};
+pub use writer::LogWriter;
+
 #[derive(Debug, thiserror::Error)]
-#[error("log")]
-pub struct LogError;
-pub struct RunMeta {
-    pub program_version: String,
-    pub profile_name: String,
-    pub profile_file_name: String,
-    pub profile_text: String,
-    pub profile_resolved_toml: String,
-    pub backend: String,
-    pub controller: String,
-    pub pace: String,
-    pub period_s: f64,
-    pub start_epoch_ns: u64,
-}
-pub struct LogWriter;
-impl LogWriter {
-    pub fn create(_path: &Path, _meta: &RunMeta) -> Result<Self, LogError> {
-        Ok(LogWriter)
-    }
-    pub fn write_cycle(&mut self, _c: &Cycle, _t: u64) -> Result<(), LogError> {
-        Ok(())
-    }
-    pub fn write_event(&mut self, _e: &Event, _t: u64) -> Result<(), LogError> {
-        Ok(())
-    }
-    pub fn maybe_flush(&mut self) -> Result<(), LogError> {
-        Ok(())
-    }
-    pub fn finish(self) -> Result<PathBuf, LogError> {
-        Ok(PathBuf::new())
-    }
-}
-pub struct LoggedEvent {
-    pub name: String,
-    pub message: String,
-}
-pub struct LogContents {
-    pub meta: Option<RunMeta>,
-    pub cycles: Vec<Cycle>,
-    pub recovered_note: Option<String>,
-    pub events: Vec<LoggedEvent>,
-}
-pub fn read_log(_p: &Path, _t: bool) -> Result<LogContents, LogError> {
-    Err(LogError)
+pub enum LogError {
+    #[error("{}: {source}", path.display())]
+    Io {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error("{}: cannot write the log: {source}", path.display())]
+    Write {
+        path: PathBuf,
+        #[source]
+        source: mcap::McapError,
+    },
+    #[error("cannot encode a log message as JSON: {0}")]
+    Encode(#[source] serde_json::Error),
+    #[error("{} is not a saac log: {reason}", path.display())]
+    NotSaac { path: PathBuf, reason: String },
+    /// The file is cut off or corrupt; `offset` is how far reading got.
+    #[error(
+        "{}: damaged log: {reason} (at byte {offset} of {len}); a tolerant read recovers what precedes it",
+        path.display()
+    )]
+    Damaged {
+        path: PathBuf,
+        reason: String,
+        offset: u64,
+        len: u64,
+    },
+    /// Well-formed MCAP whose saac content is wrong or missing.
+    #[error("{}: invalid saac log: {reason}", path.display())]
+    Invalid { path: PathBuf, reason: String },
 }

@@ -13,6 +13,6 @@ impl Store for LogWriter {
         self.write_event(e, log_time_ns).map_err(|e| e.to_string())
     }
     fn idle(&mut self) -> Result<(), String> {
-        self.maybe_flush().map_err(|e| e.to_string())
+        self.maybe_flush().map(|_| ()).map_err(|e| e.to_string())
     }
 }
