@@ -1,6 +1,6 @@
 //! Turns the records of a saac log, in file order, into cycles, events and run facts.
 
-use std::collections::HashMap;
+use std::collections::{BTreeMap, HashMap};
 
 use mcap::records::{op, Record};
 use mcap::{parse_record, McapError};
@@ -77,7 +77,7 @@ pub struct Decoder {
     /// The profile attachment: (name, text).
     pub profile_file: Option<(String, String)>,
     /// Per-channel message counts from the summary's statistics.
-    pub counted: Option<std::collections::BTreeMap<u16, u64>>,
+    pub counted: Option<BTreeMap<u16, u64>>,
     /// Problems a tolerant read passed over.
     pub problems: Vec<String>,
 }

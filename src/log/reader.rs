@@ -2,7 +2,7 @@
 //! before the first bad record, e.g. of a run killed mid-chunk).
 
 use std::fs::File;
-use std::io::{BufReader, ErrorKind, Read};
+use std::io::{BufReader, ErrorKind, Read, Seek};
 use std::path::Path;
 
 use mcap::sans_io::{LinearReadEvent, LinearReader, LinearReaderOptions};
@@ -19,7 +19,8 @@ use crate::cycle::Cycle;
 const RECORD_LIMIT_BYTES: usize = 64 * 1024 * 1024;
 const READ_BUFFER_BYTES: usize = 256 * 1024;
 
-#[derive(Debug, Clone, PartialEq)]
+/// No `PartialEq`: cycles hold NaN, so `==` would call equal logs different.
+#[derive(Debug, Clone)]
 pub struct LogContents {
     /// The run's facts, with the resolved profile and the original profile file; `None`
     /// when the "saac" metadata record is missing (only possible in a tolerant read).
@@ -54,8 +55,8 @@ pub fn read_log(path: &Path, tolerant: bool) -> Result<LogContents, LogError> {
     if read_full(&mut file, &mut magic).map_err(io_err)? < MAGIC.len() || magic != MAGIC {
         return Err(not_saac("not an MCAP file (no MCAP magic at its start)"));
     }
-    // Reopen rather than seek: the reader wants the magic again.
-    let file = File::open(path).map_err(io_err)?;
+    // mcap's reader checks the magic again.
+    file.rewind().map_err(io_err)?;
     let mut decoder = Decoder::new(tolerant);
     let mut offset = 0u64;
     let outcome = drive(
