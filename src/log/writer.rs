@@ -164,6 +164,7 @@ impl LogWriter {
     }
 
     /// Flushes if a second or more has passed since the last flush; says whether it did.
+    /// Cheap otherwise: call it after every batch, and on a timer when no cycles come.
     pub fn maybe_flush(&mut self) -> Result<bool, LogError> {
         self.maybe_flush_at(Instant::now())
     }
