@@ -28,7 +28,8 @@ impl Backend for Simulator {
     }
 
     fn read(&mut self) -> Result<Option<Feedback>, BackendError> {
-        Ok(Some(self.measure()))
+        // Injected faults (`[[sim.fault]]`) change only what is reported here.
+        Ok(self.report())
     }
 
     fn write(&mut self, x_c_m: f64) -> Result<(), BackendError> {

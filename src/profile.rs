@@ -284,6 +284,7 @@ pub struct SimParams {
 }
 
 /// An injected fault: `[[sim.fault]] kind = "spike", at = 3.0, duration = 0.05, value = 80.0`.
+/// Active while `at <= t < at + duration` in control time; see `sim::fault`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SimFault {
@@ -292,7 +293,8 @@ pub struct SimFault {
     pub at: f64,
     /// Length; at least one period.
     pub duration: f64,
-    /// Spike: force added (N); delay: extra periods of feedback delay; others: unused.
+    /// Spike: force added (N); delay: periods of feedback delay (whole, 1 to
+    /// `MAX_DELAY_PERIODS`); others: not allowed.
     #[serde(default)]
     pub value: Option<f64>,
 }
@@ -310,6 +312,19 @@ pub enum SimFaultKind {
     Stuck,
     /// Feedback arrives `value` periods late.
     Delay,
+}
+
+impl SimFaultKind {
+    /// The name a profile spells it with.
+    pub fn name(self) -> &'static str {
+        match self {
+            SimFaultKind::Dropout => "dropout",
+            SimFaultKind::Spike => "spike",
+            SimFaultKind::Nan => "nan",
+            SimFaultKind::Stuck => "stuck",
+            SimFaultKind::Delay => "delay",
+        }
+    }
 }
 
 impl SimParams {
@@ -402,6 +417,9 @@ pub struct Sensor {
 
 /// Largest transport delay a profile may ask for (the delay line is fixed-size).
 pub const MAX_DELAY_PERIODS: u32 = 64;
+
+/// Most `[[sim.fault]]` entries a profile may list (the injector is fixed-size).
+pub const MAX_SIM_FAULTS: usize = 16;
 
 impl Profile {
     /// Where a retract goes.

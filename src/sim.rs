@@ -2,6 +2,7 @@
 //! control period per command. Deterministic for a given seed.
 
 pub mod environment;
+pub mod fault;
 pub mod rng;
 pub mod schedule;
 pub mod sensor;
@@ -10,6 +11,7 @@ pub mod servo;
 use crate::control::Feedback;
 use crate::profile::{Profile, SimParams};
 use environment::Environment;
+use fault::FaultInjector;
 use rng::Rng;
 use sensor::Sensor;
 use servo::Servo;
@@ -19,10 +21,13 @@ pub struct Simulator {
     params: SimParams,
     period_s: f64,
     t_s: f64,
+    /// Periods advanced: the index of the period whose feedback is read next.
+    n: u64,
     rng: Rng,
     servo: Servo,
     env: Environment,
     sensor: Sensor,
+    faults: FaultInjector,
 }
 
 impl Simulator {
@@ -32,10 +37,12 @@ impl Simulator {
             params: s.clone(),
             period_s: p.control.period_s,
             t_s: 0.0,
+            n: 0,
             rng: Rng::new(s.seed),
             servo: Servo::new(s.servo, p.start.x_m),
             env: Environment::new(s.environment, s.x_e_m),
             sensor: Sensor::new(s.sensor, p.control.period_s),
+            faults: FaultInjector::new(&s.fault, p.control.period_s),
         };
         // Settle the contact state at the start position without advancing time.
         let k = sim.params.stiffness.at(0.0);
@@ -66,6 +73,15 @@ impl Simulator {
         }
     }
 
+    /// What the backend reports: the true sensor path (`measure`) with the profile's
+    /// injected faults applied; `None` is a dropout (no fresh sample). Once a period.
+    pub fn report(&mut self) -> Option<Feedback> {
+        // Measured even when a fault hides it, so the sensor filter and the noise stream
+        // run on exactly as without the fault.
+        let truth = self.measure();
+        self.faults.apply(self.n, truth)
+    }
+
     /// Apply the command for the coming period and advance to its end.
     pub fn advance(&mut self, x_c_m: f64) {
         self.servo.command(x_c_m);
@@ -78,6 +94,7 @@ impl Simulator {
             self.env.substep(self.servo.x_m, self.servo.v_m_per_s, k, h);
         }
         self.t_s += self.period_s;
+        self.n += 1;
         // The force the sensor sees at the new instant (ideal spring: at the new position).
         let k = self.params.stiffness.at(self.t_s);
         if matches!(self.params.environment, crate::profile::Environment::Ideal) {

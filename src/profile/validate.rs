@@ -2,7 +2,9 @@
 //! a limit box that excludes the start position, ...).
 
 use super::error::Invalid;
-use super::{Environment, Gains, Profile, Servo, StiffnessSchedule, MAX_DELAY_PERIODS};
+use super::{
+    Environment, Gains, Profile, Servo, SimFaultKind, StiffnessSchedule, MAX_DELAY_PERIODS, MAX_SIM_FAULTS,
+};
 
 type Check = Result<(), Invalid>;
 
@@ -392,6 +394,71 @@ impl Profile {
         non_negative("sim.sensor.noise_n", s.sensor.noise_n)?;
         if let Some(hz) = s.sensor.cutoff_hz {
             positive("sim.sensor.cutoff_hz", hz)?;
+        }
+        self.validate_faults()
+    }
+
+    /// `[[sim.fault]]`: times in control time, and a `value` exactly where the kind uses one
+    /// (a value on a kind that ignores it is more likely a mistake than a wish).
+    fn validate_faults(&self) -> Check {
+        let faults = &self.sim.fault;
+        if faults.len() > MAX_SIM_FAULTS {
+            return Err(Invalid::new(
+                "sim.fault",
+                format!("{} entries", faults.len()),
+                format!("at most {MAX_SIM_FAULTS}: the injector is fixed-size"),
+            ));
+        }
+        let period_s = self.control.period_s;
+        for (i, f) in faults.iter().enumerate() {
+            let key = |name: &str| format!("sim.fault[{i}].{name}");
+            non_negative(&key("at"), f.at)?;
+            positive(&key("duration"), f.duration)?;
+            // Shorter than a period, a fault could fall between two periods and never act.
+            if f.duration < period_s * (1.0 - 1e-6) {
+                return Err(Invalid::new(
+                    key("duration"),
+                    Num(f.duration),
+                    format!(
+                        "must be at least one control period (control.period_s = {} s)",
+                        Num(period_s)
+                    ),
+                ));
+            }
+            let kind = f.kind.name();
+            match (f.kind, f.value) {
+                (SimFaultKind::Spike, Some(v)) => finite(&key("value"), v)?,
+                (SimFaultKind::Delay, Some(v)) => {
+                    let whole = v.is_finite() && v.fract() == 0.0;
+                    if !(whole && v >= 1.0 && v <= f64::from(MAX_DELAY_PERIODS)) {
+                        return Err(Invalid::new(
+                            key("value"),
+                            Num(v),
+                            format!("must be a whole number of periods, 1 to {MAX_DELAY_PERIODS}"),
+                        ));
+                    }
+                }
+                (SimFaultKind::Spike | SimFaultKind::Delay, None) => {
+                    let what = if f.kind == SimFaultKind::Spike {
+                        "the force added, N".to_string()
+                    } else {
+                        format!("the delay, whole periods 1 to {MAX_DELAY_PERIODS}")
+                    };
+                    return Err(Invalid::new(
+                        key("value"),
+                        "(missing)",
+                        format!("kind \"{kind}\" needs it: {what}"),
+                    ));
+                }
+                (_, Some(v)) => {
+                    return Err(Invalid::new(
+                        key("value"),
+                        Num(v),
+                        format!("kind \"{kind}\" takes no value: remove it"),
+                    ));
+                }
+                (_, None) => {}
+            }
         }
         Ok(())
     }
