@@ -104,6 +104,56 @@ fn the_simulator_does_not_allocate_per_period() {
 }
 
 #[test]
+fn the_simulator_with_every_fault_does_not_allocate_per_period() {
+    // One fault of each kind, closed loop through `report` (what `Backend::read` returns).
+    let text = TableI::default().toml()
+        + r#"
+[[sim.fault]]
+kind = "delay"
+at = 0.5
+duration = 1.0
+value = 64
+[[sim.fault]]
+kind = "stuck"
+at = 2.0
+duration = 0.5
+[[sim.fault]]
+kind = "spike"
+at = 3.0
+duration = 0.1
+value = 5.0
+[[sim.fault]]
+kind = "dropout"
+at = 4.0
+duration = 0.1
+[[sim.fault]]
+kind = "nan"
+at = 5.0
+duration = 0.1
+"#;
+    let p = saac_console::profile::parse(&text, std::path::Path::new("inline.toml")).expect("valid");
+    assert_eq!(p.sim.fault.len(), 5);
+    let mut l = Loop::new(&p);
+    let mut last = Feedback { x_m: 0.0, f_n: 0.0 };
+    let (n, dropped) = allocations(|| {
+        let mut dropped = 0u32;
+        for i in 0..2000u64 {
+            let fb = l.sim.report().unwrap_or_else(|| {
+                dropped += 1;
+                last
+            });
+            last = fb;
+            let c = l.core.step(i as f64 * T_S, fb);
+            l.sim.advance(c.x_c_m);
+        }
+        dropped
+    });
+    assert_eq!(n, 0, "{n} allocations in 2000 periods with faults");
+    // The dropout hid 0.1 s = 20 periods.
+    assert_eq!(dropped, 20);
+}
+
+#[test]
 fn accepted_commands_do_not_allocate() {
     let p = TableI {
         limits: "force_max_n = 50.0".into(),
