@@ -60,6 +60,7 @@ struct Effect {
     delay_periods: u64,
 }
 
+/// The profile's faults as period windows, and the little history they need.
 #[derive(Debug, Clone)]
 pub struct FaultInjector {
     windows: [Window; MAX_SIM_FAULTS],
