@@ -91,7 +91,7 @@ fn engine_run(seconds: f64) -> Row {
         Err(e) => panic!("{e:#}"),
     };
     let _ = std::fs::remove_dir_all(&dir);
-    let t = r.metrics.timing;
+    let t = r.report.metrics.timing;
     Row {
         name: "saac engine (log on)",
         p50: t.period_error_p50_us,

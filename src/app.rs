@@ -3,7 +3,7 @@
 use crate::cli::{Cli, Cmd, ControllerArg, PaceArg, ReportArgs, ReportFormat, RunArgs};
 use crate::cycle::ControllerKind;
 use crate::engine::command::{parse_command, parse_switch};
-use crate::engine::Pace;
+use crate::engine::{signals, Pace};
 use crate::headless::{self, LogChoice, Options};
 use crate::profile::{self, ProfileError};
 use crate::report;
@@ -112,12 +112,23 @@ fn run(args: RunArgs) -> Result<(), AppError> {
         window_s,
     };
     let (profile, text) = headless::resolve_profile(&opts)?;
-    let report = headless::run(&opts, profile, &text).map_err(AppError::runtime)?;
-    match args.report {
-        ReportFormat::Json => println!("{}", report.to_json()),
-        ReportFormat::Text => print!("{}", report.to_text()),
+    // SIGINT/SIGTERM stop the loop at a period boundary; the log is then finished.
+    if let Err(e) = signals::install(false) {
+        eprintln!("warning: cannot catch SIGINT/SIGTERM: {e}");
     }
-    Ok(())
+    let result = headless::run(&opts, profile, &text).map_err(AppError::runtime)?;
+    match args.report {
+        ReportFormat::Json => println!("{}", result.report.to_json()),
+        ReportFormat::Text => print!("{}", result.report.to_text()),
+    }
+    match result.signal {
+        // The shell's convention for "ended by signal N", after a clean finish.
+        Some(sig) => Err(AppError {
+            message: format!("stopped by {}; the log is complete", signals::name(sig)),
+            status: (128 + sig) as u8,
+        }),
+        None => Ok(()),
+    }
 }
 
 fn report_cmd(args: ReportArgs) -> Result<(), AppError> {

@@ -81,10 +81,26 @@ pub enum EngineError {
     Sink(String),
 }
 
-/// How a run ended.
+/// How a run ended. The sink comes back even when something failed, so that the
+/// caller can still finish the log.
 pub struct RunOutcome<S> {
     pub sink: S,
-    pub stats: LoopStats,
+    /// `None` if the control thread panicked.
+    pub stats: Option<LoopStats>,
+    /// The control thread's panic message.
+    pub control_panic: Option<String>,
+    /// The first error (or panic) of the sink; later records were dropped.
+    pub sink_error: Option<String>,
+}
+
+impl<S> RunOutcome<S> {
+    /// The first failure as an error, after the caller has saved what it could.
+    pub fn failure(&self) -> Option<EngineError> {
+        if let Some(p) = &self.control_panic {
+            return Some(EngineError::ControlPanicked(p.clone()));
+        }
+        self.sink_error.clone().map(EngineError::Sink)
+    }
 }
 
 fn panic_text(p: Box<dyn std::any::Any + Send>) -> String {
@@ -132,9 +148,14 @@ pub fn run<S: Sink>(spec: RunSpec, mut sink: S) -> Result<RunOutcome<S>, EngineE
     let joined = handle.join();
     // Whatever the loop pushed before it ended (or panicked) still goes to the log.
     drain(&mut consumer, &mut sink, &mut sink_error);
-    let stats = joined.map_err(|p| EngineError::ControlPanicked(panic_text(p)))?;
-    if let Some(e) = sink_error {
-        return Err(EngineError::Sink(e));
-    }
-    Ok(RunOutcome { sink, stats })
+    let (stats, control_panic) = match joined {
+        Ok(s) => (Some(s), None),
+        Err(p) => (None, Some(panic_text(p))),
+    };
+    Ok(RunOutcome {
+        sink,
+        stats,
+        control_panic,
+        sink_error,
+    })
 }

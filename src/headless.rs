@@ -6,7 +6,7 @@ use anyhow::Context;
 
 use crate::control::ControlCore;
 use crate::cycle::{ControllerKind, Mode};
-use crate::engine::sink::{NoStore, RunSink};
+use crate::engine::sink::RunSink;
 use crate::engine::{self, Pace, RunSpec, Scheduled};
 use crate::log::{LogWriter, RunMeta};
 use crate::metrics::MetricsAccumulator;
@@ -84,7 +84,7 @@ pub fn run_meta(
 }
 
 /// Run the profile's simulator headless and report.
-pub fn run(opts: &Options, profile: Profile, text: &str) -> anyhow::Result<Report> {
+pub fn run(opts: &Options, profile: Profile, text: &str) -> anyhow::Result<RunResult> {
     let start_epoch_ns = timefmt::now_epoch_ns();
     let periods = (profile.metrics.duration_s / profile.control.period_s).round() as u64;
     let core = ControlCore::new(&profile, Mode::Run);
@@ -112,11 +112,8 @@ pub fn run(opts: &Options, profile: Profile, text: &str) -> anyhow::Result<Repor
             profile.control.controller,
         )),
     };
-    let (metrics, warnings) = match &log_path {
-        None => {
-            let sink = engine::run(spec, RunSink::new(metrics, NoStore))?.sink;
-            (sink.metrics, sink.warnings)
-        }
+    let writer = match &log_path {
+        None => None,
         Some(path) => {
             let meta = run_meta(
                 &profile,
@@ -126,20 +123,44 @@ pub fn run(opts: &Options, profile: Profile, text: &str) -> anyhow::Result<Repor
                 opts.pace,
                 start_epoch_ns,
             );
-            let writer = LogWriter::create(path, &meta)
-                .with_context(|| format!("cannot create the log {}", path.display()))?;
-            let out = engine::run(spec, RunSink::new(metrics, writer))?;
-            out.sink
-                .downstream
-                .finish()
-                .with_context(|| format!("cannot finish the log {}", path.display()))?;
-            (out.sink.metrics, out.sink.warnings)
+            Some(
+                LogWriter::create(path, &meta)
+                    .with_context(|| format!("cannot create the log {}", path.display()))?,
+            )
         }
     };
-    Ok(Report {
+    let out = engine::run(spec, RunSink::new(metrics, writer))?;
+    // Finish the log before reporting any failure: a failed run keeps its record.
+    let failure = out.failure();
+    let RunSink {
+        metrics,
+        downstream,
+        warnings,
+        ..
+    } = out.sink;
+    if let (Some(w), Some(path)) = (downstream, &log_path) {
+        w.finish()
+            .with_context(|| format!("cannot finish the log {}", path.display()))?;
+    }
+    if let Some(f) = failure {
+        let saved = log_path
+            .as_ref()
+            .map_or_else(String::new, |p| format!(" (log saved: {})", p.display()));
+        anyhow::bail!("{f}{saved}");
+    }
+    let signal = out.stats.and_then(|s| s.signal);
+    let report = Report {
         profile: profile.name.clone(),
         metrics: metrics.finish(),
         warnings,
         log: log_path.map(|p| p.display().to_string()),
-    })
+    };
+    Ok(RunResult { report, signal })
+}
+
+/// A finished run: its report, and the signal that stopped it early, if one did.
+#[derive(Debug, Clone)]
+pub struct RunResult {
+    pub report: Report,
+    pub signal: Option<i32>,
 }

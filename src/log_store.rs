@@ -16,3 +16,16 @@ impl Store for LogWriter {
         self.maybe_flush().map(|_| ()).map_err(|e| e.to_string())
     }
 }
+
+/// An optional log: `None` (`--no-log`) stores nothing.
+impl<T: Store> Store for Option<T> {
+    fn cycle(&mut self, c: &Cycle, log_time_ns: u64) -> Result<(), String> {
+        self.as_mut().map_or(Ok(()), |s| s.cycle(c, log_time_ns))
+    }
+    fn event(&mut self, e: &Event, log_time_ns: u64) -> Result<(), String> {
+        self.as_mut().map_or(Ok(()), |s| s.event(e, log_time_ns))
+    }
+    fn idle(&mut self) -> Result<(), String> {
+        self.as_mut().map_or(Ok(()), |s| s.idle())
+    }
+}

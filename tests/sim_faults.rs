@@ -63,7 +63,7 @@ fn run_engine(p: &Profile, periods: u64) -> Vec<Cycle> {
     );
     let acc = MetricsAccumulator::new(p.metrics.window, p.phase.band_frac, p.control.period_s);
     let out = engine::run(spec, RunSink::new(acc, Recorder(Vec::new()))).expect("run");
-    assert_eq!(out.stats.periods, periods);
+    assert_eq!(out.stats.expect("the control thread ran").periods, periods);
     out.sink.downstream.0
 }
 
