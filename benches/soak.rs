@@ -13,14 +13,21 @@ use saac_console::log::read_log;
 /// Resident set size in KiB, from /proc/self/statm (pages × page size).
 fn rss_kib() -> u64 {
     let statm = std::fs::read_to_string("/proc/self/statm").unwrap_or_default();
-    let pages: u64 = statm.split_whitespace().nth(1).and_then(|v| v.parse().ok()).unwrap_or(0);
+    let pages: u64 = statm
+        .split_whitespace()
+        .nth(1)
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(0);
     // SAFETY: sysconf has no preconditions.
     let page = unsafe { libc::sysconf(libc::_SC_PAGESIZE) } as u64;
     pages * page / 1024
 }
 
 fn main() {
-    let seconds: f64 = std::env::var("SOAK_SECONDS").ok().and_then(|s| s.parse().ok()).unwrap_or(3600.0);
+    let seconds: f64 = std::env::var("SOAK_SECONDS")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(3600.0);
     let dir = tempfile::tempdir().expect("temp dir");
     let log = dir.path().join("soak.mcap");
     let opts = Options {
@@ -63,8 +70,17 @@ fn main() {
     let read_s = t1.elapsed().as_secs_f64();
 
     println!("soak: {seconds} s of control time, spring-plate, fast pace, log on");
-    println!("  periods run {}  logged {}  dropped {}  faults {:?}", m.cycles, back.cycles.len(), m.timing.dropped, m.faults);
-    println!("  wall time {wall_s:.2} s ({:.2} µs a period)  log {size_mib:.1} MiB  read back in {read_s:.2} s", wall_s * 1e6 / m.cycles as f64);
+    println!(
+        "  periods run {}  logged {}  dropped {}  faults {:?}",
+        m.cycles,
+        back.cycles.len(),
+        m.timing.dropped,
+        m.faults
+    );
+    println!(
+        "  wall time {wall_s:.2} s ({:.2} µs a period)  log {size_mib:.1} MiB  read back in {read_s:.2} s",
+        wall_s * 1e6 / m.cycles as f64
+    );
     println!("  MSE {:?} N²  max |e_f| {:?} N", m.mse_n2, m.max_abs_error_n);
     let n = samples.len();
     if n > 0 {
