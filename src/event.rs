@@ -79,8 +79,12 @@ pub enum EventKind {
         from: ControllerKind,
         to: ControllerKind,
     },
+    /// Faults latched by this period (a latched fault has a reaction: hold, retract, AC).
     FaultRaised(Faults),
     FaultsCleared,
+    /// A command limit started to act (box, speed, acceleration): the command was clamped.
+    /// A warning; only a run of `safety.limit_hits_to_hold` such periods latches a fault.
+    LimitHit(Faults),
     /// An operator command was applied (`name`, optional value).
     Command {
         name: &'static str,
@@ -104,14 +108,10 @@ pub struct Event {
 impl Event {
     pub fn level(&self) -> Level {
         match self.kind {
-            EventKind::FaultRaised(f)
-                if f.intersects(Faults::WORKSPACE_LIMIT.union(Faults::SPEED_LIMIT))
-                    && f.0 & !(Faults::WORKSPACE_LIMIT.0 | Faults::SPEED_LIMIT.0) == 0 =>
-            {
-                Level::Warning
-            }
+            // A limit fault latches only on repeated hits, and then holds: an error like the
+            // others. The single hit is the LimitHit warning.
             EventKind::FaultRaised(_) => Level::Error,
-            EventKind::Refused { .. } | EventKind::Warning(_) => Level::Warning,
+            EventKind::LimitHit(_) | EventKind::Refused { .. } | EventKind::Warning(_) => Level::Warning,
             _ => Level::Info,
         }
     }
@@ -126,6 +126,7 @@ impl Event {
             EventKind::ControllerSwitched { .. } => "switch",
             EventKind::FaultRaised(_) => "fault",
             EventKind::FaultsCleared => "faults_cleared",
+            EventKind::LimitHit(_) => "limit",
             EventKind::Command { .. } => "command",
             EventKind::Refused { .. } => "refused",
             EventKind::Mark(_) => "mark",
@@ -143,6 +144,7 @@ impl Event {
             EventKind::ControllerSwitched { from, to } => format!("controller {from} -> {to}"),
             EventKind::FaultRaised(f) => format!("fault {}", f.names().collect::<Vec<_>>().join(",")),
             EventKind::FaultsCleared => "faults cleared".into(),
+            EventKind::LimitHit(f) => format!("limit {}", f.names().collect::<Vec<_>>().join(",")),
             EventKind::Command { name, value: Some(v) } => format!("command {name}={v}"),
             EventKind::Command { name, value: None } => format!("command {name}"),
             EventKind::Refused { name } => format!("refused {name}"),
@@ -196,6 +198,13 @@ pub fn changes(prev: &Cycle, cur: &Cycle, out: &mut impl FnMut(Event)) {
             kind: EventKind::FaultsCleared,
         });
     }
+    // Once per run of clamped periods, not once per period: 200 a second would drown the log.
+    if prev.limited.is_empty() && !cur.limited.is_empty() {
+        out(Event {
+            t_s,
+            kind: EventKind::LimitHit(cur.limited),
+        });
+    }
 }
 
 #[cfg(test)]
@@ -232,5 +241,37 @@ mod tests {
         got.clear();
         changes(&b, &c, &mut |e| got.push(e.message()));
         assert_eq!(got, vec!["faults cleared"]);
+    }
+
+    #[test]
+    fn a_limit_warns_once_when_it_starts_to_act() {
+        let a = Cycle::default();
+        let mut b = a;
+        b.limited = Faults::WORKSPACE_LIMIT.union(Faults::SPEED_LIMIT);
+        let mut got = vec![];
+        changes(&a, &b, &mut |e| got.push((e.level(), e.name(), e.message())));
+        assert_eq!(
+            got,
+            vec![(
+                Level::Warning,
+                "limit",
+                "limit workspace_limit,speed_limit".to_string()
+            )]
+        );
+        // Still clamped, or clamped by another limit: no new event; it ends quietly.
+        let mut c = b;
+        c.limited = Faults::SPEED_LIMIT;
+        got.clear();
+        changes(&b, &c, &mut |e| got.push((e.level(), e.name(), e.message())));
+        changes(&c, &a, &mut |e| got.push((e.level(), e.name(), e.message())));
+        assert!(got.is_empty(), "{got:?}");
+        // The latch after repeated hits is an error.
+        let mut d = a;
+        d.faults = Faults::WORKSPACE_LIMIT;
+        changes(&a, &d, &mut |e| got.push((e.level(), e.name(), e.message())));
+        assert_eq!(
+            got,
+            vec![(Level::Error, "fault", "fault workspace_limit".to_string())]
+        );
     }
 }

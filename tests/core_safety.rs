@@ -397,27 +397,57 @@ fn the_sensor_range_applies_to_the_raw_reading() {
 #[test]
 fn an_overflow_in_the_model_does_not_freeze_the_core_for_good() {
     // Without a sensor range a reading of 1e308 N is accepted; it overflows the admittance
-    // model. Once the readings are sane again the law must drive x_c again.
+    // model. The core must stay finite, end in a safe state, and drive x_c again once the
+    // operator has cleared the faults and restarted.
     let p = box_only_profile();
+    let hits = p.safety.limit_hits_to_hold;
     let mut core = ControlCore::new(&p, Mode::Run);
     let mut x = -0.25;
     for n in 0..10 {
         x = core.step(n as f64 * T_S, Feedback { x_m: x, f_n: 0.0 }).x_c_m;
     }
-    let spike = core.step(10.0 * T_S, Feedback { x_m: x, f_n: 1e308 });
+    let before = core.step(10.0 * T_S, Feedback { x_m: x, f_n: 0.0 });
+    x = before.x_c_m;
+    let spike = core.step(11.0 * T_S, Feedback { x_m: x, f_n: 1e308 });
     assert!(spike.x_c_m.is_finite());
-    // The spike also wrecked the estimates (x̂ at its clamp, far above the box), so the law
-    // first pulls x_c to the top of the box; in free space x̂ comes back down toward the
-    // tool in about a second, and the approach starts again.
+    // The spike drives x̂ far past its clamp: the estimator freezes at the values it had
+    // and the core falls back to AC at the x_d in effect.
+    assert!(
+        spike.faults.contains(Faults::ESTIMATE_BOUND),
+        "{:?}",
+        spike.faults
+    );
+    assert_eq!(spike.controller, ControllerKind::Ac);
+    assert_eq!(spike.k_hat_n_per_m, before.k_hat_n_per_m);
+    assert_eq!(spike.x_hat_m, before.x_hat_m);
+    assert_eq!(spike.x_d_m, before.x_d_m);
+    // AC's input −1e308 N leaves the model with ė ≈ −1e305 m/s, finite but absurd: the law
+    // asks for x_c far above the box, the box clamps every period, and after
+    // `limit_hits_to_hold` such periods (the spike's the first) the core holds.
     let mut prev = spike.x_c_m;
-    let mut lowest = f64::INFINITY;
-    for n in 11..1000 {
+    let hold_n = 11 + u64::from(hits) - 1;
+    for n in 12..=hold_n + 50 {
         let c = core.step(n as f64 * T_S, Feedback { x_m: prev, f_n: 0.0 });
         assert!(c.e_m.is_finite() && c.de_m_per_s.is_finite(), "period {n}: {c:?}");
         assert!(c.de_f_n_per_s.is_finite(), "period {n}: {c:?}");
-        if n > 500 {
-            lowest = lowest.min(c.x_c_m);
-        }
+        assert_eq!(c.x_c_m, BOX_M[1], "period {n}");
+        let latched = c.faults.contains(Faults::WORKSPACE_LIMIT);
+        assert_eq!(latched, n >= hold_n, "period {n}: {:?}", c.faults);
+        assert_eq!(
+            c.mode,
+            if n >= hold_n { Mode::Hold } else { Mode::Run },
+            "period {n}"
+        );
+        prev = c.x_c_m;
+    }
+    // Start re-seats the model at rest on the held command: the approach resumes.
+    core.command(CoreCommand::ClearFaults).expect("clear");
+    core.command(CoreCommand::Start).expect("start");
+    let mut lowest = f64::INFINITY;
+    for n in hold_n + 51..hold_n + 551 {
+        let c = core.step(n as f64 * T_S, Feedback { x_m: prev, f_n: 0.0 });
+        assert!(c.e_m.is_finite() && c.de_m_per_s.is_finite(), "period {n}: {c:?}");
+        lowest = lowest.min(c.x_c_m);
         prev = c.x_c_m;
     }
     assert!(lowest < -0.22, "the approach did not resume: lowest x_c {lowest}");

@@ -62,6 +62,38 @@ struct Params {
     sensor_range_n: Option<f64>,
     position_range_m: Option<[f64; 2]>,
     safety: SafetyParams,
+    /// `safety.bad_data_hold_s` in whole periods (at least that long).
+    bad_data_hold_periods: u64,
+    /// `safety.limit_hits_to_hold`, at least 1: a hit that latches is a hit.
+    limit_hits_to_hold: u32,
+}
+
+/// Where the bad-data reaction (hold, then retract) stands.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum BadData {
+    /// No bad feedback since the last ClearFaults.
+    Clear,
+    /// Bad feedback was seen; the hold turns into a retract at period `retract_at_n`,
+    /// whether or not the feedback recovers meanwhile.
+    Holding { retract_at_n: u64 },
+    /// The retract was ordered. The operator may Hold after it; nothing re-arms until
+    /// ClearFaults.
+    Retracted,
+}
+
+/// Consecutive Run periods in which a command limit acted.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct LimitStreak {
+    periods: u32,
+    /// The limits that acted during the streak.
+    acted: Faults,
+}
+
+impl LimitStreak {
+    const NONE: LimitStreak = LimitStreak {
+        periods: 0,
+        acted: Faults::NONE,
+    };
 }
 
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -89,6 +121,8 @@ pub struct ControlCore {
     tare: Option<Tare>,
     /// Last good feedback, for the fields of a period whose feedback is bad.
     last_good: Feedback,
+    bad_data: BadData,
+    limit_streak: LimitStreak,
     n: u64,
 }
 
@@ -112,6 +146,8 @@ impl ControlCore {
                 sensor_range_n: p.limits.sensor_range_n,
                 position_range_m: p.limits.position_range_m,
                 safety: p.safety,
+                bad_data_hold_periods: hold_periods(p.safety.bad_data_hold_s, c.period_s),
+                limit_hits_to_hold: p.safety.limit_hits_to_hold.max(1),
             },
             gains: c.gains,
             controller: c.controller,
@@ -135,6 +171,8 @@ impl ControlCore {
                 x_m: p.start.x_m,
                 f_n: 0.0,
             },
+            bad_data: BadData::Clear,
+            limit_streak: LimitStreak::NONE,
             n: 0,
         };
         core.x_d_m = core.reference();
@@ -179,8 +217,18 @@ impl ControlCore {
 
     /// Latch faults found outside the core (stale feedback, deadline misses, backend),
     /// with the engine's reaction already chosen by the caller through `command`.
+    /// ESTIMATE_BOUND brings its own reaction with it (frozen estimator, AC), so that a
+    /// latched ESTIMATE_BOUND always means the same thing however it was set.
     pub fn raise(&mut self, f: Faults) {
+        if f.contains(Faults::ESTIMATE_BOUND) {
+            self.fall_back_to_ac();
+        }
         self.faults.insert(f);
+    }
+
+    /// Whether the estimator is frozen (ESTIMATE_BOUND latched): k̂, x̂ stay as they are.
+    pub fn estimator_frozen(&self) -> bool {
+        self.faults.contains(Faults::ESTIMATE_BOUND)
     }
 
     /// Apply an operator command at the coming period boundary.
@@ -202,15 +250,11 @@ impl ControlCore {
             CoreCommand::Hold => self.mode = Mode::Hold,
             CoreCommand::Retract => self.mode = Mode::Retract,
             CoreCommand::SetController(k) => {
-                if k != self.controller {
-                    // AC keeps the reference the adaptive law had reached: no step in x_d.
-                    if k == ControllerKind::Ac {
-                        self.params.ac_x_d_m = self.x_d_m;
-                    }
-                    self.controller = k;
-                    self.x_d_m = self.reference();
-                    self.rebase();
+                // The adaptive laws need the estimator, which stays frozen until ClearFaults.
+                if k != ControllerKind::Ac && self.estimator_frozen() {
+                    return Err(Refused::Faulted);
                 }
+                self.switch_to(k);
             }
             CoreCommand::SetForce(f) => {
                 if !(f.is_finite() && f > 0.0) {
@@ -246,9 +290,35 @@ impl ControlCore {
                     sum_n: 0.0,
                 });
             }
-            CoreCommand::ClearFaults => self.faults = Faults::NONE,
+            CoreCommand::ClearFaults => {
+                // Also thaws the estimator (from its frozen values) and disarms a pending
+                // bad-data retract; the mode and the controller stay until Start and
+                // SetController.
+                self.faults = Faults::NONE;
+                self.bad_data = BadData::Clear;
+            }
         }
         Ok(())
+    }
+
+    /// Switch law, bumpless.
+    fn switch_to(&mut self, k: ControllerKind) {
+        if k != self.controller {
+            // AC keeps the reference the adaptive law had reached: no step in x_d.
+            if k == ControllerKind::Ac {
+                self.params.ac_x_d_m = self.x_d_m;
+            }
+            self.controller = k;
+            self.x_d_m = self.reference();
+            self.rebase();
+        }
+    }
+
+    /// The reaction to an estimate out of bounds: latch ESTIMATE_BOUND (which freezes the
+    /// estimator) and carry on under AC at the x_d in effect.
+    fn fall_back_to_ac(&mut self) {
+        self.faults.insert(Faults::ESTIMATE_BOUND);
+        self.switch_to(ControllerKind::Ac);
     }
 
     /// The admittance reference of the current law.
@@ -307,6 +377,19 @@ impl ControlCore {
                 Mode::Hold
             };
         }
+        if !good && self.bad_data == BadData::Clear {
+            self.bad_data = BadData::Holding {
+                retract_at_n: self.n.saturating_add(self.params.bad_data_hold_periods),
+            };
+        }
+        if let BadData::Holding { retract_at_n } = self.bad_data {
+            // Data that comes back does not cancel it: a sensor that glitched once is not
+            // trusted to press again until the operator has looked (ClearFaults).
+            if self.n >= retract_at_n {
+                self.mode = Mode::Retract;
+                self.bad_data = BadData::Retracted;
+            }
+        }
         if good {
             self.last_good = Feedback { x_m: fb.x_m, f_n };
             self.tare_sample(f_n);
@@ -321,12 +404,19 @@ impl ControlCore {
         let x_prop_m = match self.mode {
             Mode::Run => {
                 de_f = self.de_f.step(e_f_n, period_s);
-                let upd = self.estimator.update(used.x_m, used.f_n, &self.gains, period_s);
-                if upd.clamped {
-                    self.faults.insert(Faults::ESTIMATE_BOUND);
+                if !self.estimator_frozen() {
+                    let before = self.estimator;
+                    let upd = self.estimator.update(used.x_m, used.f_n, &self.gains, period_s);
+                    f_hat_n = upd.f_hat_n;
+                    eps_n = upd.eps_n;
+                    if upd.clamped {
+                        // The update that hit the clamp is dropped: the estimates freeze at
+                        // their last in-range values (a NaN replaced by a range end would
+                        // give an absurd x_d), and AC takes the x_d those gave.
+                        self.estimator = before;
+                        self.fall_back_to_ac();
+                    }
                 }
-                f_hat_n = upd.f_hat_n;
-                eps_n = upd.eps_n;
                 self.x_d_m = self.reference();
                 let u_n = match self.controller {
                     ControllerKind::Ac | ControllerKind::Aac => e_f_n,
@@ -359,7 +449,23 @@ impl ControlCore {
             Mode::Retract => self.limiter.bound_down(period_s),
             Mode::Run => false,
         };
-        let (x_c_m, limited) = self.limiter.apply(x_prop_m, period_s, stop);
+        let limiter_before = self.limiter;
+        let (mut x_c_m, limited) = self.limiter.apply(x_prop_m, period_s, stop);
+        if self.mode == Mode::Run && !limited.is_empty() {
+            self.limit_streak.periods += 1;
+            self.limit_streak.acted.insert(limited);
+            if self.limit_streak.periods >= self.params.limit_hits_to_hold {
+                // Clamped again and again: the law keeps asking for what the limits refuse.
+                // The hold takes this very period, so a cycle in Hold never moves.
+                self.faults.insert(self.limit_streak.acted);
+                self.mode = Mode::Hold;
+                self.limiter = limiter_before;
+                x_c_m = self.limiter.apply(self.limiter.last_m(), period_s, true).0;
+                self.limit_streak = LimitStreak::NONE;
+            }
+        } else {
+            self.limit_streak = LimitStreak::NONE;
+        }
         if self.mode == Mode::Run {
             if x_c_m != x_prop_m {
                 // Anti-windup: the model follows what was really commanded.
@@ -415,4 +521,11 @@ impl ControlCore {
             }
         }
     }
+}
+
+/// A hold of `hold_s` in whole periods, rounded up so that it lasts at least that long
+/// (with a little slack so that 0.5 s at 5 ms is 100 periods, not 101). NaN or negative: 0.
+fn hold_periods(hold_s: f64, period_s: f64) -> u64 {
+    // `as` saturates: NaN → 0, huge → u64::MAX.
+    (hold_s / period_s - 1e-9).ceil().max(0.0) as u64
 }
