@@ -31,6 +31,10 @@ pub struct TableI {
     /// Inline table for `sim.environment`.
     pub environment: String,
     pub substeps: u32,
+    /// Clamp on k̂_e (Table I has none; wide by default so that it never acts).
+    pub k_hat_range_n_per_m: [f64; 2],
+    /// Body of the `[safety]` table (TOML lines), empty for the defaults.
+    pub safety: String,
 }
 
 impl Default for TableI {
@@ -47,6 +51,8 @@ impl Default for TableI {
             sensor: String::new(),
             environment: r#"{ kind = "ideal" }"#.into(),
             substeps: 20,
+            k_hat_range_n_per_m: [1.0, 1.0e6],
+            safety: String::new(),
         }
     }
 }
@@ -66,7 +72,7 @@ controller = "{controller}"
 gains = {{ m_kg = 5.0, b_n_s_per_m = 600.0, k_n_per_m = 1000.0, k_p = 3.0, k_d_s = 0.1, alpha = 1.0, beta = 1.0 }}
 k_hat0_n_per_m = 1500.0
 x_hat0_m = -0.25
-k_hat_range_n_per_m = [1.0, 1.0e6]
+k_hat_range_n_per_m = {k_range:?}
 x_hat_range_m = [-1.0, 1.0]
 {ac}
 [set_point]
@@ -77,6 +83,9 @@ x_m = -0.25
 {safe}{speed}
 [limits]
 {limits}
+
+[safety]
+{safety}
 
 [sim]
 x_e_m = -0.27
@@ -94,6 +103,8 @@ stiffness = {{ kind = "constant", k_n_per_m = {k_e:?} }}
             safe = opt("safe_x_m", self.safe_x_m),
             speed = opt("retract_speed_m_per_s", self.retract_speed_m_per_s),
             limits = self.limits,
+            k_range = self.k_hat_range_n_per_m,
+            safety = self.safety,
             substeps = self.substeps,
             env = self.environment,
             k_e = self.k_e_n_per_m,
