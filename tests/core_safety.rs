@@ -1,6 +1,8 @@
 //! Property tests of the control core's safety layer: whatever the feedback and the
 //! operator send, the command stays finite, in the box and within the speed limit; bad
-//! feedback latches its fault and never drives the law; an overload retracts.
+//! feedback latches its fault, never drives the law, holds and then retracts on time; an
+//! overload retracts; repeated limit hits hold; an estimate clamp freezes the estimator
+//! under AC; a cycle in Hold never moves.
 
 mod common;
 
@@ -17,6 +19,10 @@ const FORCE_MAX_N: f64 = 50.0;
 const POSITION_RANGE_M: [f64; 2] = [-0.5, 0.0];
 
 fn limited_profile() -> Profile {
+    limited_profile_table().build()
+}
+
+fn limited_profile_table() -> TableI {
     TableI {
         limits: format!(
             "box_m = {BOX_M:?}\nv_max_m_per_s = {V_MAX_M_PER_S:?}\na_max_m_per_s2 = 1.0\n\
@@ -25,7 +31,6 @@ fn limited_profile() -> Profile {
         ),
         ..TableI::default()
     }
-    .build()
 }
 
 /// The paper's profiles have no speed, force or range limits; only a box here.
@@ -33,6 +38,18 @@ fn box_only_profile() -> Profile {
     TableI {
         limits: format!("box_m = {BOX_M:?}"),
         ..TableI::default()
+    }
+    .build()
+}
+
+/// The limited profile with reactions that come quickly enough for a short run to see
+/// them: a 4-period bad-data hold, a hold after 3 clamped periods (the acceleration limit
+/// clamps often under random forces), and a k̂ range tight enough for the clamp to act.
+fn reactive_profile() -> Profile {
+    TableI {
+        k_hat_range_n_per_m: [1499.0, 1501.0],
+        safety: "bad_data_hold_s = 0.02\nlimit_hits_to_hold = 3".into(),
+        ..limited_profile_table()
     }
     .build()
 }
@@ -195,6 +212,12 @@ fn check_run(p: &Profile, periods: &[Period]) -> Result<(), TestCaseError> {
     let mut cores: Vec<ControlCore> = (0..3).map(|_| ControlCore::new(p, Mode::Idle)).collect();
     let mut prev_x_c = p.start.x_m;
     let mut prev_faults = Faults::NONE;
+    let mut prev_estimates = (p.control.k_hat0_n_per_m, p.control.x_hat0_m);
+    // The reactions' clocks, kept from the cycles alone.
+    let hits_to_hold = p.safety.limit_hits_to_hold.max(1);
+    let hold_periods = (p.safety.bad_data_hold_s / T_S).round() as usize;
+    let mut bad_data = BadData::Clear;
+    let mut streak = 0u32;
     for (n, per) in periods.iter().enumerate() {
         let mut cleared = false;
         for cmd in &per.commands {
@@ -303,10 +326,109 @@ fn check_run(p: &Profile, periods: &[Period]) -> Result<(), TestCaseError> {
                 x_c
             );
         }
+        // A cycle in Hold or Idle never moves, whatever put it there.
+        if matches!(c.mode, Mode::Hold | Mode::Idle) {
+            prop_assert_eq!(x_c, prev_x_c, "period {}: {:?} moved", n, c.mode);
+        }
+
+        // Bad data: Hold at the first bad period, Retract exactly `hold_periods` later,
+        // whether or not the data came back; ClearFaults disarms it.
+        if cleared {
+            bad_data = BadData::Clear;
+        }
+        if (bad_force || bad_position) && bad_data == BadData::Clear {
+            bad_data = BadData::Holding(n);
+        }
+        if let BadData::Holding(n0) = bad_data {
+            if n == n0 + hold_periods {
+                prop_assert_eq!(
+                    c.mode,
+                    Mode::Retract,
+                    "period {}: no retract after bad data at {}",
+                    n,
+                    n0
+                );
+                bad_data = BadData::Retracted;
+            } else {
+                prop_assert!(
+                    matches!(c.mode, Mode::Hold | Mode::Retract),
+                    "period {}: {:?} while holding on bad data from {}",
+                    n,
+                    c.mode,
+                    n0
+                );
+            }
+        }
+
+        // Limits: `hits_to_hold` consecutive clamped Run periods latch what acted and hold
+        // in the last of them (the only way a Hold cycle shows a limit); fewer latch nothing.
+        let new_faults = c
+            .faults
+            .newly_set(if cleared { Faults::NONE } else { prev_faults });
+        let limit_faults = Faults::WORKSPACE_LIMIT.union(Faults::SPEED_LIMIT);
+        if !c.limited.is_empty() && c.mode == Mode::Run {
+            prop_assert!(
+                streak + 1 < hits_to_hold,
+                "period {}: clamped {} times, no hold",
+                n,
+                streak + 1
+            );
+            prop_assert!(
+                !new_faults.intersects(limit_faults),
+                "period {}: a hit latched",
+                n
+            );
+            streak += 1;
+        } else if !c.limited.is_empty() && c.mode == Mode::Hold {
+            prop_assert_eq!(
+                streak + 1,
+                hits_to_hold,
+                "period {}: held after {} hits",
+                n,
+                streak + 1
+            );
+            prop_assert!(
+                c.faults.contains(c.limited),
+                "period {}: {:?} acted, {:?} latched",
+                n,
+                c.limited,
+                c.faults
+            );
+            streak = 0;
+        } else {
+            prop_assert!(
+                !new_faults.intersects(limit_faults),
+                "period {}: {:?} latched without a run of hits",
+                n,
+                new_faults
+            );
+            streak = 0;
+        }
+
+        // Estimate out of bounds: AC, with k̂ and x̂ exactly as the period before, for as
+        // long as it is latched (so a switch back to AAC/SAAC is refused).
+        let estimates = (c.k_hat_n_per_m, c.x_hat_m);
+        if c.faults.contains(Faults::ESTIMATE_BOUND) {
+            prop_assert_eq!(c.controller, ControllerKind::Ac, "period {}", n);
+            prop_assert_eq!(estimates, prev_estimates, "period {}: estimator not frozen", n);
+        }
+        let [k_lo, k_hi] = p.control.k_hat_range_n_per_m;
+        prop_assert!(c.k_hat_n_per_m >= k_lo && c.k_hat_n_per_m <= k_hi, "period {}", n);
+
         prev_x_c = x_c;
         prev_faults = c.faults;
+        prev_estimates = estimates;
     }
     Ok(())
+}
+
+/// The bad-data reaction as the property sees it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum BadData {
+    Clear,
+    /// First bad period since the last ClearFaults.
+    Holding(usize),
+    Retracted,
 }
 
 proptest! {
@@ -320,6 +442,11 @@ proptest! {
     #[test]
     fn the_box_holds_without_other_limits(periods in periods()) {
         check_run(&box_only_profile(), &periods)?;
+    }
+
+    #[test]
+    fn reactions_come_on_time_whatever_comes_in(periods in periods()) {
+        check_run(&reactive_profile(), &periods)?;
     }
 }
 
