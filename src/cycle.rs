@@ -91,7 +91,8 @@ impl Mode {
     }
 }
 
-/// Fault flags, one bit each. A set bit is latched until the operator clears it.
+/// Fault flags, one bit each. A set bit is latched until the operator clears it; each has
+/// a documented reaction (docs/faults.md).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
 #[serde(transparent)]
 pub struct Faults(pub u32);
@@ -105,11 +106,13 @@ impl Faults {
     pub const BAD_POSITION: Faults = Faults(1 << 2);
     /// No fresh feedback for too many periods.
     pub const STALE_FEEDBACK: Faults = Faults(1 << 3);
-    /// The workspace box clamped `x_c` (a warning unless repeated).
+    /// The workspace box clamped `x_c` in `safety.limit_hits_to_hold` Run periods in a row
+    /// (then: hold). A single clamp shows only in `Cycle.limited`.
     pub const WORKSPACE_LIMIT: Faults = Faults(1 << 4);
-    /// The speed or acceleration limit clamped `x_c` (a warning unless repeated).
+    /// The speed or acceleration limit clamped `x_c` in `safety.limit_hits_to_hold` Run
+    /// periods in a row (then: hold). A single clamp shows only in `Cycle.limited`.
     pub const SPEED_LIMIT: Faults = Faults(1 << 5);
-    /// An estimate reached its clamp.
+    /// An estimate update hit its clamp: the estimator is frozen and the law fell back to AC.
     pub const ESTIMATE_BOUND: Faults = Faults(1 << 6);
     /// A burst of missed deadlines.
     pub const DEADLINE_MISS: Faults = Faults(1 << 7);
@@ -217,7 +220,8 @@ pub struct Cycle {
     pub controller: ControllerKind,
     /// Latched faults.
     pub faults: Faults,
-    /// Limits that acted in this period (not latched).
+    /// Limits that acted on the law's command in this period (not latched). In the period
+    /// where a run of hits latches, the hold replaced that command, so `x_c` did not move.
     pub limited: Faults,
     /// Wake-up time minus the period's deadline (0 at fast pace).
     #[serde(with = "json_f64")]

@@ -39,7 +39,7 @@ pub struct Profile {
     pub sim: SimParams,
 }
 
-/// When a fault becomes a reaction (see the README's fault table).
+/// When a fault becomes a reaction (see the table in docs/faults.md).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SafetyParams {

@@ -8,7 +8,7 @@ use std::cell::Cell;
 
 use common::{s1, Loop, TableI, T_S};
 use saac_console::control::{ControlCore, CoreCommand, Feedback, Refused};
-use saac_console::cycle::{ControllerKind, Mode};
+use saac_console::cycle::{ControllerKind, Faults, Mode};
 
 struct Counting;
 
@@ -145,6 +145,50 @@ fn accepted_commands_do_not_allocate() {
     });
     assert_eq!(n, 0, "{n} allocations in 13 000 commands");
     assert_eq!(results, (11_000, 1000));
+}
+
+#[test]
+fn the_safe_reactions_do_not_allocate() {
+    // Each reaction of the core in one run: an estimate clamp during the approach (k̂ range
+    // [1499, 1501]: AC, frozen), refused SetControllers, repeated hits on a box floor that
+    // AC then runs into (hold), then bad feedback (hold, then retract after 4 periods).
+    let p = TableI {
+        k_hat_range_n_per_m: [1499.0, 1501.0],
+        limits: "box_m = [-0.268, -0.20]".into(),
+        safety: "bad_data_hold_s = 0.02\nlimit_hits_to_hold = 10".into(),
+        ..TableI::default()
+    }
+    .build();
+    let mut l = Loop::new(&p);
+    let (n, (seen, refused, retracted)) = allocations(|| {
+        let mut seen = Faults::NONE;
+        let mut refused = 0u32;
+        let mut retracted = false;
+        for k in 0..2000u32 {
+            if k % 100 == 50 {
+                let r = l.core.command(CoreCommand::SetController(ControllerKind::Saac));
+                refused += u32::from(r == Err(Refused::Faulted));
+            }
+            if k == 1000 {
+                l.core.command(CoreCommand::ClearFaults).ok();
+                l.core.command(CoreCommand::Start).ok();
+            }
+            let mut fb = l.sim.measure();
+            if k == 1500 {
+                fb.f_n = f64::NAN;
+            }
+            let c = l.core.step(f64::from(k) * T_S, fb);
+            l.sim.advance(c.x_c_m);
+            seen.insert(c.faults);
+            retracted |= c.mode == Mode::Retract;
+        }
+        (seen, refused, retracted)
+    });
+    assert_eq!(n, 0, "{n} allocations in 2000 periods of reactions");
+    for f in [Faults::ESTIMATE_BOUND, Faults::WORKSPACE_LIMIT, Faults::BAD_FORCE] {
+        assert!(seen.contains(f), "{f:?} not reached: {seen:?}");
+    }
+    assert!(refused > 0 && retracted);
 }
 
 #[test]

@@ -1,4 +1,7 @@
-//! The control core: one period of AC, AAC or SAAC with the safety layer around it.
+//! The control core: one period of AC, AAC or SAAC with the safety layer around it, and
+//! the safe reactions that need no outside knowledge (docs/faults.md): bad feedback holds
+//! then retracts, an overload retracts, repeated limit hits hold, an estimate out of
+//! bounds freezes the estimator under AC.
 //! Pure: no I/O, no clock, no allocation; time and feedback are passed in.
 
 use super::admittance::Admittance;
@@ -28,7 +31,7 @@ pub enum CoreCommand {
     Hold,
     /// Move up to the safe height at the retract speed.
     Retract,
-    /// Switch law, bumpless.
+    /// Switch law, bumpless. AAC and SAAC are refused while ESTIMATE_BOUND is latched.
     SetController(ControllerKind),
     /// New force target, reached through the rate limit.
     SetForce(f64),
@@ -36,7 +39,8 @@ pub enum CoreCommand {
     SetGains(Gains),
     /// Average the force over this many periods and take it as the zero.
     Tare(u32),
-    /// Clear latched faults (the mode stays as it is until the next Start).
+    /// Clear latched faults, thaw a frozen estimator and cancel a pending bad-data retract.
+    /// The mode stays as it is until the next Start, and the law until SetController.
     ClearFaults,
 }
 
@@ -64,7 +68,7 @@ struct Params {
     safety: SafetyParams,
     /// `safety.bad_data_hold_s` in whole periods (at least that long).
     bad_data_hold_periods: u64,
-    /// `safety.limit_hits_to_hold`, at least 1: a hit that latches is a hit.
+    /// `safety.limit_hits_to_hold`, at least 1 (0 would mean holding before any hit).
     limit_hits_to_hold: u32,
 }
 
