@@ -516,7 +516,7 @@ fn an_estimate_clamp_falls_back_to_ac_by_hand() {
 }
 
 /// S1 under SAAC with k̂ clamped to [1499, 1501]: in free space k̂ falls (dk̂/dt = α x ε,
-/// x < 0, ε > 0), to 1499 about 0.2 s into the approach, before contact.
+/// x < 0, ε > 0), to 1499 about 0.3 s into the approach, just before contact.
 fn tight_estimate_profile() -> TableI {
     TableI {
         k_hat_range_n_per_m: [1499.0, 1501.0],
