@@ -64,8 +64,10 @@ impl SafetyParams {
     fn default_bad_hold() -> f64 {
         0.5
     }
+    // 2 s at 200 Hz: a speed-limited approach from the safe height clamps for about a
+    // second, and that is normal operation, not a fault.
     fn default_limit_hits() -> u32 {
-        100
+        400
     }
     fn default_missed() -> u32 {
         3

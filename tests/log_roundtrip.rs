@@ -42,7 +42,8 @@ fn cycles_events_and_metadata_round_trip_exactly() {
     );
     assert_eq!(log.events[4].message, "fault force_limit,bad_force");
     assert_eq!(log.events[4].level, 4);
-    assert_eq!(log.events[5].level, 3); // a speed limit alone is a warning
+    // A latched limit fault means repeated hits and a hold: an error (a single hit is a LimitHit warning).
+    assert_eq!(log.events[5].level, 4);
     assert_eq!(log.events[10].message, "mark pass 2 — \"edge\"");
     assert_eq!(log.events[12].name, "run_ended");
 }

@@ -225,9 +225,12 @@ fn nan_latches_bad_force_and_holds_in_the_same_period() {
     assert_tracking_before_the_fault(&c);
     assert_eq!(first_latched(&c, Faults::BAD_FORCE), Some(FAULT_N));
     assert!(c[FAULT_N].f_e_n.is_nan());
-    // Hold from the fault's first period on, at the command that was out.
+    // Hold from the fault's first period on, at the command that was out, for
+    // safety.bad_data_hold_s = 0.5 s = 100 periods; then retract upward.
     let held = c[FAULT_N - 1].x_c_m;
-    for x in &c[FAULT_N..] {
+    let hold_periods = (p.safety.bad_data_hold_s / p.control.period_s).round() as usize;
+    assert_eq!(hold_periods, 100);
+    for x in &c[FAULT_N..FAULT_N + hold_periods] {
         assert_eq!(
             (x.mode, x.faults),
             (Mode::Hold, Faults::BAD_FORCE),
@@ -235,6 +238,14 @@ fn nan_latches_bad_force_and_holds_in_the_same_period() {
             x.n
         );
         assert_eq!(x.x_c_m, held);
+    }
+    for w in c[FAULT_N + hold_periods..].windows(2) {
+        assert_eq!(w[1].mode, Mode::Retract, "period {}", w[1].n);
+        assert!(
+            w[1].x_c_m >= w[0].x_c_m,
+            "a retract only rises: period {}",
+            w[1].n
+        );
     }
     // 0.05 s = 10 periods of NaN, then finite readings again (still holding: latched).
     assert!(c[FAULT_N..FAULT_N + 10].iter().all(|x| x.f_e_n.is_nan()));

@@ -184,7 +184,8 @@ pub fn run(spec: RunSpec, log: rtrb::Producer<Record>) -> LoopStats {
             }
             Ok(None) => {
                 stale = stale.saturating_add(1);
-                if stale == safety.stale_periods {
+                // Raised again if the operator clears it while feedback is still stale.
+                if stale >= safety.stale_periods && !core.faults().contains(Faults::STALE_FEEDBACK) {
                     core.raise(Faults::STALE_FEEDBACK);
                     let _ = core.command(CoreCommand::Hold);
                 }

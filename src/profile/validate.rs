@@ -221,6 +221,22 @@ impl Profile {
             ));
         }
 
+        let sf = &self.safety;
+        if sf.stale_periods == 0 {
+            return Err(Invalid::new("safety.stale_periods", 0, "must be >= 1"));
+        }
+        non_negative("safety.bad_data_hold_s", sf.bad_data_hold_s)?;
+        if sf.limit_hits_to_hold == 0 {
+            return Err(Invalid::new("safety.limit_hits_to_hold", 0, "must be >= 1"));
+        }
+        if !(1..=64).contains(&sf.missed_deadline_burst) {
+            return Err(Invalid::new(
+                "safety.missed_deadline_burst",
+                sf.missed_deadline_burst,
+                "must be 1 to 64 (misses within the last 64 periods)",
+            ));
+        }
+
         self.validate_sim()
     }
 
