@@ -20,11 +20,20 @@ pub trait Backend: Send {
     /// Leave the cell safe at the end of a run (a real cell: stop the drives holding).
     /// Implementors also make `Drop` safe, for a control thread that panicked.
     fn shutdown(&mut self) {}
+    /// Whether a late period endangers the cell. A real arm moves on between periods, so a
+    /// burst of missed deadlines holds it; a simulator waits, so it only warns.
+    fn deadline_critical(&self) -> bool {
+        true
+    }
 }
 
 impl Backend for Simulator {
     fn name(&self) -> &'static str {
         "sim"
+    }
+
+    fn deadline_critical(&self) -> bool {
+        false
     }
 
     fn read(&mut self) -> Result<Option<Feedback>, BackendError> {

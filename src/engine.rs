@@ -159,3 +159,31 @@ pub fn run<S: Sink>(spec: RunSpec, mut sink: S) -> Result<RunOutcome<S>, EngineE
         sink_error,
     })
 }
+
+/// A run in the background, for the console: the log thread (which starts the control
+/// thread) runs apart from the caller, who talks to the loop through the rings.
+pub struct Background<S> {
+    handle: thread::JoinHandle<Result<RunOutcome<S>, EngineError>>,
+}
+
+impl<S: Sink + Send + 'static> Background<S> {
+    pub fn spawn(spec: RunSpec, sink: S) -> Result<Self, EngineError> {
+        let handle = thread::Builder::new()
+            .name("saac-log".into())
+            .spawn(move || run(spec, sink))
+            .map_err(EngineError::Spawn)?;
+        Ok(Background { handle })
+    }
+
+    /// The run has ended (after a Stop, a signal or its period count).
+    pub fn is_finished(&self) -> bool {
+        self.handle.is_finished()
+    }
+
+    /// Wait for the end of the run.
+    pub fn join(self) -> Result<RunOutcome<S>, EngineError> {
+        self.handle
+            .join()
+            .map_err(|p| EngineError::SinkPanicked(panic_text(p)))?
+    }
+}

@@ -126,6 +126,8 @@ pub fn run(spec: RunSpec, log: rtrb::Producer<Record>) -> LoopStats {
         f_n: 0.0,
     };
     let mut missed_window = 0u64;
+    let deadline_critical = backend.deadline_critical();
+    let mut warned_burst = false;
     let mut stop = false;
     let mut signal = None;
     let mut n: u64 = 0;
@@ -137,11 +139,21 @@ pub fn run(spec: RunSpec, log: rtrb::Producer<Record>) -> LoopStats {
 
         // A period that starts more than one period late is a missed deadline.
         missed_window = (missed_window << 1) | u64::from(late_ns > pacer.period_ns());
-        if missed_window.count_ones() >= safety.missed_deadline_burst
-            && !core.faults().contains(Faults::DEADLINE_MISS)
-        {
-            core.raise(Faults::DEADLINE_MISS);
-            let _ = core.command(CoreCommand::Hold);
+        if missed_window.count_ones() >= safety.missed_deadline_burst {
+            if !deadline_critical {
+                // Simulated time waits for the loop: a late period harms nothing, so warn once.
+                if !warned_burst {
+                    warned_burst = true;
+                    out.event(
+                        t_s,
+                        EventKind::Warning("missed-deadline burst (simulated cell: no hold)"),
+                        log_time_ns,
+                    );
+                }
+            } else if !core.faults().contains(Faults::DEADLINE_MISS) {
+                core.raise(Faults::DEADLINE_MISS);
+                let _ = core.command(CoreCommand::Hold);
+            }
         }
 
         // Commands due by now, applied at this period boundary.

@@ -1,5 +1,5 @@
-//! Fixed-bin latency histogram: 1 µs bins up to 20 ms, exact maximum. Allocated once,
-//! so a live view can keep one for an hour-long run without growing.
+//! Fixed-bin latency histogram: 1 µs bins up to 10 ms, 100 µs bins up to 1 s, exact
+//! maximum. Allocated once, so a live view can keep one for an hour-long run.
 
 #[derive(Debug, Clone)]
 pub struct Histogram {
@@ -8,9 +8,30 @@ pub struct Histogram {
     max_us: f64,
 }
 
-/// Bin width and range.
-const BIN_US: f64 = 1.0;
-const BINS: usize = 20_000;
+/// Fine bins: 1 µs up to 10 ms; coarse bins: 100 µs from 10 ms to 1 s.
+const FINE_US: f64 = 1.0;
+const FINE: usize = 10_000;
+const COARSE_US: f64 = 100.0;
+const COARSE: usize = 9_900;
+const BINS: usize = FINE + COARSE;
+const FINE_END_US: f64 = FINE as f64 * FINE_US;
+
+fn bin_of(v_us: f64) -> usize {
+    if v_us < FINE_END_US {
+        (v_us / FINE_US) as usize
+    } else {
+        (FINE + ((v_us - FINE_END_US) / COARSE_US) as usize).min(BINS)
+    }
+}
+
+/// Upper edge of bin `i`.
+fn edge_of(i: usize) -> f64 {
+    if i < FINE {
+        (i as f64 + 1.0) * FINE_US
+    } else {
+        FINE_END_US + ((i - FINE) as f64 + 1.0) * COARSE_US
+    }
+}
 
 impl Default for Histogram {
     fn default() -> Self {
@@ -37,7 +58,7 @@ impl Histogram {
         } else {
             0.0
         };
-        let i = ((v / BIN_US) as usize).min(BINS);
+        let i = bin_of(v);
         self.bins[i] += 1;
         self.count += 1;
         self.max_us = self.max_us.max(v);
@@ -61,7 +82,7 @@ impl Histogram {
         for (i, n) in self.bins.iter().enumerate() {
             seen += n;
             if seen >= rank {
-                return ((i as f64 + 1.0) * BIN_US).min(self.max_us);
+                return edge_of(i).min(self.max_us);
             }
         }
         self.max_us
@@ -84,6 +105,18 @@ mod tests {
         assert_eq!(h.quantile_us(0.99), 100.0);
         assert_eq!(h.quantile_us(1.0), 100.5);
         assert_eq!(h.max_us(), 100.5);
+    }
+
+    #[test]
+    fn coarse_bins_past_ten_milliseconds() {
+        let mut h = Histogram::new();
+        for _ in 0..98 {
+            h.push(50.5);
+        }
+        h.push(25_050.0); // bin [25.0, 25.1) ms
+        h.push(70_000.0);
+        assert_eq!(h.quantile_us(0.99), 25_100.0);
+        assert_eq!(h.quantile_us(1.0), 70_000.0);
     }
 
     #[test]
