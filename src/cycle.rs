@@ -233,4 +233,7 @@ pub struct Cycle {
     /// Absent from logs of schema 1 before it was added: reads as 0.
     #[serde(default)]
     pub dropped: u64,
+    /// Records the viewer rings (the console) have dropped since the start, summed.
+    #[serde(default)]
+    pub viewer_dropped: u64,
 }

@@ -23,6 +23,8 @@ pub struct Timing {
     pub missed_deadlines: u64,
     /// Periods the log ring dropped.
     pub dropped: u64,
+    /// Records the viewer rings dropped.
+    pub viewer_dropped: u64,
 }
 
 /// A fault and when it was first raised.
@@ -90,6 +92,7 @@ pub struct MetricsAccumulator {
     compute: Histogram,
     missed: u64,
     dropped: u64,
+    viewer_dropped: u64,
 }
 
 impl MetricsAccumulator {
@@ -114,6 +117,7 @@ impl MetricsAccumulator {
             compute: Histogram::new(),
             missed: 0,
             dropped: 0,
+            viewer_dropped: 0,
         }
     }
 
@@ -147,6 +151,7 @@ impl MetricsAccumulator {
             self.missed += 1;
         }
         self.dropped = self.dropped.max(c.dropped);
+        self.viewer_dropped = self.viewer_dropped.max(c.viewer_dropped);
 
         // e_f as measured (the raw force, not the last good one the law used).
         let err_n = c.f_d_n - c.f_e_n;
@@ -207,6 +212,7 @@ impl MetricsAccumulator {
                 compute_max_us: self.compute.max_us(),
                 missed_deadlines: self.missed,
                 dropped: self.dropped,
+                viewer_dropped: self.viewer_dropped,
             },
         }
     }

@@ -85,7 +85,10 @@ impl Report {
             ),
         );
         line("missed deadlines", t.missed_deadlines.to_string());
-        line("dropped periods", t.dropped.to_string());
+        line(
+            "dropped periods",
+            format!("log {}, viewers {}", t.dropped, t.viewer_dropped),
+        );
         for w in &self.warnings {
             line("warning", w.clone());
         }

@@ -509,6 +509,7 @@ impl ControlCore {
             period_error_us: 0.0,
             compute_us: 0.0,
             dropped: 0,
+            viewer_dropped: 0,
         };
         self.n += 1;
         cycle

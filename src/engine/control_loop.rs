@@ -219,6 +219,7 @@ pub fn run(spec: RunSpec, log: rtrb::Producer<Record>) -> LoopStats {
         }
         cycle.compute_us = monotonic_ns().saturating_sub(wake_ns) as f64 / 1e3;
         cycle.dropped = out.dropped;
+        cycle.viewer_dropped = out.viewer_dropped;
         out.push(Record::Cycle { cycle, log_time_ns });
         n += 1;
         if stop {

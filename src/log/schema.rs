@@ -110,7 +110,7 @@ const fn field(name: &'static str, kind: Kind, description: &'static str) -> Fie
 }
 
 /// Every `Cycle` field; a unit test checks this list against serde's output.
-const FIELDS: [Field; 23] = [
+const FIELDS: [Field; 24] = [
     field(
         "n",
         Kind::Count,
@@ -177,6 +177,11 @@ const FIELDS: [Field; 23] = [
         "dropped",
         Kind::Count,
         "Periods the log ring has dropped since the run's start (realtime only)",
+    ),
+    field(
+        "viewer_dropped",
+        Kind::Count,
+        "Records the viewer rings (the console) have dropped since the run's start",
     ),
 ];
 
@@ -275,7 +280,7 @@ mod tests {
             .map(|v| v.as_str().unwrap().to_string())
             .collect();
         assert_eq!(required, keys(&serialized));
-        assert_eq!(keys(&serialized).len(), 23);
+        assert_eq!(keys(&serialized).len(), 24);
     }
 
     #[test]

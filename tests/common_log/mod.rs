@@ -99,6 +99,7 @@ pub fn synthetic_cycles(count: usize) -> Vec<Cycle> {
                 period_error_us: real(&mut rng),
                 compute_us: real(&mut rng),
                 dropped: rng.next_u64() % 1000,
+                viewer_dropped: rng.next_u64() % 1000,
             }
         })
         .collect()
@@ -199,6 +200,7 @@ pub fn assert_same_cycle(got: &Cycle, want: &Cycle) {
         period_error_us,
         compute_us,
         dropped,
+        viewer_dropped,
     } = *want;
     let reals = [
         ("t_s", got.t_s, t_s),
@@ -223,6 +225,7 @@ pub fn assert_same_cycle(got: &Cycle, want: &Cycle) {
     }
     assert_eq!(got.n, n);
     assert_eq!(got.dropped, dropped, "period {n}");
+    assert_eq!(got.viewer_dropped, viewer_dropped, "period {n}");
     assert_eq!(got.phase, phase, "period {n}");
     assert_eq!(got.mode, mode, "period {n}");
     assert_eq!(got.controller, controller, "period {n}");
