@@ -132,15 +132,23 @@ pub fn run(opts: &Options, profile: Profile, text: &str) -> anyhow::Result<RunRe
     let out = engine::run(spec, RunSink::new(metrics, writer))?;
     // Finish the log before reporting any failure: a failed run keeps its record.
     let failure = out.failure();
+    let signal = out.stats.and_then(|s| s.signal);
     let RunSink {
         metrics,
         downstream,
         warnings,
         ..
     } = out.sink;
-    if let (Some(w), Some(path)) = (downstream, &log_path) {
-        w.finish()
-            .with_context(|| format!("cannot finish the log {}", path.display()))?;
+    let report = Report {
+        profile: profile.name.clone(),
+        metrics: metrics.finish(),
+        warnings,
+        log: log_path.as_ref().map(|p| p.display().to_string()),
+    };
+    if let (Some(mut w), Some(path)) = (downstream, &log_path) {
+        let context = || format!("cannot finish the log {}", path.display());
+        w.write_report(&report.to_json()).with_context(context)?;
+        w.finish().with_context(context)?;
     }
     if let Some(f) = failure {
         let saved = log_path
@@ -148,13 +156,6 @@ pub fn run(opts: &Options, profile: Profile, text: &str) -> anyhow::Result<RunRe
             .map_or_else(String::new, |p| format!(" (log saved: {})", p.display()));
         anyhow::bail!("{f}{saved}");
     }
-    let signal = out.stats.and_then(|s| s.signal);
-    let report = Report {
-        profile: profile.name.clone(),
-        metrics: metrics.finish(),
-        warnings,
-        log: log_path.map(|p| p.display().to_string()),
-    };
     Ok(RunResult { report, signal })
 }
 

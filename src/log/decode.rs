@@ -6,7 +6,9 @@ use mcap::records::{op, Record};
 use mcap::{parse_record, McapError};
 
 use super::bounds;
-use super::meta::{RunMeta, PROFILE_MEDIA_TYPE, PROFILE_METADATA, PROFILE_TOML_KEY, SAAC_METADATA};
+use super::meta::{
+    RunMeta, PROFILE_MEDIA_TYPE, PROFILE_METADATA, PROFILE_TOML_KEY, REPORT_METADATA, SAAC_METADATA,
+};
 use super::schema::{
     FoxgloveLog, CYCLE_SCHEMA_NAME, CYCLE_TOPIC, EVENT_TOPIC, LOG_SCHEMA_NAME, MESSAGE_ENCODING,
     SCHEMA_ENCODING, SCHEMA_VERSION, SCHEMA_VERSION_KEY,
@@ -76,6 +78,8 @@ pub struct Decoder {
     pub profile_toml: Option<String>,
     /// The profile attachment: (name, text).
     pub profile_file: Option<(String, String)>,
+    /// The run's report as written at its end (absent in a killed run's log).
+    pub report_json: Option<String>,
     /// Per-channel message counts from the summary's statistics.
     pub counted: Option<BTreeMap<u16, u64>>,
     /// Problems a tolerant read passed over.
@@ -268,6 +272,10 @@ impl Decoder {
                     "\"{PROFILE_METADATA}\" metadata lacks {PROFILE_TOML_KEY}"
                 ))),
             },
+            Record::Metadata(m) if m.name == REPORT_METADATA => {
+                self.report_json = m.metadata.get("json").cloned();
+                Ok(())
+            }
             Record::Attachment { header, data, .. }
                 if header.media_type == PROFILE_MEDIA_TYPE && self.profile_file.is_none() =>
             {

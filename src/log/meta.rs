@@ -11,6 +11,8 @@ pub const SAAC_METADATA: &str = "saac";
 pub const PROFILE_METADATA: &str = "profile";
 /// Key of the resolved profile (TOML text) in the "profile" record.
 pub const PROFILE_TOML_KEY: &str = "toml";
+/// Name of the metadata record holding the run's report as JSON (key "json").
+pub const REPORT_METADATA: &str = "report";
 /// Media type of the attached original profile file.
 pub const PROFILE_MEDIA_TYPE: &str = "application/toml";
 

@@ -33,11 +33,23 @@ pub struct LogContents {
     pub complete: bool,
     /// What a tolerant read passed over or where it stopped; `None` for a sound file.
     pub recovered_note: Option<String>,
+    /// The report the run wrote at its end, as JSON.
+    pub report_json: Option<String>,
 }
 
 /// Reads the log at `path`. Never panics on bad input: every fault is an error, or in a
 /// tolerant read a note. A file that is not a saac log is an error in both modes.
 pub fn read_log(path: &Path, tolerant: bool) -> Result<LogContents, LogError> {
+    read_log_with_progress(path, tolerant, &mut |_, _, _| {})
+}
+
+/// As `read_log`, calling `progress(bytes_read, file_len, cycles_so_far)` as it goes, so
+/// that a viewer can show the start of a long run while the rest is still loading.
+pub fn read_log_with_progress(
+    path: &Path,
+    tolerant: bool,
+    progress: &mut dyn FnMut(u64, u64, &[Cycle]),
+) -> Result<LogContents, LogError> {
     let io_err = |source| LogError::Io {
         path: path.to_path_buf(),
         source,
@@ -63,6 +75,7 @@ pub fn read_log(path: &Path, tolerant: bool) -> Result<LogContents, LogError> {
         BufReader::with_capacity(READ_BUFFER_BYTES, file),
         &mut decoder,
         &mut offset,
+        &mut |offset, d: &Decoder| progress(offset, len, &d.cycles),
     );
     Finish {
         path,
@@ -75,7 +88,12 @@ pub fn read_log(path: &Path, tolerant: bool) -> Result<LogContents, LogError> {
 
 /// Feeds the file through mcap's sans-io reader. Chunk CRCs are checked before any of a
 /// chunk's records are used, so a damaged chunk yields nothing rather than garbage.
-fn drive(mut src: impl Read, decoder: &mut Decoder, offset: &mut u64) -> Result<(), Stop> {
+fn drive(
+    mut src: impl Read,
+    decoder: &mut Decoder,
+    offset: &mut u64,
+    progress: &mut dyn FnMut(u64, &Decoder),
+) -> Result<(), Stop> {
     let mut reader = LinearReader::new_with_options(
         LinearReaderOptions::default()
             .with_prevalidate_chunk_crcs(true)
@@ -90,6 +108,7 @@ fn drive(mut src: impl Read, decoder: &mut Decoder, offset: &mut u64) -> Result<
                 let got = read_full(&mut src, reader.insert(need)).map_err(Stop::Io)?;
                 reader.notify_read(got);
                 *offset += got as u64;
+                progress(*offset, decoder);
             }
             Ok(LinearReadEvent::Record { opcode, data }) => decoder.record(opcode, data)?,
             Err(e) => return Err(Stop::from_mcap(&e)),
@@ -165,6 +184,7 @@ impl Finish<'_> {
             events: d.events,
             complete,
             recovered_note: (!notes.is_empty()).then(|| notes.join("; ")),
+            report_json: d.report_json,
         })
     }
 

@@ -10,7 +10,7 @@ use std::time::{Duration, Instant};
 use mcap::records::{MessageHeader, Metadata};
 use mcap::{Attachment, Compression, McapError, WriteOptions, Writer};
 
-use super::meta::{RunMeta, PROFILE_MEDIA_TYPE, PROFILE_METADATA, SAAC_METADATA};
+use super::meta::{RunMeta, PROFILE_MEDIA_TYPE, PROFILE_METADATA, REPORT_METADATA, SAAC_METADATA};
 use super::schema::{
     cycle_schema_text, FoxgloveLog, FoxgloveTime, CYCLE_SCHEMA_NAME, CYCLE_TOPIC, EVENT_FILE, EVENT_TOPIC,
     FOXGLOVE_LOG_SCHEMA, LOG_SCHEMA_NAME, MESSAGE_ENCODING, SCHEMA_ENCODING, SCHEMA_VERSION,
@@ -207,6 +207,20 @@ impl LogWriter {
     }
 
     /// Writes the summary and indexes, syncs the file and returns its path.
+    /// Store the run's report (JSON) as the metadata record "report", so that a log browser
+    /// can list a run's headline figures from the summary without reading its periods.
+    pub fn write_report(&mut self, report_json: &str) -> Result<(), LogError> {
+        let mut metadata = std::collections::BTreeMap::new();
+        metadata.insert("json".to_string(), report_json.to_string());
+        let path = self.path.clone();
+        self.mcap
+            .write_metadata(&Metadata {
+                name: REPORT_METADATA.to_string(),
+                metadata,
+            })
+            .map_err(|source| LogError::Write { path, source })
+    }
+
     pub fn finish(mut self) -> Result<PathBuf, LogError> {
         let path = self.path.clone();
         self.mcap.finish().map_err(|source| LogError::Write {
