@@ -92,8 +92,14 @@ pub struct ReportArgs {
     /// The MCAP log.
     pub log: PathBuf,
     /// Print JSON.
-    #[arg(long)]
+    #[arg(long, conflicts_with = "markdown")]
     pub json: bool,
+    /// Print Markdown, with a row per segment between controller switches.
+    #[arg(long)]
+    pub markdown: bool,
+    /// Also write the periods as CSV to this file.
+    #[arg(long, value_name = "OUT")]
+    pub csv: Option<PathBuf>,
     /// Metrics window T0:T1 (default: the logged profile's).
     #[arg(long, value_name = "T0:T1")]
     pub window: Option<String>,

@@ -15,5 +15,6 @@ pub mod log_store;
 pub mod metrics;
 pub mod profile;
 pub mod report;
+pub mod review;
 pub mod sim;
 pub mod timefmt;

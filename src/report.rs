@@ -99,8 +99,16 @@ impl Report {
 
 /// `saac report LOG`: the same report, recomputed from the log with the same code.
 pub fn from_log(path: &std::path::Path, window_s: Option<[f64; 2]>) -> anyhow::Result<Report> {
+    Ok(from_log_full(path, window_s)?.0)
+}
+
+/// The report with what it was computed from: the log's contents and its profile.
+pub fn from_log_full(
+    path: &std::path::Path,
+    window_s: Option<[f64; 2]>,
+) -> anyhow::Result<(Report, crate::log::LogContents, crate::profile::Profile)> {
     use anyhow::Context;
-    let contents = crate::log::read_log(path, true).with_context(|| format!("{}", path.display()))?;
+    let contents = crate::log::read_log(path, true)?;
     if let Some(note) = &contents.recovered_note {
         eprintln!("warning: {}: {note}", path.display());
     }
@@ -108,7 +116,7 @@ pub fn from_log(path: &std::path::Path, window_s: Option<[f64; 2]>) -> anyhow::R
         .meta
         .as_ref()
         .map(|m| m.profile_resolved_toml.clone())
-        .context("the log has no profile metadata")?;
+        .with_context(|| format!("{}: the log has no profile metadata", path.display()))?;
     let profile = crate::profile::parse(&toml_text, std::path::Path::new("(logged profile)"))?;
     let window = window_s.unwrap_or(profile.metrics.window);
     let mut acc =
@@ -122,10 +130,11 @@ pub fn from_log(path: &std::path::Path, window_s: Option<[f64; 2]>) -> anyhow::R
         .filter(|e| e.name == "warning")
         .map(|e| e.message.clone())
         .collect();
-    Ok(Report {
-        profile: profile.name,
+    let report = Report {
+        profile: profile.name.clone(),
         metrics: acc.finish(),
         warnings,
         log: Some(path.display().to_string()),
-    })
+    };
+    Ok((report, contents, profile))
 }

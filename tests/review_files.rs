@@ -1,0 +1,171 @@
+//! The log browser's list and the exports, on real runs and on bad files.
+
+use std::path::Path;
+use std::process::Command;
+
+use saac_console::review::catalog::{self, SortKey, Status};
+
+const BIN: &str = env!("CARGO_BIN_EXE_saac");
+
+fn run(dir: &Path, profile: &str, extra: &[&str]) -> std::path::PathBuf {
+    let log = dir.join(format!("{profile}-{}.mcap", extra.len()));
+    let prof = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("profiles")
+        .join(format!("{profile}.toml"));
+    let out = Command::new(BIN)
+        .args(["run", "--headless", "--report", "json", "--profile"])
+        .arg(prof)
+        .arg("--log")
+        .arg(&log)
+        .args(extra)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    log
+}
+
+fn foreign_mcap(path: &Path) {
+    let mut w = mcap::Writer::new(std::io::BufWriter::new(std::fs::File::create(path).unwrap())).unwrap();
+    let ch = w
+        .add_channel(0, "/camera/info", "json", &Default::default())
+        .unwrap();
+    w.write_to_known_channel(
+        &mcap::records::MessageHeader {
+            channel_id: ch,
+            sequence: 0,
+            log_time: 1,
+            publish_time: 1,
+        },
+        b"{}",
+    )
+    .unwrap();
+    w.finish().unwrap();
+}
+
+#[test]
+fn the_list_reads_summaries_and_names_every_bad_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let s1 = run(d, "paper-s1", &[]);
+    let s4 = run(d, "paper-s4", &["--controller", "aac", "--switch", "10:saac"]);
+    // A killed run: the first 60 % of a log, as SIGKILL would leave it.
+    let bytes = std::fs::read(&s1).unwrap();
+    std::fs::write(
+        d.join("20261212T100000Z-paper-s1-saac.mcap"),
+        &bytes[..bytes.len() * 6 / 10],
+    )
+    .unwrap();
+    std::fs::write(d.join("empty.mcap"), b"").unwrap();
+    std::fs::write(
+        d.join("noise.mcap"),
+        (0..5000u32).map(|i| (i * 7919 % 251) as u8).collect::<Vec<_>>(),
+    )
+    .unwrap();
+    foreign_mcap(&d.join("foreign.mcap"));
+    std::fs::write(d.join("notes.txt"), b"not a log").unwrap();
+
+    let entries = catalog::scan(d).unwrap();
+    assert_eq!(entries.len(), 6, "only .mcap files are listed");
+    let by = |name: &str| {
+        entries
+            .iter()
+            .find(|e| e.path.file_name().unwrap() == name)
+            .unwrap()
+    };
+
+    let a = by(s1.file_name().unwrap().to_str().unwrap());
+    assert_eq!(a.status, Status::Complete);
+    assert_eq!(a.profile.as_deref(), Some("paper-s1"));
+    assert_eq!(a.backend.as_deref(), Some("sim"));
+    assert_eq!(a.duration_s, Some(20.0));
+    assert_eq!(a.controllers, vec!["saac"]);
+    // The paper-S1 figures of this code (README): contact 0.375 s, settling 1.5 s.
+    assert_eq!(a.t_contact_s, Some(0.375));
+    assert!((a.t_settle_s.unwrap() - 1.5).abs() < 1e-9);
+    assert!(a.faults.is_empty());
+
+    let b = by(s4.file_name().unwrap().to_str().unwrap());
+    assert_eq!(b.controllers, vec!["aac", "saac"]);
+    assert!(b.mse_n2.unwrap() > 0.0);
+
+    let k = by("20261212T100000Z-paper-s1-saac.mcap");
+    assert_eq!(k.status, Status::Incomplete);
+    assert_eq!(k.profile.as_deref(), Some("paper-s1"), "from the file name");
+    for (name, why) in [
+        ("empty.mcap", "empty"),
+        ("noise.mcap", "not an MCAP"),
+        ("foreign.mcap", "not a saac log"),
+    ] {
+        match &by(name).status {
+            Status::Unreadable(reason) => assert!(reason.contains(why), "{name}: {reason}"),
+            other => panic!("{name}: {other:?}"),
+        }
+    }
+
+    let mut sorted = entries.clone();
+    catalog::sort(&mut sorted, SortKey::Mse, false);
+    assert_eq!(sorted[0].path, s1, "S1 has the smallest MSE");
+    assert!(sorted[5].mse_n2.is_none(), "entries without the key go last");
+    catalog::sort(&mut sorted, SortKey::Profile, false);
+    assert!(sorted.windows(2).all(|w| w[0].profile <= w[1].profile));
+}
+
+#[test]
+fn report_exports_csv_and_markdown_with_segments() {
+    let dir = tempfile::tempdir().unwrap();
+    let log = run(
+        dir.path(),
+        "paper-s4",
+        &["--controller", "aac", "--switch", "10:saac"],
+    );
+    let csv = dir.path().join("out.csv");
+    let out = Command::new(BIN)
+        .arg("report")
+        .arg(&log)
+        .arg("--markdown")
+        .arg("--csv")
+        .arg(&csv)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let md = String::from_utf8(out.stdout).unwrap();
+    assert!(md.starts_with("# Run report: paper-s4"));
+    let rows: Vec<_> = md
+        .lines()
+        .filter(|l| l.starts_with("| 1 |") || l.starts_with("| 2 |"))
+        .collect();
+    assert_eq!(rows.len(), 2, "{md}");
+    assert!(
+        rows[0].contains("| aac | 0.000 | 9.995 |") && rows[1].contains("| saac | 10.000 | 19.995 |"),
+        "{rows:?}"
+    );
+    let text = std::fs::read_to_string(&csv).unwrap();
+    assert_eq!(text.lines().count(), 4001, "a header and one row per period");
+    let last: Vec<_> = text.lines().last().unwrap().split(',').collect();
+    assert_eq!((last[0], last[1], last[17]), ("3999", "19.995", "saac"));
+}
+
+#[test]
+fn report_on_bad_files_says_one_line_and_never_panics() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    std::fs::write(d.join("empty.mcap"), b"").unwrap();
+    std::fs::write(d.join("text.mcap"), b"hello, this is not MCAP at all").unwrap();
+    foreign_mcap(&d.join("foreign.mcap"));
+    for (name, why) in [
+        ("empty.mcap", "empty"),
+        ("text.mcap", "not an MCAP"),
+        ("foreign.mcap", "not a saac log"),
+        ("missing.mcap", "No such file"),
+    ] {
+        let out = Command::new(BIN)
+            .arg("report")
+            .arg(d.join(name))
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{name}: {err}");
+        assert_eq!(err.lines().count(), 1, "{name}: {err}");
+        assert!(err.contains(why) && !err.contains("panicked"), "{name}: {err}");
+    }
+}
