@@ -8,7 +8,7 @@ mod validate;
 
 pub use error::ProfileError;
 pub use load::{load, parse};
-pub use validate::check_gains;
+pub use validate::{check_gains, gains_ok};
 
 use serde::{Deserialize, Serialize};
 

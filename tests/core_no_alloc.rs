@@ -242,11 +242,15 @@ fn the_safe_reactions_do_not_allocate() {
 }
 
 #[test]
-fn only_refusals_with_a_message_allocate() {
-    // An invalid value is refused with a message naming it: that String is the one
-    // expected allocation on the command path.
+fn refusals_do_not_allocate_either() {
+    // A refusal carries a fixed reason: the command path never allocates.
     let mut l = Loop::new(&s1("saac"));
     let (n, r) = allocations(|| l.core.command(CoreCommand::SetForce(f64::NAN)));
     assert!(matches!(r, Err(Refused::Invalid(_))));
-    assert!(n >= 1);
+    assert_eq!(n, 0);
+    let mut bad = l.core.gains();
+    bad.m_kg = -1.0;
+    let (n, r) = allocations(|| l.core.command(CoreCommand::SetGains(bad)));
+    assert_eq!(r, Err(Refused::Invalid("gain m must be > 0")));
+    assert_eq!(n, 0);
 }

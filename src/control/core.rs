@@ -47,8 +47,9 @@ pub enum CoreCommand {
 /// Why a command was refused.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum Refused {
+    /// A fixed reason, so that a refusal allocates nothing on the control thread.
     #[error("{0}")]
-    Invalid(String),
+    Invalid(&'static str),
     #[error("faults are latched: clear them first")]
     Faulted,
     #[error("tare only in free space or before the first start")]
@@ -262,21 +263,17 @@ impl ControlCore {
             }
             CoreCommand::SetForce(f) => {
                 if !(f.is_finite() && f > 0.0) {
-                    return Err(Refused::Invalid(format!("f_d = {f}: must be a finite force > 0")));
+                    return Err(Refused::Invalid("f_d must be a finite force > 0"));
                 }
                 if let Some(max) = self.params.force_max_n {
                     if f >= max {
-                        return Err(Refused::Invalid(format!(
-                            "f_d = {f}: must be below the force limit {max} N"
-                        )));
+                        return Err(Refused::Invalid("f_d must be below the force limit"));
                     }
                 }
                 self.f_d.target = f;
             }
             CoreCommand::SetGains(g) => {
-                profile::check_gains(&g).map_err(|inv| {
-                    Refused::Invalid(format!("{} = {}: {}", inv.key, inv.value, inv.reason))
-                })?;
+                profile::gains_ok(&g).map_err(Refused::Invalid)?;
                 self.gains = g;
             }
             CoreCommand::Tare(periods) => {
@@ -286,7 +283,7 @@ impl ControlCore {
                     return Err(Refused::NotFree);
                 }
                 if periods == 0 {
-                    return Err(Refused::Invalid("tare needs at least one sample".into()));
+                    return Err(Refused::Invalid("tare needs at least one sample"));
                 }
                 self.tare = Some(Tare {
                     remaining: periods,

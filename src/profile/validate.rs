@@ -80,6 +80,23 @@ fn inside(key: &str, r: [f64; 2], what_key: &str, v: f64) -> Check {
     }
 }
 
+/// The same rule without allocating, for the control thread: the reason, if refused.
+pub fn gains_ok(g: &Gains) -> Result<(), &'static str> {
+    let fin = |v: f64| v.is_finite();
+    if !(fin(g.m_kg) && g.m_kg > 0.0) {
+        return Err("gain m must be > 0");
+    }
+    for v in [g.b_n_s_per_m, g.k_n_per_m, g.k_p, g.k_d_s] {
+        if !(fin(v) && v >= 0.0) {
+            return Err("gains b, k, k_p, k_d must be >= 0");
+        }
+    }
+    if !(fin(g.alpha) && g.alpha > 0.0 && fin(g.beta) && g.beta > 0.0) {
+        return Err("gains alpha, beta must be > 0");
+    }
+    Ok(())
+}
+
 /// Gains the law accepts, whether from a profile or from the operator.
 pub fn check_gains(g: &Gains) -> Check {
     positive("control.gains.m_kg", g.m_kg)?;
@@ -499,5 +516,41 @@ mod tests {
         for (v, s) in cases {
             assert_eq!(Num(v).to_string(), s);
         }
+    }
+}
+
+#[cfg(test)]
+mod gains_tests {
+    use super::*;
+
+    #[test]
+    fn the_allocation_free_check_agrees_with_the_detailed_one() {
+        let ok = Gains {
+            m_kg: 5.0,
+            b_n_s_per_m: 600.0,
+            k_n_per_m: 1000.0,
+            k_p: 3.0,
+            k_d_s: 0.1,
+            alpha: 1.0,
+            beta: 1.0,
+        };
+        let bad_values = [0.0, -1.0, f64::NAN, f64::INFINITY, -0.0, 1e-300];
+        for i in 0..7 {
+            for v in bad_values {
+                let mut g = ok;
+                let slot = [
+                    &mut g.m_kg,
+                    &mut g.b_n_s_per_m,
+                    &mut g.k_n_per_m,
+                    &mut g.k_p,
+                    &mut g.k_d_s,
+                    &mut g.alpha,
+                    &mut g.beta,
+                ];
+                *slot.into_iter().nth(i).unwrap() = v;
+                assert_eq!(gains_ok(&g).is_ok(), check_gains(&g).is_ok(), "gain {i} = {v}");
+            }
+        }
+        assert!(gains_ok(&ok).is_ok());
     }
 }
