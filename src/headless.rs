@@ -83,6 +83,23 @@ pub fn run_meta(
     }
 }
 
+/// The profile's simulator run to its duration at fast pace, without a log: its metrics.
+pub fn simulate(profile: &Profile) -> Result<crate::metrics::Metrics, engine::EngineError> {
+    let periods = (profile.metrics.duration_s / profile.control.period_s).round() as u64;
+    let core = ControlCore::new(profile, Mode::Run);
+    let spec = RunSpec::new(core, Box::new(Simulator::new(profile)), Pace::Fast, Some(periods));
+    let acc = MetricsAccumulator::new(
+        profile.metrics.window,
+        profile.phase.band_frac,
+        profile.control.period_s,
+    );
+    let out = engine::run(spec, RunSink::new(acc, crate::engine::sink::NoStore))?;
+    match out.failure() {
+        Some(e) => Err(e),
+        None => Ok(out.sink.metrics.finish()),
+    }
+}
+
 /// Run the profile's simulator headless and report.
 pub fn run(opts: &Options, profile: Profile, text: &str) -> anyhow::Result<RunResult> {
     let start_epoch_ns = timefmt::now_epoch_ns();

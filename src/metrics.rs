@@ -70,6 +70,21 @@ pub struct Metrics {
     pub timing: Timing,
 }
 
+impl Metrics {
+    /// `force_limit at 6.000 s, …`, or `none`.
+    pub fn faults_text(&self) -> String {
+        if self.faults.is_empty() {
+            return "none".into();
+        }
+        let parts: Vec<_> = self
+            .faults
+            .iter()
+            .map(|f| format!("{} at {:.3} s", f.fault, f.t_s))
+            .collect();
+        parts.join(", ")
+    }
+}
+
 #[derive(Debug, Clone)]
 pub struct MetricsAccumulator {
     window_s: [f64; 2],

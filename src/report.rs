@@ -51,16 +51,7 @@ impl Report {
         line("max |e_f|", opt(m.max_abs_error_n, "N"));
         line("k̂_e final", format!("{:.3} N/m", m.k_hat_final));
         line("x̂_e final", format!("{:.6} m", m.x_hat_final));
-        let faults = if m.faults.is_empty() {
-            "none".to_string()
-        } else {
-            m.faults
-                .iter()
-                .map(|f| format!("{} at {:.3} s", f.fault, f.t_s))
-                .collect::<Vec<_>>()
-                .join(", ")
-        };
-        line("faults", faults);
+        line("faults", m.faults_text());
         if !m.switches.is_empty() {
             let sw = m
                 .switches

@@ -3,13 +3,10 @@
 
 use std::path::Path;
 
-use saac_console::control::ControlCore;
-use saac_console::cycle::{ControllerKind, Mode};
-use saac_console::engine::sink::{NoStore, RunSink};
-use saac_console::engine::{self, Pace, RunSpec};
-use saac_console::metrics::{Metrics, MetricsAccumulator};
+use saac_console::cycle::ControllerKind;
+use saac_console::headless;
+use saac_console::metrics::Metrics;
 use saac_console::profile::{self, Profile};
-use saac_console::sim::Simulator;
 
 fn profile(name: &str) -> Profile {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("profiles").join(name);
@@ -19,19 +16,7 @@ fn profile(name: &str) -> Profile {
 fn run(p: &Profile, controller: ControllerKind) -> Metrics {
     let mut p = p.clone();
     p.control.controller = controller;
-    let periods = Some((p.metrics.duration_s / p.control.period_s).round() as u64);
-    let spec = RunSpec::new(
-        ControlCore::new(&p, Mode::Run),
-        Box::new(Simulator::new(&p)),
-        Pace::Fast,
-        periods,
-    );
-    let acc = MetricsAccumulator::new(p.metrics.window, p.phase.band_frac, p.control.period_s);
-    engine::run(spec, RunSink::new(acc, NoStore))
-        .unwrap()
-        .sink
-        .metrics
-        .finish()
+    headless::simulate(&p).unwrap()
 }
 
 fn contact(m: &Metrics) -> f64 {

@@ -4,30 +4,15 @@
 use std::path::Path;
 use std::process::Command;
 
-use saac_console::control::ControlCore;
-use saac_console::cycle::{ControllerKind, Mode};
-use saac_console::engine::sink::{NoStore, RunSink};
-use saac_console::engine::{self, Pace, RunSpec};
-use saac_console::metrics::{Metrics, MetricsAccumulator};
+use saac_console::cycle::ControllerKind;
+use saac_console::headless;
+use saac_console::metrics::Metrics;
 use saac_console::profile;
-use saac_console::sim::Simulator;
 
 fn rust_metrics(path: &Path, c: ControllerKind) -> Metrics {
     let mut p = profile::load(path).unwrap().0;
     p.control.controller = c;
-    let periods = Some((p.metrics.duration_s / p.control.period_s).round() as u64);
-    let spec = RunSpec::new(
-        ControlCore::new(&p, Mode::Run),
-        Box::new(Simulator::new(&p)),
-        Pace::Fast,
-        periods,
-    );
-    let acc = MetricsAccumulator::new(p.metrics.window, p.phase.band_frac, p.control.period_s);
-    engine::run(spec, RunSink::new(acc, NoStore))
-        .unwrap()
-        .sink
-        .metrics
-        .finish()
+    headless::simulate(&p).unwrap()
 }
 
 fn python_metrics(path: &Path, c: ControllerKind) -> serde_json::Value {

@@ -113,18 +113,7 @@ pub fn markdown(r: &Report, segments: &[Segment]) -> String {
         ),
         ("missed deadlines", m.timing.missed_deadlines.to_string()),
         ("dropped periods", m.timing.dropped.to_string()),
-        (
-            "faults",
-            if m.faults.is_empty() {
-                "none".into()
-            } else {
-                m.faults
-                    .iter()
-                    .map(|f| format!("{} at {:.3} s", f.fault, f.t_s))
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            },
-        ),
+        ("faults", m.faults_text()),
         ("log", r.log.clone().unwrap_or_else(|| "none".into())),
     ];
     for (k, v) in rows {
