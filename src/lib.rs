@@ -17,4 +17,5 @@ pub mod profile;
 pub mod report;
 pub mod review;
 pub mod sim;
+pub mod task;
 pub mod timefmt;

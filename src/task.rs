@@ -1,0 +1,28 @@
+//! Polishing tasks: what a task file says, its path as strokes, the motion along them
+//! and the force schedule. Pure: the engine drives them one period at a time.
+
+pub mod motion;
+pub mod path;
+pub mod schedule;
+pub mod spec;
+
+pub use spec::Task;
+
+/// Read and validate a task file; errors are one line naming the file and the key.
+pub fn load(path: &std::path::Path) -> Result<Task, String> {
+    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
+    let task: Task = toml::from_str(&text).map_err(|e| {
+        let line = e
+            .span()
+            .map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1);
+        let at = line.map_or_else(String::new, |l| format!(":{l}"));
+        format!(
+            "{}{at}: {}",
+            path.display(),
+            e.message().split_whitespace().collect::<Vec<_>>().join(" ")
+        )
+    })?;
+    task.validate()
+        .map_err(|i| format!("{}: {} = {}: {}", path.display(), i.key, i.value, i.reason))?;
+    Ok(task)
+}

@@ -1,0 +1,323 @@
+//! Task files (`profiles/tasks/*.toml`): approach, force schedule, path, finish. Read and
+//! validated like profiles: unknown keys are errors, each error one line with its key.
+
+use serde::{Deserialize, Serialize};
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Task {
+    pub name: String,
+    #[serde(default)]
+    pub description: String,
+    pub approach: Approach,
+    pub force: ForceSchedule,
+    pub path: Path,
+    #[serde(default)]
+    pub finish: Finish,
+}
+
+/// Where the tool starts and how fast it may come down.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Approach {
+    /// Tool height at the start of the task.
+    pub start_height_m: f64,
+    /// Limit on the tool-axis speed during the approach.
+    pub speed_max_m_per_s: f64,
+}
+
+/// What `f_d` is measured against.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Along {
+    /// Seconds since the path started moving (pauses do not count).
+    Time,
+    /// Metres of path done.
+    Distance,
+}
+
+/// How `f_d` goes from one point to the next.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Shape {
+    /// Hold each point's force until the next point.
+    Step,
+    /// Linear from each point to the next.
+    Ramp,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ForceSchedule {
+    pub along: Along,
+    pub shape: Shape,
+    /// `[[where, f_d_n], …]`, `where` increasing from 0; the last force holds to the end.
+    pub points: Vec<[f64; 2]>,
+}
+
+/// The path's shape, from the `[path]` table.
+#[derive(Debug, Clone, PartialEq)]
+pub enum PathKind {
+    /// Back-and-forth lines over a rectangle, `pitch_m` apart, along x first.
+    Raster {
+        origin_m: [f64; 2],
+        size_m: [f64; 2],
+        pitch_m: f64,
+    },
+    /// One straight stroke.
+    Line { from_m: [f64; 2], to_m: [f64; 2] },
+    /// Strokes through the points in order.
+    Waypoints { points_m: Vec<[f64; 2]> },
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PathShape {
+    Raster,
+    Line,
+    Waypoints,
+}
+
+/// `[path]`: one flat table; which keys it needs depends on `kind` (checked in `validate`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Path {
+    pub kind: PathShape,
+    /// Lateral speed along the path.
+    pub feed_m_per_s: f64,
+    /// Lateral acceleration limit (the tool stops and starts at each corner).
+    pub accel_max_m_per_s2: f64,
+    /// Raster: the corner it starts at, its size (x, y) and the spacing of its lines.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub origin_m: Option<[f64; 2]>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub size_m: Option<[f64; 2]>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pitch_m: Option<f64>,
+    /// Line: its ends.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub from_m: Option<[f64; 2]>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub to_m: Option<[f64; 2]>,
+    /// Waypoints: the points.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub points_m: Option<Vec<[f64; 2]>>,
+}
+
+impl Path {
+    /// The shape with its keys; an error names a key that is missing or does not apply.
+    pub fn geometry(&self) -> Result<PathKind, Invalid> {
+        let need = |v: Option<[f64; 2]>, key: &str| {
+            v.ok_or_else(|| {
+                bad(
+                    format!("path.{key}"),
+                    "(missing)",
+                    format!("required by kind = {:?}", self.kind_name()),
+                )
+            })
+        };
+        let unused: [(&str, bool); 6] = [
+            ("origin_m", self.origin_m.is_some()),
+            ("size_m", self.size_m.is_some()),
+            ("pitch_m", self.pitch_m.is_some()),
+            ("from_m", self.from_m.is_some()),
+            ("to_m", self.to_m.is_some()),
+            ("points_m", self.points_m.is_some()),
+        ];
+        let uses: &[&str] = match self.kind {
+            PathShape::Raster => &["origin_m", "size_m", "pitch_m"],
+            PathShape::Line => &["from_m", "to_m"],
+            PathShape::Waypoints => &["points_m"],
+        };
+        if let Some((key, _)) = unused.iter().find(|(k, set)| *set && !uses.contains(k)) {
+            return Err(bad(
+                format!("path.{key}"),
+                "(set)",
+                format!("does not apply to kind = {:?}", self.kind_name()),
+            ));
+        }
+        Ok(match self.kind {
+            PathShape::Raster => PathKind::Raster {
+                origin_m: need(self.origin_m, "origin_m")?,
+                size_m: need(self.size_m, "size_m")?,
+                pitch_m: self
+                    .pitch_m
+                    .ok_or_else(|| bad("path.pitch_m", "(missing)", "required by kind = \"raster\""))?,
+            },
+            PathShape::Line => PathKind::Line {
+                from_m: need(self.from_m, "from_m")?,
+                to_m: need(self.to_m, "to_m")?,
+            },
+            PathShape::Waypoints => PathKind::Waypoints {
+                points_m: self
+                    .points_m
+                    .clone()
+                    .ok_or_else(|| bad("path.points_m", "(missing)", "required by kind = \"waypoints\""))?,
+            },
+        })
+    }
+
+    fn kind_name(&self) -> &'static str {
+        match self.kind {
+            PathShape::Raster => "raster",
+            PathShape::Line => "line",
+            PathShape::Waypoints => "waypoints",
+        }
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Finish {
+    /// Time to stay pressed at the end of the path before lifting off.
+    #[serde(default)]
+    pub dwell_s: f64,
+    /// How many times the whole path is run.
+    #[serde(default = "Finish::default_repeat")]
+    pub repeat: u32,
+}
+
+impl Finish {
+    fn default_repeat() -> u32 {
+        1
+    }
+}
+
+impl Default for Finish {
+    fn default() -> Self {
+        Finish {
+            dwell_s: 0.0,
+            repeat: 1,
+        }
+    }
+}
+
+/// A bad task value: key, value, reason (one line with the file name).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Invalid {
+    pub key: String,
+    pub value: String,
+    pub reason: String,
+}
+
+fn bad(key: impl Into<String>, value: impl std::fmt::Display, reason: impl Into<String>) -> Invalid {
+    Invalid {
+        key: key.into(),
+        value: value.to_string(),
+        reason: reason.into(),
+    }
+}
+
+fn positive(key: &str, v: f64) -> Result<(), Invalid> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err(bad(key, v, "must be a finite number > 0"))
+    }
+}
+
+fn finite2(key: &str, p: [f64; 2]) -> Result<(), Invalid> {
+    if p.iter().all(|v| v.is_finite()) {
+        Ok(())
+    } else {
+        Err(bad(
+            key,
+            format!("[{}, {}]", p[0], p[1]),
+            "must be finite numbers",
+        ))
+    }
+}
+
+impl Task {
+    pub fn validate(&self) -> Result<(), Invalid> {
+        if self.name.is_empty()
+            || !self
+                .name
+                .chars()
+                .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_')
+        {
+            return Err(bad(
+                "name",
+                format!("{:?}", self.name),
+                "use letters, digits, '-' and '_' only",
+            ));
+        }
+        if !self.approach.start_height_m.is_finite() {
+            return Err(bad(
+                "approach.start_height_m",
+                self.approach.start_height_m,
+                "must be finite",
+            ));
+        }
+        positive("approach.speed_max_m_per_s", self.approach.speed_max_m_per_s)?;
+        let f = &self.force;
+        if f.points.is_empty() {
+            return Err(bad(
+                "force.points",
+                "[]",
+                "needs at least one [where, f_d_n] point",
+            ));
+        }
+        let mut last = f64::NEG_INFINITY;
+        for (i, [w, fd]) in f.points.iter().copied().enumerate() {
+            let key = format!("force.points[{i}]");
+            if !(w.is_finite() && w >= 0.0) || (i == 0 && w != 0.0) {
+                return Err(bad(key, w, "positions start at 0 and are finite and >= 0"));
+            }
+            if w <= last {
+                return Err(bad(key, w, "positions must increase"));
+            }
+            positive(&key, fd)?;
+            last = w;
+        }
+        positive("path.feed_m_per_s", self.path.feed_m_per_s)?;
+        positive("path.accel_max_m_per_s2", self.path.accel_max_m_per_s2)?;
+        match &self.path.geometry()? {
+            PathKind::Raster {
+                origin_m,
+                size_m,
+                pitch_m,
+            } => {
+                finite2("path.origin_m", *origin_m)?;
+                positive("path.size_m", size_m[0])?;
+                if !(size_m[1].is_finite() && size_m[1] >= 0.0) {
+                    return Err(bad(
+                        "path.size_m",
+                        size_m[1],
+                        "the y size must be >= 0 (0: one line)",
+                    ));
+                }
+                positive("path.pitch_m", *pitch_m)?;
+                if size_m[1] / pitch_m > 10_000.0 {
+                    return Err(bad("path.pitch_m", pitch_m, "gives more than 10,000 lines"));
+                }
+            }
+            PathKind::Line { from_m, to_m } => {
+                finite2("path.from_m", *from_m)?;
+                finite2("path.to_m", *to_m)?;
+                if from_m == to_m {
+                    return Err(bad(
+                        "path.to_m",
+                        format!("[{}, {}]", to_m[0], to_m[1]),
+                        "equals path.from_m: a line needs length",
+                    ));
+                }
+            }
+            PathKind::Waypoints { points_m } => {
+                if points_m.len() < 2 {
+                    return Err(bad("path.points_m", points_m.len(), "needs at least two points"));
+                }
+                for (i, p) in points_m.iter().enumerate() {
+                    finite2(&format!("path.points_m[{i}]"), *p)?;
+                }
+            }
+        }
+        if !(self.finish.dwell_s.is_finite() && self.finish.dwell_s >= 0.0) {
+            return Err(bad("finish.dwell_s", self.finish.dwell_s, "must be >= 0"));
+        }
+        if !(1..=1000).contains(&self.finish.repeat) {
+            return Err(bad("finish.repeat", self.finish.repeat, "must be 1 to 1000"));
+        }
+        Ok(())
+    }
+}
