@@ -17,6 +17,9 @@ pub trait Backend: Send {
     fn read(&mut self) -> Result<Option<Feedback>, BackendError>;
     /// The position command for the coming period.
     fn write(&mut self, x_c_m: f64) -> Result<(), BackendError>;
+    /// The lateral set-point of a polishing path (the force loop holds the tool axis).
+    /// A backend without lateral axes ignores it.
+    fn set_lateral(&mut self, _xy_m: [f64; 2]) {}
     /// Leave the cell safe at the end of a run (a real cell: stop the drives holding).
     /// Implementors also make `Drop` safe, for a control thread that panicked.
     fn shutdown(&mut self) {}
@@ -34,6 +37,10 @@ impl Backend for Simulator {
 
     fn deadline_critical(&self) -> bool {
         false
+    }
+
+    fn set_lateral(&mut self, xy_m: [f64; 2]) {
+        Simulator::set_lateral(self, xy_m);
     }
 
     fn read(&mut self) -> Result<Option<Feedback>, BackendError> {

@@ -283,6 +283,9 @@ pub struct SimParams {
     /// Faults the simulator injects, to test every safe reaction closed-loop.
     #[serde(default)]
     pub fault: Vec<SimFault>,
+    /// The part's surface: height and stiffness over the lateral position.
+    #[serde(default)]
+    pub surface: crate::sim::surface::Surface,
 }
 
 /// An injected fault: `[[sim.fault]] kind = "spike", at = 3.0, duration = 0.05, value = 80.0`.

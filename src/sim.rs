@@ -7,6 +7,7 @@ pub mod rng;
 pub mod schedule;
 pub mod sensor;
 pub mod servo;
+pub mod surface;
 
 use crate::control::Feedback;
 use crate::profile::{Profile, SimParams};
@@ -28,6 +29,8 @@ pub struct Simulator {
     env: Environment,
     sensor: Sensor,
     faults: FaultInjector,
+    /// The tool's lateral position over the part (the lateral axes follow exactly).
+    lateral_m: [f64; 2],
 }
 
 impl Simulator {
@@ -40,12 +43,14 @@ impl Simulator {
             n: 0,
             rng: Rng::new(s.seed),
             servo: Servo::new(s.servo, p.start.x_m),
-            env: Environment::new(s.environment, s.x_e_m),
+            // The plate starts at rest under the tool's start position.
+            env: Environment::new(s.environment, s.x_e_m + s.surface.height_m([0.0, 0.0])),
             sensor: Sensor::new(s.sensor, p.control.period_s),
             faults: FaultInjector::new(&s.fault, p.control.period_s),
+            lateral_m: [0.0, 0.0],
         };
         // Settle the contact state at the start position without advancing time.
-        let k = sim.params.stiffness.at(0.0);
+        let k = sim.k_at(0.0);
         sim.env.substep(sim.servo.x_m, 0.0, k, 0.0);
         sim
     }
@@ -60,9 +65,26 @@ impl Simulator {
         self.env.force_n
     }
 
-    /// The true stiffness now.
+    /// The true stiffness now, under the tool.
     pub fn k_e_n_per_m(&self) -> f64 {
-        self.params.stiffness.at(self.t_s)
+        self.k_at(self.t_s)
+    }
+
+    fn k_at(&self, t_s: f64) -> f64 {
+        self.params.stiffness.at(t_s) * self.params.surface.k_factor(self.lateral_m)
+    }
+
+    /// Move the tool over the part: the surface's height and stiffness under it change.
+    pub fn set_lateral(&mut self, xy_m: [f64; 2]) {
+        if xy_m.iter().all(|v| v.is_finite()) {
+            self.lateral_m = xy_m;
+            self.env
+                .set_rest(self.params.x_e_m + self.params.surface.height_m(xy_m));
+        }
+    }
+
+    pub fn lateral_m(&self) -> [f64; 2] {
+        self.lateral_m
     }
 
     /// What the robot and the sensor report now.
@@ -90,13 +112,13 @@ impl Simulator {
         for i in 0..n {
             let t = self.t_s + h * f64::from(i);
             self.servo.substep(h);
-            let k = self.params.stiffness.at(t);
+            let k = self.k_at(t);
             self.env.substep(self.servo.x_m, self.servo.v_m_per_s, k, h);
         }
         self.t_s += self.period_s;
         self.n += 1;
         // The force the sensor sees at the new instant (ideal spring: at the new position).
-        let k = self.params.stiffness.at(self.t_s);
+        let k = self.k_at(self.t_s);
         if matches!(self.params.environment, crate::profile::Environment::Ideal) {
             self.env.substep(self.servo.x_m, self.servo.v_m_per_s, k, 0.0);
         }

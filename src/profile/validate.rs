@@ -307,6 +307,9 @@ impl Profile {
 
     fn validate_sim(&self) -> Check {
         let s = &self.sim;
+        s.surface
+            .check()
+            .map_err(|(key, v, why)| Invalid::new(key, v, why))?;
         finite("sim.x_e_m", s.x_e_m)?;
         match &s.stiffness {
             StiffnessSchedule::Constant { k_n_per_m } => positive("sim.stiffness.k_n_per_m", *k_n_per_m)?,

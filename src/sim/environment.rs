@@ -29,6 +29,11 @@ impl Environment {
         }
     }
 
+    /// The surface's rest position under the tool (it moves as the tool crosses the part).
+    pub fn set_rest(&mut self, x_e_m: f64) {
+        self.x_e_m = x_e_m;
+    }
+
     /// Advance one sub-step `h_s` with the tool at `x_m` moving at `v_m_per_s`, stiffness `k_e`.
     pub fn substep(&mut self, x_m: f64, v_m_per_s: f64, k_e_n_per_m: f64, h_s: f64) {
         match self.params {
