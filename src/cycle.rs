@@ -91,6 +91,41 @@ impl Mode {
     }
 }
 
+/// Where a polishing task is (none when the run has no task).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum TaskState {
+    #[default]
+    None,
+    /// Coming down to the surface; the path waits for TRACKING.
+    Approach,
+    /// The path moves while the force loop holds the contact.
+    Running,
+    /// Stopped at a point of the path (operator, or contact lost); resumes there.
+    Paused,
+    /// Pressed at the end of the path.
+    Dwell,
+    /// Lifting off at the end.
+    Lift,
+    Done,
+    Aborted,
+}
+
+impl TaskState {
+    pub fn name(self) -> &'static str {
+        match self {
+            TaskState::None => "none",
+            TaskState::Approach => "approach",
+            TaskState::Running => "running",
+            TaskState::Paused => "paused",
+            TaskState::Dwell => "dwell",
+            TaskState::Lift => "lift",
+            TaskState::Done => "done",
+            TaskState::Aborted => "aborted",
+        }
+    }
+}
+
 /// Fault flags, one bit each. A set bit is latched until the operator clears it; each has
 /// a documented reaction (docs/faults.md).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
@@ -236,4 +271,19 @@ pub struct Cycle {
     /// Records the viewer rings (the console) have dropped since the start, summed.
     #[serde(default)]
     pub viewer_dropped: u64,
+    /// Lateral set-point of the polishing path (0 without a task).
+    #[serde(default, with = "json_f64")]
+    pub lateral_x_m: f64,
+    #[serde(default, with = "json_f64")]
+    pub lateral_y_m: f64,
+    #[serde(default)]
+    pub task: TaskState,
+    /// Pass of the task, from 1 (0 between passes, or without a task).
+    #[serde(default)]
+    pub pass: u32,
+    /// Path length done and time left at the feed.
+    #[serde(default, with = "json_f64")]
+    pub task_done_m: f64,
+    #[serde(default, with = "json_f64")]
+    pub task_left_s: f64,
 }

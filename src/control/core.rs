@@ -67,6 +67,7 @@ struct Params {
     sensor_range_n: Option<f64>,
     position_range_m: Option<[f64; 2]>,
     safety: SafetyParams,
+    v_max_m_per_s: Option<f64>,
     /// `safety.bad_data_hold_s` in whole periods (at least that long).
     bad_data_hold_periods: u64,
     /// `safety.limit_hits_to_hold`, at least 1 (0 would mean holding before any hit).
@@ -151,6 +152,7 @@ impl ControlCore {
                 sensor_range_n: p.limits.sensor_range_n,
                 position_range_m: p.limits.position_range_m,
                 safety: p.safety,
+                v_max_m_per_s: p.limits.v_max_m_per_s,
                 bad_data_hold_periods: hold_periods(p.safety.bad_data_hold_s, c.period_s),
                 limit_hits_to_hold: p.safety.limit_hits_to_hold.max(1),
             },
@@ -206,6 +208,22 @@ impl ControlCore {
     pub fn f_d_target_n(&self) -> f64 {
         self.f_d.target
     }
+    /// A tighter speed limit on `x_c` while it applies (a task's approach), or the
+    /// profile's own with `None`. The tighter of the two always holds.
+    pub fn limit_speed(&mut self, v_max_m_per_s: Option<f64>) {
+        let base = self.params.v_max_m_per_s;
+        let v = match (base, v_max_m_per_s) {
+            (Some(a), Some(b)) => Some(a.min(b)),
+            (a, b) => a.or(b),
+        };
+        self.limiter.set_v_max(v);
+    }
+
+    /// The tool is at (or above) the height a retract goes to.
+    pub fn at_safe_height(&self) -> bool {
+        self.limiter.last_m() >= self.params.safe_x_m - 1e-9
+    }
+
     pub fn x_c_m(&self) -> f64 {
         self.limiter.last_m()
     }
@@ -507,6 +525,12 @@ impl ControlCore {
             compute_us: 0.0,
             dropped: 0,
             viewer_dropped: 0,
+            lateral_x_m: 0.0,
+            lateral_y_m: 0.0,
+            task: crate::cycle::TaskState::None,
+            pass: 0,
+            task_done_m: 0.0,
+            task_left_s: 0.0,
         };
         self.n += 1;
         cycle

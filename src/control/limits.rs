@@ -29,6 +29,11 @@ impl CommandLimiter {
         }
     }
 
+    /// Change the speed limit (a task's approach limit); `None` lifts it.
+    pub fn set_v_max(&mut self, v_max_m_per_s: Option<f64>) {
+        self.v_max_m_per_s = v_max_m_per_s;
+    }
+
     /// The last command that went out.
     pub fn last_m(&self) -> f64 {
         self.x_prev_m

@@ -4,7 +4,7 @@
 use serde::{Deserialize, Serialize};
 use serde_json::{json, Map, Value};
 
-use crate::cycle::{ControllerKind, Faults, Mode, Phase};
+use crate::cycle::{ControllerKind, Faults, Mode, Phase, TaskState};
 
 pub const CYCLE_TOPIC: &str = "/saac/cycle";
 pub const EVENT_TOPIC: &str = "/saac/event";
@@ -93,6 +93,7 @@ enum Kind {
     Mode,
     Controller,
     Faults,
+    Task,
 }
 
 struct Field {
@@ -110,7 +111,7 @@ const fn field(name: &'static str, kind: Kind, description: &'static str) -> Fie
 }
 
 /// Every `Cycle` field; a unit test checks this list against serde's output.
-const FIELDS: [Field; 24] = [
+const FIELDS: [Field; 30] = [
     field(
         "n",
         Kind::Count,
@@ -183,6 +184,24 @@ const FIELDS: [Field; 24] = [
         Kind::Count,
         "Records the viewer rings (the console) have dropped since the run's start",
     ),
+    field(
+        "lateral_x_m",
+        Kind::Real,
+        "Lateral set-point of the polishing path, x, m",
+    ),
+    field(
+        "lateral_y_m",
+        Kind::Real,
+        "Lateral set-point of the polishing path, y, m",
+    ),
+    field("task", Kind::Task, "Polishing task state"),
+    field(
+        "pass",
+        Kind::Count,
+        "Pass of the task, from 1 (0 between passes or without a task)",
+    ),
+    field("task_done_m", Kind::Real, "Path length done, m"),
+    field("task_left_s", Kind::Real, "Time left on the path at the feed, s"),
 ];
 
 fn all_phases() -> [Phase; 3] {
@@ -198,6 +217,14 @@ fn all_modes() -> [Mode; 4] {
         Mode::Idle | Mode::Run | Mode::Hold | Mode::Retract => {}
     }
     [Mode::Idle, Mode::Run, Mode::Hold, Mode::Retract]
+}
+
+fn all_tasks() -> [TaskState; 8] {
+    use TaskState::*;
+    match None {
+        None | Approach | Running | Paused | Dwell | Lift | Done | Aborted => {}
+    }
+    [None, Approach, Running, Paused, Dwell, Lift, Done, Aborted]
 }
 
 fn string_enum(names: &[&str], description: &str) -> Value {
@@ -232,6 +259,7 @@ fn property(f: &Field) -> Value {
         Kind::Mode => string_enum(&all_modes().map(Mode::name), f.description),
         Kind::Controller => string_enum(&ControllerKind::ALL.map(ControllerKind::name), f.description),
         Kind::Faults => bitmask(f.description),
+        Kind::Task => string_enum(&all_tasks().map(TaskState::name), f.description),
     }
 }
 
@@ -280,7 +308,7 @@ mod tests {
             .map(|v| v.as_str().unwrap().to_string())
             .collect();
         assert_eq!(required, keys(&serialized));
-        assert_eq!(keys(&serialized).len(), 24);
+        assert_eq!(keys(&serialized).len(), 30);
     }
 
     #[test]

@@ -3,7 +3,7 @@
 
 use std::path::Path;
 
-use saac_console::cycle::{ControllerKind, Cycle, Faults, Mode, Phase};
+use saac_console::cycle::{ControllerKind, Cycle, Faults, Mode, Phase, TaskState};
 use saac_console::event::{Event, EventKind, Label};
 use saac_console::log::{LogWriter, RunMeta};
 use saac_console::sim::rng::Rng;
@@ -100,6 +100,17 @@ pub fn synthetic_cycles(count: usize) -> Vec<Cycle> {
                 compute_us: real(&mut rng),
                 dropped: rng.next_u64() % 1000,
                 viewer_dropped: rng.next_u64() % 1000,
+                lateral_x_m: real(&mut rng),
+                lateral_y_m: real(&mut rng),
+                task: [
+                    TaskState::None,
+                    TaskState::Running,
+                    TaskState::Paused,
+                    TaskState::Aborted,
+                ][(bits % 4) as usize],
+                pass: (rng.next_u64() % 40) as u32,
+                task_done_m: real(&mut rng),
+                task_left_s: real(&mut rng),
             }
         })
         .collect()
@@ -201,6 +212,12 @@ pub fn assert_same_cycle(got: &Cycle, want: &Cycle) {
         compute_us,
         dropped,
         viewer_dropped,
+        lateral_x_m,
+        lateral_y_m,
+        task,
+        pass,
+        task_done_m,
+        task_left_s,
     } = *want;
     let reals = [
         ("t_s", got.t_s, t_s),
@@ -219,6 +236,10 @@ pub fn assert_same_cycle(got: &Cycle, want: &Cycle) {
         ("eps_n", got.eps_n, eps_n),
         ("period_error_us", got.period_error_us, period_error_us),
         ("compute_us", got.compute_us, compute_us),
+        ("lateral_x_m", got.lateral_x_m, lateral_x_m),
+        ("lateral_y_m", got.lateral_y_m, lateral_y_m),
+        ("task_done_m", got.task_done_m, task_done_m),
+        ("task_left_s", got.task_left_s, task_left_s),
     ];
     for (name, g, w) in reals {
         assert_eq!(g.to_bits(), w.to_bits(), "period {n}: {name} {g:e} != {w:e}");
@@ -226,6 +247,7 @@ pub fn assert_same_cycle(got: &Cycle, want: &Cycle) {
     assert_eq!(got.n, n);
     assert_eq!(got.dropped, dropped, "period {n}");
     assert_eq!(got.viewer_dropped, viewer_dropped, "period {n}");
+    assert_eq!((got.task, got.pass), (task, pass), "period {n}");
     assert_eq!(got.phase, phase, "period {n}");
     assert_eq!(got.mode, mode, "period {n}");
     assert_eq!(got.controller, controller, "period {n}");
