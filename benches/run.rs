@@ -16,6 +16,7 @@ fn options(log: LogChoice) -> Options {
         log,
         script: vec![],
         window_s: None,
+        task_path: None,
     }
 }
 

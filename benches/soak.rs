@@ -38,6 +38,7 @@ fn main() {
         log: LogChoice::File(log.clone()),
         script: vec![],
         window_s: Some([10.0, seconds]),
+        task_path: None,
     };
     let (p, text) = headless::resolve_profile(&opts).expect("profile");
 

@@ -81,6 +81,7 @@ fn engine_run(seconds: f64) -> Row {
         log: LogChoice::File(log),
         script: vec![],
         window_s: Some([0.0, seconds]),
+        task_path: None,
     };
     let (p, text) = match headless::resolve_profile(&opts) {
         Ok(v) => v,

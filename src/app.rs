@@ -59,6 +59,7 @@ pub fn dispatch(cli: Cli) -> Result<(), AppError> {
                 commands: vec![],
                 window: None,
                 report: ReportFormat::Text,
+                task: None,
             };
             run(args)
         }
@@ -110,6 +111,7 @@ fn run(args: RunArgs) -> Result<(), AppError> {
         },
         script,
         window_s,
+        task_path: args.task.clone(),
     };
     let (profile, text) = headless::resolve_profile(&opts)?;
     // SIGINT/SIGTERM stop the loop at a period boundary; the log is then finished.

@@ -85,6 +85,9 @@ pub struct RunArgs {
     /// Report format.
     #[arg(long, value_enum, default_value = "text")]
     pub report: ReportFormat,
+    /// A polishing task file (default: the profile's `task`, if any).
+    #[arg(long)]
+    pub task: Option<PathBuf>,
 }
 
 #[derive(Debug, Args)]

@@ -7,6 +7,7 @@ pub mod pacer;
 pub mod rt;
 pub mod signals;
 pub mod sink;
+pub mod task_runner;
 
 use std::thread;
 
@@ -49,6 +50,10 @@ pub struct RunSpec {
     pub viewers: Vec<rtrb::Producer<Record>>,
     /// Stop on SIGINT/SIGTERM (see `signals::install`).
     pub watch_signals: bool,
+    /// A polishing task, run from the first period.
+    pub task: Option<task_runner::TaskRunner>,
+    /// End the run once the task is over and the tool is back up (headless).
+    pub stop_when_task_over: bool,
 }
 
 impl RunSpec {
@@ -65,6 +70,8 @@ impl RunSpec {
             commands: None,
             viewers: Vec::new(),
             watch_signals: false,
+            task: None,
+            stop_when_task_over: false,
         }
     }
 }

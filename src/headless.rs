@@ -33,6 +33,8 @@ pub struct Options {
     pub log: LogChoice,
     pub script: Vec<Scheduled>,
     pub window_s: Option<[f64; 2]>,
+    /// A task file (else the profile's `task`, if any).
+    pub task_path: Option<PathBuf>,
 }
 
 /// The default log folder and file name of a run.
@@ -100,10 +102,44 @@ pub fn simulate(profile: &Profile) -> Result<crate::metrics::Metrics, engine::En
     }
 }
 
+/// The task a run polishes: `--task`, else the profile's own (relative to its folder).
+pub fn resolve_task(opts: &Options, profile: &Profile) -> anyhow::Result<Option<crate::task::Task>> {
+    let path = match (&opts.task_path, &profile.task) {
+        (Some(p), _) => p.clone(),
+        (None, Some(rel)) => opts.profile_path.parent().unwrap_or(Path::new(".")).join(rel),
+        (None, None) => return Ok(None),
+    };
+    crate::task::load(&path).map(Some).map_err(anyhow::Error::msg)
+}
+
 /// Run the profile's simulator headless and report.
-pub fn run(opts: &Options, profile: Profile, text: &str) -> anyhow::Result<RunResult> {
+pub fn run(opts: &Options, mut profile: Profile, text: &str) -> anyhow::Result<RunResult> {
     let start_epoch_ns = timefmt::now_epoch_ns();
-    let periods = (profile.metrics.duration_s / profile.control.period_s).round() as u64;
+    let task = resolve_task(opts, &profile)?;
+    let mut periods = (profile.metrics.duration_s / profile.control.period_s).round() as u64;
+    if let Some(t) = &task {
+        // The task starts the tool at its own height, which the profile's limits must allow.
+        profile.start.x_m = t.approach.start_height_m;
+        profile.validate().map_err(|i| {
+            anyhow::anyhow!(
+                "task {}: start height: {} = {}: {}",
+                t.name,
+                i.key,
+                i.value,
+                i.reason
+            )
+        })?;
+    }
+    let runner = match &task {
+        Some(t) => {
+            let r = crate::engine::task_runner::TaskRunner::new(t)
+                .map_err(|i| anyhow::anyhow!("task {}: {} = {}: {}", t.name, i.key, i.value, i.reason))?;
+            // Time enough for the whole task at its feed, twice over, plus the approach.
+            periods = ((2.0 * r.time_left_s() + 20.0) / profile.control.period_s).round() as u64;
+            Some(r)
+        }
+        None => None,
+    };
     let core = ControlCore::new(&profile, Mode::Run);
     let backend = Box::new(Simulator::new(&profile));
     let backend_name = "sim";
@@ -114,6 +150,8 @@ pub fn run(opts: &Options, profile: Profile, text: &str) -> anyhow::Result<RunRe
     spec.start_epoch_ns = start_epoch_ns;
     spec.watch_signals = true;
     spec.rt = profile.realtime;
+    spec.stop_when_task_over = runner.is_some();
+    spec.task = runner;
     let metrics = MetricsAccumulator::new(
         profile.metrics.window,
         profile.phase.band_frac,

@@ -2,6 +2,7 @@
 //! on its log feed the same accumulator, so the two reports cannot disagree.
 
 pub mod histogram;
+pub mod passes;
 
 use serde::{Deserialize, Serialize};
 
@@ -68,6 +69,9 @@ pub struct Metrics {
     pub faults: Vec<FaultRecord>,
     pub switches: Vec<SwitchRecord>,
     pub timing: Timing,
+    /// One entry per pass of a polishing task (empty without a task).
+    #[serde(default)]
+    pub passes: Vec<passes::PassMetrics>,
 }
 
 impl Metrics {
@@ -108,6 +112,7 @@ pub struct MetricsAccumulator {
     missed: u64,
     dropped: u64,
     viewer_dropped: u64,
+    passes: passes::PassAccumulator,
 }
 
 impl MetricsAccumulator {
@@ -133,6 +138,7 @@ impl MetricsAccumulator {
             missed: 0,
             dropped: 0,
             viewer_dropped: 0,
+            passes: passes::PassAccumulator::default(),
         }
     }
 
@@ -167,6 +173,7 @@ impl MetricsAccumulator {
         }
         self.dropped = self.dropped.max(c.dropped);
         self.viewer_dropped = self.viewer_dropped.max(c.viewer_dropped);
+        self.passes.push(c, self.period_s);
 
         // e_f as measured (the raw force, not the last good one the law used).
         let err_n = c.f_d_n - c.f_e_n;
@@ -229,6 +236,7 @@ impl MetricsAccumulator {
                 dropped: self.dropped,
                 viewer_dropped: self.viewer_dropped,
             },
+            passes: self.passes.finish(),
         }
     }
 }

@@ -30,6 +30,9 @@ pub struct Profile {
     pub phase: PhaseParams,
     #[serde(default)]
     pub metrics: MetricsParams,
+    /// A polishing task file for this profile, relative to the profile's folder.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub task: Option<String>,
     /// Thresholds of the engine's safe reactions.
     #[serde(default)]
     pub safety: SafetyParams,

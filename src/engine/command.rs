@@ -1,6 +1,7 @@
 //! Operator commands as the engine takes them, from the console or from a headless
 //! script (`--switch T:CTRL`, `--command T:CMD[=VALUE]`).
 
+use super::task_runner::TaskCommand;
 use crate::control::CoreCommand;
 use crate::cycle::ControllerKind;
 use crate::event::Label;
@@ -53,6 +54,8 @@ pub enum Command {
     Core(CoreCommand),
     Gain(Gain, f64),
     Mark(Label),
+    /// Pause, resume, skip a pass of, or abort the polishing task.
+    Task(super::task_runner::TaskCommand),
     /// End the run: hold, then finish the log.
     Stop,
 }
@@ -75,6 +78,7 @@ impl Command {
             },
             Command::Gain(g, v) => (g.name(), Some(v)),
             Command::Mark(_) => ("mark", None),
+            Command::Task(t) => (t.name(), None),
             Command::Stop => ("stop", None),
         }
     }
@@ -139,6 +143,10 @@ pub fn parse_command(s: &str) -> Result<Scheduled, String> {
         ("hold", None) => core(CoreCommand::Hold),
         ("retract", None) => core(CoreCommand::Retract),
         ("stop", None) => Ok(Command::Stop),
+        ("pause", None) => Ok(Command::Task(TaskCommand::Pause)),
+        ("resume", None) => Ok(Command::Task(TaskCommand::Resume)),
+        ("skip", None) => Ok(Command::Task(TaskCommand::Skip)),
+        ("abort", None) => Ok(Command::Task(TaskCommand::Abort)),
         ("clear", None) => core(CoreCommand::ClearFaults),
         ("tare", None) => core(CoreCommand::Tare(DEFAULT_TARE_PERIODS)),
         ("tare", Some(v)) => {

@@ -4,6 +4,7 @@
 
 use super::command::Command;
 use super::pacer::{monotonic_ns, Pace, Pacer};
+use super::task_runner::TaskRunner;
 use super::{rt, signals, Record, RunSpec};
 use crate::control::{ControlCore, CoreCommand, Feedback};
 use crate::cycle::Faults;
@@ -67,9 +68,22 @@ impl Out {
 }
 
 /// Apply one operator command; returns true for Stop.
-fn apply(core: &mut ControlCore, cmd: Command, t_s: f64, log_time_ns: u64, out: &mut Out) -> bool {
+fn apply(
+    core: &mut ControlCore,
+    task: &mut Option<TaskRunner>,
+    cmd: Command,
+    t_s: f64,
+    log_time_ns: u64,
+    out: &mut Out,
+) -> bool {
     let (name, value) = cmd.describe();
     let result = match cmd {
+        Command::Task(t) => match task.as_mut().map(|r| r.command(t, core)) {
+            Some(true) => Ok(()),
+            _ => Err(crate::control::Refused::Invalid(
+                "no task, or not in a state for that",
+            )),
+        },
         Command::Core(c) => core.command(c),
         Command::Gain(g, v) => core.command(CoreCommand::SetGains(g.set(core.gains(), v))),
         Command::Mark(label) => {
@@ -98,6 +112,8 @@ pub fn run(spec: RunSpec, log: rtrb::Producer<Record>) -> LoopStats {
         mut commands,
         viewers,
         watch_signals,
+        mut task,
+        stop_when_task_over,
     } = spec;
     let period_s = core.period_s();
     let safety = core.safety();
@@ -158,13 +174,20 @@ pub fn run(spec: RunSpec, log: rtrb::Producer<Record>) -> LoopStats {
 
         // Commands due by now, applied at this period boundary.
         while next < script.len() && script[next].t_s <= t_s + 0.5 * period_s {
-            stop |= apply(&mut core, script[next].command, t_s, log_time_ns, &mut out);
+            stop |= apply(
+                &mut core,
+                &mut task,
+                script[next].command,
+                t_s,
+                log_time_ns,
+                &mut out,
+            );
             next += 1;
         }
         if let Some(ring) = commands.as_mut() {
             for _ in 0..MAX_COMMANDS_PER_PERIOD {
                 match ring.pop() {
-                    Ok(cmd) => stop |= apply(&mut core, cmd, t_s, log_time_ns, &mut out),
+                    Ok(cmd) => stop |= apply(&mut core, &mut task, cmd, t_s, log_time_ns, &mut out),
                     Err(_) => break,
                 }
             }
@@ -209,7 +232,20 @@ pub fn run(spec: RunSpec, log: rtrb::Producer<Record>) -> LoopStats {
                 last_fb
             }
         };
+        // The task moves the tool across the part before the force loop's step.
+        let task_out = task.as_mut().map(|r| r.step(&mut core, period_s));
+        if let Some(o) = &task_out {
+            backend.set_lateral(o.lateral_m);
+        }
         let mut cycle = core.step(t_s, fb);
+        if let Some(o) = task_out {
+            cycle.lateral_x_m = o.lateral_m[0];
+            cycle.lateral_y_m = o.lateral_m[1];
+            cycle.task = o.state;
+            cycle.pass = o.pass;
+            cycle.task_done_m = o.done_m;
+            cycle.task_left_s = o.left_s;
+        }
         if backend.write(cycle.x_c_m).is_err() {
             core.raise(Faults::BACKEND);
             let _ = core.command(CoreCommand::Hold);
@@ -222,6 +258,9 @@ pub fn run(spec: RunSpec, log: rtrb::Producer<Record>) -> LoopStats {
         cycle.viewer_dropped = out.viewer_dropped;
         out.push(Record::Cycle { cycle, log_time_ns });
         n += 1;
+        if stop_when_task_over && task.as_ref().is_some_and(|r| r.is_over(&core)) {
+            stop = true;
+        }
         if stop {
             break;
         }

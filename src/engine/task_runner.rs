@@ -1,0 +1,186 @@
+//! A polishing task on the control thread: the approach waits for TRACKING, the path
+//! moves only while the force loop holds the contact (it pauses when contact is lost and
+//! resumes at the same point), the force follows the task's schedule, and at the end the
+//! tool dwells and lifts off. Built before the run starts; nothing here allocates after.
+
+use crate::control::{ControlCore, CoreCommand};
+use crate::cycle::{Mode, Phase, TaskState};
+use crate::task::motion::Motion;
+use crate::task::path::strokes;
+use crate::task::spec::{Along, ForceSchedule, Invalid, Task};
+
+/// Operator commands for a task.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TaskCommand {
+    Pause,
+    Resume,
+    /// Go on to the next pass.
+    Skip,
+    /// Stop the task and retract.
+    Abort,
+}
+
+impl TaskCommand {
+    pub fn name(self) -> &'static str {
+        match self {
+            TaskCommand::Pause => "task_pause",
+            TaskCommand::Resume => "task_resume",
+            TaskCommand::Skip => "task_skip",
+            TaskCommand::Abort => "task_abort",
+        }
+    }
+}
+
+/// What the task sets in the period's record.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TaskOutput {
+    pub lateral_m: [f64; 2],
+    pub state: TaskState,
+    pub pass: u32,
+    pub done_m: f64,
+    pub left_s: f64,
+}
+
+pub struct TaskRunner {
+    motion: Motion,
+    force: ForceSchedule,
+    approach_speed_m_per_s: f64,
+    state: TaskState,
+    held_by_operator: bool,
+    moving_s: f64,
+    dwell_left_s: f64,
+    started: bool,
+}
+
+impl TaskRunner {
+    pub fn new(task: &Task) -> Result<Self, Invalid> {
+        task.validate()?;
+        let kind = task.path.geometry()?;
+        Ok(TaskRunner {
+            motion: Motion::new(
+                strokes(&kind),
+                task.path.feed_m_per_s,
+                task.path.accel_max_m_per_s2,
+                task.finish.repeat,
+            ),
+            force: task.force.clone(),
+            approach_speed_m_per_s: task.approach.speed_max_m_per_s,
+            state: TaskState::Approach,
+            held_by_operator: false,
+            moving_s: 0.0,
+            dwell_left_s: task.finish.dwell_s,
+            started: false,
+        })
+    }
+
+    /// The path's time at the feed, plus the dwell.
+    pub fn time_left_s(&self) -> f64 {
+        self.motion.time_left_s() + self.dwell_left_s.max(0.0)
+    }
+
+    pub fn state(&self) -> TaskState {
+        self.state
+    }
+
+    /// Finished or aborted, and the tool back at the safe height.
+    pub fn is_over(&self, core: &ControlCore) -> bool {
+        matches!(self.state, TaskState::Done | TaskState::Aborted) && core.at_safe_height()
+    }
+
+    pub fn command(&mut self, c: TaskCommand, core: &mut ControlCore) -> bool {
+        match (c, self.state) {
+            (_, TaskState::Done | TaskState::Aborted) => false,
+            (TaskCommand::Abort, _) => {
+                self.state = TaskState::Aborted;
+                core.limit_speed(None);
+                let _ = core.command(CoreCommand::Retract);
+                true
+            }
+            (TaskCommand::Pause, TaskState::Running | TaskState::Paused | TaskState::Approach) => {
+                self.held_by_operator = true;
+                true
+            }
+            (TaskCommand::Resume, _) => {
+                let was = self.held_by_operator;
+                self.held_by_operator = false;
+                was
+            }
+            (TaskCommand::Skip, TaskState::Running | TaskState::Paused) => {
+                self.motion.skip_pass();
+                true
+            }
+            _ => false,
+        }
+    }
+
+    /// One period, before the core's step.
+    pub fn step(&mut self, core: &mut ControlCore, period_s: f64) -> TaskOutput {
+        if !self.started {
+            self.started = true;
+            core.limit_speed(Some(self.approach_speed_m_per_s));
+        }
+        let tracking = core.phase() == Phase::Tracking;
+        let in_contact = core.phase() != Phase::Free;
+        let running_loop = core.mode() == Mode::Run;
+        match self.state {
+            TaskState::Approach if tracking && running_loop => {
+                core.limit_speed(None);
+                self.state = TaskState::Running;
+            }
+            // Contact lost, or the loop no longer runs (hold, fault): the path waits.
+            TaskState::Running if !in_contact || !running_loop || self.held_by_operator => {
+                self.state = TaskState::Paused;
+            }
+            // It resumes where it stopped once the force is tracked again.
+            TaskState::Paused if tracking && running_loop && !self.held_by_operator => {
+                self.state = TaskState::Running
+            }
+            _ => {}
+        }
+        let go = self.state == TaskState::Running;
+        let moving = matches!(self.state, TaskState::Running | TaskState::Paused);
+        let p = if moving {
+            self.motion.step(period_s, go)
+        } else {
+            self.motion.progress()
+        };
+        if go {
+            self.moving_s += period_s;
+        }
+        if moving {
+            let at = match self.force.along {
+                Along::Time => self.moving_s,
+                Along::Distance => p.done_m,
+            };
+            let f = self.force.at(at);
+            if (f - core.f_d_target_n()).abs() > 1e-12 {
+                // Validated positive and finite, so never refused for its value.
+                let _ = core.command(CoreCommand::SetForce(f));
+            }
+            if p.finished {
+                self.state = TaskState::Dwell;
+            }
+        }
+        if self.state == TaskState::Dwell {
+            self.dwell_left_s -= period_s;
+            if self.dwell_left_s <= 1e-12 {
+                self.state = TaskState::Lift;
+                let _ = core.command(CoreCommand::Retract);
+            }
+        } else if self.state == TaskState::Lift {
+            self.state = TaskState::Done;
+        }
+        TaskOutput {
+            lateral_m: p.lateral_m,
+            state: self.state,
+            // A pass is counted only while the path is under way, not in the approach or dwell.
+            pass: if moving {
+                p.pass.map_or(0, |i| i as u32 + 1)
+            } else {
+                0
+            },
+            done_m: p.done_m,
+            left_s: self.motion.time_left_s() + self.dwell_left_s.max(0.0),
+        }
+    }
+}

@@ -1,0 +1,175 @@
+//! Polishing tasks closed-loop on the simulator: the shipped tasks complete without losing
+//! contact, SAAC keeps the force error smaller than AAC, the path never jumps, it pauses
+//! when contact is lost and resumes at the same point, and an abort retracts.
+
+use std::path::{Path, PathBuf};
+
+use saac_console::cycle::{ControllerKind, Cycle, Mode, TaskState};
+use saac_console::engine::command::parse_command;
+use saac_console::engine::Pace;
+use saac_console::headless::{self, LogChoice, Options};
+use saac_console::log::read_log;
+use saac_console::metrics::Metrics;
+
+fn profiles() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("profiles")
+}
+
+fn run(profile: &Path, controller: ControllerKind, commands: &[&str]) -> (Metrics, Vec<Cycle>) {
+    let dir = tempfile::tempdir().unwrap();
+    let log = dir.path().join("task.mcap");
+    let opts = Options {
+        profile_path: profile.to_path_buf(),
+        controller: Some(controller),
+        duration_s: None,
+        pace: Pace::Fast,
+        log: LogChoice::File(log.clone()),
+        script: commands.iter().map(|c| parse_command(c).unwrap()).collect(),
+        window_s: None,
+        task_path: None,
+    };
+    let (p, text) = headless::resolve_profile(&opts).unwrap();
+    let r = headless::run(&opts, p, &text).unwrap();
+    (r.report.metrics, read_log(&log, false).unwrap().cycles)
+}
+
+fn assert_path_never_jumps(cycles: &[Cycle], feed_m_per_s: f64, period_s: f64) {
+    for w in cycles.windows(2) {
+        let d = (w[1].lateral_x_m - w[0].lateral_x_m).hypot(w[1].lateral_y_m - w[0].lateral_y_m);
+        assert!(
+            d <= feed_m_per_s * period_s + 1e-12,
+            "lateral jump of {d} m at period {}",
+            w[1].n
+        );
+        assert!(
+            (w[1].f_d_n - w[0].f_d_n).abs() <= 20.0 * period_s + 1e-9,
+            "f_d jump at period {}",
+            w[1].n
+        );
+    }
+}
+
+#[test]
+fn every_shipped_task_file_loads() {
+    let mut n = 0;
+    for e in std::fs::read_dir(profiles().join("tasks")).unwrap() {
+        let p = e.unwrap().path();
+        if p.extension().is_some_and(|x| x == "toml") {
+            saac_console::task::load(&p).unwrap();
+            n += 1;
+        }
+    }
+    assert!(n >= 2);
+}
+
+#[test]
+fn saac_tracks_better_than_aac_over_the_soft_patch_and_the_waves_and_neither_loses_contact() {
+    for profile in ["soft-patch.toml", "wavy-plate.toml"] {
+        let (saac, cs) = run(&profiles().join(profile), ControllerKind::Saac, &[]);
+        let (aac, ca) = run(&profiles().join(profile), ControllerKind::Aac, &[]);
+        for (m, c, name) in [(&saac, &cs, "saac"), (&aac, &ca, "aac")] {
+            assert!(m.faults.is_empty(), "{profile} {name}: {:?}", m.faults);
+            assert!(!m.passes.is_empty(), "{profile} {name}: no pass ran");
+            assert!(
+                m.passes.iter().all(|p| p.contact_losses == 0),
+                "{profile} {name}: contact lost"
+            );
+            assert!(
+                c.iter().any(|x| x.task == TaskState::Done),
+                "{profile} {name}: never finished"
+            );
+            assert_path_never_jumps(c, 0.01, 0.005);
+        }
+        assert_eq!(saac.passes.len(), aac.passes.len());
+        // Over the whole path, by time spent in each pass.
+        let mean = |m: &Metrics| {
+            let t: f64 = m.passes.iter().map(|p| p.duration_s).sum();
+            m.passes
+                .iter()
+                .map(|p| p.mean_abs_error_n * p.duration_s)
+                .sum::<f64>()
+                / t
+        };
+        assert!(
+            mean(&saac) < mean(&aac),
+            "{profile}: mean |e_f| SAAC {} vs AAC {}",
+            mean(&saac),
+            mean(&aac)
+        );
+        for (s, a) in saac.passes.iter().zip(&aac.passes) {
+            assert!(
+                s.mean_abs_error_n < a.mean_abs_error_n,
+                "{profile} pass {}: {} vs {}",
+                s.pass,
+                s.mean_abs_error_n,
+                a.mean_abs_error_n
+            );
+        }
+    }
+}
+
+#[test]
+fn the_path_pauses_while_contact_is_lost_and_resumes_at_the_same_point() {
+    // A step edge 15 mm down (deeper than the 7 mm the pad and plate give at 10 N) at x = 30 mm: the surface falls away under the tool.
+    let dir = tempfile::tempdir().unwrap();
+    let base = std::fs::read_to_string(profiles().join("wavy-plate.toml")).unwrap();
+    let text = base
+        .replace("task = \"tasks/line-wavy.toml\"", &format!("task = {:?}", profiles().join("tasks/line-wavy.toml").display().to_string()))
+        .replace("kind = \"wavy\"\namplitude_m = 0.001           # height of the waves, m (±)\nwavelength_m = 0.04           # wavelength along x, m", "kind = \"step_edge\"\nedge_x_m = 0.03\nheight_m = -0.015\nblend_m = 0.0");
+    assert!(text.contains("step_edge"));
+    let prof = dir.path().join("edge.toml");
+    std::fs::write(&prof, text).unwrap();
+    let (_, c) = run(&prof, ControllerKind::Saac, &[]);
+    let first_pause = c
+        .iter()
+        .position(|x| x.task == TaskState::Paused)
+        .expect("the task paused");
+    let resumed = first_pause
+        + c[first_pause..]
+            .iter()
+            .position(|x| x.task == TaskState::Running)
+            .expect("it resumed");
+    // Stopped where it lost contact (just past the edge) and started again from there.
+    let stop_at = (c[first_pause].lateral_x_m, c[first_pause].lateral_y_m);
+    for x in &c[first_pause..resumed] {
+        assert!(
+            (x.lateral_x_m - stop_at.0).abs() < 0.01 * 0.005 * 60.0,
+            "drifted while paused at period {}",
+            x.n
+        );
+    }
+    assert!(
+        c[first_pause].lateral_x_m > 0.03 && c[first_pause].lateral_x_m < 0.035,
+        "{}",
+        c[first_pause].lateral_x_m
+    );
+    assert!(
+        c.iter().any(|x| x.task == TaskState::Done),
+        "it finished after the pause"
+    );
+    assert_path_never_jumps(&c, 0.01, 0.005);
+}
+
+#[test]
+fn an_operator_pause_holds_the_path_and_abort_retracts() {
+    let (_, c) = run(
+        &profiles().join("wavy-plate.toml"),
+        ControllerKind::Saac,
+        &["6:pause", "8:resume", "10:abort"],
+    );
+    let at = |t: f64| c.iter().find(|x| x.t_s >= t).unwrap();
+    // Paused at 6 s: the path brakes (0.01 m/s at 0.05 m/s² takes 0.2 s) and stays.
+    let (a, b) = (at(6.5), at(7.9));
+    assert_eq!((a.task, b.task), (TaskState::Paused, TaskState::Paused));
+    assert_eq!(a.lateral_x_m, b.lateral_x_m);
+    assert_eq!(at(8.5).task, TaskState::Running);
+    assert!(at(8.5).lateral_x_m > b.lateral_x_m);
+    let ab = at(10.1);
+    assert_eq!((ab.task, ab.mode), (TaskState::Aborted, Mode::Retract));
+    let last = c.last().unwrap();
+    assert!(
+        last.x_c_m >= 0.05 - 1e-9,
+        "the run ends back at the safe height, x_c = {}",
+        last.x_c_m
+    );
+}
