@@ -7,6 +7,8 @@ use crate::engine::{signals, Pace};
 use crate::headless::{self, LogChoice, Options};
 use crate::profile::{self, ProfileError};
 use crate::report;
+use crate::ui::{self, script, ConsoleOptions};
+use std::io::IsTerminal;
 
 /// A failure for the user: one line, and the process's exit status.
 #[derive(Debug)]
@@ -46,19 +48,21 @@ pub const DEFAULT_PROFILE: &str = "profiles/spring-plate.toml";
 pub fn dispatch(cli: Cli) -> Result<(), AppError> {
     match cli.command {
         None => {
-            // Until the console lands, the bare command runs the default profile headless.
+            let c = cli.console;
             let args = RunArgs {
-                headless: true,
-                profile: cli.profile.unwrap_or_else(|| DEFAULT_PROFILE.into()),
-                controller: None,
+                headless: false,
+                profile: c.profile.unwrap_or_else(|| DEFAULT_PROFILE.into()),
+                controller: c.controller,
                 duration: None,
-                pace: PaceArg::Fast,
-                log: None,
-                no_log: false,
+                pace: None,
+                log: c.log,
+                no_log: c.no_log,
                 switches: vec![],
                 commands: vec![],
                 window: None,
-                report: ReportFormat::Text,
+                report: None,
+                keys: c.keys,
+                offscreen: c.offscreen,
             };
             run(args)
         }
@@ -76,7 +80,40 @@ fn controller(c: ControllerArg) -> ControllerKind {
     }
 }
 
+fn log_choice(args: &RunArgs) -> LogChoice {
+    match (&args.log, args.no_log) {
+        (_, true) => LogChoice::Off,
+        (Some(p), false) => LogChoice::File(p.clone()),
+        (None, false) => LogChoice::Default,
+    }
+}
+
+/// Stdout and stderr, written without panicking: after SIGHUP the terminal is gone and a
+/// failed write is nothing to stop for.
+fn out(text: &str) {
+    use std::io::Write;
+    let _ = std::io::stdout().lock().write_all(text.as_bytes());
+}
+
 fn run(args: RunArgs) -> Result<(), AppError> {
+    if args.headless {
+        run_headless(args)
+    } else {
+        run_console(args)
+    }
+}
+
+fn run_headless(args: RunArgs) -> Result<(), AppError> {
+    for (given, name) in [
+        (args.keys.is_some(), "--keys"),
+        (args.offscreen.is_some(), "--offscreen"),
+    ] {
+        if given {
+            return Err(AppError::usage(format!(
+                "{name} is for the console: drop --headless"
+            )));
+        }
+    }
     let mut script = Vec::new();
     for s in &args.switches {
         script.push(parse_switch(s).map_err(|e| AppError::usage(format!("--switch {e}")))?);
@@ -99,15 +136,11 @@ fn run(args: RunArgs) -> Result<(), AppError> {
         profile_path: args.profile.clone(),
         controller: args.controller.map(controller),
         duration_s: args.duration,
-        pace: match args.pace {
+        pace: match args.pace.unwrap_or(PaceArg::Fast) {
             PaceArg::Fast => Pace::Fast,
             PaceArg::Realtime => Pace::Realtime,
         },
-        log: match (&args.log, args.no_log) {
-            (_, true) => LogChoice::Off,
-            (Some(p), false) => LogChoice::File(p.clone()),
-            (None, false) => LogChoice::Default,
-        },
+        log: log_choice(&args),
         script,
         window_s,
     };
@@ -117,11 +150,15 @@ fn run(args: RunArgs) -> Result<(), AppError> {
         eprintln!("warning: cannot catch SIGINT/SIGTERM: {e}");
     }
     let result = headless::run(&opts, profile, &text).map_err(AppError::runtime)?;
-    match args.report {
-        ReportFormat::Json => println!("{}", result.report.to_json()),
-        ReportFormat::Text => print!("{}", result.report.to_text()),
+    match args.report.unwrap_or(ReportFormat::Text) {
+        ReportFormat::Json => out(&format!("{}\n", result.report.to_json())),
+        ReportFormat::Text => out(&result.report.to_text()),
     }
-    match result.signal {
+    signal_exit(result.signal)
+}
+
+fn signal_exit(signal: Option<i32>) -> Result<(), AppError> {
+    match signal {
         // The shell's convention for "ended by signal N", after a clean finish.
         Some(sig) => Err(AppError {
             message: format!("stopped by {}; the log is complete", signals::name(sig)),
@@ -129,6 +166,83 @@ fn run(args: RunArgs) -> Result<(), AppError> {
         }),
         None => Ok(()),
     }
+}
+
+fn run_console(args: RunArgs) -> Result<(), AppError> {
+    let headless_only = [
+        (args.duration.is_some(), "--duration"),
+        (args.pace.is_some(), "--pace"),
+        (!args.switches.is_empty(), "--switch"),
+        (!args.commands.is_empty(), "--command"),
+        (args.window.is_some(), "--window"),
+        (args.report.is_some(), "--report"),
+    ];
+    for (given, name) in headless_only {
+        if given {
+            return Err(AppError::usage(format!(
+                "{name} is for headless runs: add --headless (the console runs in real time until you quit)"
+            )));
+        }
+    }
+    let offscreen = args
+        .offscreen
+        .as_deref()
+        .map(crate::cli::parse_size)
+        .transpose()
+        .map_err(AppError::usage)?;
+    let script = match &args.keys {
+        None => None,
+        Some(path) => {
+            let text = std::fs::read_to_string(path)
+                .map_err(|e| AppError::usage(format!("--keys {}: {e}", path.display())))?;
+            Some(
+                script::parse(&text)
+                    .map_err(|e| AppError::usage(format!("--keys {}: {e}", path.display())))?,
+            )
+        }
+    };
+    if offscreen.is_none() && !std::io::stdout().is_terminal() {
+        return Err(AppError::usage(
+            "the console needs a terminal: use `saac run --headless` for a run without one, \
+             or --keys FILE --offscreen 80x24 for a scripted one",
+        ));
+    }
+    let opts = Options {
+        profile_path: args.profile.clone(),
+        controller: args.controller.map(controller),
+        duration_s: None,
+        pace: Pace::Realtime,
+        log: log_choice(&args),
+        script: vec![],
+        window_s: None,
+    };
+    let (profile, text) = headless::resolve_profile(&opts)?;
+    // SIGHUP too: a terminal that goes away stops the loop (it holds) and the log is finished.
+    if let Err(e) = signals::install(true) {
+        eprintln!("warning: cannot catch SIGINT/SIGTERM/SIGHUP: {e}");
+    }
+    let console_opts = ConsoleOptions {
+        profile_path: args.profile.clone(),
+        log: opts.log.clone(),
+        script,
+        offscreen,
+    };
+    let o = ui::run(&console_opts, profile, &text).map_err(AppError::runtime)?;
+    if let Some(screen) = &o.screen {
+        out(screen);
+    }
+    out(&o.report.to_text());
+    if let Some(e) = o.ui_error.or(o.script_error) {
+        let saved = o
+            .report
+            .log
+            .map_or_else(String::new, |p| format!(" (log saved: {p})"));
+        return Err(AppError {
+            message: format!("{e}{saved}"),
+            status: 1,
+        });
+    }
+    signal_exit(o.signal)
 }
 
 fn report_cmd(args: ReportArgs) -> Result<(), AppError> {

@@ -10,17 +10,43 @@ use clap::{Args, Parser, Subcommand, ValueEnum};
     version,
     about = "Force-tracking admittance control console for an AUBO-i5 polishing cell"
 )]
+#[command(args_conflicts_with_subcommands = true)]
 pub struct Cli {
-    /// Profile for the console when no subcommand is given.
-    #[arg(long, global = false)]
-    pub profile: Option<PathBuf>,
+    /// Without a subcommand: the console.
+    #[command(flatten)]
+    pub console: ConsoleArgs,
     #[command(subcommand)]
     pub command: Option<Cmd>,
 }
 
+/// `saac` with no subcommand opens the console with these.
+#[derive(Debug, Args)]
+pub struct ConsoleArgs {
+    /// The profile (default: profiles/spring-plate.toml).
+    #[arg(long)]
+    pub profile: Option<PathBuf>,
+    /// Controller at start (default: the profile's).
+    #[arg(long, value_enum)]
+    pub controller: Option<ControllerArg>,
+    /// Log file (default: logs/<UTC time>-<profile>-<controller>.mcap).
+    #[arg(long, conflicts_with = "no_log")]
+    pub log: Option<PathBuf>,
+    /// Write no log.
+    #[arg(long)]
+    pub no_log: bool,
+    /// Drive the console from a key script: one key name a line, `type=TEXT`,
+    /// `wait=SECONDS`, `until=PHASE [timeout=SECONDS]`.
+    #[arg(long, value_name = "FILE")]
+    pub keys: Option<PathBuf>,
+    /// Draw into an off-screen buffer of W×H (e.g. 80x24) instead of the terminal and
+    /// print the last frame at the end; needs --keys.
+    #[arg(long, value_name = "WxH", requires = "keys")]
+    pub offscreen: Option<String>,
+}
+
 #[derive(Debug, Subcommand)]
 pub enum Cmd {
-    /// Run a profile (headless with --headless).
+    /// Run a profile in the console (or headless with --headless).
     Run(RunArgs),
     /// Compute the report of a logged run.
     Report(ReportArgs),
@@ -64,9 +90,10 @@ pub struct RunArgs {
     /// Run length in seconds of control time (default: the profile's).
     #[arg(long)]
     pub duration: Option<f64>,
-    /// fast: as fast as the CPU allows (simulated time); realtime: at the profile's period.
-    #[arg(long, value_enum, default_value = "fast")]
-    pub pace: PaceArg,
+    /// Headless: fast (default) runs as fast as the CPU allows (simulated time); realtime
+    /// at the profile's period. The console always runs realtime.
+    #[arg(long, value_enum)]
+    pub pace: Option<PaceArg>,
     /// Log file (default: logs/<UTC time>-<profile>-<controller>.mcap).
     #[arg(long, conflicts_with = "no_log")]
     pub log: Option<PathBuf>,
@@ -82,9 +109,15 @@ pub struct RunArgs {
     /// Metrics window T0:T1 in seconds (default: the profile's [metrics] window).
     #[arg(long, value_name = "T0:T1")]
     pub window: Option<String>,
-    /// Report format.
-    #[arg(long, value_enum, default_value = "text")]
-    pub report: ReportFormat,
+    /// Report format (headless; default text).
+    #[arg(long, value_enum)]
+    pub report: Option<ReportFormat>,
+    /// Console: a key script (see `saac --help`).
+    #[arg(long, value_name = "FILE")]
+    pub keys: Option<PathBuf>,
+    /// Console: draw off-screen at W×H and print the last frame; needs --keys.
+    #[arg(long, value_name = "WxH", requires = "keys")]
+    pub offscreen: Option<String>,
 }
 
 #[derive(Debug, Args)]
@@ -118,6 +151,18 @@ pub fn parse_window(s: &str) -> Result<[f64; 2], String> {
     Ok([t0, t1])
 }
 
+/// `80x24` → `(80, 24)`; 20×10 to 1000×500.
+pub fn parse_size(s: &str) -> Result<(u16, u16), String> {
+    let bad = || format!("--offscreen {s:?}: expected WxH, e.g. 80x24 (20x10 to 1000x500)");
+    let (w, h) = s.split_once(['x', 'X']).ok_or_else(bad)?;
+    let w: u16 = w.trim().parse().map_err(|_| bad())?;
+    let h: u16 = h.trim().parse().map_err(|_| bad())?;
+    if !((20..=1000).contains(&w) && (10..=500).contains(&h)) {
+        return Err(bad());
+    }
+    Ok((w, h))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -128,6 +173,17 @@ mod tests {
         assert_eq!(parse_window(" 8 : 20.5"), Ok([8.0, 20.5]));
         for bad in ["10", "20:10", "a:2", "-1:2", "1:inf"] {
             assert!(parse_window(bad).is_err(), "{bad}");
+        }
+    }
+
+    #[test]
+    fn sizes() {
+        assert_eq!(parse_size("80x24"), Ok((80, 24)));
+        assert_eq!(parse_size("160X48"), Ok((160, 48)));
+        for bad in [
+            "80", "80x", "x24", "0x0", "10x10", "80x24x2", "-80x24", "99999x24",
+        ] {
+            assert!(parse_size(bad).is_err(), "{bad}");
         }
     }
 }

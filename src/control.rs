@@ -7,5 +7,6 @@ pub mod estimator;
 pub mod limits;
 pub mod phase;
 pub mod ramp;
+pub mod robustness;
 
 pub use self::core::{ControlCore, CoreCommand, Feedback, Refused};

@@ -83,6 +83,27 @@ pub fn run_meta(
     }
 }
 
+/// The log file of a run and its writer, as chosen (none with `--no-log`).
+pub fn open_log(
+    choice: &LogChoice,
+    profile: &Profile,
+    profile_path: &Path,
+    text: &str,
+    backend: &str,
+    pace: Pace,
+    start_epoch_ns: u64,
+) -> anyhow::Result<(Option<PathBuf>, Option<LogWriter>)> {
+    let path = match choice {
+        LogChoice::Off => return Ok((None, None)),
+        LogChoice::File(p) => p.clone(),
+        LogChoice::Default => default_log_path(start_epoch_ns, &profile.name, profile.control.controller),
+    };
+    let meta = run_meta(profile, profile_path, text, backend, pace, start_epoch_ns);
+    let writer = LogWriter::create(&path, &meta)
+        .with_context(|| format!("cannot create the log {}", path.display()))?;
+    Ok((Some(path), Some(writer)))
+}
+
 /// Run the profile's simulator headless and report.
 pub fn run(opts: &Options, profile: Profile, text: &str) -> anyhow::Result<RunResult> {
     let start_epoch_ns = timefmt::now_epoch_ns();
@@ -103,32 +124,15 @@ pub fn run(opts: &Options, profile: Profile, text: &str) -> anyhow::Result<RunRe
         profile.control.period_s,
     );
 
-    let log_path = match &opts.log {
-        LogChoice::Off => None,
-        LogChoice::File(p) => Some(p.clone()),
-        LogChoice::Default => Some(default_log_path(
-            start_epoch_ns,
-            &profile.name,
-            profile.control.controller,
-        )),
-    };
-    let writer = match &log_path {
-        None => None,
-        Some(path) => {
-            let meta = run_meta(
-                &profile,
-                &opts.profile_path,
-                text,
-                backend_name,
-                opts.pace,
-                start_epoch_ns,
-            );
-            Some(
-                LogWriter::create(path, &meta)
-                    .with_context(|| format!("cannot create the log {}", path.display()))?,
-            )
-        }
-    };
+    let (log_path, writer) = open_log(
+        &opts.log,
+        &profile,
+        &opts.profile_path,
+        text,
+        backend_name,
+        opts.pace,
+        start_epoch_ns,
+    )?;
     let out = engine::run(spec, RunSink::new(metrics, writer))?;
     // Finish the log before reporting any failure: a failed run keeps its record.
     let failure = out.failure();

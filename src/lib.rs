@@ -17,3 +17,4 @@ pub mod profile;
 pub mod report;
 pub mod sim;
 pub mod timefmt;
+pub mod ui;

@@ -11,7 +11,9 @@ fn main() -> ExitCode {
     match app::dispatch(cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("error: {}", e.message);
+            // Not eprintln!: it panics when stderr is gone (a terminal closed by SIGHUP).
+            use std::io::Write;
+            let _ = writeln!(std::io::stderr(), "error: {}", e.message);
             ExitCode::from(e.status)
         }
     }

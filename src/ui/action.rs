@@ -1,0 +1,35 @@
+//! What a key asks for. Keys become actions (keymap), actions change the app state and
+//! queue engine commands (update); nothing else changes the state.
+
+use crate::cycle::ControllerKind;
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Action {
+    /// Hold at once: one key, no confirmation, from every screen.
+    EStop,
+    Start,
+    Hold,
+    Retract,
+    /// Switch law, bumpless.
+    Controller(ControllerKind),
+    /// f_d one step up (+1) or down (−1).
+    ForceStep(i8),
+    OpenForceEntry,
+    OpenGainEditor,
+    Tare,
+    ClearFaults,
+    Mark,
+    TogglePause,
+    ZoomIn,
+    ZoomOut,
+    ToggleHelp,
+    /// Ask to quit (confirmed while in contact; retracts first).
+    Quit,
+    // In a form or a dialog.
+    Input(char),
+    Backspace,
+    Submit,
+    Cancel,
+    Up,
+    Down,
+}

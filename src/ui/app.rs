@@ -1,0 +1,336 @@
+//! The console's state: what it has seen of the run (its own bounded history, the
+//! segment metrics, the events) and what the operator is doing (forms, pause, zoom,
+//! quit). It reads no clock and touches no terminal, so screens are reproducible.
+
+use std::collections::VecDeque;
+
+use super::forms::{ForceEntry, GainForm};
+use super::history::History;
+use super::phase::ShownPhase;
+use super::segment::{Cause, Figures, Segment};
+use crate::cycle::{ControllerKind, Cycle, Mode, Phase};
+use crate::engine::command::{Command, Gain};
+use crate::engine::Record;
+use crate::event::{self, Event, EventKind, Level};
+use crate::metrics::{MetricsAccumulator, Timing};
+use crate::profile::{Gains, Profile};
+
+/// Time windows of the charts, s; `z` and `Z` step through them.
+pub const ZOOM_S: [f64; 6] = [2.0, 5.0, 10.0, 20.0, 30.0, 60.0];
+const DEFAULT_ZOOM: usize = 2;
+/// How much of the run the console keeps: the widest zoom.
+pub const HISTORY_S: f64 = 60.0;
+/// Bound on the kept periods whatever the period (a 0.1 ms period would otherwise keep 600k).
+const HISTORY_MAX_CYCLES: usize = 100_000;
+/// The RMS of e_f is over this much of the newest segment.
+pub const RMS_WINDOW_S: f64 = 2.0;
+/// Events the events panel keeps.
+const EVENTS_KEPT: usize = 64;
+/// Step of the f_d keys, N.
+pub const DEFAULT_FORCE_STEP_N: f64 = 1.0;
+
+/// What the console knows of the cell before the first period.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AppConfig {
+    pub profile_name: String,
+    pub backend: String,
+    pub period_s: f64,
+    pub band_frac: f64,
+    pub start_x_m: f64,
+    pub safe_x_m: f64,
+    pub retract_speed_m_per_s: f64,
+    pub force_max_n: Option<f64>,
+    pub f_d_n: f64,
+    pub f_d_step_n: f64,
+    pub gains: Gains,
+    pub controller: ControllerKind,
+    /// The log file as shown, or `None` without a log.
+    pub log: Option<String>,
+}
+
+impl AppConfig {
+    pub fn from_profile(p: &Profile, backend: &str, log: Option<String>) -> Self {
+        AppConfig {
+            profile_name: p.name.clone(),
+            backend: backend.to_string(),
+            period_s: p.control.period_s,
+            band_frac: p.phase.band_frac,
+            start_x_m: p.start.x_m,
+            safe_x_m: p.safe_x_m(),
+            retract_speed_m_per_s: p.start.retract_speed_m_per_s,
+            force_max_n: p.limits.force_max_n,
+            f_d_n: p.set_point.f_d_n,
+            f_d_step_n: DEFAULT_FORCE_STEP_N,
+            gains: p.control.gains,
+            controller: p.control.controller,
+            log,
+        }
+    }
+}
+
+/// A form or dialog over the live view.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Overlay {
+    None,
+    Help,
+    Gains(GainForm),
+    Force(ForceEntry),
+    ConfirmQuit,
+}
+
+/// Where a quit stands.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Quit {
+    Running,
+    /// Retract sent; waiting for x_c to reach the safe height.
+    Retracting,
+    /// Send Stop and leave.
+    Exit,
+}
+
+/// One line of the events panel.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EventLine {
+    pub t_s: f64,
+    pub level: Level,
+    pub text: String,
+}
+
+#[derive(Debug, Clone)]
+pub struct App {
+    pub(crate) cfg: AppConfig,
+    pub(crate) history: History,
+    /// The charts' data while paused: a copy of the history at the pause.
+    pub(crate) frozen: Option<Vec<Cycle>>,
+    pub(crate) zoom: usize,
+    /// The shown phase and the time it began.
+    pub(crate) shown: Option<(ShownPhase, f64)>,
+    /// The whole run so far, for the loop-health figures.
+    pub(crate) run: MetricsAccumulator,
+    pub(crate) segment: Segment,
+    /// Gains and f_d as last asked for (the loop's events confirm or revert them).
+    pub(crate) gains: Gains,
+    pub(crate) f_d_target_n: f64,
+    f_d_confirmed_n: f64,
+    gains_confirmed: Gains,
+    pub(crate) events: VecDeque<EventLine>,
+    pub(crate) warnings: Vec<String>,
+    pub(crate) overlay: Overlay,
+    pub(crate) quit: Quit,
+    pub(crate) outbox: Vec<Command>,
+    /// The newest feedback for the operator (a refusal, a hint).
+    pub(crate) note: Option<(Level, String)>,
+    pub(crate) marks: u32,
+    /// Periods the viewer ring lost (the console lagged; the log has them).
+    pub(crate) lost: u64,
+    pub(crate) log_size_bytes: Option<u64>,
+    /// The engine has finished (a signal, or the end of the quit).
+    pub(crate) engine_ended: bool,
+}
+
+impl App {
+    pub fn new(cfg: AppConfig) -> Self {
+        let keep = ((HISTORY_S / cfg.period_s).ceil() as usize).clamp(1, HISTORY_MAX_CYCLES);
+        App {
+            history: History::new(keep),
+            frozen: None,
+            zoom: DEFAULT_ZOOM,
+            shown: None,
+            run: MetricsAccumulator::new([0.0, 0.0], cfg.band_frac, cfg.period_s),
+            segment: Segment::new(0.0, Cause::Open, cfg.band_frac, cfg.period_s),
+            gains: cfg.gains,
+            gains_confirmed: cfg.gains,
+            f_d_target_n: cfg.f_d_n,
+            f_d_confirmed_n: cfg.f_d_n,
+            events: VecDeque::with_capacity(EVENTS_KEPT),
+            warnings: Vec::new(),
+            overlay: Overlay::None,
+            quit: Quit::Running,
+            outbox: Vec::new(),
+            note: None,
+            marks: 0,
+            lost: 0,
+            log_size_bytes: None,
+            engine_ended: false,
+            cfg,
+        }
+    }
+
+    /// One record from the engine's viewer ring.
+    pub fn ingest(&mut self, r: &Record) {
+        match r {
+            Record::Cycle { cycle, .. } => self.ingest_cycle(cycle),
+            Record::Event { event, .. } => self.ingest_event(event),
+        }
+    }
+
+    fn ingest_cycle(&mut self, c: &Cycle) {
+        if let Some(prev) = self.history.last().copied() {
+            if c.n > prev.n + 1 {
+                self.lost += c.n - prev.n - 1;
+            }
+            // The same derivation as the log's, so both list the same changes.
+            event::changes(&prev, c, &mut |e| self.push_event(&e));
+            if prev.controller != c.controller {
+                self.new_segment(c.t_s, Cause::Switch(c.controller));
+            } else if prev.mode != Mode::Run && c.mode == Mode::Run {
+                self.new_segment(c.t_s, Cause::Start);
+            }
+        } else {
+            self.segment = Segment::new(c.t_s, Cause::Open, self.cfg.band_frac, self.cfg.period_s);
+        }
+        let phase = ShownPhase::of(c);
+        if self.shown.is_none_or(|(p, _)| p != phase) {
+            self.shown = Some((phase, c.t_s));
+        }
+        self.segment.push(c);
+        self.run.push(c);
+        self.history.push(*c);
+        if self.quit == Quit::Retracting && c.mode == Mode::Retract && self.at_safe_height(c) {
+            self.quit = Quit::Exit;
+        }
+    }
+
+    fn ingest_event(&mut self, e: &Event) {
+        match e.kind {
+            EventKind::Command {
+                name: "fd",
+                value: Some(v),
+            } => {
+                self.f_d_confirmed_n = v;
+                self.f_d_target_n = v;
+                self.new_segment(e.t_s, Cause::Force(v));
+            }
+            EventKind::Command { name, value: Some(v) } => {
+                if let Some((g, _)) = Gain::ALL.iter().find(|(_, n)| *n == name) {
+                    self.gains_confirmed = g.set(self.gains_confirmed, v);
+                    self.gains = g.set(self.gains, v);
+                }
+            }
+            EventKind::Refused { name } => {
+                if name == "fd" {
+                    self.f_d_target_n = self.f_d_confirmed_n;
+                } else if Gain::ALL.iter().any(|(_, n)| *n == name) {
+                    self.gains = self.gains_confirmed;
+                }
+                let hint = match name {
+                    "start" | "controller_aac" | "controller_saac" if self.faults_latched() => {
+                        ": faults are latched, clear them first (c)"
+                    }
+                    "tare" => ": only in free space or before the first start",
+                    _ => "",
+                };
+                self.note = Some((Level::Warning, format!("the loop refused {name}{hint}")));
+            }
+            EventKind::Warning(w) if !self.warnings.iter().any(|x| x == w) => {
+                self.warnings.push(w.to_string());
+            }
+            _ => {}
+        }
+        self.push_event(e);
+    }
+
+    fn push_event(&mut self, e: &Event) {
+        if self.events.len() == EVENTS_KEPT {
+            self.events.pop_front();
+        }
+        self.events.push_back(EventLine {
+            t_s: e.t_s,
+            level: e.level(),
+            text: e.message(),
+        });
+    }
+
+    fn new_segment(&mut self, t_s: f64, cause: Cause) {
+        self.segment = Segment::new(t_s, cause, self.cfg.band_frac, self.cfg.period_s);
+    }
+
+    pub(crate) fn at_safe_height(&self, c: &Cycle) -> bool {
+        // The retract stops exactly at the safe height; a micrometre of slack for rounding.
+        c.x_c_m >= self.cfg.safe_x_m - 1e-6
+    }
+
+    pub fn latest(&self) -> Option<&Cycle> {
+        self.history.last()
+    }
+
+    pub fn shown_phase(&self) -> Option<ShownPhase> {
+        self.shown.map(|(p, _)| p)
+    }
+
+    /// Time spent in the shown phase, s.
+    pub fn time_in_phase_s(&self) -> Option<f64> {
+        let (_, since) = self.shown?;
+        Some(self.latest()?.t_s - since)
+    }
+
+    pub fn in_contact(&self) -> bool {
+        self.latest().is_some_and(|c| c.phase != Phase::Free)
+    }
+
+    pub(crate) fn faults_latched(&self) -> bool {
+        self.latest().is_some_and(|c| !c.faults.is_empty())
+    }
+
+    /// The cycles the charts draw: the history, or its copy while paused.
+    pub fn chart_cycles(&self) -> &[Cycle] {
+        self.frozen.as_deref().unwrap_or(self.history.as_slice())
+    }
+
+    pub fn paused(&self) -> bool {
+        self.frozen.is_some()
+    }
+
+    pub fn window_s(&self) -> f64 {
+        ZOOM_S[self.zoom.min(ZOOM_S.len() - 1)]
+    }
+
+    pub fn segment_figures(&self) -> Figures {
+        self.segment.figures(self.history.as_slice(), RMS_WINDOW_S)
+    }
+
+    pub fn timing(&self) -> Timing {
+        self.run.finish().timing
+    }
+
+    pub fn quit_state(&self) -> Quit {
+        self.quit
+    }
+
+    /// Commands queued for the engine since the last call.
+    pub fn take_commands(&mut self) -> Vec<Command> {
+        std::mem::take(&mut self.outbox)
+    }
+
+    pub fn set_log_size(&mut self, bytes: Option<u64>) {
+        self.log_size_bytes = bytes;
+    }
+
+    /// The engine has ended (a signal stopped it, or the quit finished).
+    pub fn set_engine_ended(&mut self) {
+        self.engine_ended = true;
+    }
+
+    pub fn set_note(&mut self, level: Level, text: impl Into<String>) {
+        self.note = Some((level, text.into()));
+    }
+
+    pub fn config(&self) -> &AppConfig {
+        &self.cfg
+    }
+
+    /// Wall-clock bound on a quit's retract: twice the climb at the retract speed, plus
+    /// time to stop and turn round. Past it the console stops the loop where it is.
+    pub fn retract_timeout_s(&self) -> f64 {
+        let x_c = self.latest().map_or(self.cfg.safe_x_m, |c| c.x_c_m);
+        let climb_m = (self.cfg.safe_x_m - x_c).max(0.0);
+        let speed = self.cfg.retract_speed_m_per_s;
+        let t = if speed > 0.0 { 2.0 * climb_m / speed } else { 0.0 };
+        // NaN (a bad x_c) gives the fixed part only.
+        if t.is_finite() {
+            t.min(600.0) + 5.0
+        } else {
+            5.0
+        }
+    }
+}

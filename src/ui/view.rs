@@ -1,0 +1,146 @@
+//! The live layout, drawn from `&App` alone:
+//!
+//! ```text
+//! ┌ force (N) ───────────────────────┐┌ badge ───────┐
+//! │                                  ││ estimates    │
+//! ├ position (mm) ───────────────────┤│ segment      │
+//! │                                  ││ events       │  ← a task panel goes here later
+//! └──────────────────────────────────┘└──────────────┘
+//!  status: profile │ backend │ law │ f_d │ loop health
+//!  status: log │ faults │ newest note
+//!  keys
+//! ```
+//!
+//! Forms and dialogs are drawn over it. Below 60×15 only the badge, the status and the
+//! keys are drawn: the E-stop works at any size.
+
+mod badge;
+mod big_text;
+mod estimates;
+mod events_panel;
+mod fd_entry;
+pub mod fmt;
+mod footer;
+pub mod force_chart;
+mod gain_editor;
+mod help;
+mod metrics_panel;
+mod popup;
+pub mod position_chart;
+mod quit_confirm;
+mod status_bar;
+pub mod time_chart;
+
+use ratatui::buffer::Buffer;
+use ratatui::layout::{Constraint, Layout, Rect};
+use ratatui::widgets::Widget;
+
+use super::app::{App, Overlay};
+use badge::Badge;
+use estimates::Estimates;
+use events_panel::EventsPanel;
+use force_chart::ForceChart;
+use metrics_panel::MetricsPanel;
+use position_chart::PositionChart;
+use status_bar::StatusBar;
+use time_chart::TimeWindow;
+
+/// The smallest screen that gets the whole layout.
+pub const MIN_FULL: (u16, u16) = (60, 15);
+/// From this width on the side column is wide enough for big letters.
+const WIDE: u16 = 120;
+
+impl Widget for &App {
+    fn render(self, area: Rect, buf: &mut Buffer) {
+        let [main, status, keys] =
+            Layout::vertical([Constraint::Min(0), Constraint::Length(2), Constraint::Length(1)]).areas(area);
+        if area.width < MIN_FULL.0 || area.height < MIN_FULL.1 {
+            self.badge().render(main, buf);
+        } else {
+            self.render_main(main, buf);
+        }
+        StatusBar { app: self }.render(status, buf);
+        footer::Footer {
+            context: self.context(),
+        }
+        .render(keys, buf);
+        self.render_overlay(area, buf);
+    }
+}
+
+impl App {
+    fn badge(&self) -> Badge {
+        Badge {
+            phase: self.shown_phase(),
+            time_in_s: self.time_in_phase_s(),
+            mode: self.latest().map(|c| c.mode),
+            faults: self.latest().map(|c| c.faults).unwrap_or_default(),
+        }
+    }
+
+    fn render_main(&self, area: Rect, buf: &mut Buffer) {
+        let wide = area.width >= WIDE;
+        let side_w = if wide { 48 } else { 26 };
+        let [charts, side] =
+            Layout::horizontal([Constraint::Min(20), Constraint::Length(side_w)]).areas(area);
+        let [force, position] =
+            Layout::vertical([Constraint::Percentage(55), Constraint::Percentage(45)]).areas(charts);
+        let cycles = self.chart_cycles();
+        let window = TimeWindow::ending_at(cycles.last().map_or(0.0, |c| c.t_s), self.window_s());
+        let note = self.paused().then_some("PAUSED (p resumes)");
+        ForceChart {
+            cycles,
+            window,
+            band_frac: self.cfg.band_frac,
+            note,
+        }
+        .render(force, buf);
+        PositionChart { cycles, window, note }.render(position, buf);
+
+        let (badge_h, panel_h) = if wide { (5, 6) } else { (3, 6) };
+        let [badge, est, seg, events] = Layout::vertical([
+            Constraint::Length(badge_h),
+            Constraint::Length(panel_h),
+            Constraint::Length(panel_h),
+            Constraint::Min(0),
+        ])
+        .areas(side);
+        self.badge().render(badge, buf);
+        Estimates {
+            latest: self.latest(),
+            gains: &self.gains,
+        }
+        .render(est, buf);
+        MetricsPanel {
+            figures: self.segment_figures(),
+            cause: self.segment.cause,
+            start_t_s: self.segment.start_t_s,
+            f_d_n: self.latest().map(|c| c.f_d_n),
+        }
+        .render(seg, buf);
+        EventsPanel { events: &self.events }.render(events, buf);
+    }
+
+    fn render_overlay(&self, area: Rect, buf: &mut Buffer) {
+        match &self.overlay {
+            Overlay::None => {}
+            Overlay::Help => help::Help {
+                f_d_step_n: self.cfg.f_d_step_n,
+                window_s: self.window_s(),
+            }
+            .render(area, buf),
+            Overlay::Gains(form) => gain_editor::GainEditor {
+                form,
+                gains: &self.gains,
+            }
+            .render(area, buf),
+            Overlay::Force(entry) => fd_entry::FdEntry {
+                entry,
+                f_d_target_n: self.f_d_target_n,
+                force_max_n: self.cfg.force_max_n,
+            }
+            .render(area, buf),
+            Overlay::ConfirmQuit => quit_confirm::QuitConfirm.render(area, buf),
+        }
+    }
+}

@@ -1,0 +1,65 @@
+//! The key line: as many keys as the width holds, most urgent first, and always the help.
+
+use ratatui::buffer::Buffer;
+use ratatui::layout::Rect;
+use ratatui::style::{Color, Modifier, Style};
+use ratatui::text::{Line, Span};
+use ratatui::widgets::{Paragraph, Widget};
+
+use crate::ui::keymap::{Context, KEYS};
+
+pub struct Footer {
+    pub context: Context,
+}
+
+fn key(k: &str) -> Span<'static> {
+    Span::styled(
+        format!(" {k} "),
+        Style::new()
+            .bg(Color::Gray)
+            .fg(Color::Black)
+            .add_modifier(Modifier::BOLD),
+    )
+}
+
+impl Widget for Footer {
+    fn render(self, area: Rect, buf: &mut Buffer) {
+        let pairs: Vec<(&str, &str)> = match self.context {
+            Context::Main | Context::Help => KEYS
+                .iter()
+                .filter(|k| k.keys != "Esc" && k.keys != "?")
+                .map(|k| (k.keys, k.short))
+                .collect(),
+            Context::Form => vec![
+                ("Space", "STOP"),
+                ("Enter", "apply"),
+                ("↑↓", "choose"),
+                ("Esc", "close"),
+            ],
+            Context::Confirm => vec![("Space", "STOP"), ("y", "retract and quit"), ("n", "stay")],
+        };
+        let help: (&str, &str) = ("?", "help");
+        let width = usize::from(area.width);
+        let cost = |(k, s): (&str, &str)| k.chars().count() + s.chars().count() + 4;
+        let reserve = if self.context == Context::Main {
+            cost(help)
+        } else {
+            0
+        };
+        let mut used = 0;
+        let mut spans = Vec::new();
+        for p in pairs {
+            if used + cost(p) + reserve > width {
+                break;
+            }
+            used += cost(p);
+            spans.push(key(p.0));
+            spans.push(Span::raw(format!(" {} ", p.1)));
+        }
+        if reserve > 0 {
+            spans.push(key(help.0));
+            spans.push(Span::raw(format!(" {} ", help.1)));
+        }
+        Paragraph::new(Line::from(spans)).render(area, buf);
+    }
+}
