@@ -91,9 +91,12 @@ pub enum Quit {
 /// One line of the events panel.
 #[derive(Debug, Clone, PartialEq)]
 pub struct EventLine {
+    /// Time of the newest of the repeats.
     pub t_s: f64,
     pub level: Level,
     pub text: String,
+    /// How many times in a row it happened (a limit that acts again and again).
+    pub count: u32,
 }
 
 #[derive(Debug, Clone)]
@@ -231,13 +234,22 @@ impl App {
     }
 
     fn push_event(&mut self, e: &Event) {
+        let text = e.message();
+        if let Some(last) = self.events.back_mut() {
+            if last.text == text {
+                last.count += 1;
+                last.t_s = e.t_s;
+                return;
+            }
+        }
         if self.events.len() == EVENTS_KEPT {
             self.events.pop_front();
         }
         self.events.push_back(EventLine {
             t_s: e.t_s,
             level: e.level(),
-            text: e.message(),
+            text,
+            count: 1,
         });
     }
 

@@ -3,7 +3,7 @@
 //! "how did this law, at this force, do" rather than "how did the whole run do".
 //! The figures come from the same accumulator as the run report.
 
-use crate::cycle::{ControllerKind, Cycle};
+use crate::cycle::{ControllerKind, Cycle, Phase};
 use crate::metrics::MetricsAccumulator;
 
 /// What started a segment.
@@ -34,7 +34,8 @@ pub struct Figures {
     pub t_settle_s: Option<f64>,
     /// Largest `f_e − f_d` after contact.
     pub overshoot_n: f64,
-    /// RMS of `e_f` over the last `rms_window_s` of the segment.
+    /// RMS of `e_f` over the periods in contact among the last `rms_window_s` of the
+    /// segment (in free space the error is just f_d, which says nothing of tracking).
     pub rms_n: Option<f64>,
     pub rms_window_s: f64,
 }
@@ -72,7 +73,7 @@ impl Segment {
         for c in recent.iter().rev().take_while(|c| c.t_s >= from) {
             // The measured error, as the report has it; bad samples are faults of their own.
             let e = c.f_d_n - c.f_e_n;
-            if e.is_finite() {
+            if e.is_finite() && c.phase != Phase::Free {
                 n += 1;
                 sum += e * e;
             }
@@ -84,7 +85,6 @@ impl Segment {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::cycle::Phase;
 
     fn cyc(n: u64, f_e: f64, phase: Phase) -> Cycle {
         Cycle {
@@ -146,8 +146,10 @@ mod tests {
         assert_eq!(f.t_contact_s, None);
         assert_eq!(f.t_settle_s, None);
         assert_eq!(f.rms_n, None);
-        // A NaN force is no sample.
-        let c = cyc(0, f64::NAN, Phase::Free);
+        // A NaN force is no sample, and neither is a period in free space.
+        let c = cyc(0, f64::NAN, Phase::Contact);
+        assert_eq!(s.figures(&[c], 2.0).rms_n, None);
+        let c = cyc(0, 0.0, Phase::Free);
         assert_eq!(s.figures(&[c], 2.0).rms_n, None);
     }
 }

@@ -5,7 +5,7 @@ use ratatui::buffer::Buffer;
 use ratatui::layout::{Alignment, Rect};
 use ratatui::style::{Color, Modifier, Style};
 use ratatui::text::Line;
-use ratatui::widgets::{Paragraph, Widget};
+use ratatui::widgets::{Paragraph, Widget, Wrap};
 
 use super::big_text;
 use super::fmt;
@@ -59,11 +59,14 @@ impl Widget for Badge {
             Some(t) => format!("{} s · {}", fmt::num(t, 1), self.hint()),
             None => self.hint(),
         };
-        // Big letters when there is room for them and a line under them.
+        // Big letters when there is room for them and a line under them, a row down
+        // when there is a row to spare.
+        let top = u16::from(area.height > big_text::HEIGHT + 1);
         let big = area.height > big_text::HEIGHT
             && big_text::render(
                 word,
                 Rect {
+                    y: area.y + top,
                     height: big_text::HEIGHT,
                     ..area
                 },
@@ -73,18 +76,21 @@ impl Widget for Badge {
         let lines = if big {
             // The word again in plain text: a screen reader (or a test) reads this line.
             vec![Line::from(format!("{word} {detail}"))]
-        } else if area.height >= 3 {
-            vec![Line::from(""), Line::from(word), Line::from(detail)]
         } else {
             vec![Line::from(word), Line::from(detail)]
         };
-        let y = if big { area.y + big_text::HEIGHT } else { area.y };
+        let y = if big {
+            area.y + top + big_text::HEIGHT
+        } else {
+            area.y
+        };
         let rest = Rect {
             y,
             height: area.height.saturating_sub(y - area.y),
             ..area
         };
         Paragraph::new(lines)
+            .wrap(Wrap { trim: true })
             .alignment(Alignment::Center)
             .style(style)
             .render(rest, buf);

@@ -19,7 +19,7 @@ pub struct Estimates<'a> {
 
 fn row(name: &'static str, value: String) -> Line<'static> {
     Line::from(vec![
-        Span::styled(format!("{name:<6}"), Style::new().fg(Color::Gray)),
+        Span::styled(fmt::pad(name, 6), Style::new().fg(Color::Gray)),
         Span::raw(value),
     ])
 }

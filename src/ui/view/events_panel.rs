@@ -36,10 +36,18 @@ impl Widget for EventsPanel<'_> {
             .map(|e| {
                 Line::from(vec![
                     Span::styled(
-                        format!("{:>6} ", fmt::num(e.t_s, 1)),
+                        format!("{:>5} ", fmt::num(e.t_s, 1)),
                         Style::new().fg(Color::Gray),
                     ),
                     Span::styled(e.text.clone(), Style::new().fg(level_colour(e.level))),
+                    Span::styled(
+                        if e.count > 1 {
+                            format!(" ×{}", e.count)
+                        } else {
+                            String::new()
+                        },
+                        Style::new().fg(Color::Gray),
+                    ),
                 ])
             })
             .collect();

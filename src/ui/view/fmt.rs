@@ -51,6 +51,13 @@ pub fn micros(us: f64) -> String {
     }
 }
 
+/// `s` padded with spaces to `width` columns as drawn (a combining accent, as in k̂,
+/// takes no column).
+pub fn pad(s: &str, width: usize) -> String {
+    let w = ratatui::text::Span::raw(s).width();
+    format!("{s}{}", " ".repeat(width.saturating_sub(w)))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -66,5 +73,7 @@ mod tests {
         assert_eq!(bytes(1_234_567), "1.2 MB");
         assert_eq!(micros(85.4), "85 µs");
         assert_eq!(micros(70_000.0), "70.0 ms");
+        assert_eq!(pad("k̂_e", 5), "k̂_e  ");
+        assert_eq!(pad("ε", 3), "ε  ");
     }
 }

@@ -14,7 +14,7 @@ pub struct Footer {
 
 fn key(k: &str) -> Span<'static> {
     Span::styled(
-        format!(" {k} "),
+        k.to_string(),
         Style::new()
             .bg(Color::Gray)
             .fg(Color::Black)
@@ -25,11 +25,17 @@ fn key(k: &str) -> Span<'static> {
 impl Widget for Footer {
     fn render(self, area: Rect, buf: &mut Buffer) {
         let pairs: Vec<(&str, &str)> = match self.context {
-            Context::Main | Context::Help => KEYS
-                .iter()
-                .filter(|k| k.keys != "Esc" && k.keys != "?")
-                .map(|k| (k.keys, k.short))
-                .collect(),
+            Context::Main | Context::Help => {
+                // Quit goes right after the motion keys: it is what a narrow screen must keep.
+                let mut v: Vec<(&str, &str)> = KEYS
+                    .iter()
+                    .filter(|k| !matches!(k.keys, "Esc" | "?" | "q"))
+                    .map(|k| (k.keys, k.short))
+                    .collect();
+                let at = v.iter().position(|p| p.0 == "f").unwrap_or(v.len());
+                v.insert(at, ("q", "quit"));
+                v
+            }
             Context::Form => vec![
                 ("Space", "STOP"),
                 ("Enter", "apply"),
@@ -38,16 +44,20 @@ impl Widget for Footer {
             ],
             Context::Confirm => vec![("Space", "STOP"), ("y", "retract and quit"), ("n", "stay")],
         };
-        let help: (&str, &str) = ("?", "help");
+        let help: (&str, &str) = if self.context == Context::Help {
+            ("?", "close")
+        } else {
+            ("?", "help")
+        };
         let width = usize::from(area.width);
-        let cost = |(k, s): (&str, &str)| k.chars().count() + s.chars().count() + 4;
-        let reserve = if self.context == Context::Main {
+        let cost = |(k, s): (&str, &str)| k.chars().count() + s.chars().count() + 2;
+        let reserve = if matches!(self.context, Context::Main | Context::Help) {
             cost(help)
         } else {
             0
         };
-        let mut used = 0;
-        let mut spans = Vec::new();
+        let mut used = 1;
+        let mut spans = vec![Span::raw(" ")];
         for p in pairs {
             if used + cost(p) + reserve > width {
                 break;

@@ -29,33 +29,42 @@ impl Widget for ForceChart<'_> {
                 color: Color::DarkGray,
                 value: &upper,
                 in_legend: true,
+                sets_range: true,
             },
             Series {
                 label: &label,
                 color: Color::DarkGray,
                 value: &lower,
                 in_legend: false,
+                sets_range: true,
             },
             Series {
                 label: "f_d",
                 color: Color::Green,
                 value: &|c| c.f_d_n,
                 in_legend: true,
+                sets_range: true,
             },
             Series {
                 label: "f̂_e",
                 color: Color::Magenta,
                 value: &|c| c.f_hat_n,
                 in_legend: true,
+                // f̂_e = k̂_e (x̂_e − x) goes far negative off the surface (a retract):
+                // it must not squash the force scale.
+                sets_range: false,
             },
             Series {
                 label: "f_e",
                 color: Color::Cyan,
                 value: &|c| c.f_e_n,
                 in_legend: true,
+                sets_range: true,
             },
         ];
-        let top = self.cycles.last().map_or(0.0, upper);
+        // The band is always in view; zero only when the data goes there (free space),
+        // so that while tracking the scale shows the error, not the distance from zero.
+        let band_edges = self.cycles.last().map_or([0.0, 0.0], |c| [upper(c), lower(c)]);
         TimeChart {
             title: "force",
             note: self.note,
@@ -64,7 +73,7 @@ impl Widget for ForceChart<'_> {
             series: &series,
             scale: 1.0,
             unit: "N",
-            include: &[0.0, top],
+            include: &band_edges,
             min_span: 1.0,
         }
         .render(area, buf);

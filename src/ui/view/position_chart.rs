@@ -22,24 +22,28 @@ impl Widget for PositionChart<'_> {
                 color: Color::Magenta,
                 value: &|c| c.x_hat_m,
                 in_legend: true,
+                sets_range: true,
             },
             Series {
                 label: "x_d",
                 color: Color::Green,
                 value: &|c| c.x_d_m,
                 in_legend: true,
+                sets_range: true,
             },
             Series {
                 label: "x_c",
                 color: Color::Yellow,
                 value: &|c| c.x_c_m,
                 in_legend: true,
+                sets_range: true,
             },
             Series {
                 label: "x",
                 color: Color::Cyan,
                 value: &|c| c.x_m,
                 in_legend: true,
+                sets_range: true,
             },
         ];
         TimeChart {

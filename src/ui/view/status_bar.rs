@@ -44,18 +44,19 @@ impl StatusBar<'_> {
             Span::styled(ctrl.name().to_ascii_uppercase(), bold),
             sep(),
             Span::raw(format!(
-                "f_d {} → {} N",
+                "f_d {}→{} N",
                 fmt::num(f_d_now, 1),
                 fmt::num(app.f_d_target_n, 1)
             )),
             sep(),
-            Span::raw(format!("p99 late {}", fmt::micros(t.period_error_p99_us))),
-            Span::styled(format!(" · missed {}", t.missed_deadlines), late),
-            Span::raw(format!(" · drops {}", t.dropped)),
+            // How late the loop woke (p99 over the run), missed periods, log-ring drops.
+            Span::raw(format!("late p99 {}", fmt::micros(t.period_error_p99_us))),
+            Span::styled(format!(" miss {}", t.missed_deadlines), late),
+            Span::raw(format!(" drop {}", t.dropped)),
         ];
         if app.lost > 0 {
             spans.push(Span::styled(
-                format!(" · ui lost {}", app.lost),
+                format!(" ui-lost {}", app.lost),
                 Style::new().fg(Color::Yellow),
             ));
         }

@@ -48,6 +48,9 @@ pub struct Series<'a> {
     pub value: &'a dyn Fn(&Cycle) -> f64,
     /// Only the first of several series with the same label goes into the legend.
     pub in_legend: bool,
+    /// Whether the y range is made to hold this series; a series that does not (an
+    /// estimate far off while it converges) is drawn only where it falls inside.
+    pub sets_range: bool,
 }
 
 pub struct TimeChart<'a> {
@@ -187,8 +190,8 @@ impl Widget for TimeChart<'_> {
     fn render(self, area: Rect, buf: &mut Buffer) {
         let mut title = vec![Span::raw(format!(" {} ({}) ", self.title, self.unit))];
         for s in self.series.iter().filter(|s| s.in_legend) {
-            title.push(Span::styled("━", Style::new().fg(s.color)));
-            title.push(Span::raw(format!("{} ", s.label)));
+            title.push(Span::styled("━ ", Style::new().fg(s.color)));
+            title.push(Span::raw(format!("{}  ", s.label)));
         }
         if let Some(n) = self.note {
             title.push(Span::styled(format!("{n} "), Style::new().fg(Color::Yellow)));
@@ -208,16 +211,33 @@ impl Widget for TimeChart<'_> {
                 .map(|s| thin(cycles, w, buckets, s.value, self.scale))
                 .collect()
         };
-        let [lo, hi] = y_bounds(&data, self.include, self.min_span);
-        let datasets = self
+        let ranged: Vec<Vec<(f64, f64)>> = self
             .series
             .iter()
             .zip(&data)
-            .map(|(s, d)| {
+            .filter(|(s, _)| s.sets_range)
+            .map(|(_, d)| d.clone())
+            .collect();
+        let [lo, hi] = y_bounds(&ranged, self.include, self.min_span);
+        // One polyline per stretch inside the range, so no line is drawn across a stretch
+        // that is off the scale.
+        let mut lines: Vec<(Color, Vec<(f64, f64)>)> = Vec::new();
+        for (s, d) in self.series.iter().zip(data) {
+            if s.sets_range {
+                lines.push((s.color, d));
+            } else {
+                for run in d.split(|p| !(lo..=hi).contains(&p.1)).filter(|r| !r.is_empty()) {
+                    lines.push((s.color, run.to_vec()));
+                }
+            }
+        }
+        let datasets = lines
+            .iter()
+            .map(|(colour, d)| {
                 Dataset::default()
                     .marker(Marker::Braille)
                     .graph_type(GraphType::Line)
-                    .style(Style::new().fg(s.color))
+                    .style(Style::new().fg(*colour))
                     .data(d)
             })
             .collect();
