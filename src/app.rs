@@ -232,6 +232,10 @@ fn run_console(args: RunArgs) -> Result<(), AppError> {
         out(screen);
     }
     out(&o.report.to_text());
+    // A signal first: a lost terminal after SIGHUP is its consequence.
+    if o.signal.is_some() {
+        return signal_exit(o.signal);
+    }
     if let Some(e) = o.ui_error.or(o.script_error) {
         let saved = o
             .report

@@ -7,6 +7,7 @@ pub mod app;
 pub mod console;
 pub mod forms;
 pub mod history;
+mod input;
 pub mod keymap;
 pub mod phase;
 pub mod script;

@@ -1,6 +1,9 @@
 //! SIGINT, SIGTERM (and SIGHUP for the console) become a stop request that the control
 //! loop reads at its next period boundary. The handler only stores to atomics, which is
-//! async-signal-safe; a second signal of the same kind gets the default action.
+//! async-signal-safe; a second SIGINT or SIGTERM gets the default action (a way out if
+//! the stop hangs). SIGHUP keeps its handler: a closing terminal sends it more than once
+//! (tmux, then the kernel's hang-up of the session), and the second must not kill the
+//! run before its log is finished.
 
 use std::sync::atomic::{AtomicBool, AtomicI32, Ordering};
 
@@ -24,7 +27,11 @@ pub fn install(hangup: bool) -> std::io::Result<()> {
         let rc = unsafe {
             let mut sa: libc::sigaction = std::mem::zeroed();
             sa.sa_sigaction = on_signal as *const () as libc::sighandler_t;
-            sa.sa_flags = libc::SA_RESETHAND | libc::SA_RESTART;
+            sa.sa_flags = if sig == libc::SIGHUP {
+                libc::SA_RESTART
+            } else {
+                libc::SA_RESETHAND | libc::SA_RESTART
+            };
             libc::sigemptyset(&mut sa.sa_mask);
             libc::sigaction(sig, &sa, std::ptr::null_mut())
         };

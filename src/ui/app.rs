@@ -168,6 +168,7 @@ impl App {
     }
 
     fn ingest_cycle(&mut self, c: &Cycle) {
+        let prev_x_c_m = self.history.last().map(|p| p.x_c_m);
         if let Some(prev) = self.history.last().copied() {
             if c.n > prev.n + 1 {
                 self.lost += c.n - prev.n - 1;
@@ -189,7 +190,10 @@ impl App {
         self.segment.push(c);
         self.run.push(c);
         self.history.push(*c);
-        if self.quit == Quit::Retracting && c.mode == Mode::Retract && self.at_safe_height(c) {
+        // Done when the retract has come to rest at the safe height (the acceleration
+        // limit may carry it a little past before it stops).
+        let at_rest = prev_x_c_m == Some(c.x_c_m);
+        if self.quit == Quit::Retracting && c.mode == Mode::Retract && at_rest && self.at_safe_height(c) {
             self.quit = Quit::Exit;
         }
     }

@@ -7,19 +7,22 @@ use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 use anyhow::Context;
-use crossterm::event::{self, Event as TermEvent, KeyEvent};
+use std::sync::mpsc;
+
+use crossterm::event::KeyEvent;
 use ratatui::backend::{Backend, TestBackend};
 use ratatui::Terminal;
 
 use super::action::Action;
 use super::app::{App, AppConfig, Overlay, Quit};
+use super::input::{self, Input};
 use super::keymap;
 use super::script::{Poll, Runner, Step};
 use super::terminal;
 use crate::control::ControlCore;
 use crate::cycle::Mode;
 use crate::engine::sink::RunSink;
-use crate::engine::{Background, Command, Pace, Record, RunSpec};
+use crate::engine::{signals, Background, Command, Pace, Record, RunSpec};
 use crate::event::Level;
 use crate::headless::{self, LogChoice};
 use crate::log::LogWriter;
@@ -122,7 +125,7 @@ pub fn run(opts: &ConsoleOptions, profile: Profile, text: &str) -> anyhow::Resul
             match terminal::enter() {
                 Ok(mut t) => {
                     let err = session.drive(&mut t, true);
-                    terminal::restore();
+                    terminal::leave(t);
                     (err, None)
                 }
                 Err(e) => (Some(format!("cannot set up the terminal: {e}")), None),
@@ -169,28 +172,31 @@ impl Session {
     }
 
     fn ui_loop<B: Backend>(&mut self, t: &mut Terminal<B>, input: bool) -> io::Result<()> {
+        let reader = if input { Some(input::spawn()?) } else { None };
         let mut next_frame = Instant::now();
         let mut next_size = Instant::now();
         let mut retract_deadline: Option<Instant> = None;
         loop {
             let now = Instant::now();
             let timeout = next_frame.saturating_duration_since(now);
-            if input {
-                if event::poll(timeout)? {
-                    // Everything queued, so that a burst of keys is not spread over frames.
-                    loop {
-                        match event::read()? {
-                            TermEvent::Key(k) => self.key(k),
-                            TermEvent::Resize(..) => next_frame = Instant::now(),
-                            _ => {}
-                        }
-                        if !event::poll(Duration::ZERO)? {
-                            break;
+            match &reader {
+                Some(r) => match r.rx.recv_timeout(timeout) {
+                    Ok(first) => {
+                        // Everything queued, so that a burst of keys is not spread over frames.
+                        for i in std::iter::once(first).chain(r.rx.try_iter()) {
+                            match i {
+                                Input::Key(k) => self.key(k),
+                                Input::Resize => next_frame = Instant::now(),
+                                Input::Gone(why) => return Err(io::Error::other(why)),
+                            }
                         }
                     }
-                }
-            } else {
-                std::thread::sleep(timeout);
+                    Err(mpsc::RecvTimeoutError::Timeout) => {}
+                    Err(mpsc::RecvTimeoutError::Disconnected) => {
+                        return Err(io::Error::other("the key reader ended"));
+                    }
+                },
+                None => std::thread::sleep(timeout),
             }
             self.script_step(input);
             // Sent before drawing: the E-stop does not wait for a frame.
@@ -291,6 +297,13 @@ impl Session {
         log_path: Option<PathBuf>,
     ) -> anyhow::Result<(ConsoleOutcome, Option<String>)> {
         let bg = self.bg.take().context("the engine was already joined")?;
+        if signals::requested().is_some() {
+            // A signal is stopping the loop on its own (and logging which one): let it.
+            let t0 = Instant::now();
+            while !bg.is_finished() && t0.elapsed() < Duration::from_secs(1) {
+                std::thread::sleep(Duration::from_millis(5));
+            }
+        }
         if !bg.is_finished() {
             let t0 = Instant::now();
             // The loop takes 16 commands a period: a full ring empties within milliseconds.

@@ -27,6 +27,19 @@ pub fn restore() {
     }
 }
 
+/// Restore the terminal and let go of it. ratatui's `Terminal` shows the cursor on drop
+/// and `eprintln!`s if it cannot, which panics when stderr is gone too (after SIGHUP): so
+/// a terminal whose cursor cannot be shown is forgotten, not dropped.
+pub fn leave<B: ratatui::backend::Backend>(mut t: Terminal<B>) {
+    let shown = t.show_cursor().is_ok();
+    restore();
+    if shown {
+        drop(t);
+    } else {
+        std::mem::forget(t);
+    }
+}
+
 /// A panic hook that restores the terminal before the message is printed, so that the
 /// message is readable and the shell usable. Installed before raw mode is entered.
 pub fn install_panic_hook() {

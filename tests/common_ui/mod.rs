@@ -97,11 +97,9 @@ pub fn records(story: Story, until_s: f64) -> Vec<Record> {
             mode = Mode::Run;
             out.push(command("start"));
         }
-        if story == Story::Hold || story == Story::Retract {
-            if n == (HOLD_AT_S / T_S).round() as u64 {
-                mode = Mode::Hold;
-                out.push(command("hold"));
-            }
+        if matches!(story, Story::Hold | Story::Retract) && n == (HOLD_AT_S / T_S).round() as u64 {
+            mode = Mode::Hold;
+            out.push(command("hold"));
         }
         if story == Story::Retract && n == (RETRACT_AT_S / T_S).round() as u64 {
             mode = Mode::Retract;

@@ -1,0 +1,241 @@
+//! End to end, through a real terminal: the binary in a detached tmux server of its own
+//! (own socket, fixed 160×48), driven with the operator's keys. It reaches TRACKING on
+//! the simulator, switches SAAC → AAC → SAAC, raises f_d, presses Space and quits; the
+//! log must then hold those events and the motion must be smooth. A second test closes
+//! the terminal (SIGHUP) and checks the log is complete.
+//! Without tmux: fails on CI (CI set), skips with a message elsewhere.
+
+mod common_console;
+
+use std::path::Path;
+use std::process::{Command, Output};
+use std::time::{Duration, Instant};
+
+use common_console::*;
+use saac_console::cycle::Mode;
+
+/// A tmux server on its own socket, killed on drop (also when the test fails).
+struct Tmux {
+    socket: String,
+}
+
+impl Tmux {
+    /// None when tmux is not installed (and CI is not set).
+    fn start(name: &str, command: &str, cwd: &Path) -> Option<Tmux> {
+        let have = Command::new("tmux")
+            .arg("-V")
+            .output()
+            .is_ok_and(|o| o.status.success());
+        if !have {
+            assert!(
+                std::env::var_os("CI").is_none(),
+                "CI is set but tmux is not installed"
+            );
+            eprintln!("skipped: tmux is not installed");
+            return None;
+        }
+        let t = Tmux {
+            socket: format!("saac-test-{name}-{}", std::process::id()),
+        };
+        let out = t.run(&[
+            "new-session",
+            "-d",
+            "-s",
+            "saac",
+            "-x",
+            "160",
+            "-y",
+            "48",
+            "-c",
+            cwd.to_str().unwrap(),
+            command,
+        ]);
+        assert!(
+            out.status.success(),
+            "tmux: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        Some(t)
+    }
+
+    fn run(&self, args: &[&str]) -> Output {
+        Command::new("tmux")
+            // No user configuration: the same server everywhere.
+            .args(["-L", &self.socket, "-f", "/dev/null"])
+            .args(args)
+            .env_remove("TMUX")
+            .output()
+            .unwrap()
+    }
+
+    fn screen(&self) -> String {
+        String::from_utf8_lossy(&self.run(&["capture-pane", "-p", "-t", "saac"]).stdout).into_owned()
+    }
+
+    fn keys(&self, key: &str) {
+        let out = self.run(&["send-keys", "-t", "saac", key]);
+        assert!(out.status.success(), "send-keys {key}");
+    }
+
+    /// Wait until the screen shows `text`.
+    fn wait_for(&self, text: &str, timeout_s: u64) -> String {
+        let t0 = Instant::now();
+        loop {
+            let s = self.screen();
+            if s.contains(text) {
+                return s;
+            }
+            assert!(
+                t0.elapsed() < Duration::from_secs(timeout_s),
+                "{text:?} never showed; the screen:\n{s}"
+            );
+            std::thread::sleep(Duration::from_millis(100));
+        }
+    }
+
+    fn pane_pid(&self) -> i32 {
+        let out = self.run(&["display-message", "-p", "-t", "saac", "#{pane_pid}"]);
+        String::from_utf8_lossy(&out.stdout).trim().parse().unwrap()
+    }
+}
+
+impl Drop for Tmux {
+    fn drop(&mut self) {
+        let _ = self.run(&["kill-server"]);
+    }
+}
+
+fn wait_file(path: &Path, timeout_s: u64) -> String {
+    let t0 = Instant::now();
+    loop {
+        if let Ok(s) = std::fs::read_to_string(path) {
+            if s.ends_with('\n') {
+                return s;
+            }
+        }
+        assert!(
+            t0.elapsed() < Duration::from_secs(timeout_s),
+            "{} never appeared",
+            path.display()
+        );
+        std::thread::sleep(Duration::from_millis(100));
+    }
+}
+
+/// Whether the process has gone (or is a zombie nobody reaped yet).
+fn gone(pid: i32) -> bool {
+    match std::fs::read_to_string(format!("/proc/{pid}/stat")) {
+        Err(_) => true,
+        Ok(s) => s
+            .rsplit(')')
+            .next()
+            .is_some_and(|rest| rest.trim_start().starts_with('Z')),
+    }
+}
+
+#[test]
+fn keys_drive_the_cell_and_the_log_has_it_all() {
+    let dir = tempfile::tempdir().unwrap();
+    let log = dir.path().join("run.mcap");
+    let status = dir.path().join("status");
+    let command = format!(
+        "{BIN} --profile {} --log {}; echo $? > {}",
+        profile().display(),
+        log.display(),
+        status.display()
+    );
+    let Some(tmux) = Tmux::start("keys", &command, dir.path()) else {
+        return;
+    };
+    tmux.wait_for("not started", 20);
+    tmux.keys("s");
+    tmux.wait_for("TRACKING", 40);
+    tmux.keys("2");
+    tmux.wait_for("│ AAC │", 10);
+    std::thread::sleep(Duration::from_millis(700));
+    tmux.keys("3");
+    tmux.wait_for("│ SAAC │", 10);
+    std::thread::sleep(Duration::from_millis(700));
+    tmux.keys("+");
+    // The profile's f_d is 10 N and a step is 1 N.
+    tmux.wait_for("f_d 11.0→11.0 N", 10);
+    tmux.keys("Space");
+    tmux.wait_for("HOLD", 10);
+    std::thread::sleep(Duration::from_millis(500));
+    tmux.keys("q");
+    tmux.wait_for("Retract to the safe height and quit?", 10);
+    tmux.keys("y");
+    let code = wait_file(&status, 60);
+    assert_eq!(code.trim(), "0", "exit status");
+
+    let back = complete_log(&log);
+    assert_events_in_order(
+        &back,
+        &[
+            "run started",
+            "command start",
+            "phase contact -> tracking",
+            "command controller_aac",
+            "controller saac -> aac",
+            "command controller_saac",
+            "controller aac -> saac",
+            "command fd=11",
+            "command hold",
+            "mode run -> hold",
+            "command retract",
+            "mode hold -> retract",
+            "command stop",
+            "run ended",
+        ],
+    );
+    let cycles = &back.cycles;
+    // The f_d step reached the loop: 11 N after the ramp.
+    assert!(cycles.iter().any(|c| c.f_d_n == 11.0));
+    assert_no_jump(cycles);
+    assert_hold_holds(cycles);
+    // It quit at rest at the safe height (or up to the stopping distance past it,
+    // v²/2a = 0.02²/(2·0.5) = 0.4 mm, that the acceleration limit allows) and holds there.
+    let n = cycles.len();
+    let last = cycles[n - 1];
+    assert_eq!(last.mode, Mode::Hold);
+    assert!(
+        last.x_c_m >= SAFE_X_M - 1e-9 && last.x_c_m <= SAFE_X_M + 0.0004 + 1e-9,
+        "x_c = {}",
+        last.x_c_m
+    );
+    assert_eq!(cycles[n - 2].x_c_m, last.x_c_m, "it left while still moving");
+}
+
+#[test]
+fn a_closed_terminal_stops_the_loop_and_leaves_a_complete_log() {
+    let dir = tempfile::tempdir().unwrap();
+    let log = dir.path().join("run.mcap");
+    // exec: the pane's process is the console itself.
+    let command = format!(
+        "exec {BIN} --profile {} --log {}",
+        profile().display(),
+        log.display()
+    );
+    let Some(tmux) = Tmux::start("hup", &command, dir.path()) else {
+        return;
+    };
+    tmux.wait_for("not started", 20);
+    let pid = tmux.pane_pid();
+    tmux.keys("s");
+    tmux.wait_for("CONTACT", 40);
+    // The terminal goes away: tmux hangs up its pane.
+    drop(tmux);
+    let t0 = Instant::now();
+    while !gone(pid) {
+        assert!(
+            t0.elapsed() < Duration::from_secs(20),
+            "the console did not exit on SIGHUP"
+        );
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    let back = complete_log(&log);
+    assert_events_in_order(&back, &["command start", "command SIGHUP", "run ended"]);
+    // The loop stopped holding, with no jump.
+    assert_eq!(back.cycles.last().unwrap().mode, Mode::Hold);
+    assert_no_jump(&back.cycles);
+}
