@@ -239,3 +239,34 @@ fn a_closed_terminal_stops_the_loop_and_leaves_a_complete_log() {
     assert_eq!(back.cycles.last().unwrap().mode, Mode::Hold);
     assert_no_jump(&back.cycles);
 }
+
+#[test]
+fn a_panic_of_the_ui_restores_the_terminal_and_finishes_the_log() {
+    let dir = tempfile::tempdir().unwrap();
+    let log = dir.path().join("run.mcap");
+    let status = dir.path().join("status");
+    let stty = dir.path().join("stty");
+    // The shell stays on after the console, so that its screen can be read.
+    let command = format!(
+        "SAAC_TEST_UI_PANIC=1 {BIN} --profile {} --log {}; s=$?; stty -a > {}; echo $s > {}; sleep 60",
+        profile().display(),
+        log.display(),
+        stty.display(),
+        status.display()
+    );
+    let Some(tmux) = Tmux::start("panic", &command, dir.path()) else {
+        return;
+    };
+    let code = wait_file(&status, 30);
+    assert_eq!(code.trim(), "1", "a failed run exits with 1");
+    // Out of raw mode: canonical input and echo are back.
+    let modes = std::fs::read_to_string(&stty).unwrap();
+    assert!(modes.contains(" icanon") && modes.contains(" echo "), "{modes}");
+    // Back on the normal screen, with the message readable on it.
+    let alt = tmux.run(&["display-message", "-p", "-t", "saac", "#{alternate_on}"]);
+    assert_eq!(String::from_utf8_lossy(&alt.stdout).trim(), "0");
+    tmux.wait_for("error: the console panicked: SAAC_TEST_UI_PANIC is set", 5);
+    let back = complete_log(&log);
+    assert_events_in_order(&back, &["run started", "command stop", "run ended"]);
+    assert!(back.cycles.iter().all(|c| c.x_c_m == 0.0), "nothing moved");
+}

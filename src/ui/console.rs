@@ -113,6 +113,9 @@ pub fn run(opts: &ConsoleOptions, profile: Profile, text: &str) -> anyhow::Resul
         script: opts.script.clone().map(Runner::new),
         script_error: None,
         log_path: log_path.clone(),
+        // Only the tests set it: the one way to check from outside that a panic of the
+        // UI leaves the terminal usable and the log complete.
+        test_panic: std::env::var_os(TEST_PANIC_VAR).is_some(),
     };
     let (ui_error, screen) = match opts.offscreen {
         Some((w, h)) => {
@@ -148,7 +151,11 @@ struct Session {
     script: Option<Runner>,
     script_error: Option<String>,
     log_path: Option<PathBuf>,
+    test_panic: bool,
 }
+
+/// Set (to anything) to make the UI thread panic after its first frame.
+pub const TEST_PANIC_VAR: &str = "SAAC_TEST_UI_PANIC";
 
 impl Session {
     /// The UI loop, caught: whatever happens in it, the caller then stops the engine.
@@ -212,6 +219,9 @@ impl Session {
                     next_size = now + LOG_SIZE_EVERY;
                 }
                 t.draw(|f| f.render_widget(&self.app, f.area()))?;
+                if self.test_panic {
+                    panic!("{TEST_PANIC_VAR} is set");
+                }
                 // No burst of catch-up frames after a stall.
                 next_frame = (next_frame + FRAME).max(now);
             }

@@ -1,0 +1,205 @@
+//! The console driven by a key file, off-screen: no terminal, no tmux, so it runs
+//! everywhere. The same keys as tests/console_tmux.rs; the log must hold the same events.
+//! Also: what the console refuses before it starts.
+
+mod common_console;
+
+use std::process::{Command, Stdio};
+use std::time::Duration;
+
+use common_console::*;
+use saac_console::cycle::Mode;
+
+fn console(args: &[&str]) -> std::process::Output {
+    Command::new(BIN)
+        .args(args)
+        .stdin(Stdio::null())
+        .output()
+        .unwrap()
+}
+
+#[test]
+fn a_key_file_drives_the_console_off_screen() {
+    let dir = tempfile::tempdir().unwrap();
+    let log = dir.path().join("run.mcap");
+    let out = Command::new(BIN)
+        .arg("--profile")
+        .arg(profile())
+        .arg("--log")
+        .arg(&log)
+        .arg("--keys")
+        .arg(keys("track-switch.keys"))
+        .args(["--offscreen", "80x24"])
+        .stdin(Stdio::null())
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{}\n{stdout}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    // The last frame, 80 columns wide, then the report.
+    let frame: Vec<&str> = stdout.lines().take(24).collect();
+    // Columns as drawn: the accent of k̂ takes none.
+    assert!(frame.iter().all(|l| ratatui::text::Line::from(*l).width() <= 80));
+    assert!(
+        frame.iter().any(|l| l.contains("spring-plate │ sim │ SAAC")),
+        "{stdout}"
+    );
+    assert!(stdout.contains("switches               saac→aac at"), "{stdout}");
+
+    let back = complete_log(&log);
+    assert_events_in_order(
+        &back,
+        &[
+            "command start",
+            "phase contact -> tracking",
+            "controller saac -> aac",
+            "controller aac -> saac",
+            "command fd=11",
+            "command hold",
+            "command retract",
+            "command stop",
+            "run ended",
+        ],
+    );
+    assert_no_jump(&back.cycles);
+    assert_hold_holds(&back.cycles);
+    assert_eq!(back.cycles.last().unwrap().mode, Mode::Hold);
+}
+
+#[test]
+fn a_refused_gain_is_not_sent_and_a_good_one_is() {
+    let dir = tempfile::tempdir().unwrap();
+    let log = dir.path().join("run.mcap");
+    let script = dir.path().join("gains.keys");
+    // m = 0 is refused by the form (m must be > 0); then k_p = 4 is sent. Not started:
+    // the quit needs no retract.
+    std::fs::write(
+        &script,
+        "g\ntype=0\nenter\ndown\ndown\ndown\ntype=4\nenter\nesc\nwait=0.3\nq\n",
+    )
+    .unwrap();
+    let out = Command::new(BIN)
+        .arg("--profile")
+        .arg(profile())
+        .arg("--log")
+        .arg(&log)
+        .arg("--keys")
+        .arg(&script)
+        .args(["--offscreen", "80x24"])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let back = complete_log(&log);
+    let msgs: Vec<&str> = back.events.iter().map(|e| e.message.as_str()).collect();
+    assert!(msgs.contains(&"command kp=4"), "{msgs:?}");
+    assert!(
+        !msgs
+            .iter()
+            .any(|m| m.starts_with("command m=") || m.starts_with("refused")),
+        "{msgs:?}"
+    );
+    // Never started: the arm stayed at its start height, 0 m.
+    assert!(back.cycles.iter().all(|c| c.x_c_m == 0.0));
+}
+
+#[test]
+fn sigterm_stops_the_console_with_a_complete_log() {
+    let dir = tempfile::tempdir().unwrap();
+    let log = dir.path().join("run.mcap");
+    let script = dir.path().join("wait.keys");
+    std::fs::write(&script, "s\nuntil=contact timeout=30\nwait=60\n").unwrap();
+    let child = Command::new(BIN)
+        .arg("--profile")
+        .arg(profile())
+        .arg("--log")
+        .arg(&log)
+        .arg("--keys")
+        .arg(&script)
+        .args(["--offscreen", "80x24"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Wait for the first flushed chunk, then a little.
+    let t0 = std::time::Instant::now();
+    while std::fs::metadata(&log).map_or(0, |m| m.len()) < 4096 {
+        assert!(t0.elapsed() < Duration::from_secs(20), "no log");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    std::thread::sleep(Duration::from_millis(1500));
+    // SAFETY: a plain syscall on our own child.
+    assert_eq!(unsafe { libc::kill(child.id() as libc::pid_t, libc::SIGTERM) }, 0);
+    let out = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(128 + libc::SIGTERM), "{stderr}");
+    assert!(
+        stderr.contains("stopped by SIGTERM; the log is complete"),
+        "{stderr}"
+    );
+    let back = complete_log(&log);
+    assert_events_in_order(&back, &["command start", "command SIGTERM", "run ended"]);
+    assert_eq!(back.cycles.last().unwrap().mode, Mode::Hold);
+}
+
+#[test]
+fn an_until_that_times_out_quits_and_fails() {
+    let dir = tempfile::tempdir().unwrap();
+    let script = dir.path().join("never.keys");
+    // Not started, so it never tracks.
+    std::fs::write(&script, "until=tracking timeout=0.5\n").unwrap();
+    let out = Command::new(BIN)
+        .arg("--profile")
+        .arg(profile())
+        .arg("--no-log")
+        .arg("--keys")
+        .arg(&script)
+        .args(["--offscreen", "80x24"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains("until=tracking timed out after"), "{stderr}");
+}
+
+#[test]
+fn what_the_console_refuses_before_it_starts() {
+    let p = profile();
+    let p = p.to_str().unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let bad_keys = dir.path().join("bad.keys");
+    std::fs::write(&bad_keys, "s\nfrobnicate\n").unwrap();
+    let bad_keys = bad_keys.to_str().unwrap();
+    let cases: [(&[&str], &str); 6] = [
+        // No terminal (stdout is a pipe here) and no --offscreen.
+        (&["--profile", p, "--no-log"], "the console needs a terminal"),
+        (
+            &["run", "--profile", p, "--pace", "fast"],
+            "--pace is for headless runs",
+        ),
+        (
+            &["run", "--profile", p, "--duration", "5"],
+            "--duration is for headless runs",
+        ),
+        (
+            &["run", "--headless", "--profile", p, "--keys", bad_keys],
+            "--keys is for the console",
+        ),
+        (
+            &["--profile", p, "--keys", bad_keys, "--offscreen", "80x24"],
+            "line 2: \"frobnicate\" is not a key name",
+        ),
+        (
+            &["--profile", p, "--keys", bad_keys, "--offscreen", "8x2"],
+            "--offscreen \"8x2\"",
+        ),
+    ];
+    for (args, want) in cases {
+        let out = console(args);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {stderr}");
+        assert!(stderr.contains(want), "{args:?}: {stderr}");
+    }
+}
