@@ -171,3 +171,222 @@ impl App {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::cycle::{ControllerKind, Cycle, Phase};
+    use crate::engine::Record;
+    use crate::event::{Event, EventKind};
+    use crate::profile::Gains;
+    use crate::ui::app::AppConfig;
+
+    fn cfg() -> AppConfig {
+        AppConfig {
+            profile_name: "t".into(),
+            backend: "sim".into(),
+            period_s: 0.005,
+            band_frac: 0.05,
+            start_x_m: 0.0,
+            safe_x_m: 0.05,
+            retract_speed_m_per_s: 0.02,
+            force_max_n: Some(40.0),
+            f_d_n: 10.0,
+            f_d_step_n: 1.0,
+            gains: Gains {
+                m_kg: 5.0,
+                b_n_s_per_m: 600.0,
+                k_n_per_m: 1500.0,
+                k_p: 5.0,
+                k_d_s: 0.2,
+                alpha: 1.0,
+                beta: 1.0,
+            },
+            controller: ControllerKind::Saac,
+            log: None,
+        }
+    }
+
+    fn cycle(app: &mut App, n: u64, mode: Mode, phase: Phase, x_c_m: f64) {
+        let cycle = Cycle {
+            n,
+            t_s: n as f64 * 0.005,
+            f_d_n: 10.0,
+            mode,
+            phase,
+            x_c_m,
+            ..Cycle::default()
+        };
+        app.ingest(&Record::Cycle {
+            cycle,
+            log_time_ns: 0,
+        });
+    }
+
+    fn event(app: &mut App, kind: EventKind) {
+        app.ingest(&Record::Event {
+            event: Event { t_s: 1.0, kind },
+            log_time_ns: 0,
+        });
+    }
+
+    #[test]
+    fn quit_in_contact_asks_then_retracts_then_leaves_at_rest() {
+        let mut app = App::new(cfg());
+        cycle(&mut app, 0, Mode::Run, Phase::Tracking, -0.012);
+        app.update(Action::Quit);
+        assert_eq!(app.overlay, Overlay::ConfirmQuit);
+        assert!(app.take_commands().is_empty());
+        // "n" keeps it running.
+        app.update(Action::Cancel);
+        assert_eq!((app.overlay.clone(), app.quit), (Overlay::None, Quit::Running));
+        app.update(Action::Quit);
+        app.update(Action::Submit);
+        assert_eq!(app.take_commands(), vec![Command::Core(CoreCommand::Retract)]);
+        assert_eq!(app.quit, Quit::Retracting);
+        // Climbing, then at the safe height but still moving, then at rest: leave.
+        cycle(&mut app, 1, Mode::Retract, Phase::Free, 0.04);
+        cycle(&mut app, 2, Mode::Retract, Phase::Free, 0.0502);
+        assert_eq!(app.quit, Quit::Retracting);
+        cycle(&mut app, 3, Mode::Retract, Phase::Free, 0.0502);
+        assert_eq!(app.quit, Quit::Exit);
+    }
+
+    #[test]
+    fn quit_before_start_leaves_at_once_and_space_cancels_a_quit() {
+        let mut app = App::new(cfg());
+        cycle(&mut app, 0, Mode::Idle, Phase::Free, 0.0);
+        app.update(Action::Quit);
+        assert_eq!(app.quit, Quit::Exit);
+        assert!(app.take_commands().is_empty(), "nothing to retract from");
+
+        let mut app = App::new(cfg());
+        cycle(&mut app, 0, Mode::Run, Phase::Free, -0.002);
+        app.update(Action::Quit);
+        assert_eq!(
+            app.quit,
+            Quit::Retracting,
+            "free space: no question, but a retract"
+        );
+        app.take_commands();
+        app.update(Action::EStop);
+        assert_eq!(app.take_commands(), vec![Command::Core(CoreCommand::Hold)]);
+        assert_eq!(app.quit, Quit::Running);
+        // q twice during a retract: stop where it is.
+        app.update(Action::Quit);
+        app.update(Action::Quit);
+        assert_eq!(app.quit, Quit::Exit);
+    }
+
+    #[test]
+    fn space_holds_from_a_form_and_closes_it() {
+        let mut app = App::new(cfg());
+        app.update(Action::OpenGainEditor);
+        app.update(Action::Input('7'));
+        app.update(Action::EStop);
+        assert_eq!(app.take_commands(), vec![Command::Core(CoreCommand::Hold)]);
+        assert_eq!(app.overlay, Overlay::None);
+    }
+
+    #[test]
+    fn force_steps_are_checked_and_follow_the_loop() {
+        let mut app = App::new(cfg());
+        app.update(Action::ForceStep(1));
+        app.update(Action::ForceStep(1));
+        // Steps add up before the loop confirms them: 10 → 11 → 12.
+        assert_eq!(
+            app.take_commands(),
+            vec![
+                Command::Core(CoreCommand::SetForce(11.0)),
+                Command::Core(CoreCommand::SetForce(12.0))
+            ]
+        );
+        event(
+            &mut app,
+            EventKind::Command {
+                name: "fd",
+                value: Some(11.0),
+            },
+        );
+        event(&mut app, EventKind::Refused { name: "fd" });
+        // The refusal goes back to what the loop last took.
+        assert_eq!(app.f_d_target_n, 11.0);
+        // A new segment started at the f_d change.
+        assert_eq!(app.segment.cause, crate::ui::segment::Cause::Force(11.0));
+        // Down to the limit of > 0: 11 steps down would reach 0, which is refused.
+        for _ in 0..11 {
+            app.update(Action::ForceStep(-1));
+        }
+        let sent = app.take_commands();
+        assert_eq!(sent.len(), 10, "{sent:?}");
+        assert_eq!(sent.last(), Some(&Command::Core(CoreCommand::SetForce(1.0))));
+        assert!(app
+            .note
+            .as_ref()
+            .is_some_and(|(_, t)| t.contains("must be a finite force > 0")));
+    }
+
+    #[test]
+    fn typed_force_over_the_limit_is_refused_and_the_form_stays() {
+        let mut app = App::new(cfg());
+        app.update(Action::OpenForceEntry);
+        for c in "45".chars() {
+            app.update(Action::Input(c));
+        }
+        app.update(Action::Submit);
+        assert!(app.take_commands().is_empty());
+        assert!(matches!(&app.overlay, Overlay::Force(e) if e.field.error.is_some()));
+        app.update(Action::Backspace);
+        app.update(Action::Backspace);
+        app.update(Action::Input('8'));
+        app.update(Action::Submit);
+        assert_eq!(
+            app.take_commands(),
+            vec![Command::Core(CoreCommand::SetForce(8.0))]
+        );
+        assert_eq!(app.overlay, Overlay::None);
+    }
+
+    #[test]
+    fn pause_freezes_the_charts_not_the_history_and_zoom_is_bounded() {
+        let mut app = App::new(cfg());
+        cycle(&mut app, 0, Mode::Run, Phase::Free, 0.0);
+        app.update(Action::TogglePause);
+        cycle(&mut app, 1, Mode::Run, Phase::Free, 0.0);
+        assert_eq!(app.chart_cycles().len(), 1);
+        assert_eq!(app.latest().map(|c| c.n), Some(1));
+        app.update(Action::TogglePause);
+        assert_eq!(app.chart_cycles().len(), 2);
+        for _ in 0..10 {
+            app.update(Action::ZoomIn);
+        }
+        assert_eq!(app.window_s(), 2.0);
+        for _ in 0..10 {
+            app.update(Action::ZoomOut);
+        }
+        assert_eq!(app.window_s(), 60.0);
+    }
+
+    #[test]
+    fn a_switch_starts_a_segment_and_lost_periods_are_counted() {
+        let mut app = App::new(cfg());
+        cycle(&mut app, 0, Mode::Run, Phase::Tracking, 0.0);
+        let c = Cycle {
+            n: 5,
+            t_s: 0.025,
+            controller: ControllerKind::Aac,
+            mode: Mode::Run,
+            ..Cycle::default()
+        };
+        app.ingest(&Record::Cycle {
+            cycle: c,
+            log_time_ns: 0,
+        });
+        assert_eq!(
+            app.segment.cause,
+            crate::ui::segment::Cause::Switch(ControllerKind::Aac)
+        );
+        assert_eq!(app.lost, 4);
+        assert!(app.events.iter().any(|e| e.text == "controller saac -> aac"));
+    }
+}

@@ -299,8 +299,10 @@ mod tests {
         let w = TimeWindow { t0_s: 0.0, t1_s: 1.0 };
         let pts = thin(&cycles, w, 10, &|c: &Cycle| c.f_e_n, 1.0);
         assert!(pts.len() <= 20);
-        assert!(pts.contains(&(0.42, 50.0)), "{pts:?}");
-        assert!(pts.contains(&(0.47, -7.0)), "{pts:?}");
+        let at = |v: f64| pts.iter().position(|p| p.1 == v);
+        let (spike, dip) = (at(50.0).unwrap(), at(-7.0).unwrap());
+        assert!(spike < dip, "{pts:?}");
+        assert!((pts[spike].0 - 0.42).abs() < 1e-12 && (pts[dip].0 - 0.47).abs() < 1e-12);
         // Time never goes back.
         assert!(pts.windows(2).all(|p| p[1].0 >= p[0].0));
     }
