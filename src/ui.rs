@@ -8,6 +8,7 @@ pub mod console;
 pub mod forms;
 pub mod history;
 mod input;
+mod key_bytes;
 pub mod keymap;
 pub mod phase;
 pub mod script;

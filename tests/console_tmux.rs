@@ -150,6 +150,12 @@ fn keys_drive_the_cell_and_the_log_has_it_all() {
     tmux.wait_for("not started", 20);
     tmux.keys("s");
     tmux.wait_for("TRACKING", 40);
+    // The rest at 80×24: the console redraws for the new size.
+    let out = tmux.run(&["resize-window", "-t", "saac", "-x", "80", "-y", "24"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let small = tmux.wait_for("? help", 10);
+    assert!(small.lines().count() <= 24, "{small}");
+    assert!(small.contains("TRACKING"), "{small}");
     tmux.keys("2");
     tmux.wait_for("│ AAC │", 10);
     std::thread::sleep(Duration::from_millis(700));

@@ -193,7 +193,6 @@ impl Session {
                         for i in std::iter::once(first).chain(r.rx.try_iter()) {
                             match i {
                                 Input::Key(k) => self.key(k),
-                                Input::Resize => next_frame = Instant::now(),
                                 Input::Gone(why) => return Err(io::Error::other(why)),
                             }
                         }

@@ -1,26 +1,27 @@
-//! Keys from the terminal, read on a thread of their own. Before each read the tty is
-//! polled here: on a hung-up tty crossterm's reader loops forever on end-of-file, so a
-//! hang-up must be seen first. Should a hang-up still slip in between, only this thread
-//! is caught and the UI thread goes on to end the run in order.
+//! Keys from the terminal, on a thread of their own that reads the tty itself: crossterm's
+//! reader loops forever on a hung-up tty (end of file is no event to it), and loses a
+//! key that comes with a resize. Here a hang-up, an end of file or a read error ends the
+//! thread with `Gone`, and the UI thread goes on to end the run in order. A resize needs
+//! no event: the terminal is measured at every frame.
 
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc;
 use std::sync::Arc;
-use std::time::Duration;
 
-use crossterm::event::{self, Event, KeyEvent};
+use crossterm::event::KeyEvent;
+
+use super::key_bytes;
 
 pub enum Input {
     Key(KeyEvent),
-    Resize,
     /// The terminal hung up or failed.
     Gone(String),
 }
 
-/// How often the thread looks at its stop flag.
+/// How often the thread looks at its stop flag, ms.
 const POLL_MS: i32 = 100;
 
-/// The reader thread; it ends when `stop` is set or the terminal goes away.
+/// The reader thread; it ends when dropped or when the terminal goes away.
 pub struct Reader {
     pub rx: mpsc::Receiver<Input>,
     stop: Arc<AtomicBool>,
@@ -38,9 +39,8 @@ enum Ready {
     HungUp,
 }
 
-/// The tty crossterm reads: stdin when it is a terminal, else /dev/tty (opened here only
-/// to be polled).
-fn tty_fd() -> std::io::Result<(libc::c_int, Option<std::fs::File>)> {
+/// The tty: stdin when it is one, else /dev/tty.
+fn open_tty() -> std::io::Result<(libc::c_int, Option<std::fs::File>)> {
     // SAFETY: isatty only inspects the descriptor.
     if unsafe { libc::isatty(0) } == 1 {
         return Ok((0, None));
@@ -55,10 +55,10 @@ fn wait(fd: libc::c_int, timeout_ms: i32) -> Ready {
         events: libc::POLLIN,
         revents: 0,
     };
-    // SAFETY: one valid pollfd, on the stack, for the duration of the call.
+    // SAFETY: one valid pollfd on the stack for the duration of the call.
     let rc = unsafe { libc::poll(&mut p, 1, timeout_ms) };
     if rc < 0 {
-        // EINTR (a signal) is a timeout: look again.
+        // EINTR (a signal): look again.
         return Ready::Timeout;
     }
     if p.revents & (libc::POLLHUP | libc::POLLERR | libc::POLLNVAL) != 0 {
@@ -74,11 +74,13 @@ pub fn spawn() -> std::io::Result<Reader> {
     let (tx, rx) = mpsc::channel();
     let stop = Arc::new(AtomicBool::new(false));
     let flag = Arc::clone(&stop);
-    let (fd, file) = tty_fd()?;
+    let (fd, file) = open_tty()?;
     std::thread::Builder::new()
         .name("saac-keys".into())
         .spawn(move || {
             let _keep_open = file;
+            let mut buf = [0u8; 256];
+            let mut keys = Vec::new();
             while !flag.load(Ordering::SeqCst) {
                 match wait(fd, POLL_MS) {
                     Ready::Timeout => continue,
@@ -88,23 +90,28 @@ pub fn spawn() -> std::io::Result<Reader> {
                     }
                     Ready::Readable => {}
                 }
-                // Everything queued now, without blocking.
-                loop {
-                    match event::poll(Duration::ZERO).and_then(|ready| ready.then(event::read).transpose()) {
-                        Ok(None) => break,
-                        Ok(Some(Event::Key(k))) => {
-                            if tx.send(Input::Key(k)).is_err() {
-                                return;
-                            }
-                        }
-                        Ok(Some(Event::Resize(..))) => {
-                            let _ = tx.send(Input::Resize);
-                        }
-                        Ok(Some(_)) => {}
-                        Err(e) => {
-                            let _ = tx.send(Input::Gone(format!("cannot read the terminal: {e}")));
-                            return;
-                        }
+                // SAFETY: reads into a buffer we own, at most its length.
+                let n = unsafe { libc::read(fd, buf.as_mut_ptr().cast(), buf.len()) };
+                if n == 0 {
+                    let _ = tx.send(Input::Gone("the terminal closed".into()));
+                    return;
+                }
+                if n < 0 {
+                    let e = std::io::Error::last_os_error();
+                    if matches!(
+                        e.kind(),
+                        std::io::ErrorKind::Interrupted | std::io::ErrorKind::WouldBlock
+                    ) {
+                        continue;
+                    }
+                    let _ = tx.send(Input::Gone(format!("cannot read the terminal: {e}")));
+                    return;
+                }
+                keys.clear();
+                key_bytes::parse(&buf[..n as usize], &mut keys);
+                for k in keys.drain(..) {
+                    if tx.send(Input::Key(k)).is_err() {
+                        return;
                     }
                 }
             }
