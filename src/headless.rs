@@ -85,6 +85,27 @@ pub fn run_meta(
     }
 }
 
+/// The log file of a run and its writer, as chosen (none with `--no-log`).
+pub fn open_log(
+    choice: &LogChoice,
+    profile: &Profile,
+    profile_path: &Path,
+    text: &str,
+    backend: &str,
+    pace: Pace,
+    start_epoch_ns: u64,
+) -> anyhow::Result<(Option<PathBuf>, Option<LogWriter>)> {
+    let path = match choice {
+        LogChoice::Off => return Ok((None, None)),
+        LogChoice::File(p) => p.clone(),
+        LogChoice::Default => default_log_path(start_epoch_ns, &profile.name, profile.control.controller),
+    };
+    let meta = run_meta(profile, profile_path, text, backend, pace, start_epoch_ns);
+    let writer = LogWriter::create(&path, &meta)
+        .with_context(|| format!("cannot create the log {}", path.display()))?;
+    Ok((Some(path), Some(writer)))
+}
+
 /// The profile's simulator run to its duration at fast pace, without a log: its metrics.
 pub fn simulate(profile: &Profile) -> Result<crate::metrics::Metrics, engine::EngineError> {
     let periods = (profile.metrics.duration_s / profile.control.period_s).round() as u64;
@@ -158,53 +179,20 @@ pub fn run(opts: &Options, mut profile: Profile, text: &str) -> anyhow::Result<R
         profile.control.period_s,
     );
 
-    let log_path = match &opts.log {
-        LogChoice::Off => None,
-        LogChoice::File(p) => Some(p.clone()),
-        LogChoice::Default => Some(default_log_path(
-            start_epoch_ns,
-            &profile.name,
-            profile.control.controller,
-        )),
-    };
-    let writer = match &log_path {
-        None => None,
-        Some(path) => {
-            let meta = run_meta(
-                &profile,
-                &opts.profile_path,
-                text,
-                backend_name,
-                opts.pace,
-                start_epoch_ns,
-            );
-            Some(
-                LogWriter::create(path, &meta)
-                    .with_context(|| format!("cannot create the log {}", path.display()))?,
-            )
-        }
-    };
+    let (log_path, writer) = open_log(
+        &opts.log,
+        &profile,
+        &opts.profile_path,
+        text,
+        backend_name,
+        opts.pace,
+        start_epoch_ns,
+    )?;
     let out = engine::run(spec, RunSink::new(metrics, writer))?;
     // Finish the log before reporting any failure: a failed run keeps its record.
     let failure = out.failure();
     let signal = out.stats.and_then(|s| s.signal);
-    let RunSink {
-        metrics,
-        downstream,
-        warnings,
-        ..
-    } = out.sink;
-    let report = Report {
-        profile: profile.name.clone(),
-        metrics: metrics.finish(),
-        warnings,
-        log: log_path.as_ref().map(|p| p.display().to_string()),
-    };
-    if let (Some(mut w), Some(path)) = (downstream, &log_path) {
-        let context = || format!("cannot finish the log {}", path.display());
-        w.write_report(&report.to_json()).with_context(context)?;
-        w.finish().with_context(context)?;
-    }
+    let report = finish(&profile.name, out.sink, log_path.as_deref())?;
     if let Some(f) = failure {
         let saved = log_path
             .as_ref()
@@ -212,6 +200,33 @@ pub fn run(opts: &Options, mut profile: Profile, text: &str) -> anyhow::Result<R
         anyhow::bail!("{f}{saved}");
     }
     Ok(RunResult { report, signal })
+}
+
+/// The report of a run, written into its log as the "report" record before the log is
+/// finished (summary and index), so that a log browser lists it without reading periods.
+pub fn finish(
+    profile_name: &str,
+    sink: RunSink<Option<LogWriter>>,
+    log_path: Option<&Path>,
+) -> anyhow::Result<Report> {
+    let RunSink {
+        metrics,
+        downstream,
+        warnings,
+        ..
+    } = sink;
+    let report = Report {
+        profile: profile_name.to_string(),
+        metrics: metrics.finish(),
+        warnings,
+        log: log_path.map(|p| p.display().to_string()),
+    };
+    if let (Some(mut w), Some(path)) = (downstream, log_path) {
+        let context = || format!("cannot finish the log {}", path.display());
+        w.write_report(&report.to_json()).with_context(context)?;
+        w.finish().with_context(context)?;
+    }
+    Ok(report)
 }
 
 /// A finished run: its report, and the signal that stopped it early, if one did.

@@ -19,3 +19,4 @@ pub mod review;
 pub mod sim;
 pub mod task;
 pub mod timefmt;
+pub mod ui;

@@ -80,8 +80,8 @@ impl<D: Store> Sink for RunSink<D> {
             }
             Record::Event { event, log_time_ns } => {
                 self.events += 1;
-                if let crate::event::EventKind::Warning(_) = event.kind {
-                    self.warnings.push(event.message());
+                if let crate::event::EventKind::Warning(w) = event.kind {
+                    self.warnings.push(w.to_string());
                 }
                 self.downstream.event(event, *log_time_ns)
             }
