@@ -385,3 +385,35 @@ fn an_integer_delay_is_accepted() {
     assert_eq!(p.sim.fault[0].value, Some(3.0));
     assert_eq!(p.sim.fault[0].at, 6.0);
 }
+
+#[test]
+fn a_retract_comes_to_rest_at_the_safe_height_not_past_it() {
+    // spring-plate: retract 0.02 m/s, a_max 0.5 m/s², safe height 0.05 m. Braking from
+    // 0.02 m/s takes v²/2a = 0.4 mm; the retract must start braking that far below.
+    let p = spring_plate("");
+    let mut core = saac_console::control::ControlCore::new(&p, Mode::Run);
+    let mut sim = saac_console::sim::Simulator::new(&p);
+    let mut top = f64::NEG_INFINITY;
+    for n in 0..8000u64 {
+        if n == 1200 {
+            core.command(saac_console::control::CoreCommand::Retract).unwrap();
+        }
+        let c = core.step(n as f64 * p.control.period_s, sim.measure());
+        sim.advance(c.x_c_m);
+        top = top.max(c.x_c_m);
+    }
+    let safe = p.safe_x_m();
+    // The period grid leaves at most one period's speed step, a·T² = 12.5 µm (it was 0.4 mm
+    // before the retract braked in time).
+    let a_t2 = 0.5 * p.control.period_s * p.control.period_s;
+    assert!(
+        top <= safe + a_t2,
+        "went {} mm past the safe height",
+        (top - safe) * 1e3
+    );
+    assert!(
+        (core.x_c_m() - safe).abs() <= a_t2,
+        "came to rest at {} m",
+        core.x_c_m()
+    );
+}

@@ -452,7 +452,20 @@ impl ControlCore {
             }
             Mode::Retract => {
                 let x = self.limiter.last_m();
-                let up = self.params.retract_speed_m_per_s * period_s;
+                // Slow down in time to stop at the safe height within the acceleration
+                // limit, instead of sailing past it.
+                let left_m = (self.params.safe_x_m - x).max(0.0);
+                // Braking by a·T a period from v covers v²/2a + v·T/2: the largest v that
+                // still stops within `left_m` solves v² + aT·v − 2a·left = 0.
+                let v = self
+                    .limiter
+                    .a_max()
+                    .map_or(self.params.retract_speed_m_per_s, |a| {
+                        let at = a * period_s;
+                        let v_stop = 0.5 * (-at + (at * at + 8.0 * a * left_m).sqrt());
+                        self.params.retract_speed_m_per_s.min(v_stop)
+                    });
+                let up = v * period_s;
                 if x < self.params.safe_x_m && !self.limiter.bound_down(period_s) {
                     (x + up).min(self.params.safe_x_m)
                 } else {

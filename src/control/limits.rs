@@ -34,6 +34,10 @@ impl CommandLimiter {
         self.v_max_m_per_s = v_max_m_per_s;
     }
 
+    pub fn a_max(&self) -> Option<f64> {
+        self.a_max_m_per_s2
+    }
+
     /// The last command that went out.
     pub fn last_m(&self) -> f64 {
         self.x_prev_m
