@@ -173,3 +173,27 @@ fn an_operator_pause_holds_the_path_and_abort_retracts() {
         last.x_c_m
     );
 }
+
+#[test]
+fn bad_task_files_are_refused_with_one_line_naming_the_key() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/bad_tasks");
+    let mut n = 0;
+    for e in std::fs::read_dir(&dir).unwrap() {
+        let p = e.unwrap().path();
+        if p.extension().is_none_or(|x| x != "toml") {
+            continue;
+        }
+        n += 1;
+        let want = std::fs::read_to_string(p.with_extension("expect")).unwrap();
+        let err = saac_console::task::load(&p).expect_err(&p.display().to_string());
+        assert_eq!(err.lines().count(), 1, "{err}");
+        assert!(err.starts_with(&p.display().to_string()), "{err}");
+        assert!(
+            err.contains(want.trim()),
+            "{}: {err:?} lacks {:?}",
+            p.display(),
+            want.trim()
+        );
+    }
+    assert!(n >= 9);
+}
