@@ -104,6 +104,23 @@ pub fn open_log(
     Ok((Some(path), Some(writer)))
 }
 
+/// The profile's simulator run to its duration at fast pace, without a log: its metrics.
+pub fn simulate(profile: &Profile) -> Result<crate::metrics::Metrics, engine::EngineError> {
+    let periods = (profile.metrics.duration_s / profile.control.period_s).round() as u64;
+    let core = ControlCore::new(profile, Mode::Run);
+    let spec = RunSpec::new(core, Box::new(Simulator::new(profile)), Pace::Fast, Some(periods));
+    let acc = MetricsAccumulator::new(
+        profile.metrics.window,
+        profile.phase.band_frac,
+        profile.control.period_s,
+    );
+    let out = engine::run(spec, RunSink::new(acc, crate::engine::sink::NoStore))?;
+    match out.failure() {
+        Some(e) => Err(e),
+        None => Ok(out.sink.metrics.finish()),
+    }
+}
+
 /// Run the profile's simulator headless and report.
 pub fn run(opts: &Options, profile: Profile, text: &str) -> anyhow::Result<RunResult> {
     let start_epoch_ns = timefmt::now_epoch_ns();
@@ -136,15 +153,23 @@ pub fn run(opts: &Options, profile: Profile, text: &str) -> anyhow::Result<RunRe
     let out = engine::run(spec, RunSink::new(metrics, writer))?;
     // Finish the log before reporting any failure: a failed run keeps its record.
     let failure = out.failure();
+    let signal = out.stats.and_then(|s| s.signal);
     let RunSink {
         metrics,
         downstream,
         warnings,
         ..
     } = out.sink;
-    if let (Some(w), Some(path)) = (downstream, &log_path) {
-        w.finish()
-            .with_context(|| format!("cannot finish the log {}", path.display()))?;
+    let report = Report {
+        profile: profile.name.clone(),
+        metrics: metrics.finish(),
+        warnings,
+        log: log_path.as_ref().map(|p| p.display().to_string()),
+    };
+    if let (Some(mut w), Some(path)) = (downstream, &log_path) {
+        let context = || format!("cannot finish the log {}", path.display());
+        w.write_report(&report.to_json()).with_context(context)?;
+        w.finish().with_context(context)?;
     }
     if let Some(f) = failure {
         let saved = log_path
@@ -152,13 +177,6 @@ pub fn run(opts: &Options, profile: Profile, text: &str) -> anyhow::Result<RunRe
             .map_or_else(String::new, |p| format!(" (log saved: {})", p.display()));
         anyhow::bail!("{f}{saved}");
     }
-    let signal = out.stats.and_then(|s| s.signal);
-    let report = Report {
-        profile: profile.name.clone(),
-        metrics: metrics.finish(),
-        warnings,
-        log: log_path.map(|p| p.display().to_string()),
-    };
     Ok(RunResult { report, signal })
 }
 

@@ -15,6 +15,8 @@ pub mod log_store;
 pub mod metrics;
 pub mod profile;
 pub mod report;
+pub mod review;
 pub mod sim;
+pub mod task;
 pub mod timefmt;
 pub mod ui;

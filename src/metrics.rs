@@ -23,6 +23,8 @@ pub struct Timing {
     pub missed_deadlines: u64,
     /// Periods the log ring dropped.
     pub dropped: u64,
+    /// Records the viewer rings dropped.
+    pub viewer_dropped: u64,
 }
 
 /// A fault and when it was first raised.
@@ -68,6 +70,21 @@ pub struct Metrics {
     pub timing: Timing,
 }
 
+impl Metrics {
+    /// `force_limit at 6.000 s, …`, or `none`.
+    pub fn faults_text(&self) -> String {
+        if self.faults.is_empty() {
+            return "none".into();
+        }
+        let parts: Vec<_> = self
+            .faults
+            .iter()
+            .map(|f| format!("{} at {:.3} s", f.fault, f.t_s))
+            .collect();
+        parts.join(", ")
+    }
+}
+
 #[derive(Debug, Clone)]
 pub struct MetricsAccumulator {
     window_s: [f64; 2],
@@ -90,6 +107,7 @@ pub struct MetricsAccumulator {
     compute: Histogram,
     missed: u64,
     dropped: u64,
+    viewer_dropped: u64,
 }
 
 impl MetricsAccumulator {
@@ -114,6 +132,7 @@ impl MetricsAccumulator {
             compute: Histogram::new(),
             missed: 0,
             dropped: 0,
+            viewer_dropped: 0,
         }
     }
 
@@ -147,6 +166,7 @@ impl MetricsAccumulator {
             self.missed += 1;
         }
         self.dropped = self.dropped.max(c.dropped);
+        self.viewer_dropped = self.viewer_dropped.max(c.viewer_dropped);
 
         // e_f as measured (the raw force, not the last good one the law used).
         let err_n = c.f_d_n - c.f_e_n;
@@ -207,6 +227,7 @@ impl MetricsAccumulator {
                 compute_max_us: self.compute.max_us(),
                 missed_deadlines: self.missed,
                 dropped: self.dropped,
+                viewer_dropped: self.viewer_dropped,
             },
         }
     }

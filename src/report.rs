@@ -51,16 +51,7 @@ impl Report {
         line("max |e_f|", opt(m.max_abs_error_n, "N"));
         line("k̂_e final", format!("{:.3} N/m", m.k_hat_final));
         line("x̂_e final", format!("{:.6} m", m.x_hat_final));
-        let faults = if m.faults.is_empty() {
-            "none".to_string()
-        } else {
-            m.faults
-                .iter()
-                .map(|f| format!("{} at {:.3} s", f.fault, f.t_s))
-                .collect::<Vec<_>>()
-                .join(", ")
-        };
-        line("faults", faults);
+        line("faults", m.faults_text());
         if !m.switches.is_empty() {
             let sw = m
                 .switches
@@ -85,7 +76,10 @@ impl Report {
             ),
         );
         line("missed deadlines", t.missed_deadlines.to_string());
-        line("dropped periods", t.dropped.to_string());
+        line(
+            "dropped periods",
+            format!("log {}, viewers {}", t.dropped, t.viewer_dropped),
+        );
         for w in &self.warnings {
             line("warning", w.clone());
         }
@@ -96,8 +90,16 @@ impl Report {
 
 /// `saac report LOG`: the same report, recomputed from the log with the same code.
 pub fn from_log(path: &std::path::Path, window_s: Option<[f64; 2]>) -> anyhow::Result<Report> {
+    Ok(from_log_full(path, window_s)?.0)
+}
+
+/// The report with what it was computed from: the log's contents and its profile.
+pub fn from_log_full(
+    path: &std::path::Path,
+    window_s: Option<[f64; 2]>,
+) -> anyhow::Result<(Report, crate::log::LogContents, crate::profile::Profile)> {
     use anyhow::Context;
-    let contents = crate::log::read_log(path, true).with_context(|| format!("{}", path.display()))?;
+    let contents = crate::log::read_log(path, true)?;
     if let Some(note) = &contents.recovered_note {
         eprintln!("warning: {}: {note}", path.display());
     }
@@ -105,7 +107,7 @@ pub fn from_log(path: &std::path::Path, window_s: Option<[f64; 2]>) -> anyhow::R
         .meta
         .as_ref()
         .map(|m| m.profile_resolved_toml.clone())
-        .context("the log has no profile metadata")?;
+        .with_context(|| format!("{}: the log has no profile metadata", path.display()))?;
     let profile = crate::profile::parse(&toml_text, std::path::Path::new("(logged profile)"))?;
     let window = window_s.unwrap_or(profile.metrics.window);
     let mut acc =
@@ -119,10 +121,11 @@ pub fn from_log(path: &std::path::Path, window_s: Option<[f64; 2]>) -> anyhow::R
         .filter(|e| e.name == "warning")
         .map(|e| e.message.clone())
         .collect();
-    Ok(Report {
-        profile: profile.name,
+    let report = Report {
+        profile: profile.name.clone(),
         metrics: acc.finish(),
         warnings,
         log: Some(path.display().to_string()),
-    })
+    };
+    Ok((report, contents, profile))
 }
