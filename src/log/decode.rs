@@ -10,8 +10,8 @@ use super::meta::{
     RunMeta, PROFILE_MEDIA_TYPE, PROFILE_METADATA, PROFILE_TOML_KEY, REPORT_METADATA, SAAC_METADATA,
 };
 use super::schema::{
-    FoxgloveLog, CYCLE_SCHEMA_NAME, CYCLE_TOPIC, EVENT_TOPIC, LOG_SCHEMA_NAME, MESSAGE_ENCODING,
-    SCHEMA_ENCODING, SCHEMA_VERSION, SCHEMA_VERSION_KEY,
+    version_problem, FoxgloveLog, CYCLE_SCHEMA_NAME, CYCLE_TOPIC, EVENT_TOPIC, LOG_SCHEMA_NAME,
+    MESSAGE_ENCODING, SCHEMA_ENCODING, SCHEMA_VERSION_KEY,
 };
 use crate::cycle::Cycle;
 
@@ -227,15 +227,12 @@ impl Decoder {
                 c.topic, c.message_encoding
             )));
         }
-        if let Some(v) = c
+        if let Some(why) = c
             .metadata
             .get(SCHEMA_VERSION_KEY)
-            .filter(|v| *v != SCHEMA_VERSION)
+            .and_then(|v| version_problem(v))
         {
-            return Err(Stop::Invalid(format!(
-                "channel {} has schema_version {v}; this program reads version {SCHEMA_VERSION}",
-                c.topic
-            )));
+            return Err(Stop::Invalid(format!("channel {}: {why}", c.topic)));
         }
         let slot = if topic == Topic::Cycle {
             &mut self.cycle_channel
@@ -254,13 +251,13 @@ impl Decoder {
     fn run_record(&mut self, record: Record) -> Result<(), Stop> {
         match record {
             Record::Metadata(m) if m.name == SAAC_METADATA => match RunMeta::from_saac_record(&m.metadata) {
-                Ok((_, version)) if version != SCHEMA_VERSION => Err(Stop::Invalid(format!(
-                    "schema_version {version}; this program reads version {SCHEMA_VERSION}"
-                ))),
-                Ok((meta, _)) => {
-                    self.saac = Some(meta);
-                    Ok(())
-                }
+                Ok((meta, version)) => match version_problem(&version) {
+                    Some(why) => Err(Stop::Invalid(why)),
+                    None => {
+                        self.saac = Some(meta);
+                        Ok(())
+                    }
+                },
                 Err(reason) => self.problem(Stop::Invalid(reason)),
             },
             Record::Metadata(m) if m.name == PROFILE_METADATA => match m.metadata.get(PROFILE_TOML_KEY) {

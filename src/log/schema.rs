@@ -14,6 +14,26 @@ pub const SCHEMA_ENCODING: &str = "jsonschema";
 pub const MESSAGE_ENCODING: &str = "json";
 /// Version of the message layout; bump it when a field changes meaning or goes away.
 pub const SCHEMA_VERSION: &str = "1";
+/// Why a log of schema `version` cannot be read, or `None` if it can. Only version 1
+/// exists; fields added to it since (`dropped`, `viewer_dropped`) read with defaults, so
+/// every schema-1 log reads. A newer version changed a field's meaning or dropped one (that
+/// is when it is bumped): reading it as version 1 would show wrong figures, so it is refused.
+pub fn version_problem(version: &str) -> Option<String> {
+    if version == SCHEMA_VERSION {
+        return None;
+    }
+    Some(match version.trim().parse::<u32>() {
+        Ok(v) if v > 1 => format!(
+            "written by a newer saac-console (log schema {v}; this one reads schema {SCHEMA_VERSION}): \
+             open it with that version or later"
+        ),
+        Ok(v) => format!(
+            "log schema {v} does not exist (the first was {SCHEMA_VERSION}): not a log of this program"
+        ),
+        Err(_) => format!("unknown log schema {version:?} (this program reads schema {SCHEMA_VERSION})"),
+    })
+}
+
 /// Channel-metadata key that carries [`SCHEMA_VERSION`].
 pub const SCHEMA_VERSION_KEY: &str = "schema_version";
 /// The `file` field of every event (foxglove.Log wants a source file; events have none).

@@ -96,7 +96,10 @@ fn from_summary(bytes: &[u8], e: &mut Entry) -> Result<bool, String> {
         };
         match m.name.as_str() {
             crate::log::meta::SAAC_METADATA => {
-                if let Ok((meta, _)) = RunMeta::from_saac_record(&m.metadata) {
+                if let Ok((meta, version)) = RunMeta::from_saac_record(&m.metadata) {
+                    if let Some(why) = crate::log::schema::version_problem(&version) {
+                        return Err(why);
+                    }
                     e.start_epoch_ns = Some(meta.start_epoch_ns);
                     e.profile = Some(meta.profile_name);
                     e.backend = Some(meta.backend);
