@@ -68,6 +68,7 @@ pub fn dispatch(cli: Cli) -> Result<(), AppError> {
         }
         Some(Cmd::Run(args)) => run(args),
         Some(Cmd::Report(args)) => report_cmd(args),
+        Some(Cmd::Review(args)) => crate::ui::review::session::command(&args),
         Some(Cmd::CheckProfile { profile }) => check_profile(&profile),
     }
 }
@@ -241,6 +242,9 @@ fn run_console(args: RunArgs) -> Result<(), AppError> {
             message: format!("{e}{saved}"),
             status: 1,
         });
+    }
+    if o.review && o.signal.is_none() && console_opts.offscreen.is_none() {
+        crate::ui::review::session::after_console(o.report.log.as_deref())?;
     }
     signal_exit(o.signal)
 }

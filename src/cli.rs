@@ -50,6 +50,8 @@ pub enum Cmd {
     Run(RunArgs),
     /// Compute the report of a logged run.
     Report(ReportArgs),
+    /// Browse logged runs: the list of logs, a run's charts with a cursor, compares.
+    Review(ReviewArgs),
     /// Validate a profile and print the resolved parameters.
     CheckProfile {
         /// The profile file.
@@ -136,6 +138,19 @@ pub struct ReportArgs {
     /// Metrics window T0:T1 (default: the logged profile's).
     #[arg(long, value_name = "T0:T1")]
     pub window: Option<String>,
+}
+
+#[derive(Debug, Args)]
+pub struct ReviewArgs {
+    /// A folder of logs, or one log (default: logs).
+    pub path: Option<PathBuf>,
+    /// Drive the review from a key script (one key name a line, `type=TEXT`, `wait=SECONDS`);
+    /// each key waits for the logs being loaded.
+    #[arg(long, value_name = "FILE")]
+    pub keys: Option<PathBuf>,
+    /// Draw off-screen at W×H and print the last frame; needs --keys.
+    #[arg(long, value_name = "WxH", requires = "keys")]
+    pub offscreen: Option<String>,
 }
 
 /// `10:20` → `[10, 20]`.

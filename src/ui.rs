@@ -9,6 +9,7 @@ pub mod forms;
 pub mod history;
 pub mod keymap;
 pub mod phase;
+pub mod review;
 pub mod script;
 pub mod segment;
 pub mod terminal;

@@ -173,6 +173,12 @@ impl RunData {
         self.finished = Some(finished);
     }
 
+    /// How much of the file is read, %.
+    pub fn percent_loaded(&self) -> u64 {
+        let (read, len) = self.progress;
+        (100 * read).checked_div(len).unwrap_or(0)
+    }
+
     pub fn is_loaded(&self) -> bool {
         self.finished.is_some()
     }

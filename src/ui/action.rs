@@ -25,6 +25,8 @@ pub enum Action {
     ToggleHelp,
     /// Ask to quit (confirmed while in contact; retracts first).
     Quit,
+    /// Quit as `Quit` does, then open the review on this run's log.
+    QuitToReview,
     // In a form or a dialog.
     Input(char),
     Backspace,

@@ -126,6 +126,8 @@ pub struct App {
     pub(crate) log_size_bytes: Option<u64>,
     /// The engine has finished (a signal, or the end of the quit).
     pub(crate) engine_ended: bool,
+    /// The operator quit with L: the review opens after the console.
+    pub(crate) review_after: bool,
 }
 
 impl App {
@@ -152,6 +154,7 @@ impl App {
             lost: 0,
             log_size_bytes: None,
             engine_ended: false,
+            review_after: false,
             cfg,
         }
     }

@@ -59,6 +59,8 @@ pub struct ConsoleOutcome {
     pub script_error: Option<String>,
     /// The UI's own failure (a lost terminal, a panic), after the log was finished.
     pub ui_error: Option<String>,
+    /// The operator quit with L: open the review next.
+    pub review: bool,
 }
 
 type Sink = RunSink<Option<LogWriter>>;
@@ -324,6 +326,7 @@ impl Session {
                 screen: None,
                 script_error: self.script_error,
                 ui_error: None,
+                review: self.app.review_after,
             },
             failure.map(|f| f.to_string()),
         ))

@@ -27,7 +27,7 @@ const fn k(keys: &'static str, short: &'static str, what: &'static str) -> KeyHe
 }
 
 /// Every key of the main screen, in the order of the footer (most urgent first).
-pub const KEYS: [KeyHelp; 16] = [
+pub const KEYS: [KeyHelp; 17] = [
     k("Space", "STOP", "E-stop: hold at once (any screen)"),
     k("s", "start", "start / approach the surface"),
     k("h", "hold", "hold the arm where it is"),
@@ -43,6 +43,7 @@ pub const KEYS: [KeyHelp; 16] = [
     k("z Z", "zoom", "time window shorter / longer"),
     k("?", "help", "this help"),
     k("q", "quit", "quit (asks in contact, retracts first)"),
+    k("L", "review", "quit as q does, then review the logs"),
     k("Esc", "close", "close a form or this help"),
 ];
 
@@ -104,6 +105,7 @@ fn main_key(code: KeyCode) -> Option<Action> {
         'Z' => Action::ZoomOut,
         '?' => Action::ToggleHelp,
         'q' | 'Q' => Action::Quit,
+        'L' => Action::QuitToReview,
         _ => return None,
     })
 }
@@ -157,7 +159,7 @@ mod tests {
     fn the_table_names_every_main_key() {
         // Each single-character key of the main screen appears in the help table.
         let listed: String = KEYS.iter().map(|k| k.keys).collect::<Vec<_>>().join(" ");
-        for c in "shr123+-fgtcmpzZ?q".chars() {
+        for c in "shr123+-fgtcmpzZ?qL".chars() {
             assert!(main_key(KeyCode::Char(c)).is_some(), "{c}");
             assert!(
                 listed.split(' ').any(|w| w == c.to_string()),

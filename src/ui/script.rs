@@ -1,8 +1,8 @@
 //! Scripted driving: a key file (`--keys FILE`) with one step a line, fed through the
 //! same keymap as the keyboard. Steps: a key name (`s`, `space`, `enter`, `esc`, `up`,
-//! `ctrl-c`, any single character), `type=TEXT` (its characters), `wait=SECONDS`, and
-//! `until=PHASE [timeout=SECONDS]` (wait for the badge to show that phase). `#` starts a
-//! comment.
+//! `left`, `pgdn`, `home`, `shift-right`, `ctrl-c`, any single character), `type=TEXT`
+//! (its characters), `wait=SECONDS`, and `until=PHASE [timeout=SECONDS]` (wait for the
+//! badge to show that phase). `#` starts a comment.
 
 use std::time::{Duration, Instant};
 
@@ -31,6 +31,14 @@ pub fn key_named(name: &str) -> Option<KeyEvent> {
         "backspace" => KeyCode::Backspace,
         "up" => KeyCode::Up,
         "down" => KeyCode::Down,
+        "left" => KeyCode::Left,
+        "right" => KeyCode::Right,
+        "pgup" | "pageup" => KeyCode::PageUp,
+        "pgdn" | "pagedown" => KeyCode::PageDown,
+        "home" => KeyCode::Home,
+        "end" => KeyCode::End,
+        "shift-left" => return Some(KeyEvent::new(KeyCode::Left, KeyModifiers::SHIFT)),
+        "shift-right" => return Some(KeyEvent::new(KeyCode::Right, KeyModifiers::SHIFT)),
         "ctrl-c" => return Some(KeyEvent::new(KeyCode::Char('c'), KeyModifiers::CONTROL)),
         _ => {
             let mut chars = name.chars();

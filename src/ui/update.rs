@@ -79,6 +79,10 @@ impl App {
                 }
             }
             Action::Quit => self.ask_quit(),
+            Action::QuitToReview => {
+                self.review_after = true;
+                self.ask_quit();
+            }
             Action::Input(_)
             | Action::Backspace
             | Action::Submit

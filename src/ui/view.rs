@@ -25,7 +25,7 @@ pub mod force_chart;
 mod gain_editor;
 mod help;
 mod metrics_panel;
-mod popup;
+pub mod popup;
 pub mod position_chart;
 mod quit_confirm;
 mod status_bar;

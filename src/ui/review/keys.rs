@@ -1,0 +1,192 @@
+//! The review's keys: one table per screen, which the footer and the help show, and
+//! the mapping from a key press to what it asks for.
+
+use crossterm::event::{KeyCode, KeyEvent, KeyEventKind, KeyModifiers};
+
+use crate::ui::keymap::KeyHelp;
+
+/// What a key asks the review for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Act {
+    Up,
+    Down,
+    /// ← →: a hundredth of the window (run view) or a tenth (compare).
+    Left,
+    Right,
+    /// Shift-← →: one period.
+    FineLeft,
+    FineRight,
+    PageUp,
+    PageDown,
+    Home,
+    End,
+    ZoomIn,
+    ZoomOut,
+    WholeRun,
+    Focus,
+    FocusBack,
+    Enter,
+    Mark,
+    Compare,
+    Sort,
+    Reverse,
+    Help,
+    Back,
+    /// Ctrl-C: leave at once.
+    Quit,
+}
+
+/// Which screen is up, for the keys that differ.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Screen {
+    List,
+    Run,
+    Compare,
+}
+
+const fn k(keys: &'static str, short: &'static str, what: &'static str) -> KeyHelp {
+    KeyHelp { keys, what, short }
+}
+
+pub const LIST_KEYS: [KeyHelp; 8] = [
+    k("↑ ↓", "select", "select a log (PgUp PgDn Home End too)"),
+    k("Enter", "open", "open the selected log"),
+    k(
+        "s",
+        "sort",
+        "sort by the next column (start, profile, duration, MSE, faults)",
+    ),
+    k("r", "reverse", "reverse the order"),
+    k("c Space", "mark", "mark / unmark for compare (two at most)"),
+    k("C", "compare", "compare the two marked runs or segments"),
+    k("?", "help", "this help"),
+    k("q", "quit", "quit"),
+];
+
+pub const RUN_KEYS: [KeyHelp; 11] = [
+    k(
+        "← →",
+        "scrub",
+        "cursor by 1 % of the window (Shift: by one period)",
+    ),
+    k("PgUp PgDn", "page", "cursor and window by one window"),
+    k("Home End", "ends", "cursor to the start / end of the run"),
+    k("+ -", "zoom", "zoom in / out around the cursor"),
+    k("0", "whole", "the whole run"),
+    k("Tab", "focus", "focus chart → events → segments"),
+    k(
+        "↑ ↓ Enter",
+        "jump",
+        "select an event or segment; Enter jumps to it",
+    ),
+    k(
+        "c Space",
+        "mark",
+        "mark the run (or the selected segment) for compare",
+    ),
+    k("C", "compare", "compare the two marks"),
+    k("?", "help", "this help"),
+    k("q Esc", "back", "back to the list"),
+];
+
+pub const COMPARE_KEYS: [KeyHelp; 5] = [
+    k("← →", "pan", "pan by a tenth of the window"),
+    k("+ -", "zoom", "zoom in / out around the middle"),
+    k("0", "whole", "both traces whole"),
+    k("?", "help", "this help"),
+    k("q Esc", "back", "back"),
+];
+
+pub fn table(screen: Screen) -> &'static [KeyHelp] {
+    match screen {
+        Screen::List => &LIST_KEYS,
+        Screen::Run => &RUN_KEYS,
+        Screen::Compare => &COMPARE_KEYS,
+    }
+}
+
+/// The action of a key; `None` for a key that does nothing in review.
+pub fn action(key: KeyEvent) -> Option<Act> {
+    if key.kind == KeyEventKind::Release {
+        return None;
+    }
+    let shift = key.modifiers.contains(KeyModifiers::SHIFT);
+    if key.modifiers.contains(KeyModifiers::CONTROL) {
+        return matches!(key.code, KeyCode::Char('c' | 'C')).then_some(Act::Quit);
+    }
+    Some(match key.code {
+        KeyCode::Up => Act::Up,
+        KeyCode::Down => Act::Down,
+        KeyCode::Left if shift => Act::FineLeft,
+        KeyCode::Right if shift => Act::FineRight,
+        KeyCode::Left => Act::Left,
+        KeyCode::Right => Act::Right,
+        KeyCode::PageUp => Act::PageUp,
+        KeyCode::PageDown => Act::PageDown,
+        KeyCode::Home => Act::Home,
+        KeyCode::End => Act::End,
+        KeyCode::Tab => Act::Focus,
+        KeyCode::BackTab => Act::FocusBack,
+        KeyCode::Enter => Act::Enter,
+        KeyCode::Esc | KeyCode::Backspace => Act::Back,
+        KeyCode::Char(c) => match c {
+            '+' | '=' => Act::ZoomIn,
+            '-' | '_' => Act::ZoomOut,
+            '0' => Act::WholeRun,
+            'c' | ' ' => Act::Mark,
+            'C' => Act::Compare,
+            's' => Act::Sort,
+            'r' => Act::Reverse,
+            '?' => Act::Help,
+            'q' | 'Q' => Act::Back,
+            _ => return None,
+        },
+        _ => return None,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn key(code: KeyCode, m: KeyModifiers) -> Option<Act> {
+        action(KeyEvent::new(code, m))
+    }
+
+    #[test]
+    fn arrows_with_and_without_shift() {
+        assert_eq!(key(KeyCode::Left, KeyModifiers::NONE), Some(Act::Left));
+        assert_eq!(key(KeyCode::Left, KeyModifiers::SHIFT), Some(Act::FineLeft));
+        assert_eq!(key(KeyCode::Right, KeyModifiers::SHIFT), Some(Act::FineRight));
+        assert_eq!(key(KeyCode::Char('c'), KeyModifiers::CONTROL), Some(Act::Quit));
+        assert_eq!(key(KeyCode::Char('c'), KeyModifiers::NONE), Some(Act::Mark));
+        assert_eq!(key(KeyCode::Char('C'), KeyModifiers::SHIFT), Some(Act::Compare));
+        assert_eq!(key(KeyCode::Char('x'), KeyModifiers::NONE), None);
+    }
+
+    #[test]
+    fn every_table_key_does_something() {
+        for screen in [Screen::List, Screen::Run, Screen::Compare] {
+            for h in table(screen) {
+                for word in h.keys.split(' ') {
+                    let code = match word {
+                        "↑" => KeyCode::Up,
+                        "↓" => KeyCode::Down,
+                        "←" => KeyCode::Left,
+                        "→" => KeyCode::Right,
+                        "PgUp" => KeyCode::PageUp,
+                        "PgDn" => KeyCode::PageDown,
+                        "Home" => KeyCode::Home,
+                        "End" => KeyCode::End,
+                        "Enter" => KeyCode::Enter,
+                        "Tab" => KeyCode::Tab,
+                        "Esc" => KeyCode::Esc,
+                        "Space" => KeyCode::Char(' '),
+                        w => KeyCode::Char(w.chars().next().unwrap()),
+                    };
+                    assert!(key(code, KeyModifiers::NONE).is_some(), "{screen:?}: {word}");
+                }
+            }
+        }
+    }
+}

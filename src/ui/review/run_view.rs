@@ -1,0 +1,205 @@
+//! One run: the live view's force and position charts over a window of the run (the
+//! whole of it at first) with a cursor, every signal at the cursor, the events and the
+//! segments.
+//!
+//! ```text
+//!  file │ profile │ backend │ controllers │ duration │ loaded │ window
+//!  recovered: … (a damaged log)
+//! ┌ force ───────────────────┐┌ at the cursor ┐
+//! │            │             ││ t, f_d, f_e … │
+//! ├ position ────────────────┤│               │   wide: the events under it
+//! │            │             ││               │
+//! └──────────────────────────┘└───────────────┘
+//! ┌ segments (narrow: or events, with Tab) ───┐
+//! ```
+
+use ratatui::buffer::Buffer;
+use ratatui::layout::{Constraint, Layout, Rect};
+use ratatui::style::{Color, Modifier, Style};
+use ratatui::text::{Line, Span};
+use ratatui::widgets::{Paragraph, Widget};
+
+use super::cursor;
+use super::events_list::EventsList;
+use super::list_view::duration;
+use super::segments_table::SegmentsTable;
+use super::signals::Signals;
+use super::{Focus, Review, RunView};
+use crate::review::run::RunData;
+use crate::ui::view::fmt;
+use crate::ui::view::force_chart::ForceChart;
+use crate::ui::view::position_chart::PositionChart;
+use crate::ui::view::time_chart::TimeWindow;
+
+/// From this width on the wide layout.
+const WIDE: u16 = 120;
+/// The band drawn before the profile is known.
+const DEFAULT_BAND: f64 = 0.05;
+
+impl Review {
+    fn header(&self, run: &RunData, window: TimeWindow, area: Rect, buf: &mut Buffer) {
+        let entry = self.list.entries.iter().find(|e| e.path == run.path);
+        let meta = run.finished.as_ref().and_then(|f| f.meta.as_ref());
+        let profile = meta
+            .map(|m| m.profile_name.clone())
+            .or_else(|| entry.and_then(|e| e.profile.clone()))
+            .unwrap_or_else(|| "?".into());
+        let backend = meta
+            .map(|m| m.backend.clone())
+            .or_else(|| entry.and_then(|e| e.backend.clone()))
+            .unwrap_or_else(|| "?".into());
+        let controllers = match &run.finished {
+            Some(f) => std::iter::once(f.metrics.controller.to_string())
+                .chain(f.metrics.switches.iter().map(|s| s.to.to_string()))
+                .collect::<Vec<_>>()
+                .join("→"),
+            None => entry.map(|e| e.controllers.join("→")).unwrap_or_default(),
+        };
+        let (t0, t1) = run.span_s();
+        let state = match &run.finished {
+            Some(_) => Span::raw(format!("{} periods", run.cycles.len())),
+            None => {
+                let pct = run.percent_loaded();
+                Span::styled(
+                    format!("loading {pct} % · {} periods", run.cycles.len()),
+                    Style::new().fg(Color::Yellow),
+                )
+            }
+        };
+        let sep = Span::styled(" │ ", Style::new().fg(Color::DarkGray));
+        let mut spans = vec![
+            Span::styled(
+                format!(" {}", run.file_name()),
+                Style::new().add_modifier(Modifier::BOLD),
+            ),
+            sep.clone(),
+            Span::raw(profile),
+            sep.clone(),
+            Span::raw(backend),
+            sep.clone(),
+            Span::raw(controllers),
+            sep.clone(),
+            Span::raw(duration(Some(t1 - t0))),
+            sep.clone(),
+            state,
+        ];
+        spans.push(sep);
+        spans.push(Span::raw(format!(
+            "window {}–{} s",
+            fmt::num(window.t0_s, 1),
+            fmt::num(window.t1_s, 1)
+        )));
+        let mut lines = vec![Line::from(spans)];
+        if let Some(note) = self.run_note(run) {
+            lines.push(Line::styled(format!(" {note}"), Style::new().fg(Color::Yellow)));
+        }
+        Paragraph::new(lines).render(area, buf);
+    }
+
+    /// What the header's second line says: how much of a damaged log was recovered, or
+    /// that the figures use defaults.
+    fn run_note(&self, run: &RunData) -> Option<String> {
+        let f = run.finished.as_ref()?;
+        let parts: Vec<String> = [
+            f.recovered_note.as_ref().map(|n| format!("recovered: {n}")),
+            f.settings.note.clone(),
+        ]
+        .into_iter()
+        .flatten()
+        .collect();
+        (!parts.is_empty()).then(|| parts.join("; "))
+    }
+
+    pub(crate) fn render_run(&self, v: &RunView, area: Rect, buf: &mut Buffer) {
+        let Some(run) = self.runs.get(&v.path) else {
+            Paragraph::new(" the log is not loaded").render(area, buf);
+            return;
+        };
+        let wide = area.width >= WIDE;
+        let header_h = if self.run_note(run).is_some() { 2 } else { 1 };
+        let finished = run.finished.as_ref();
+        let n_segments = finished.map_or(1, |f| f.segments.len().max(1)) as u16;
+        let bottom_h = if wide { (n_segments.min(5) + 4).max(6) } else { 6 };
+        let [header, main, bottom] = Layout::vertical([
+            Constraint::Length(header_h),
+            Constraint::Min(8),
+            Constraint::Length(bottom_h),
+        ])
+        .areas(area);
+        self.header(run, v.scrub.window, header, buf);
+
+        let side_w = if wide { 48 } else { 30 };
+        let [charts, side] =
+            Layout::horizontal([Constraint::Min(20), Constraint::Length(side_w)]).areas(main);
+        self.render_charts(v, run, charts, buf);
+
+        let cursor_cycle = run.cycles.get(v.scrub.cursor);
+        let events = EventsList {
+            events: finished.map(|f| f.events.as_slice()),
+            selected: v.event,
+            focused: v.focus == Focus::Events,
+            cursor: v.scrub.cursor,
+        };
+        let marks = |i: usize| {
+            self.marks
+                .iter()
+                .position(|m| m.path == v.path && m.segment == Some(i))
+                .map(|k| if k == 0 { 'A' } else { 'B' })
+        };
+        let segments = SegmentsTable {
+            segments: finished.map(|f| f.segments.as_slice()),
+            selected: v.segment,
+            focused: v.focus == Focus::Segments,
+            marks: &marks,
+            wide,
+        };
+        if wide {
+            let [signals, ev] = Layout::vertical([Constraint::Length(25), Constraint::Min(3)]).areas(side);
+            Signals {
+                cycle: cursor_cycle,
+                wide: true,
+            }
+            .render(signals, buf);
+            events.render(ev, buf);
+            segments.render(bottom, buf);
+        } else {
+            Signals {
+                cycle: cursor_cycle,
+                wide: false,
+            }
+            .render(side, buf);
+            if v.focus == Focus::Events {
+                events.render(bottom, buf);
+            } else {
+                segments.render(bottom, buf);
+            }
+        }
+    }
+
+    fn render_charts(&self, v: &RunView, run: &RunData, area: Rect, buf: &mut Buffer) {
+        let [force, position] =
+            Layout::vertical([Constraint::Percentage(55), Constraint::Percentage(45)]).areas(area);
+        let w = v.scrub.window;
+        // Braille: two columns of dots a cell.
+        let columns = usize::from(area.width) * 2;
+        let cycles = run.overview.samples(&run.cycles, w.t0_s, w.t1_s, columns);
+        let loading = (!run.is_loaded()).then_some("loading…");
+        ForceChart {
+            cycles,
+            window: w,
+            band_frac: run.settings().map_or(DEFAULT_BAND, |s| s.band_frac),
+            note: loading,
+        }
+        .render(force, buf);
+        PositionChart {
+            cycles,
+            window: w,
+            note: loading,
+        }
+        .render(position, buf);
+        if let Some(t) = v.scrub.cursor_t_s(&run.cycles) {
+            cursor::draw(buf, force, w, t);
+            cursor::draw(buf, position, w, t);
+        }
+    }
+}

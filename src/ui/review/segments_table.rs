@@ -1,0 +1,117 @@
+//! The run cut at its controller switches, one row per segment with its own figures;
+//! Enter shows a segment, `c` marks it for a compare (A, B in the first column).
+
+use ratatui::buffer::Buffer;
+use ratatui::layout::Rect;
+use ratatui::style::{Color, Modifier, Style};
+use ratatui::text::Line;
+use ratatui::widgets::{Paragraph, Widget};
+
+use super::events_list::{frame, scroll};
+use crate::review::segments::Segment;
+use crate::ui::view::fmt;
+
+pub struct SegmentsTable<'a> {
+    /// `None` while the log loads.
+    pub segments: Option<&'a [Segment]>,
+    pub selected: usize,
+    pub focused: bool,
+    /// The compare letter of each segment, if marked.
+    pub marks: &'a dyn Fn(usize) -> Option<char>,
+    pub wide: bool,
+}
+
+fn sci(v: Option<f64>) -> String {
+    v.map_or_else(|| "—".into(), |x| format!("{x:.2e}"))
+}
+
+impl Widget for SegmentsTable<'_> {
+    fn render(self, area: Rect, buf: &mut Buffer) {
+        let Some(segments) = self.segments else {
+            Paragraph::new("loading…")
+                .block(frame(" segments ", self.focused))
+                .render(area, buf);
+            return;
+        };
+        let title = " segments: steady window = second half of the settled time ";
+        let title = if self.wide {
+            title
+        } else {
+            " segments (steady: 2nd half settled) "
+        };
+        let gray = Style::new().fg(Color::Gray);
+        let header = if self.wide {
+            format!(
+                "  {:>2}  {:<6} {:>9} {:>9} {:>11} {:>9} {:>12}  {:<15} {:>10} {:>11}",
+                "#",
+                "ctrl",
+                "from s",
+                "to s",
+                "contact s",
+                "settle s",
+                "overshoot N",
+                "steady window s",
+                "MSE N²",
+                "max|e_f| N"
+            )
+        } else {
+            format!(
+                "  {:>2} {:<4} {:>7} {:>7} {:>7} {:>6} {:>7} {:>8} {:>6}",
+                "#", "ctrl", "from s", "to s", "contact", "settle", "over N", "MSE N²", "max|e|"
+            )
+        };
+        let rows = usize::from(area.height.saturating_sub(3));
+        let mut lines = vec![Line::styled(header, gray)];
+        for (i, g) in segments
+            .iter()
+            .enumerate()
+            .skip(scroll(self.selected, rows))
+            .take(rows)
+        {
+            let mark = (self.marks)(i).unwrap_or(' ');
+            let text = if self.wide {
+                let steady = g
+                    .steady_s
+                    .map_or_else(|| "never settled".into(), |[a, b]| format!("{a:.2}–{b:.2}"));
+                format!(
+                    "{mark} {:>2}  {:<6} {:>9} {:>9} {:>11} {:>9} {:>12}  {:<15} {:>10} {:>11}",
+                    i + 1,
+                    g.controller.name(),
+                    fmt::num(g.t0_s, 3),
+                    fmt::num(g.t1_s, 3),
+                    fmt::opt(g.t_contact_s, 3),
+                    fmt::opt(g.t_settle_s, 3),
+                    fmt::num(g.overshoot_n, 4),
+                    steady,
+                    sci(g.mse_n2),
+                    fmt::opt(g.max_abs_error_n, 4),
+                )
+            } else {
+                format!(
+                    "{mark} {:>2} {:<4} {:>7} {:>7} {:>7} {:>6} {:>7} {:>8} {:>6}",
+                    i + 1,
+                    g.controller.name(),
+                    fmt::num(g.t0_s, 2),
+                    fmt::num(g.t1_s, 2),
+                    fmt::opt(g.t_contact_s, 3),
+                    fmt::opt(g.t_settle_s, 2),
+                    fmt::num(g.overshoot_n, 3),
+                    sci(g.mse_n2),
+                    fmt::opt(g.max_abs_error_n, 3),
+                )
+            };
+            let style = if self.focused && i == self.selected {
+                Style::new().add_modifier(Modifier::REVERSED)
+            } else {
+                Style::new()
+            };
+            lines.push(Line::styled(text, style));
+        }
+        if segments.is_empty() {
+            lines.push(Line::from("no periods"));
+        }
+        Paragraph::new(lines)
+            .block(frame(title, self.focused))
+            .render(area, buf);
+    }
+}

@@ -1,0 +1,220 @@
+//! `saac review`: the review on the terminal (or off-screen for a key script), until
+//! the operator quits. Loads run on their own threads; the loop takes in what they have
+//! read, draws at most about 30 times a second while a log loads and otherwise only when
+//! a key changed something, and restores the terminal on every way out.
+
+use std::io;
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+use crossterm::event::{self, Event as TermEvent};
+use ratatui::backend::{Backend, TestBackend};
+use ratatui::Terminal;
+
+use super::Review;
+use crate::review::catalog::{self, Status};
+use crate::ui::console::screen_text;
+use crate::ui::script::{Poll, Runner, Step};
+use crate::ui::terminal;
+
+/// About 30 frames a second while something loads.
+const FRAME: Duration = Duration::from_millis(33);
+
+pub struct ReviewOptions {
+    /// A key script (already parsed): each key waits for the loads before it.
+    pub script: Option<Vec<Step>>,
+    /// Draw off-screen at this size and return the last frame.
+    pub offscreen: Option<(u16, u16)>,
+}
+
+/// The review for a folder or a file; a file that cannot be opened at all (not there,
+/// empty, not MCAP, not a saac log) is one line, and no screen.
+pub fn open(path: &Path) -> Result<Review, String> {
+    let meta = std::fs::metadata(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    if meta.is_dir() {
+        return Review::open_dir(path).map_err(|e| format!("{}: {e}", path.display()));
+    }
+    if let Status::Unreadable(why) = catalog::entry(path).status {
+        return Err(format!("{}: {why}", path.display()));
+    }
+    Review::open_file(path).map_err(|e| format!("{}: {e}", path.display()))
+}
+
+/// Runs the review until it quits. Returns the last frame of an off-screen run.
+pub fn run(mut review: Review, opts: &ReviewOptions) -> Result<Option<String>, String> {
+    let mut script = opts.script.clone().map(Runner::new);
+    match opts.offscreen {
+        Some((w, h)) => {
+            let mut t =
+                Terminal::new(TestBackend::new(w, h)).map_err(|e| format!("off-screen terminal: {e}"))?;
+            let outcome = drive(&mut review, &mut t, false, &mut script);
+            outcome.map(|()| Some(screen_text(t.backend())))
+        }
+        None => {
+            terminal::install_panic_hook();
+            let mut t = terminal::enter().map_err(|e| format!("cannot set up the terminal: {e}"))?;
+            let outcome = drive(&mut review, &mut t, true, &mut script);
+            terminal::restore();
+            outcome.map(|()| None)
+        }
+    }
+}
+
+/// The loop, caught: a panic in it is a message, after the terminal is restored.
+fn drive<B: Backend>(
+    review: &mut Review,
+    t: &mut Terminal<B>,
+    input: bool,
+    script: &mut Option<Runner>,
+) -> Result<(), String> {
+    match std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| ui_loop(review, t, input, script))) {
+        Ok(r) => r,
+        Err(p) => Err(format!(
+            "the review panicked: {}",
+            p.downcast_ref::<&str>()
+                .map(|s| s.to_string())
+                .or_else(|| p.downcast_ref::<String>().cloned())
+                .unwrap_or_default()
+        )),
+    }
+}
+
+fn ui_loop<B: Backend>(
+    review: &mut Review,
+    t: &mut Terminal<B>,
+    input: bool,
+    script: &mut Option<Runner>,
+) -> Result<(), String> {
+    let term = |e: io::Error| format!("terminal: {e}");
+    let mut dirty = true;
+    let mut next_frame = Instant::now();
+    loop {
+        let loading = review.is_loading();
+        review.tick();
+        let now = Instant::now();
+        if dirty || (loading && now >= next_frame) {
+            t.draw(|f| f.render_widget(&*review, f.area())).map_err(term)?;
+            dirty = false;
+            next_frame = now + FRAME;
+        }
+        // A signal (SIGHUP of a closed terminal when the console installed the handlers).
+        if review.wants_quit() || crate::engine::signals::requested().is_some() {
+            return Ok(());
+        }
+        if input {
+            let wait = if loading {
+                FRAME
+            } else {
+                Duration::from_millis(250)
+            };
+            let wait = if script.is_some() {
+                Duration::from_millis(10)
+            } else {
+                wait
+            };
+            if event::poll(wait).map_err(term)? {
+                // Everything queued, then one frame: a held key does not pile up frames.
+                loop {
+                    match event::read().map_err(term)? {
+                        TermEvent::Key(k) => review.press(k),
+                        TermEvent::Resize(..) => {}
+                        _ => {}
+                    }
+                    dirty = true;
+                    if !event::poll(Duration::ZERO).map_err(term)? {
+                        break;
+                    }
+                }
+            }
+        }
+        let Some(runner) = script.as_mut() else {
+            if !input {
+                // Off-screen without a script: nothing more can happen.
+                return Ok(());
+            }
+            continue;
+        };
+        // A script's keys act on whole logs, the same on every machine.
+        if review.is_loading() {
+            if input {
+                continue;
+            }
+            review.wait_loaded();
+            dirty = true;
+        }
+        match runner.poll(Instant::now(), None) {
+            Poll::Press(k) => {
+                review.press(k);
+                dirty = true;
+            }
+            Poll::Pending => std::thread::sleep(Duration::from_millis(5)),
+            Poll::Done => {
+                *script = None;
+                if !input {
+                    t.draw(|f| f.render_widget(&*review, f.area())).map_err(term)?;
+                    return Ok(());
+                }
+            }
+            Poll::TimedOut(msg) => return Err(msg),
+        }
+    }
+}
+
+/// `saac review [PATH] [--keys FILE --offscreen WxH]`.
+pub fn command(args: &crate::cli::ReviewArgs) -> Result<(), crate::app::AppError> {
+    use crate::app::AppError;
+    use std::io::IsTerminal;
+    let usage = |message: String| AppError { message, status: 2 };
+    let failed = |message: String| AppError { message, status: 1 };
+    let offscreen = args
+        .offscreen
+        .as_deref()
+        .map(crate::cli::parse_size)
+        .transpose()
+        .map_err(usage)?;
+    let script = match &args.keys {
+        None => None,
+        Some(path) => {
+            let text = std::fs::read_to_string(path)
+                .map_err(|e| usage(format!("--keys {}: {e}", path.display())))?;
+            let steps = crate::ui::script::parse(&text)
+                .map_err(|e| usage(format!("--keys {}: {e}", path.display())))?;
+            if steps.iter().any(|s| matches!(s, Step::Until { .. })) {
+                return Err(usage(format!(
+                    "--keys {}: until= waits for a phase of a live run; the review has none",
+                    path.display()
+                )));
+            }
+            Some(steps)
+        }
+    };
+    if offscreen.is_none() && !std::io::stdout().is_terminal() {
+        return Err(usage(
+            "the review needs a terminal (or --keys FILE --offscreen 80x24 for a scripted one); \
+             `saac report LOG` prints a log's report without one"
+                .into(),
+        ));
+    }
+    let path = args.path.clone().unwrap_or_else(|| PathBuf::from("logs"));
+    let review = open(&path).map_err(failed)?;
+    let opts = ReviewOptions { script, offscreen };
+    let screen = run(review, &opts).map_err(failed)?;
+    if let Some(s) = screen {
+        use std::io::Write;
+        let _ = std::io::stdout().lock().write_all(s.as_bytes());
+    }
+    Ok(())
+}
+
+/// After a console run the operator left with L: the review, on that run's log (or the
+/// logs folder without one).
+pub fn after_console(log: Option<&str>) -> Result<(), crate::app::AppError> {
+    let failed = |message: String| crate::app::AppError { message, status: 1 };
+    let path = PathBuf::from(log.unwrap_or("logs"));
+    let review = open(&path).map_err(failed)?;
+    let opts = ReviewOptions {
+        script: None,
+        offscreen: None,
+    };
+    run(review, &opts).map(|_| ()).map_err(failed)
+}

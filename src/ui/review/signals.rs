@@ -1,0 +1,166 @@
+//! Every signal of the period under the cursor: one a line with its unit on a wide
+//! screen, two a line on a narrow one (the units are then in the title).
+
+use ratatui::buffer::Buffer;
+use ratatui::layout::Rect;
+use ratatui::style::{Color, Style};
+use ratatui::text::{Line, Span};
+use ratatui::widgets::{Block, Paragraph, Widget};
+
+use crate::cycle::{Cycle, Faults};
+use crate::ui::view::fmt;
+
+pub struct Signals<'a> {
+    pub cycle: Option<&'a Cycle>,
+    /// One signal a line, with units.
+    pub wide: bool,
+}
+
+fn faults(f: Faults) -> String {
+    if f.is_empty() {
+        "none".into()
+    } else {
+        f.names().collect::<Vec<_>>().join(",")
+    }
+}
+
+/// (name, value, unit) of every field of the cycle, in the order of the log schema.
+fn rows(c: &Cycle) -> Vec<(&'static str, String, &'static str)> {
+    let mm = |v: f64| fmt::num(v * 1e3, 3);
+    vec![
+        ("t", fmt::num(c.t_s, 3), "s"),
+        ("n", c.n.to_string(), ""),
+        ("f_d", fmt::num(c.f_d_n, 3), "N"),
+        ("f_e", fmt::num(c.f_e_n, 3), "N"),
+        ("f̂_e", fmt::num(c.f_hat_n, 3), "N"),
+        ("e_f", fmt::num(c.e_f_n, 3), "N"),
+        ("ė_f", fmt::num(c.de_f_n_per_s, 2), "N/s"),
+        ("x", mm(c.x_m), "mm"),
+        ("x_c", mm(c.x_c_m), "mm"),
+        ("x_d", mm(c.x_d_m), "mm"),
+        ("e", mm(c.e_m), "mm"),
+        ("ė", fmt::num(c.de_m_per_s * 1e3, 2), "mm/s"),
+        ("k̂_e", fmt::num(c.k_hat_n_per_m, 1), "N/m"),
+        ("x̂_e", mm(c.x_hat_m), "mm"),
+        ("ε", fmt::num(c.eps_n, 3), "N"),
+        ("phase", c.phase.name().into(), ""),
+        ("mode", c.mode.name().into(), ""),
+        ("ctrl", c.controller.name().into(), ""),
+        ("faults", faults(c.faults), ""),
+        ("limit", faults(c.limited), ""),
+        ("late", fmt::micros(c.period_error_us), ""),
+        ("cpu", fmt::micros(c.compute_us), ""),
+        ("drop", format!("{}/{}", c.dropped, c.viewer_dropped), ""),
+    ]
+}
+
+/// Two signals a line on a narrow screen; the faults have a line of their own.
+const NARROW: [(&str, Option<&str>); 12] = [
+    ("t", Some("n")),
+    ("f_d", Some("f_e")),
+    ("f̂_e", Some("e_f")),
+    ("ė_f", Some("ε")),
+    ("x", Some("x_c")),
+    ("x_d", Some("x̂_e")),
+    ("e", Some("ė")),
+    ("k̂_e", Some("ctrl")),
+    ("phase", Some("mode")),
+    ("late", Some("cpu")),
+    ("faults", None),
+    ("limit", Some("drop")),
+];
+
+/// `s` padded to `w` columns as drawn (a combining accent takes none).
+fn pad(s: &str, w: usize) -> String {
+    let width = Span::raw(s).width();
+    format!("{s}{}", " ".repeat(w.saturating_sub(width)))
+}
+
+impl Widget for Signals<'_> {
+    fn render(self, area: Rect, buf: &mut Buffer) {
+        let title = match (self.cycle, self.wide) {
+            (Some(c), true) => format!(" at the cursor, {} s ", fmt::num(c.t_s, 3)),
+            (Some(_), false) => " cursor (N, mm, s) ".into(),
+            (None, _) => " at the cursor ".into(),
+        };
+        let block = Block::bordered().title(title);
+        let Some(c) = self.cycle else {
+            Paragraph::new("no periods").block(block).render(area, buf);
+            return;
+        };
+        let name = Style::new().fg(Color::Gray);
+        let rows = rows(c);
+        let lines: Vec<Line> = if self.wide {
+            rows.iter()
+                .map(|(n, v, u)| {
+                    Line::from(vec![
+                        Span::styled(pad(n, 7), name),
+                        Span::raw(format!("{v:>12} ")),
+                        Span::styled(*u, name),
+                    ])
+                })
+                .collect()
+        } else {
+            let inner = usize::from(area.width.saturating_sub(2));
+            let half = inner / 2;
+            let value = |n: &str| rows.iter().find(|r| r.0 == n).map_or("", |r| r.1.as_str());
+            NARROW
+                .iter()
+                .map(|(a, b)| {
+                    let mut spans = Vec::new();
+                    // A lone signal (the fault names) has the whole line.
+                    let cell = if b.is_some() { half } else { inner };
+                    for n in std::iter::once(*a).chain(*b) {
+                        let vw = cell.saturating_sub(6);
+                        spans.push(Span::styled(pad(n, 5), name));
+                        spans.push(Span::raw(format!("{:>vw$} ", truncate(value(n), vw))));
+                    }
+                    Line::from(spans)
+                })
+                .collect()
+        };
+        Paragraph::new(lines).block(block).render(area, buf);
+    }
+}
+
+/// At most `w` characters, with `…` when cut.
+fn truncate(s: &str, w: usize) -> String {
+    if s.chars().count() <= w {
+        s.to_string()
+    } else {
+        let mut t: String = s.chars().take(w.saturating_sub(1)).collect();
+        t.push('…');
+        t
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_field_has_a_row() {
+        // 24 fields in the log schema: t_s .. viewer_dropped; dropped and viewer_dropped
+        // share a row, so 23 rows.
+        assert_eq!(rows(&Cycle::default()).len(), 23);
+        assert_eq!(crate::review::export::CSV_COLUMNS.len(), 24);
+        let c = Cycle {
+            x_m: -0.0123456,
+            f_e_n: f64::NAN,
+            ..Cycle::default()
+        };
+        let r = rows(&c);
+        assert_eq!(r[7], ("x", "-12.346".to_string(), "mm"));
+        assert_eq!(r[3].1, "—");
+        assert_eq!(truncate("force_limit,bad", 6), "force…");
+        // The narrow layout names every row once.
+        let mut named: Vec<&str> = NARROW
+            .iter()
+            .flat_map(|(a, b)| std::iter::once(*a).chain(*b))
+            .collect();
+        named.sort_unstable();
+        let mut all: Vec<&str> = r.iter().map(|x| x.0).collect();
+        all.sort_unstable();
+        assert_eq!(named, all);
+    }
+}
