@@ -14,7 +14,7 @@ fn next_span(span_s: f64, zoom_in: bool) -> f64 {
     if zoom_in {
         spans
             .filter(|s| *s < span_s * (1.0 - 1e-9))
-            .last()
+            .next_back()
             .unwrap_or(span_s)
     } else {
         spans
