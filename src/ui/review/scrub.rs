@@ -10,17 +10,11 @@ const MIN_SPAN_PERIODS: f64 = 50.0;
 const STEP_FRACTION: f64 = 0.01;
 /// `+` and `-` step the window through round spans: 1, 2, 5 × 10ᵏ s.
 fn next_span(span_s: f64, zoom_in: bool) -> f64 {
-    let spans = (-2..=7).flat_map(|k| [1.0, 2.0, 5.0].map(|m| m * 10f64.powi(k)));
+    let mut spans = (-2..=7).flat_map(|k| [1.0, 2.0, 5.0].map(|m| m * 10f64.powi(k)));
     if zoom_in {
-        spans
-            .filter(|s| *s < span_s * (1.0 - 1e-9))
-            .next_back()
-            .unwrap_or(span_s)
+        spans.rfind(|s| *s < span_s * (1.0 - 1e-9)).unwrap_or(span_s)
     } else {
-        spans
-            .into_iter()
-            .find(|s| *s > span_s * (1.0 + 1e-9))
-            .unwrap_or(span_s)
+        spans.find(|s| *s > span_s * (1.0 + 1e-9)).unwrap_or(span_s)
     }
 }
 
