@@ -14,31 +14,33 @@ const LEVELS: usize = 4;
 /// A window is drawn from the finest level with at most this many samples per column.
 const SAMPLES_PER_COLUMN: usize = 64;
 
-/// Accessors of every `f64` signal of a cycle except its time.
-type Field = fn(&mut Cycle) -> &mut f64;
-const FIELDS: [Field; 15] = [
-    |c| &mut c.f_d_n,
-    |c| &mut c.f_e_n,
-    |c| &mut c.f_hat_n,
-    |c| &mut c.e_f_n,
-    |c| &mut c.de_f_n_per_s,
-    |c| &mut c.x_m,
-    |c| &mut c.x_c_m,
-    |c| &mut c.x_d_m,
-    |c| &mut c.e_m,
-    |c| &mut c.de_m_per_s,
-    |c| &mut c.k_hat_n_per_m,
-    |c| &mut c.x_hat_m,
-    |c| &mut c.eps_n,
-    |c| &mut c.period_error_us,
-    |c| &mut c.compute_us,
-];
+/// Applies `$op` to every `f64` signal of a cycle but its time (written out, so that
+/// the fold compiles to straight code: it runs over every period of an hour-long log).
+macro_rules! each_signal {
+    ($op:ident) => {
+        $op!(
+            f_d_n,
+            f_e_n,
+            f_hat_n,
+            e_f_n,
+            de_f_n_per_s,
+            x_m,
+            x_c_m,
+            x_d_m,
+            e_m,
+            de_m_per_s,
+            k_hat_n_per_m,
+            x_hat_m,
+            eps_n,
+            period_error_us,
+            compute_us
+        )
+    };
+}
 
 /// Min of the finite values (NaN when there are none).
 fn fold_min(acc: f64, v: f64) -> f64 {
-    if !v.is_finite() {
-        acc
-    } else if acc.is_nan() || v < acc {
+    if v.is_finite() && (acc.is_nan() || v < acc) {
         v
     } else {
         acc
@@ -46,9 +48,7 @@ fn fold_min(acc: f64, v: f64) -> f64 {
 }
 
 fn fold_max(acc: f64, v: f64) -> f64 {
-    if !v.is_finite() {
-        acc
-    } else if acc.is_nan() || v > acc {
+    if v.is_finite() && (acc.is_nan() || v > acc) {
         v
     } else {
         acc
@@ -58,55 +58,71 @@ fn fold_max(acc: f64, v: f64) -> f64 {
 /// `c` with every signal NaN: the neutral start of a fold (its time is kept).
 fn blank(c: &Cycle) -> Cycle {
     let mut b = *c;
-    for f in FIELDS {
-        *f(&mut b) = f64::NAN;
+    macro_rules! nan {
+        ($($f:ident),*) => { $( b.$f = f64::NAN; )* };
     }
+    each_signal!(nan);
     b
+}
+
+/// Folds a bucket's extremes `(src_lo, src_hi)` (for a raw period, the period twice) into
+/// `(lo, hi)`. The min keeps the bucket's first time, the max takes the last time and the
+/// newest state: time order holds within and across buckets.
+fn fold(lo: &mut Cycle, hi: &mut Cycle, src_lo: &Cycle, src_hi: &Cycle) {
+    macro_rules! minmax {
+        ($($f:ident),*) => { $(
+            lo.$f = fold_min(lo.$f, src_lo.$f);
+            hi.$f = fold_max(hi.$f, src_hi.$f);
+        )* };
+    }
+    each_signal!(minmax);
+    let faults = hi.faults.union(src_lo.faults).union(src_hi.faults);
+    let limited = hi.limited.union(src_lo.limited).union(src_hi.limited);
+    let keep = *hi;
+    *hi = Cycle {
+        faults,
+        limited,
+        ..*src_hi
+    };
+    macro_rules! restore {
+        ($($f:ident),*) => { $( hi.$f = keep.$f; )* };
+    }
+    each_signal!(restore);
 }
 
 #[derive(Debug, Clone)]
 struct Level {
-    periods: usize,
+    /// Buckets of the level below (or periods, for the first) per bucket.
+    per_bucket: usize,
     /// Pairs (min, max) per finished bucket, min first.
     samples: Vec<Cycle>,
-    /// The bucket being filled: (min, max, periods in it).
+    /// The bucket being filled: (min, max, parts in it).
     open: Option<(Cycle, Cycle, usize)>,
 }
 
 impl Level {
-    fn push(&mut self, c: &Cycle) {
-        let (lo, hi, n) = self.open.get_or_insert_with(|| (blank(c), blank(c), 0));
-        let mut src = *c;
-        for f in FIELDS {
-            let v = *f(&mut src);
-            *f(lo) = fold_min(*f(lo), v);
-            *f(hi) = fold_max(*f(hi), v);
-        }
-        // The min keeps the bucket's first time, the max takes its last time and newest
-        // state: time order holds within and across buckets.
-        hi.t_s = c.t_s;
-        hi.n = c.n;
-        hi.phase = c.phase;
-        hi.mode = c.mode;
-        hi.controller = c.controller;
-        hi.faults = hi.faults.union(c.faults);
-        hi.limited = hi.limited.union(c.limited);
-        hi.dropped = c.dropped;
-        hi.viewer_dropped = c.viewer_dropped;
+    /// One part (a period, or a finished bucket of the level below); returns the bucket
+    /// this closes, if it does.
+    fn push(&mut self, src_lo: &Cycle, src_hi: &Cycle) -> Option<(Cycle, Cycle)> {
+        let (lo, hi, n) = self.open.get_or_insert_with(|| (blank(src_lo), blank(src_lo), 0));
+        fold(lo, hi, src_lo, src_hi);
         *n += 1;
-        if *n == self.periods {
-            self.flush();
+        if *n == self.per_bucket {
+            self.flush()
+        } else {
+            None
         }
     }
 
-    fn flush(&mut self) {
-        if let Some((lo, hi, _)) = self.open.take() {
-            self.samples.extend([lo, hi]);
-        }
+    fn flush(&mut self) -> Option<(Cycle, Cycle)> {
+        let (lo, hi, _) = self.open.take()?;
+        self.samples.extend([lo, hi]);
+        Some((lo, hi))
     }
 }
 
-/// The levels of one run, filled as its periods arrive.
+/// The levels of one run, filled as its periods arrive: each level folds the buckets of
+/// the one below, so a period costs one fold however many levels there are.
 #[derive(Debug, Clone)]
 pub struct Overview {
     levels: Vec<Level>,
@@ -120,9 +136,9 @@ impl Default for Overview {
 
 impl Overview {
     pub fn new() -> Self {
-        let levels = (1..=LEVELS)
-            .map(|k| Level {
-                periods: FACTOR.pow(k as u32),
+        let levels = (0..LEVELS)
+            .map(|_| Level {
+                per_bucket: FACTOR,
                 samples: Vec::new(),
                 open: None,
             })
@@ -138,18 +154,33 @@ impl Overview {
         o
     }
 
-    pub fn extend(&mut self, cycles: &[Cycle]) {
-        for c in cycles {
-            for l in &mut self.levels {
-                l.push(c);
-            }
+    /// A closed bucket of level `k` goes up into level `k + 1`.
+    fn carry(&mut self, mut k: usize, mut closed: Option<(Cycle, Cycle)>) {
+        while let Some((lo, hi)) = closed {
+            k += 1;
+            closed = match self.levels.get_mut(k) {
+                Some(l) => l.push(&lo, &hi),
+                None => None,
+            };
         }
     }
 
-    /// The run is complete: its last, partly filled buckets count too.
+    pub fn extend(&mut self, cycles: &[Cycle]) {
+        for c in cycles {
+            let closed = match self.levels.first_mut() {
+                Some(l) => l.push(c, c),
+                None => return,
+            };
+            self.carry(0, closed);
+        }
+    }
+
+    /// The run is complete: its last, partly filled buckets count too (finest first, so
+    /// that each goes up into the next before that one closes).
     pub fn finish(&mut self) {
-        for l in &mut self.levels {
-            l.flush();
+        for k in 0..self.levels.len() {
+            let closed = self.levels[k].flush();
+            self.carry(k, closed);
         }
     }
 
@@ -215,6 +246,37 @@ mod tests {
             t,
             vec![0.0, 15.0 * 0.005, 16.0 * 0.005, 31.0 * 0.005, 0.16, 39.0 * 0.005]
         );
+    }
+
+    #[test]
+    fn coarse_levels_equal_the_extremes_of_their_periods() {
+        // 1000 periods of a wobbly signal with bad samples: level 2 (256 periods a
+        // bucket) against the min and max of each 256 periods, by brute force.
+        let cycles: Vec<Cycle> = (0..1000u64)
+            .map(|n| {
+                let f = if n % 97 == 0 {
+                    f64::NAN
+                } else {
+                    ((n * 37) % 101) as f64 - 50.0
+                };
+                cyc(n, f)
+            })
+            .collect();
+        let o = Overview::of(&cycles);
+        let l = &o.levels[1];
+        assert_eq!(l.samples.len(), 2 * 4, "3 whole buckets and a partial one");
+        for (b, pair) in l.samples.chunks(2).enumerate() {
+            let part = &cycles[b * 256..((b + 1) * 256).min(1000)];
+            let finite = part.iter().map(|c| c.f_e_n).filter(|v| v.is_finite());
+            let lo = finite.clone().fold(f64::INFINITY, f64::min);
+            let hi = finite.fold(f64::NEG_INFINITY, f64::max);
+            assert_eq!((pair[0].f_e_n, pair[1].f_e_n), (lo, hi), "bucket {b}");
+            assert_eq!(
+                (pair[0].t_s, pair[1].t_s),
+                (part[0].t_s, part[part.len() - 1].t_s)
+            );
+            assert_eq!(pair[1].n, part[part.len() - 1].n);
+        }
     }
 
     #[test]

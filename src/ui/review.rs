@@ -171,6 +171,14 @@ impl Review {
         }
     }
 
+    /// Periods of the run view's log read so far (tests, the bench).
+    pub fn loaded_periods(&self) -> usize {
+        match self.stack.last() {
+            Some(View::Run(v)) => self.runs.get(&v.path).map_or(0, |r| r.cycles.len()),
+            _ => 0,
+        }
+    }
+
     /// The run view's window (tests, the bench).
     pub fn window(&self) -> Option<TimeWindow> {
         match self.stack.last() {
