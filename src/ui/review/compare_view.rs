@@ -93,13 +93,20 @@ impl Review {
         let merged: Vec<Cycle> = compare::merged([(ra, &sa), (rb, &sb)], w.t0_s, w.t1_s, columns);
         let of = |tag: u64| move |c: &Cycle| if c.n == tag { c.f_e_n } else { f64::NAN };
         let (fa, fb) = (of(0), of(1));
-        let fd = |c: &Cycle| if c.n == 0 { c.f_d_n } else { f64::NAN };
+        let fd = |tag: u64| move |c: &Cycle| if c.n == tag { c.f_d_n } else { f64::NAN };
+        let (fda, fdb) = (fd(0), fd(1));
         let series = [
             Series {
-                label: "f_d (A)",
+                label: "f_d",
                 color: Color::Green,
-                value: &fd,
+                value: &fda,
                 in_legend: true,
+            },
+            Series {
+                label: "f_d",
+                color: Color::Green,
+                value: &fdb,
+                in_legend: false,
             },
             Series {
                 label: "A f_e",

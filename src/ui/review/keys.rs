@@ -51,16 +51,16 @@ const fn k(keys: &'static str, short: &'static str, what: &'static str) -> KeyHe
 pub const LIST_KEYS: [KeyHelp; 8] = [
     k("↑ ↓", "select", "select a log (PgUp PgDn Home End too)"),
     k("Enter", "open", "open the selected log"),
+    k("c Space", "mark", "mark / unmark for compare (two at most)"),
+    k("C", "compare", "compare the two marked runs or segments"),
     k(
         "s",
         "sort",
         "sort by the next column (start, profile, duration, MSE, faults)",
     ),
     k("r", "reverse", "reverse the order"),
-    k("c Space", "mark", "mark / unmark for compare (two at most)"),
-    k("C", "compare", "compare the two marked runs or segments"),
-    k("?", "help", "this help"),
     k("q", "quit", "quit"),
+    k("?", "help", "this help"),
 ];
 
 pub const RUN_KEYS: [KeyHelp; 11] = [
@@ -69,16 +69,17 @@ pub const RUN_KEYS: [KeyHelp; 11] = [
         "scrub",
         "cursor by 1 % of the window (Shift: by one period)",
     ),
-    k("PgUp PgDn", "page", "cursor and window by one window"),
-    k("Home End", "ends", "cursor to the start / end of the run"),
     k("+ -", "zoom", "zoom in / out around the cursor"),
-    k("0", "whole", "the whole run"),
     k("Tab", "focus", "focus chart → events → segments"),
     k(
         "↑ ↓ Enter",
         "jump",
         "select an event or segment; Enter jumps to it",
     ),
+    k("q Esc", "back", "back to the list"),
+    k("PgUp PgDn", "page", "cursor and window by one window"),
+    k("Home End", "ends", "cursor to the start / end of the run"),
+    k("0", "whole", "the whole run"),
     k(
         "c Space",
         "mark",
@@ -86,7 +87,6 @@ pub const RUN_KEYS: [KeyHelp; 11] = [
     ),
     k("C", "compare", "compare the two marks"),
     k("?", "help", "this help"),
-    k("q Esc", "back", "back to the list"),
 ];
 
 pub const COMPARE_KEYS: [KeyHelp; 5] = [

@@ -88,8 +88,11 @@ impl Review {
         Paragraph::new(Line::from(vec![
             Span::styled(" saac review ", Style::new().add_modifier(Modifier::BOLD)),
             Span::raw(format!(
-                "│ {} │ {} logs │ sorted by {} {arrow}",
-                self.dir.display(),
+                "│ {}/ │ {} logs │ sorted by {} {arrow}",
+                self.dir.file_name().map_or_else(
+                    || self.dir.display().to_string(),
+                    |n| n.to_string_lossy().into_owned()
+                ),
                 l.entries.len(),
                 l.sort.name()
             )),
@@ -139,7 +142,16 @@ impl Review {
                         status_mark(&e.status),
                     ])),
                     Cell::from(start(e, wide)),
-                    Cell::from(e.profile.clone().unwrap_or_else(|| "—".into())),
+                    // A log that says nothing of itself is known by its file name.
+                    match &e.profile {
+                        Some(p) => Cell::from(p.clone()),
+                        None => Cell::from(
+                            e.path
+                                .file_name()
+                                .map_or_else(String::new, |n| n.to_string_lossy().into_owned()),
+                        )
+                        .style(Style::new().fg(Color::DarkGray)),
+                    },
                     Cell::from(e.backend.clone().unwrap_or_else(|| "—".into())),
                     Cell::from(duration(e.duration_s)),
                     Cell::from(e.controllers.join("→")),
@@ -177,6 +189,7 @@ impl Review {
                 .header(Row::new(header).style(Style::new().fg(Color::Gray)))
                 .column_spacing(1)
                 .row_highlight_style(Style::new().add_modifier(Modifier::REVERSED))
+                .highlight_symbol("▸")
                 .block(Block::bordered()),
             table,
             buf,

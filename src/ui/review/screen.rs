@@ -29,11 +29,13 @@ fn footer(screen: Screen, area: Rect, buf: &mut Buffer) {
     let mut used = 0;
     let mut spans = Vec::new();
     for h in keys::table(screen).iter().filter(|h| h.keys != "?") {
-        if used + cost(h.keys, h.short) + reserve > width {
+        // The line has room for the first of a key's alternatives only.
+        let k = h.keys.replace(" Space", "").replace(" Esc", "");
+        if used + cost(&k, h.short) + reserve > width {
             break;
         }
-        used += cost(h.keys, h.short);
-        spans.push(key(h.keys));
+        used += cost(&k, h.short);
+        spans.push(key(&k));
         spans.push(Span::raw(format!(" {} ", h.short)));
     }
     spans.push(key("?"));

@@ -41,19 +41,19 @@ pub fn open(path: &Path) -> Result<Review, String> {
 }
 
 /// Runs the review until it quits. Returns the last frame of an off-screen run.
-pub fn run(mut review: Review, opts: &ReviewOptions) -> Result<Option<String>, String> {
+pub fn run(review: &mut Review, opts: &ReviewOptions) -> Result<Option<String>, String> {
     let mut script = opts.script.clone().map(Runner::new);
     match opts.offscreen {
         Some((w, h)) => {
             let mut t =
                 Terminal::new(TestBackend::new(w, h)).map_err(|e| format!("off-screen terminal: {e}"))?;
-            let outcome = drive(&mut review, &mut t, false, &mut script);
+            let outcome = drive(review, &mut t, false, &mut script);
             outcome.map(|()| Some(screen_text(t.backend())))
         }
         None => {
             terminal::install_panic_hook();
             let mut t = terminal::enter().map_err(|e| format!("cannot set up the terminal: {e}"))?;
-            let outcome = drive(&mut review, &mut t, true, &mut script);
+            let outcome = drive(review, &mut t, true, &mut script);
             terminal::restore();
             outcome.map(|()| None)
         }
@@ -196,9 +196,9 @@ pub fn command(args: &crate::cli::ReviewArgs) -> Result<(), crate::app::AppError
         ));
     }
     let path = args.path.clone().unwrap_or_else(|| PathBuf::from("logs"));
-    let review = open(&path).map_err(failed)?;
+    let mut review = open(&path).map_err(failed)?;
     let opts = ReviewOptions { script, offscreen };
-    let screen = run(review, &opts).map_err(failed)?;
+    let screen = run(&mut review, &opts).map_err(failed)?;
     if let Some(s) = screen {
         use std::io::Write;
         let _ = std::io::stdout().lock().write_all(s.as_bytes());
@@ -211,10 +211,10 @@ pub fn command(args: &crate::cli::ReviewArgs) -> Result<(), crate::app::AppError
 pub fn after_console(log: Option<&str>) -> Result<(), crate::app::AppError> {
     let failed = |message: String| crate::app::AppError { message, status: 1 };
     let path = PathBuf::from(log.unwrap_or("logs"));
-    let review = open(&path).map_err(failed)?;
+    let mut review = open(&path).map_err(failed)?;
     let opts = ReviewOptions {
         script: None,
         offscreen: None,
     };
-    run(review, &opts).map(|_| ()).map_err(failed)
+    run(&mut review, &opts).map(|_| ()).map_err(failed)
 }
