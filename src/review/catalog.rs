@@ -230,7 +230,8 @@ pub fn sort(entries: &mut [Entry], key: SortKey, descending: bool) {
                 (Some(x), Some(y)) => x.total_cmp(&y),
                 (Some(_), None) => return std::cmp::Ordering::Less,
                 (None, Some(_)) => return std::cmp::Ordering::Greater,
-                (None, None) => a.path.cmp(&b.path),
+                // By file name, whichever the direction.
+                (None, None) => return a.path.cmp(&b.path),
             }
         };
         if descending {

@@ -172,11 +172,14 @@ pub fn hand_written_log(path: &Path, version: &str, cycles: &[serde_json::Value]
     let cs = w
         .add_schema(CYCLE_SCHEMA_NAME, SCHEMA_ENCODING, cycle_schema_text().as_bytes())
         .unwrap();
-    let cc = w.add_channel(cs, CYCLE_TOPIC, MESSAGE_ENCODING, &channel_meta).unwrap();
+    let cc = w
+        .add_channel(cs, CYCLE_TOPIC, MESSAGE_ENCODING, &channel_meta)
+        .unwrap();
     let ls = w
         .add_schema(LOG_SCHEMA_NAME, SCHEMA_ENCODING, FOXGLOVE_LOG_SCHEMA.as_bytes())
         .unwrap();
-    w.add_channel(ls, EVENT_TOPIC, MESSAGE_ENCODING, &channel_meta).unwrap();
+    w.add_channel(ls, EVENT_TOPIC, MESSAGE_ENCODING, &channel_meta)
+        .unwrap();
     w.write_metadata(&mcap::records::Metadata {
         name: SAAC_METADATA.into(),
         metadata: record,

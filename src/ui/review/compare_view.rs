@@ -69,7 +69,7 @@ impl Review {
             .map(|(k, _)| *k)
             .collect();
         let how = if unaligned.is_empty() {
-            "t = 0 at each one's contact".to_string()
+            "t = 0 at contact".to_string()
         } else {
             format!(
                 "t = 0 at contact ({} without contact: at its start)",

@@ -29,7 +29,6 @@ use crate::review::run::RunData;
 use crate::ui::view::fmt;
 use crate::ui::view::force_chart::ForceChart;
 use crate::ui::view::position_chart::PositionChart;
-use crate::ui::view::time_chart::TimeWindow;
 
 /// From this width on the wide layout.
 const WIDE: u16 = 120;
@@ -37,7 +36,7 @@ const WIDE: u16 = 120;
 const DEFAULT_BAND: f64 = 0.05;
 
 impl Review {
-    fn header(&self, run: &RunData, window: TimeWindow, area: Rect, buf: &mut Buffer) {
+    fn header(&self, run: &RunData, area: Rect, buf: &mut Buffer) {
         let entry = self.list.entries.iter().find(|e| e.path == run.path);
         let meta = run.finished.as_ref().and_then(|f| f.meta.as_ref());
         let profile = meta
@@ -67,7 +66,7 @@ impl Review {
             }
         };
         let sep = Span::styled(" │ ", Style::new().fg(Color::DarkGray));
-        let mut spans = vec![
+        let spans = vec![
             Span::styled(
                 format!(" {}", run.file_name()),
                 Style::new().add_modifier(Modifier::BOLD),
@@ -80,15 +79,9 @@ impl Review {
             Span::raw(controllers),
             sep.clone(),
             Span::raw(duration(Some(t1 - t0))),
-            sep.clone(),
+            sep,
             state,
         ];
-        spans.push(sep);
-        spans.push(Span::raw(format!(
-            "window {}–{} s",
-            fmt::num(window.t0_s, 1),
-            fmt::num(window.t1_s, 1)
-        )));
         let mut lines = vec![Line::from(spans)];
         if let Some(note) = self.run_note(run) {
             lines.push(Line::styled(format!(" {note}"), Style::new().fg(Color::Yellow)));
@@ -126,7 +119,7 @@ impl Review {
             Constraint::Length(bottom_h),
         ])
         .areas(area);
-        self.header(run, v.scrub.window, header, buf);
+        self.header(run, header, buf);
 
         let side_w = if wide { 48 } else { 30 };
         let [charts, side] =
@@ -183,12 +176,14 @@ impl Review {
         // Braille: two columns of dots a cell.
         let columns = usize::from(area.width) * 2;
         let cycles = run.overview.samples(&run.cycles, w.t0_s, w.t1_s, columns);
+        // The window's span on the force chart; the position chart says when it loads.
+        let span = format!("{}–{} s", fmt::num(w.t0_s, 1), fmt::num(w.t1_s, 1));
         let loading = (!run.is_loaded()).then_some("loading…");
         ForceChart {
             cycles,
             window: w,
             band_frac: run.settings().map_or(DEFAULT_BAND, |s| s.band_frac),
-            note: loading,
+            note: Some(&span),
         }
         .render(force, buf);
         PositionChart {

@@ -151,6 +151,8 @@ fn ui_loop<B: Backend>(
             Poll::Done => {
                 *script = None;
                 if !input {
+                    // The last frame shows what the last key opened, whole.
+                    review.wait_loaded();
                     t.draw(|f| f.render_widget(&*review, f.area())).map_err(term)?;
                     return Ok(());
                 }
