@@ -107,6 +107,12 @@ impl Decoder {
         Ok(())
     }
 
+    /// Some channel was defined (a file cut short that has channels but none of ours
+    /// is another program's: ours defines /saac/cycle first).
+    pub fn saw_channels(&self) -> bool {
+        !self.channels.is_empty()
+    }
+
     pub fn record(&mut self, opcode: u8, body: &[u8]) -> Result<(), Stop> {
         if self.past_data_end {
             return self.summary_record(opcode, body);

@@ -154,6 +154,9 @@ impl Finish<'_> {
                     d.events.len()
                 ));
             }
+            Err(Stop::Damage { .. }) if d.cycle_channel.is_none() && d.saw_channels() => {
+                return Err(self.error(Stop::NotSaac("no /saac/cycle channel".into())))
+            }
             Err(stop) => return Err(self.error(stop)),
         }
         if d.cycle_channel.is_none() {

@@ -136,6 +136,9 @@ fn from_summary(bytes: &[u8], e: &mut Entry) -> Result<bool, String> {
 /// damaged file can make it index out of bounds.
 pub fn entry(path: &Path) -> Entry {
     let file_bytes = std::fs::metadata(path).map_or(0, |m| m.len());
+    if path.is_dir() {
+        return Entry::blank(path, 0, Status::Unreadable("a folder, not a log file".into()));
+    }
     let file = match std::fs::File::open(path) {
         Ok(f) => f,
         Err(err) => return Entry::blank(path, file_bytes, Status::Unreadable(err.to_string())),

@@ -72,6 +72,12 @@ pub fn spawn(path: &Path) -> Loader {
             }
         })
         .map_err(|e| reason(&e))?;
+        if contents.cycles.is_empty() {
+            return Err(contents.recovered_note.map_or_else(
+                || "the log holds no periods".into(),
+                |n| format!("no periods to show: {n}"),
+            ));
+        }
         let finished = Finished::of(&contents);
         Ok((contents.cycles, Box::new(finished)))
     };

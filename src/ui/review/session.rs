@@ -190,6 +190,9 @@ pub fn command(args: &crate::cli::ReviewArgs) -> Result<(), crate::app::AppError
             Some(steps)
         }
     };
+    let path = args.path.clone().unwrap_or_else(|| PathBuf::from("logs"));
+    // The file first: a bad one is one line whether or not there is a terminal.
+    let mut review = open(&path).map_err(failed)?;
     if offscreen.is_none() && !std::io::stdout().is_terminal() {
         return Err(usage(
             "the review needs a terminal (or --keys FILE --offscreen 80x24 for a scripted one); \
@@ -197,8 +200,6 @@ pub fn command(args: &crate::cli::ReviewArgs) -> Result<(), crate::app::AppError
                 .into(),
         ));
     }
-    let path = args.path.clone().unwrap_or_else(|| PathBuf::from("logs"));
-    let mut review = open(&path).map_err(failed)?;
     let opts = ReviewOptions { script, offscreen };
     let screen = run(&mut review, &opts).map_err(failed)?;
     if let Some(s) = screen {
