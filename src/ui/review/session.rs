@@ -221,3 +221,23 @@ pub fn after_console(log: Option<&str>) -> Result<(), crate::app::AppError> {
     };
     run(&mut review, &opts).map(|_| ()).map_err(failed)
 }
+
+#[cfg(test)]
+mod tests {
+    use crate::ui::app::Quit;
+    use crate::ui::{keymap, App, AppConfig};
+    use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
+
+    #[test]
+    fn l_in_the_console_quits_into_the_review() {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("profiles/spring-plate.toml");
+        let (p, _) = crate::profile::load(&path).unwrap();
+        let mut app = App::new(AppConfig::from_profile(&p, "sim", None));
+        let key = KeyEvent::new(KeyCode::Char('L'), KeyModifiers::SHIFT);
+        let a = keymap::action(app.context(), key).unwrap();
+        app.update(a);
+        // Nothing has moved yet: the quit is at once, and the review is asked for.
+        assert!(app.review_after);
+        assert_eq!(app.quit_state(), Quit::Exit);
+    }
+}
