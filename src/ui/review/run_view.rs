@@ -54,7 +54,8 @@ impl Review {
                 .join("→"),
             None => entry.map(|e| e.controllers.join("→")).unwrap_or_default(),
         };
-        let (t0, t1) = run.span_s();
+        // While it loads: the length the summary gives.
+        let (t0, t1) = run.extent_s();
         let state = match &run.finished {
             Some(_) => Span::raw(format!("{} periods", run.cycles.len())),
             None => {

@@ -30,7 +30,13 @@ pub struct ReviewOptions {
 /// The review for a folder or a file; a file that cannot be opened at all (not there,
 /// empty, not MCAP, not a saac log) is one line, and no screen.
 pub fn open(path: &Path) -> Result<Review, String> {
-    let meta = std::fs::metadata(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let meta = std::fs::metadata(path).map_err(|e| {
+        if path == Path::new("logs") && e.kind() == io::ErrorKind::NotFound {
+            "no logs/ folder here: runs write their logs there (or give a folder or a log)".to_string()
+        } else {
+            format!("{}: {e}", path.display())
+        }
+    })?;
     if meta.is_dir() {
         return Review::open_dir(path).map_err(|e| format!("{}: {e}", path.display()));
     }
