@@ -11,6 +11,7 @@ mod input;
 mod key_bytes;
 pub mod keymap;
 pub mod phase;
+pub mod review;
 pub mod script;
 pub mod segment;
 pub mod terminal;

@@ -96,7 +96,10 @@ fn from_summary(bytes: &[u8], e: &mut Entry) -> Result<bool, String> {
         };
         match m.name.as_str() {
             crate::log::meta::SAAC_METADATA => {
-                if let Ok((meta, _)) = RunMeta::from_saac_record(&m.metadata) {
+                if let Ok((meta, version)) = RunMeta::from_saac_record(&m.metadata) {
+                    if let Some(why) = crate::log::schema::version_problem(&version) {
+                        return Err(why);
+                    }
                     e.start_epoch_ns = Some(meta.start_epoch_ns);
                     e.profile = Some(meta.profile_name);
                     e.backend = Some(meta.backend);
@@ -133,6 +136,9 @@ fn from_summary(bytes: &[u8], e: &mut Entry) -> Result<bool, String> {
 /// damaged file can make it index out of bounds.
 pub fn entry(path: &Path) -> Entry {
     let file_bytes = std::fs::metadata(path).map_or(0, |m| m.len());
+    if path.is_dir() {
+        return Entry::blank(path, 0, Status::Unreadable("a folder, not a log file".into()));
+    }
     let file = match std::fs::File::open(path) {
         Ok(f) => f,
         Err(err) => return Entry::blank(path, file_bytes, Status::Unreadable(err.to_string())),
@@ -227,7 +233,8 @@ pub fn sort(entries: &mut [Entry], key: SortKey, descending: bool) {
                 (Some(x), Some(y)) => x.total_cmp(&y),
                 (Some(_), None) => return std::cmp::Ordering::Less,
                 (None, Some(_)) => return std::cmp::Ordering::Greater,
-                (None, None) => a.path.cmp(&b.path),
+                // By file name, whichever the direction.
+                (None, None) => return a.path.cmp(&b.path),
             }
         };
         if descending {
