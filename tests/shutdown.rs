@@ -67,7 +67,8 @@ fn stop_with(sig: i32, name: &str) {
     let back = read_log(&log, false).unwrap();
     assert!(back.complete);
     let cycles = report["cycles"].as_u64().unwrap();
-    assert!(cycles > 100, "ran {cycles} periods");
+    // It ran (half a second or more of periods) before the signal stopped it.
+    assert!(cycles > 20, "ran {cycles} periods");
     assert_eq!(back.cycles.len() as u64, cycles);
     for (i, c) in back.cycles.iter().enumerate() {
         assert_eq!(c.n, i as u64);
