@@ -3,6 +3,7 @@
 
 pub mod app;
 pub mod backend;
+pub mod can;
 pub mod cli;
 pub mod control;
 pub mod cycle;

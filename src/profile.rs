@@ -1,10 +1,12 @@
 //! Profiles: one TOML file holds everything a run needs (gains, limits, phase
 //! thresholds, metrics window, the simulated cell). Unknown keys are errors.
 
+pub mod can;
 pub mod error;
 mod load;
 mod tagged;
 mod validate;
+mod validate_can;
 
 pub use error::ProfileError;
 pub use load::{load, parse};
@@ -37,6 +39,15 @@ pub struct Profile {
     #[serde(default)]
     pub realtime: crate::engine::rt::RtSettings,
     pub sim: SimParams,
+    /// Which cell the loop drives: the simulator (default) or the CAN link.
+    #[serde(default, skip_serializing_if = "can::BackendParams::is_default")]
+    pub backend: can::BackendParams,
+    /// The CAN link; required when `backend.kind = "can"`, and by `saac emulate`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub can: Option<can::CanParams>,
+    /// Bus faults of the cell emulator (`saac emulate`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub emulator: Option<can::EmulatorParams>,
 }
 
 /// When a fault becomes a reaction (see the table in docs/faults.md).

@@ -6,10 +6,10 @@ use super::{
     Environment, Gains, Profile, Servo, SimFaultKind, StiffnessSchedule, MAX_DELAY_PERIODS, MAX_SIM_FAULTS,
 };
 
-type Check = Result<(), Invalid>;
+pub(super) type Check = Result<(), Invalid>;
 
 /// A number as a profile would spell it: `nan`, `inf`, `1e6`, `0.005`.
-struct Num(f64);
+pub(super) struct Num(pub(super) f64);
 
 impl std::fmt::Display for Num {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
@@ -30,7 +30,7 @@ fn pair(r: [f64; 2]) -> String {
     format!("[{}, {}]", Num(r[0]), Num(r[1]))
 }
 
-fn finite(key: &str, v: f64) -> Check {
+pub(super) fn finite(key: &str, v: f64) -> Check {
     if v.is_finite() {
         Ok(())
     } else {
@@ -38,7 +38,7 @@ fn finite(key: &str, v: f64) -> Check {
     }
 }
 
-fn positive(key: &str, v: f64) -> Check {
+pub(super) fn positive(key: &str, v: f64) -> Check {
     finite(key, v)?;
     if v > 0.0 {
         Ok(())
@@ -47,7 +47,7 @@ fn positive(key: &str, v: f64) -> Check {
     }
 }
 
-fn non_negative(key: &str, v: f64) -> Check {
+pub(super) fn non_negative(key: &str, v: f64) -> Check {
     finite(key, v)?;
     if v >= 0.0 {
         Ok(())
@@ -237,7 +237,8 @@ impl Profile {
             ));
         }
 
-        self.validate_sim()
+        self.validate_sim()?;
+        self.validate_can()
     }
 
     fn validate_limits(&self, safe_key: &str) -> Check {

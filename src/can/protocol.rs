@@ -1,0 +1,535 @@
+//! The cell's frames (docs/can.md, profiles/aubo-i5.dbc): encode and decode, pure.
+//! CANopen-style: the console is the master; it sends SYNC and one RPDO per joint, each
+//! joint answers SYNC with a TPDO, the F/T sensor with three. Ids, scaling and byte order
+//! come from the profile's `[can]` table.
+//!
+//! Decoding trusts nothing: an unknown id, a wrong length or an impossible value is an
+//! error, never a guess. Positions and wrench values carry a "no value" marker (the most
+//! negative count), which decodes to `None` / NaN, so a sensor's own fault stays visible.
+
+use super::frame::CanFrame;
+use crate::profile::can::{ByteOrder, CanParams};
+
+pub const JOINTS: usize = 6;
+/// The sensor's TPDOs: (Fx, Fy), (Fz, Tx), (Ty, Tz).
+pub const FT_FRAMES: usize = 3;
+/// SYNC counter range (CiA 301: 1 to 240, then back to 1).
+pub const SYNC_COUNTER_MAX: u8 = 240;
+/// i32 position count that means "no valid position".
+pub const POSITION_INVALID: i32 = i32::MIN;
+/// i24 wrench count that means "no valid value".
+pub const I24_INVALID: i32 = -(1 << 23);
+pub const I24_MAX: i32 = (1 << 23) - 1;
+
+pub const JOINT_RPDO_LEN: usize = 4;
+pub const JOINT_TPDO_LEN: usize = 7;
+pub const FT_TPDO_LEN: usize = 8;
+pub const SYNC_LEN: usize = 1;
+pub const HEARTBEAT_LEN: usize = 1;
+pub const NMT_LEN: usize = 2;
+pub const EMCY_LEN: usize = 8;
+
+/// Bits of a joint's status word.
+pub mod joint_status {
+    /// The drive follows its target.
+    pub const ENABLED: u16 = 1 << 0;
+    /// The drive has a fault (it also sends EMCY).
+    pub const FAULT: u16 = 1 << 3;
+    pub const WARNING: u16 = 1 << 7;
+    /// The drive's own limit acted.
+    pub const LIMIT: u16 = 1 << 11;
+}
+
+/// Bits of the sensor's status byte.
+pub mod ft_status {
+    /// Measuring.
+    pub const OK: u8 = 1 << 0;
+    /// A value was clipped to the i24 range.
+    pub const SATURATED: u8 = 1 << 1;
+    pub const FAULT: u8 = 1 << 3;
+}
+
+/// A node's NMT state, as its heartbeat gives it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum NmtState {
+    BootUp,
+    Stopped,
+    Operational,
+    PreOperational,
+}
+
+impl NmtState {
+    pub fn byte(self) -> u8 {
+        match self {
+            NmtState::BootUp => 0x00,
+            NmtState::Stopped => 0x04,
+            NmtState::Operational => 0x05,
+            NmtState::PreOperational => 0x7F,
+        }
+    }
+
+    pub fn from_byte(b: u8) -> Option<NmtState> {
+        Some(match b {
+            0x00 => NmtState::BootUp,
+            0x04 => NmtState::Stopped,
+            0x05 => NmtState::Operational,
+            0x7F => NmtState::PreOperational,
+            _ => return None,
+        })
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum NmtCommand {
+    Start,
+    Stop,
+    PreOperational,
+    ResetNode,
+    ResetCommunication,
+}
+
+impl NmtCommand {
+    pub fn byte(self) -> u8 {
+        match self {
+            NmtCommand::Start => 0x01,
+            NmtCommand::Stop => 0x02,
+            NmtCommand::PreOperational => 0x80,
+            NmtCommand::ResetNode => 0x81,
+            NmtCommand::ResetCommunication => 0x82,
+        }
+    }
+
+    pub fn from_byte(b: u8) -> Option<NmtCommand> {
+        Some(match b {
+            0x01 => NmtCommand::Start,
+            0x02 => NmtCommand::Stop,
+            0x80 => NmtCommand::PreOperational,
+            0x81 => NmtCommand::ResetNode,
+            0x82 => NmtCommand::ResetCommunication,
+            _ => return None,
+        })
+    }
+}
+
+/// One message of the protocol, in counts (scaling is separate: see `CanMap`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Message {
+    Sync {
+        counter: u8,
+    },
+    /// RPDO: joint `joint` (0–5) to this position.
+    JointTarget {
+        joint: usize,
+        counts: i32,
+    },
+    /// TPDO: joint `joint`'s actual position and status, sampled at the SYNC `counter`.
+    JointActual {
+        joint: usize,
+        counts: i32,
+        status: u16,
+        counter: u8,
+    },
+    /// TPDO `part` (0–2) of the sensor: two i24 values, its status, the SYNC counter.
+    Wrench {
+        part: usize,
+        counts: [i32; 2],
+        status: u8,
+        counter: u8,
+    },
+    Heartbeat {
+        node: u8,
+        state: NmtState,
+    },
+    /// Node 0 addresses every node.
+    Nmt {
+        command: NmtCommand,
+        node: u8,
+    },
+    /// Error code 0 is "error reset / no error".
+    Emcy {
+        node: u8,
+        code: u16,
+        register: u8,
+    },
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+pub enum DecodeError {
+    #[error("unknown CAN id {0:#05x}")]
+    UnknownId(u16),
+    #[error("CAN id {id:#05x}: {got} data bytes, the protocol has {expected}")]
+    Length { id: u16, expected: usize, got: usize },
+    #[error("CAN id {id:#05x}: {what}")]
+    Value { id: u16, what: &'static str },
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+pub enum EncodeError {
+    #[error("no joint {0} (joints are 0 to 5)")]
+    Joint(usize),
+    #[error("no sensor frame {0} (frames are 0 to 2)")]
+    Part(usize),
+    #[error("node {0} is not on this bus")]
+    Node(u8),
+}
+
+/// What an id means, for an O(1) lookup.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Slot {
+    Free,
+    Sync,
+    Nmt,
+    JointRpdo(u8),
+    JointTpdo(u8),
+    FtTpdo(u8),
+    Heartbeat(u8),
+    Emcy(u8),
+}
+
+const ID_SPACE: usize = 0x800;
+
+/// The frame mapping of one profile.
+#[derive(Debug, Clone)]
+pub struct CanMap {
+    joint_nodes: [u8; JOINTS],
+    ft_node: u8,
+    sync_id: u16,
+    nmt_id: u16,
+    rpdo_base: u16,
+    tpdo_base: u16,
+    ft_tpdo_bases: [u16; FT_FRAMES],
+    heartbeat_base: u16,
+    emcy_base: u16,
+    order: ByteOrder,
+    position_rad_per_count: f64,
+    force_n_per_count: f64,
+    torque_nm_per_count: f64,
+    slots: Box<[Slot; ID_SPACE]>,
+}
+
+impl CanMap {
+    /// From a validated `[can]` table (ids distinct and 11-bit). An id that would not fit
+    /// is left out of the lookup, so it can only ever decode as unknown.
+    pub fn new(p: &CanParams) -> CanMap {
+        let mut slots = Box::new([Slot::Free; ID_SPACE]);
+        let mut put = |id: u32, s: Slot| {
+            if let Some(slot) = usize::try_from(id).ok().and_then(|i| slots.get_mut(i)) {
+                *slot = s;
+            }
+        };
+        put(u32::from(p.sync_cob_id), Slot::Sync);
+        put(u32::from(p.nmt_cob_id), Slot::Nmt);
+        for (j, n) in p.joint_nodes.iter().enumerate() {
+            let n32 = u32::from(*n);
+            put(u32::from(p.rpdo_base) + n32, Slot::JointRpdo(j as u8));
+            put(u32::from(p.tpdo_base) + n32, Slot::JointTpdo(j as u8));
+        }
+        for (k, b) in p.ft_tpdo_bases.iter().enumerate() {
+            put(u32::from(*b) + u32::from(p.ft_node), Slot::FtTpdo(k as u8));
+        }
+        for n in p.joint_nodes.iter().chain(std::iter::once(&p.ft_node)) {
+            put(u32::from(p.heartbeat_base) + u32::from(*n), Slot::Heartbeat(*n));
+            put(u32::from(p.emcy_base) + u32::from(*n), Slot::Emcy(*n));
+        }
+        CanMap {
+            joint_nodes: p.joint_nodes,
+            ft_node: p.ft_node,
+            sync_id: p.sync_cob_id,
+            nmt_id: p.nmt_cob_id,
+            rpdo_base: p.rpdo_base,
+            tpdo_base: p.tpdo_base,
+            ft_tpdo_bases: p.ft_tpdo_bases,
+            heartbeat_base: p.heartbeat_base,
+            emcy_base: p.emcy_base,
+            order: p.byte_order,
+            position_rad_per_count: p.position_rad_per_count,
+            force_n_per_count: p.force_n_per_count,
+            torque_nm_per_count: p.torque_nm_per_count,
+            slots,
+        }
+    }
+
+    pub fn joint_nodes(&self) -> [u8; JOINTS] {
+        self.joint_nodes
+    }
+
+    pub fn ft_node(&self) -> u8 {
+        self.ft_node
+    }
+
+    /// Every node: the six joints, then the sensor.
+    pub fn nodes(&self) -> [u8; JOINTS + 1] {
+        let j = self.joint_nodes;
+        [j[0], j[1], j[2], j[3], j[4], j[5], self.ft_node]
+    }
+
+    fn is_node(&self, node: u8) -> bool {
+        self.nodes().contains(&node)
+    }
+
+    pub fn encode(&self, m: &Message) -> Result<CanFrame, EncodeError> {
+        let mut d = [0u8; 8];
+        let (id, len) = match *m {
+            Message::Sync { counter } => {
+                d[0] = counter;
+                (self.sync_id, SYNC_LEN)
+            }
+            Message::JointTarget { joint, counts } => {
+                let node = *self.joint_nodes.get(joint).ok_or(EncodeError::Joint(joint))?;
+                put_i32(self.order, &mut d[0..4], counts);
+                (self.rpdo_base + u16::from(node), JOINT_RPDO_LEN)
+            }
+            Message::JointActual {
+                joint,
+                counts,
+                status,
+                counter,
+            } => {
+                let node = *self.joint_nodes.get(joint).ok_or(EncodeError::Joint(joint))?;
+                put_i32(self.order, &mut d[0..4], counts);
+                put_u16(self.order, &mut d[4..6], status);
+                d[6] = counter;
+                (self.tpdo_base + u16::from(node), JOINT_TPDO_LEN)
+            }
+            Message::Wrench {
+                part,
+                counts,
+                status,
+                counter,
+            } => {
+                let base = *self.ft_tpdo_bases.get(part).ok_or(EncodeError::Part(part))?;
+                put_i24(self.order, &mut d[0..3], counts[0]);
+                put_i24(self.order, &mut d[3..6], counts[1]);
+                d[6] = status;
+                d[7] = counter;
+                (base + u16::from(self.ft_node), FT_TPDO_LEN)
+            }
+            Message::Heartbeat { node, state } => {
+                if !self.is_node(node) {
+                    return Err(EncodeError::Node(node));
+                }
+                d[0] = state.byte();
+                (self.heartbeat_base + u16::from(node), HEARTBEAT_LEN)
+            }
+            Message::Nmt { command, node } => {
+                if node != 0 && !self.is_node(node) {
+                    return Err(EncodeError::Node(node));
+                }
+                d[0] = command.byte();
+                d[1] = node;
+                (self.nmt_id, NMT_LEN)
+            }
+            Message::Emcy { node, code, register } => {
+                if !self.is_node(node) {
+                    return Err(EncodeError::Node(node));
+                }
+                // CiA 301 fixes EMCY as little-endian whatever the PDOs use.
+                d[0..2].copy_from_slice(&code.to_le_bytes());
+                d[2] = register;
+                (self.emcy_base + u16::from(node), EMCY_LEN)
+            }
+        };
+        // Ids were validated 11-bit; a profile that slipped past fails here, not on the bus.
+        CanFrame::new(id, &d[..len]).map_err(|_| EncodeError::Node(0))
+    }
+
+    pub fn decode(&self, f: &CanFrame) -> Result<Message, DecodeError> {
+        let id = f.id();
+        let slot = self.slots.get(usize::from(id)).copied().unwrap_or(Slot::Free);
+        let d = f.data();
+        let want = |expected: usize| {
+            if d.len() == expected {
+                Ok(())
+            } else {
+                Err(DecodeError::Length {
+                    id,
+                    expected,
+                    got: d.len(),
+                })
+            }
+        };
+        match slot {
+            Slot::Free => Err(DecodeError::UnknownId(id)),
+            Slot::Sync => {
+                want(SYNC_LEN)?;
+                if d[0] == 0 || d[0] > SYNC_COUNTER_MAX {
+                    return Err(DecodeError::Value {
+                        id,
+                        what: "SYNC counter outside 1..240",
+                    });
+                }
+                Ok(Message::Sync { counter: d[0] })
+            }
+            Slot::Nmt => {
+                want(NMT_LEN)?;
+                let command = NmtCommand::from_byte(d[0]).ok_or(DecodeError::Value {
+                    id,
+                    what: "unknown NMT command",
+                })?;
+                if d[1] != 0 && !self.is_node(d[1]) {
+                    return Err(DecodeError::Value {
+                        id,
+                        what: "NMT for a node not on this bus",
+                    });
+                }
+                Ok(Message::Nmt { command, node: d[1] })
+            }
+            Slot::JointRpdo(j) => {
+                want(JOINT_RPDO_LEN)?;
+                Ok(Message::JointTarget {
+                    joint: usize::from(j),
+                    counts: get_i32(self.order, &d[0..4]),
+                })
+            }
+            Slot::JointTpdo(j) => {
+                want(JOINT_TPDO_LEN)?;
+                Ok(Message::JointActual {
+                    joint: usize::from(j),
+                    counts: get_i32(self.order, &d[0..4]),
+                    status: get_u16(self.order, &d[4..6]),
+                    counter: d[6],
+                })
+            }
+            Slot::FtTpdo(k) => {
+                want(FT_TPDO_LEN)?;
+                Ok(Message::Wrench {
+                    part: usize::from(k),
+                    counts: [get_i24(self.order, &d[0..3]), get_i24(self.order, &d[3..6])],
+                    status: d[6],
+                    counter: d[7],
+                })
+            }
+            Slot::Heartbeat(node) => {
+                want(HEARTBEAT_LEN)?;
+                let state = NmtState::from_byte(d[0]).ok_or(DecodeError::Value {
+                    id,
+                    what: "unknown NMT state in a heartbeat",
+                })?;
+                Ok(Message::Heartbeat { node, state })
+            }
+            Slot::Emcy(node) => {
+                want(EMCY_LEN)?;
+                Ok(Message::Emcy {
+                    node,
+                    code: u16::from_le_bytes([d[0], d[1]]),
+                    register: d[2],
+                })
+            }
+        }
+    }
+
+    /// Counts for a joint angle; `None` for a non-finite angle or one the i32 cannot carry.
+    pub fn position_counts(&self, rad: f64) -> Option<i32> {
+        let c = (rad / self.position_rad_per_count).round();
+        // Strictly inside, so the invalid marker (i32::MIN) is never produced.
+        (c.is_finite() && c > f64::from(i32::MIN) && c <= f64::from(i32::MAX)).then_some(c as i32)
+    }
+
+    /// The angle of a count; `None` for the "no value" marker.
+    pub fn position_rad(&self, counts: i32) -> Option<f64> {
+        (counts != POSITION_INVALID).then(|| f64::from(counts) * self.position_rad_per_count)
+    }
+
+    /// Counts of a wrench `[Fx, Fy, Fz, Tx, Ty, Tz]` in the order of the three frames, and
+    /// whether any value had to be clipped. NaN becomes the "no value" marker.
+    pub fn wrench_counts(&self, w: [f64; 6]) -> ([i32; 6], bool) {
+        let mut out = [0i32; 6];
+        let mut saturated = false;
+        for (i, v) in w.iter().enumerate() {
+            let scale = if i < 3 {
+                self.force_n_per_count
+            } else {
+                self.torque_nm_per_count
+            };
+            let c = (v / scale).round();
+            out[i] = if c.is_nan() {
+                I24_INVALID
+            } else if c.abs() > f64::from(I24_MAX) {
+                saturated = true;
+                // The cast is exact: the value is ±I24_MAX.
+                (f64::from(I24_MAX) * c.signum()) as i32
+            } else {
+                c as i32
+            };
+        }
+        (out, saturated)
+    }
+
+    /// The wrench of six counts; the "no value" marker becomes NaN.
+    pub fn wrench_from_counts(&self, c: [i32; 6]) -> [f64; 6] {
+        let mut w = [0.0; 6];
+        for i in 0..6 {
+            let scale = if i < 3 {
+                self.force_n_per_count
+            } else {
+                self.torque_nm_per_count
+            };
+            w[i] = if c[i] == I24_INVALID {
+                f64::NAN
+            } else {
+                f64::from(c[i]) * scale
+            };
+        }
+        w
+    }
+}
+
+/// The SYNC counter after `c` (1..=240, then 1 again).
+pub fn next_sync_counter(c: u8) -> u8 {
+    if c >= SYNC_COUNTER_MAX {
+        1
+    } else {
+        c + 1
+    }
+}
+
+fn put_i32(order: ByteOrder, d: &mut [u8], v: i32) {
+    d.copy_from_slice(&match order {
+        ByteOrder::Little => v.to_le_bytes(),
+        ByteOrder::Big => v.to_be_bytes(),
+    });
+}
+
+fn get_i32(order: ByteOrder, d: &[u8]) -> i32 {
+    let b = [d[0], d[1], d[2], d[3]];
+    match order {
+        ByteOrder::Little => i32::from_le_bytes(b),
+        ByteOrder::Big => i32::from_be_bytes(b),
+    }
+}
+
+fn put_u16(order: ByteOrder, d: &mut [u8], v: u16) {
+    d.copy_from_slice(&match order {
+        ByteOrder::Little => v.to_le_bytes(),
+        ByteOrder::Big => v.to_be_bytes(),
+    });
+}
+
+fn get_u16(order: ByteOrder, d: &[u8]) -> u16 {
+    let b = [d[0], d[1]];
+    match order {
+        ByteOrder::Little => u16::from_le_bytes(b),
+        ByteOrder::Big => u16::from_be_bytes(b),
+    }
+}
+
+/// The low 24 bits of `v`, two's complement.
+fn put_i24(order: ByteOrder, d: &mut [u8], v: i32) {
+    let b = v.to_le_bytes();
+    match order {
+        ByteOrder::Little => d.copy_from_slice(&b[0..3]),
+        ByteOrder::Big => d.copy_from_slice(&[b[2], b[1], b[0]]),
+    }
+}
+
+fn get_i24(order: ByteOrder, d: &[u8]) -> i32 {
+    let (lo, mid, hi) = match order {
+        ByteOrder::Little => (d[0], d[1], d[2]),
+        ByteOrder::Big => (d[2], d[1], d[0]),
+    };
+    // Sign-extend from bit 23.
+    (i32::from_le_bytes([lo, mid, hi, 0]) << 8) >> 8
+}
+
+#[cfg(test)]
+mod tests;

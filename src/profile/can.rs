@@ -1,0 +1,383 @@
+//! Profile tables of the CAN link: `[backend]` (which cell), `[can]` (the frame mapping,
+//! the transport, the watchdogs, the arm's work frame and the tool) and `[emulator]` (the
+//! cell emulator's bus faults). All optional: a profile without them runs the simulator.
+
+use serde::{Deserialize, Serialize};
+
+/// Which cell the loop drives.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum BackendKind {
+    /// The built-in simulator (`[sim]`).
+    #[default]
+    Sim,
+    /// The AUBO-i5 cell over CAN (`[can]`).
+    Can,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct BackendParams {
+    #[serde(default)]
+    pub kind: BackendKind,
+}
+
+impl BackendParams {
+    pub fn is_default(&self) -> bool {
+        *self == BackendParams::default()
+    }
+}
+
+/// How the console reaches the bus.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum TransportKind {
+    /// Linux SocketCAN (`can.interface`, e.g. `can0`, `vcan0`).
+    Socketcan,
+    /// A socketcand server over TCP (`can.address`), e.g. in the cabinet or `saac emulate`.
+    #[default]
+    Socketcand,
+    /// An in-process bus to a cell emulator on its own thread (tests, demos).
+    Inproc,
+}
+
+/// Byte order of the multi-byte PDO fields (NMT, heartbeat and EMCY follow CiA 301: little).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum ByteOrder {
+    #[default]
+    Little,
+    Big,
+}
+
+/// The tool on the flange: what the F/T sensor carries and where the tip is.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ToolParams {
+    /// Mass below the sensor's measuring plane (gravity compensation).
+    #[serde(default = "ToolParams::default_mass")]
+    pub mass_kg: f64,
+    /// Its centre of mass in the sensor (= flange) frame.
+    #[serde(default = "ToolParams::default_com")]
+    pub com_m: [f64; 3],
+    /// Tool tip (TCP) in the flange frame; the tool axis is the flange's z.
+    #[serde(default = "ToolParams::default_tcp")]
+    pub tcp_m: [f64; 3],
+}
+
+impl ToolParams {
+    fn default_mass() -> f64 {
+        0.8
+    }
+    fn default_com() -> [f64; 3] {
+        [0.0, 0.0, 0.05]
+    }
+    fn default_tcp() -> [f64; 3] {
+        [0.0, 0.0, 0.12]
+    }
+}
+
+impl Default for ToolParams {
+    fn default() -> Self {
+        ToolParams {
+            mass_kg: Self::default_mass(),
+            com_m: Self::default_com(),
+            tcp_m: Self::default_tcp(),
+        }
+    }
+}
+
+/// `[can]`: the frame mapping (docs/can.md, profiles/aubo-i5.dbc), the transport and the
+/// watchdogs. Every default is the shipped mapping of `profiles/aubo-i5.dbc`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CanParams {
+    #[serde(default)]
+    pub transport: TransportKind,
+    /// SocketCAN interface.
+    #[serde(default = "CanParams::default_interface")]
+    pub interface: String,
+    /// socketcand server `host:port`.
+    #[serde(default = "CanParams::default_address")]
+    pub address: String,
+    /// The bus name socketcand opens (`< open NAME >`).
+    #[serde(default = "CanParams::default_interface")]
+    pub bus: String,
+    #[serde(default)]
+    pub byte_order: ByteOrder,
+    /// CANopen node ids of joints 1–6 (base to wrist).
+    #[serde(default = "CanParams::default_joint_nodes")]
+    pub joint_nodes: [u8; 6],
+    /// Node id of the F/T sensor.
+    #[serde(default = "CanParams::default_ft_node")]
+    pub ft_node: u8,
+    #[serde(default = "CanParams::default_sync")]
+    pub sync_cob_id: u16,
+    /// Joint target RPDO: base + node.
+    #[serde(default = "CanParams::default_rpdo")]
+    pub rpdo_base: u16,
+    /// Joint actual TPDO: base + node.
+    #[serde(default = "CanParams::default_tpdo")]
+    pub tpdo_base: u16,
+    /// The sensor's three TPDOs (Fx Fy, Fz Tx, Ty Tz): base + node each.
+    #[serde(default = "CanParams::default_ft_tpdo")]
+    pub ft_tpdo_bases: [u16; 3],
+    #[serde(default = "CanParams::default_heartbeat")]
+    pub heartbeat_base: u16,
+    #[serde(default = "CanParams::default_emcy")]
+    pub emcy_base: u16,
+    #[serde(default = "CanParams::default_nmt")]
+    pub nmt_cob_id: u16,
+    /// Joint position scaling (i32 counts).
+    #[serde(default = "CanParams::default_position_scale")]
+    pub position_rad_per_count: f64,
+    /// Force scaling (i24 counts).
+    #[serde(default = "CanParams::default_force_scale")]
+    pub force_n_per_count: f64,
+    /// Torque scaling (i24 counts).
+    #[serde(default = "CanParams::default_torque_scale")]
+    pub torque_nm_per_count: f64,
+    /// How long the console waits for this period's TPDOs after SYNC.
+    #[serde(default = "CanParams::default_rx_timeout")]
+    pub rx_timeout_s: f64,
+    /// Consecutive periods a node may miss before `node_missing` (then: hold).
+    #[serde(default = "CanParams::default_missing")]
+    pub missing_periods: u32,
+    /// Time without a heartbeat from a node before `heartbeat` (then: hold).
+    #[serde(default = "CanParams::default_heartbeat_timeout")]
+    pub heartbeat_timeout_s: f64,
+    /// Time the console waits at start for every node to report operational.
+    #[serde(default = "CanParams::default_startup")]
+    pub startup_timeout_s: f64,
+    /// Write every frame, both ways, to the log (`/can/tx`, `/can/rx`).
+    #[serde(default)]
+    pub log_frames: bool,
+    /// Periods of F/T readings averaged at start, in free space, as the wrench's zero
+    /// (0: no tare; the sensor's own zero is trusted).
+    #[serde(default)]
+    pub tare_periods: u32,
+    /// Tool tip position (base frame) at control coordinate x = 0; the tool axis is base z,
+    /// up positive, and the tool points straight down.
+    #[serde(default = "CanParams::default_work_origin")]
+    pub work_origin_m: [f64; 3],
+    /// Joint configuration the inverse kinematics starts from (chooses the arm's branch).
+    #[serde(default = "CanParams::default_q_seed")]
+    pub q_seed_rad: [f64; 6],
+    /// |q| above this is an out-of-range joint reading or target (AUBO: ±175°).
+    #[serde(default = "CanParams::default_joint_limit")]
+    pub joint_limit_rad: f64,
+    /// Feedback that moves a joint faster than this between two periods is implausible.
+    #[serde(default = "CanParams::default_joint_speed")]
+    pub max_joint_speed_rad_per_s: f64,
+    /// The IK refuses a pose whose Jacobian's smallest singular value is below this.
+    #[serde(default = "CanParams::default_min_sv")]
+    pub min_singular_value: f64,
+    #[serde(default)]
+    pub tool: ToolParams,
+}
+
+impl CanParams {
+    fn default_interface() -> String {
+        "can0".into()
+    }
+    fn default_address() -> String {
+        "127.0.0.1:29536".into()
+    }
+    fn default_joint_nodes() -> [u8; 6] {
+        [1, 2, 3, 4, 5, 6]
+    }
+    fn default_ft_node() -> u8 {
+        16
+    }
+    fn default_sync() -> u16 {
+        0x080
+    }
+    fn default_rpdo() -> u16 {
+        0x200
+    }
+    fn default_tpdo() -> u16 {
+        0x180
+    }
+    fn default_ft_tpdo() -> [u16; 3] {
+        [0x180, 0x280, 0x380]
+    }
+    fn default_heartbeat() -> u16 {
+        0x700
+    }
+    fn default_emcy() -> u16 {
+        0x080
+    }
+    fn default_nmt() -> u16 {
+        0x000
+    }
+    fn default_position_scale() -> f64 {
+        1e-7
+    }
+    fn default_force_scale() -> f64 {
+        1e-4
+    }
+    fn default_torque_scale() -> f64 {
+        1e-5
+    }
+    fn default_rx_timeout() -> f64 {
+        0.004
+    }
+    fn default_missing() -> u32 {
+        3
+    }
+    fn default_heartbeat_timeout() -> f64 {
+        0.35
+    }
+    fn default_startup() -> f64 {
+        2.0
+    }
+    fn default_work_origin() -> [f64; 3] {
+        [-0.40, -0.12, 0.35]
+    }
+    fn default_q_seed() -> [f64; 6] {
+        [0.0, -0.3, 1.6, 0.3, std::f64::consts::FRAC_PI_2, 0.0]
+    }
+    fn default_joint_limit() -> f64 {
+        175f64.to_radians()
+    }
+    fn default_joint_speed() -> f64 {
+        3.0
+    }
+    fn default_min_sv() -> f64 {
+        0.02
+    }
+}
+
+impl Default for CanParams {
+    fn default() -> Self {
+        // Through serde, so that the defaults live in one place.
+        toml::from_str("").unwrap_or_else(|_| unreachable_defaults())
+    }
+}
+
+/// Only reached if the defaults above stop deserialising from an empty table, which a
+/// unit test rules out; kept to avoid a panic path.
+fn unreachable_defaults() -> CanParams {
+    CanParams {
+        transport: TransportKind::default(),
+        interface: CanParams::default_interface(),
+        address: CanParams::default_address(),
+        bus: CanParams::default_interface(),
+        byte_order: ByteOrder::default(),
+        joint_nodes: CanParams::default_joint_nodes(),
+        ft_node: CanParams::default_ft_node(),
+        sync_cob_id: CanParams::default_sync(),
+        rpdo_base: CanParams::default_rpdo(),
+        tpdo_base: CanParams::default_tpdo(),
+        ft_tpdo_bases: CanParams::default_ft_tpdo(),
+        heartbeat_base: CanParams::default_heartbeat(),
+        emcy_base: CanParams::default_emcy(),
+        nmt_cob_id: CanParams::default_nmt(),
+        position_rad_per_count: CanParams::default_position_scale(),
+        force_n_per_count: CanParams::default_force_scale(),
+        torque_nm_per_count: CanParams::default_torque_scale(),
+        rx_timeout_s: CanParams::default_rx_timeout(),
+        missing_periods: CanParams::default_missing(),
+        heartbeat_timeout_s: CanParams::default_heartbeat_timeout(),
+        startup_timeout_s: CanParams::default_startup(),
+        log_frames: false,
+        tare_periods: 0,
+        work_origin_m: CanParams::default_work_origin(),
+        q_seed_rad: CanParams::default_q_seed(),
+        joint_limit_rad: CanParams::default_joint_limit(),
+        max_joint_speed_rad_per_s: CanParams::default_joint_speed(),
+        min_singular_value: CanParams::default_min_sv(),
+        tool: ToolParams::default(),
+    }
+}
+
+/// A bus fault the emulator injects (`[[emulator.fault]]`), active while
+/// `at <= n·T < at + duration` with `n` the SYNC count.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BusFault {
+    pub kind: BusFaultKind,
+    /// The node it hits (a joint's or the sensor's id); omitted: joint 1's node.
+    #[serde(default)]
+    pub node: Option<u8>,
+    pub at: f64,
+    pub duration: f64,
+    /// late: delay in s; others: not allowed.
+    #[serde(default)]
+    pub value: Option<f64>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum BusFaultKind {
+    /// The node's TPDOs are lost (its heartbeat still comes).
+    Lost,
+    /// The node's TPDOs come `value` seconds after the SYNC.
+    Late,
+    /// The node sends nothing at all, heartbeat included.
+    Silent,
+    /// The node's TPDOs come one byte short.
+    WrongDlc,
+    /// The node's TPDOs carry random bytes, and a frame with a random id comes too.
+    Garbage,
+}
+
+impl BusFaultKind {
+    pub fn name(self) -> &'static str {
+        match self {
+            BusFaultKind::Lost => "lost",
+            BusFaultKind::Late => "late",
+            BusFaultKind::Silent => "silent",
+            BusFaultKind::WrongDlc => "wrong_dlc",
+            BusFaultKind::Garbage => "garbage",
+        }
+    }
+}
+
+/// `[emulator]`: what `saac emulate` adds to the simulator it runs.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EmulatorParams {
+    /// Heartbeat period of every node.
+    #[serde(default = "EmulatorParams::default_heartbeat")]
+    pub heartbeat_period_s: f64,
+    /// Seed of the garbage bytes.
+    #[serde(default = "EmulatorParams::default_seed")]
+    pub seed: u64,
+    #[serde(default)]
+    pub fault: Vec<BusFault>,
+}
+
+impl EmulatorParams {
+    fn default_heartbeat() -> f64 {
+        0.1
+    }
+    fn default_seed() -> u64 {
+        7
+    }
+}
+
+impl Default for EmulatorParams {
+    fn default() -> Self {
+        EmulatorParams {
+            heartbeat_period_s: Self::default_heartbeat(),
+            seed: Self::default_seed(),
+            fault: Vec::new(),
+        }
+    }
+}
+
+/// Most `[[emulator.fault]]` entries (the emulator's table is fixed-size).
+pub const MAX_BUS_FAULTS: usize = 16;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_come_from_serde() {
+        let p: CanParams = toml::from_str("").unwrap();
+        assert_eq!(p, unreachable_defaults());
+        assert_eq!(CanParams::default(), p);
+    }
+}
