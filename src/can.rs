@@ -3,4 +3,6 @@
 //! them, and a cell emulator to test against (docs/can.md).
 
 pub mod frame;
+pub mod kinematics;
 pub mod protocol;
+pub mod wrench;

@@ -458,16 +458,16 @@ impl CanMap {
     /// The wrench of six counts; the "no value" marker becomes NaN.
     pub fn wrench_from_counts(&self, c: [i32; 6]) -> [f64; 6] {
         let mut w = [0.0; 6];
-        for i in 0..6 {
+        for (i, (out, count)) in w.iter_mut().zip(c).enumerate() {
             let scale = if i < 3 {
                 self.force_n_per_count
             } else {
                 self.torque_nm_per_count
             };
-            w[i] = if c[i] == I24_INVALID {
+            *out = if count == I24_INVALID {
                 f64::NAN
             } else {
-                f64::from(c[i]) * scale
+                f64::from(count) * scale
             };
         }
         w

@@ -235,7 +235,14 @@ impl CanParams {
         [-0.40, -0.12, 0.35]
     }
     fn default_q_seed() -> [f64; 6] {
-        [0.0, -0.3, 1.6, 0.3, std::f64::consts::FRAC_PI_2, 0.0]
+        [
+            -0.0038,
+            1.3732,
+            1.0985,
+            -1.8455,
+            std::f64::consts::FRAC_PI_2,
+            1.567,
+        ]
     }
     fn default_joint_limit() -> f64 {
         175f64.to_radians()
