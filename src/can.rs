@@ -5,4 +5,5 @@
 pub mod frame;
 pub mod kinematics;
 pub mod protocol;
+pub mod transport;
 pub mod wrench;
