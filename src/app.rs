@@ -1,6 +1,6 @@
 //! What each command does; errors come back as one line and an exit status.
 
-use crate::cli::{Cli, Cmd, ControllerArg, PaceArg, ReportArgs, ReportFormat, RunArgs};
+use crate::cli::{Cli, Cmd, ControllerArg, EmulateArgs, PaceArg, ReportArgs, ReportFormat, RunArgs};
 use crate::cycle::ControllerKind;
 use crate::engine::command::{parse_command, parse_switch};
 use crate::engine::{signals, Pace};
@@ -64,6 +64,7 @@ pub fn dispatch(cli: Cli) -> Result<(), AppError> {
         }
         Some(Cmd::Run(args)) => run(args),
         Some(Cmd::Report(args)) => report_cmd(args),
+        Some(Cmd::Emulate(args)) => emulate(args),
         Some(Cmd::CheckProfile { profile }) => check_profile(&profile),
     }
 }
@@ -143,6 +144,35 @@ fn report_cmd(args: ReportArgs) -> Result<(), AppError> {
         println!("{}", r.to_json());
     } else {
         print!("{}", r.to_text());
+    }
+    Ok(())
+}
+
+fn emulate(args: EmulateArgs) -> Result<(), AppError> {
+    use std::io::Write;
+    let (p, _) = profile::load(&args.profile)?;
+    if p.can.is_none() {
+        return Err(AppError::usage(format!(
+            "{}: saac emulate needs a [can] table (the frame mapping to play)",
+            args.profile.display()
+        )));
+    }
+    let listener = std::net::TcpListener::bind(&args.listen)
+        .map_err(|e| AppError::usage(format!("--listen {}: cannot listen: {e}", args.listen)))?;
+    let addr = listener
+        .local_addr()
+        .map_err(|e| AppError::runtime(anyhow::anyhow!("cannot read the listening address: {e}")))?;
+    if let Err(e) = signals::install(false) {
+        eprintln!("warning: cannot catch SIGINT/SIGTERM: {e}");
+    }
+    println!("saac emulate: listening on {addr} (socketcand, bus can0)");
+    let _ = std::io::stdout().flush();
+    let stop = || signals::requested().is_some();
+    let snapshot = crate::can::emulator::run_server(&listener, &p, args.once, &stop)
+        .map_err(|e| AppError::runtime(anyhow::anyhow!(e)))?;
+    if let Some(s) = snapshot {
+        let json = serde_json::to_string(&s).map_err(|e| AppError::runtime(e.into()))?;
+        println!("{json}");
     }
     Ok(())
 }

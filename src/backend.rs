@@ -1,8 +1,19 @@
-//! The cell the control loop talks to: the built-in simulator or, later, the CAN link.
+//! The cell the control loop talks to: the built-in simulator or the CAN link.
 //! Chosen at run time from the profile, so one binary holds every backend.
 
+use crate::can::frame::CanFrame;
 use crate::control::Feedback;
+use crate::cycle::Faults;
 use crate::sim::Simulator;
+
+/// A frame the backend sent (`rx = false`) or received, for the log's `/can/tx`, `/can/rx`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct LoggedFrame {
+    pub rx: bool,
+    pub frame: CanFrame,
+    /// Monotonic time since the backend connected.
+    pub t_us: u64,
+}
 
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum BackendError {
@@ -25,6 +36,13 @@ pub trait Backend: Send {
     fn deadline_critical(&self) -> bool {
         true
     }
+    /// Faults the backend detected in the period just read (watchdogs, bus, kinematics);
+    /// the engine latches them and holds. Empty for a backend without watchdogs.
+    fn take_faults(&mut self) -> Faults {
+        Faults::NONE
+    }
+    /// Hand over the frames of this period for the log (only when the profile asks for it).
+    fn take_frames(&mut self, _out: &mut dyn FnMut(LoggedFrame)) {}
 }
 
 impl Backend for Simulator {

@@ -2,8 +2,12 @@
 //! and the wrench's compensation, the transports, the backend that drives the loop over
 //! them, and a cell emulator to test against (docs/can.md).
 
+pub mod backend;
+pub mod emulator;
 pub mod frame;
 pub mod kinematics;
+pub mod link;
+pub mod open;
 pub mod protocol;
 pub mod transport;
 pub mod wrench;

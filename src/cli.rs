@@ -24,6 +24,9 @@ pub enum Cmd {
     Run(RunArgs),
     /// Compute the report of a logged run.
     Report(ReportArgs),
+    /// Play the AUBO-i5 cell (joints and F/T sensor, driven by the simulator) on a
+    /// socketcand server, for the console or any CAN tool to connect to.
+    Emulate(EmulateArgs),
     /// Validate a profile and print the resolved parameters.
     CheckProfile {
         /// The profile file.
@@ -85,6 +88,20 @@ pub struct RunArgs {
     /// Report format.
     #[arg(long, value_enum, default_value = "text")]
     pub report: ReportFormat,
+}
+
+#[derive(Debug, Args)]
+pub struct EmulateArgs {
+    /// Address to listen on, e.g. 127.0.0.1:29536 (port 0: any free port; the address is
+    /// printed on the first line of stdout).
+    #[arg(long, default_value = "127.0.0.1:29536")]
+    pub listen: String,
+    /// The profile: its [can] mapping, [sim] physics and faults, [emulator] bus faults.
+    #[arg(long)]
+    pub profile: PathBuf,
+    /// Serve one client, then print what the cell last sent as JSON and exit.
+    #[arg(long)]
+    pub once: bool,
 }
 
 #[derive(Debug, Args)]

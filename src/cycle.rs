@@ -118,9 +118,24 @@ impl Faults {
     pub const DEADLINE_MISS: Faults = Faults(1 << 7);
     /// The backend reported a failure (bus, transport).
     pub const BACKEND: Faults = Faults(1 << 8);
+    /// A CAN node (a joint or the F/T sensor) gave no answer to SYNC for
+    /// `can.missing_periods` periods in a row (then: hold).
+    pub const NODE_MISSING: Faults = Faults(1 << 9);
+    /// A node's heartbeat stopped for `can.heartbeat_timeout_s`, or it left the operational
+    /// state (then: hold).
+    pub const HEARTBEAT: Faults = Faults(1 << 10);
+    /// A frame of the protocol with the wrong length or an impossible value (then: hold).
+    pub const BAD_FRAME: Faults = Faults(1 << 11);
+    /// A node reported a fault: EMCY, a drive's fault bit, a sensor not measuring (then: hold).
+    pub const NODE_FAULT: Faults = Faults(1 << 12);
+    /// CAN error frames, bus-off, or the transport to the bus failed (then: hold).
+    pub const BUS: Faults = Faults(1 << 13);
+    /// The inverse kinematics refused the command: singular, unreachable, out of the joint
+    /// range or a jump (then: hold; the joints keep their last targets).
+    pub const KINEMATICS: Faults = Faults(1 << 14);
 
     /// Every named flag with its log name, in bit order.
-    pub const NAMED: [(Faults, &'static str); 9] = [
+    pub const NAMED: [(Faults, &'static str); 15] = [
         (Faults::FORCE_LIMIT, "force_limit"),
         (Faults::BAD_FORCE, "bad_force"),
         (Faults::BAD_POSITION, "bad_position"),
@@ -130,6 +145,12 @@ impl Faults {
         (Faults::ESTIMATE_BOUND, "estimate_bound"),
         (Faults::DEADLINE_MISS, "deadline_miss"),
         (Faults::BACKEND, "backend"),
+        (Faults::NODE_MISSING, "node_missing"),
+        (Faults::HEARTBEAT, "heartbeat"),
+        (Faults::BAD_FRAME, "bad_frame"),
+        (Faults::NODE_FAULT, "node_fault"),
+        (Faults::BUS, "bus"),
+        (Faults::KINEMATICS, "kinematics"),
     ];
 
     pub const NONE: Faults = Faults(0);

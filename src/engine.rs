@@ -22,13 +22,25 @@ pub use sink::Sink;
 /// What the control thread hands over: a period, or an event it alone knows of.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Record {
-    Cycle { cycle: Cycle, log_time_ns: u64 },
-    Event { event: Event, log_time_ns: u64 },
+    Cycle {
+        cycle: Cycle,
+        log_time_ns: u64,
+    },
+    Event {
+        event: Event,
+        log_time_ns: u64,
+    },
+    /// A CAN frame, both ways (when `can.log_frames` is on).
+    Frame {
+        frame: crate::backend::LoggedFrame,
+        log_time_ns: u64,
+    },
 }
 
-/// Capacity of the hand-off ring: 4 s of periods at 200 Hz, so that a stalled disk has
-/// time to recover before anything is dropped.
-pub const RING_CAPACITY: usize = 800;
+/// Capacity of the hand-off ring: 4 s of periods at 200 Hz with their CAN frames (about
+/// 17 a period when they are logged), so that a stalled disk has time to recover before
+/// anything is dropped.
+pub const RING_CAPACITY: usize = 16384;
 
 /// Everything a run needs.
 pub struct RunSpec {

@@ -4,12 +4,14 @@ use std::path::{Path, PathBuf};
 
 use anyhow::Context;
 
+use crate::backend::Backend;
 use crate::control::ControlCore;
 use crate::cycle::{ControllerKind, Mode};
 use crate::engine::sink::RunSink;
 use crate::engine::{self, Pace, RunSpec, Scheduled};
 use crate::log::{LogWriter, RunMeta};
 use crate::metrics::MetricsAccumulator;
+use crate::profile::can::BackendKind;
 use crate::profile::{self, Profile};
 use crate::report::Report;
 use crate::sim::Simulator;
@@ -83,13 +85,18 @@ pub fn run_meta(
     }
 }
 
-/// Run the profile's simulator headless and report.
+/// Run the profile's backend (simulator or CAN cell) headless and report.
 pub fn run(opts: &Options, profile: Profile, text: &str) -> anyhow::Result<RunResult> {
     let start_epoch_ns = timefmt::now_epoch_ns();
     let periods = (profile.metrics.duration_s / profile.control.period_s).round() as u64;
     let core = ControlCore::new(&profile, Mode::Run);
-    let backend = Box::new(Simulator::new(&profile));
-    let backend_name = "sim";
+    let backend: Box<dyn Backend> = match profile.backend.kind {
+        BackendKind::Sim => Box::new(Simulator::new(&profile)),
+        BackendKind::Can => Box::new(crate::can::open::backend(&profile).map_err(anyhow::Error::msg)?),
+    };
+    let backend_name = backend.name();
+    let log_frames =
+        profile.backend.kind == BackendKind::Can && profile.can.as_ref().is_some_and(|c| c.log_frames);
     let mut script = opts.script.clone();
     script.sort_by(|a, b| a.t_s.total_cmp(&b.t_s));
     let mut spec = RunSpec::new(core, backend, opts.pace, Some(periods));
@@ -123,10 +130,13 @@ pub fn run(opts: &Options, profile: Profile, text: &str) -> anyhow::Result<RunRe
                 opts.pace,
                 start_epoch_ns,
             );
-            Some(
-                LogWriter::create(path, &meta)
-                    .with_context(|| format!("cannot create the log {}", path.display()))?,
-            )
+            let mut w = LogWriter::create(path, &meta)
+                .with_context(|| format!("cannot create the log {}", path.display()))?;
+            if log_frames {
+                w.add_can_channels()
+                    .with_context(|| format!("cannot add the CAN channels to {}", path.display()))?;
+            }
+            Some(w)
         }
     };
     let out = engine::run(spec, RunSink::new(metrics, writer))?;

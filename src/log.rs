@@ -13,7 +13,7 @@ pub mod writer;
 use std::path::PathBuf;
 
 pub use meta::RunMeta;
-pub use reader::{read_log, LogContents, LoggedEvent};
+pub use reader::{read_log, LogContents, LoggedCanFrame, LoggedEvent};
 pub use writer::LogWriter;
 
 #[derive(Debug, thiserror::Error)]

@@ -12,6 +12,9 @@ impl Store for LogWriter {
     fn event(&mut self, e: &Event, log_time_ns: u64) -> Result<(), String> {
         self.write_event(e, log_time_ns).map_err(|e| e.to_string())
     }
+    fn frame(&mut self, f: &crate::backend::LoggedFrame, log_time_ns: u64) -> Result<(), String> {
+        self.write_frame(f, log_time_ns).map_err(|e| e.to_string())
+    }
     fn idle(&mut self) -> Result<(), String> {
         self.maybe_flush().map(|_| ()).map_err(|e| e.to_string())
     }
@@ -24,6 +27,9 @@ impl<T: Store> Store for Option<T> {
     }
     fn event(&mut self, e: &Event, log_time_ns: u64) -> Result<(), String> {
         self.as_mut().map_or(Ok(()), |s| s.event(e, log_time_ns))
+    }
+    fn frame(&mut self, f: &crate::backend::LoggedFrame, log_time_ns: u64) -> Result<(), String> {
+        self.as_mut().map_or(Ok(()), |s| s.frame(f, log_time_ns))
     }
     fn idle(&mut self) -> Result<(), String> {
         self.as_mut().map_or(Ok(()), |s| s.idle())

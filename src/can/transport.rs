@@ -4,6 +4,7 @@
 
 pub mod ascii;
 pub mod inproc;
+pub mod poll;
 pub mod socketcan;
 pub mod socketcand;
 

@@ -58,6 +58,25 @@ impl Out {
         }
     }
 
+    /// A frame for the log only (viewers draw periods, not frames). A full ring drops it
+    /// at realtime pace and counts it; fast pace waits, as for any record.
+    fn push_frame(&mut self, frame: crate::backend::LoggedFrame, log_time_ns: u64) {
+        let mut r = Record::Frame { frame, log_time_ns };
+        loop {
+            match self.log.push(r) {
+                Ok(()) => break,
+                Err(rtrb::PushError::Full(back)) => {
+                    if self.pace == Pace::Realtime || self.log.is_abandoned() {
+                        self.dropped += 1;
+                        break;
+                    }
+                    r = back;
+                    std::thread::yield_now();
+                }
+            }
+        }
+    }
+
     fn event(&mut self, t_s: f64, kind: EventKind, log_time_ns: u64) {
         self.push(Record::Event {
             event: Event { t_s, kind },
@@ -209,11 +228,25 @@ pub fn run(spec: RunSpec, log: rtrb::Producer<Record>) -> LoopStats {
                 last_fb
             }
         };
+        // The backend's own watchdogs (CAN: missing nodes, heartbeats, bad frames, bus).
+        let found = backend.take_faults();
+        if !found.is_empty() && !core.faults().contains(found) {
+            core.raise(found);
+            let _ = core.command(CoreCommand::Hold);
+        }
         let mut cycle = core.step(t_s, fb);
         if backend.write(cycle.x_c_m).is_err() {
             core.raise(Faults::BACKEND);
             let _ = core.command(CoreCommand::Hold);
         }
+        // Refused by the IK: latched now, held from the next period (the joints keep
+        // their last targets meanwhile, so the arm did not move).
+        let found = backend.take_faults();
+        if !found.is_empty() && !core.faults().contains(found) {
+            core.raise(found);
+            let _ = core.command(CoreCommand::Hold);
+        }
+        backend.take_frames(&mut |frame| out.push_frame(frame, log_time_ns));
         if pace == Pace::Realtime {
             cycle.period_error_us = late_ns as f64 / 1e3;
         }

@@ -29,6 +29,10 @@ pub struct RunSink<D> {
 pub trait Store {
     fn cycle(&mut self, c: &Cycle, log_time_ns: u64) -> Result<(), String>;
     fn event(&mut self, e: &Event, log_time_ns: u64) -> Result<(), String>;
+    /// A CAN frame (only when the profile logs them).
+    fn frame(&mut self, _f: &crate::backend::LoggedFrame, _log_time_ns: u64) -> Result<(), String> {
+        Ok(())
+    }
     fn idle(&mut self) -> Result<(), String> {
         Ok(())
     }
@@ -85,6 +89,7 @@ impl<D: Store> Sink for RunSink<D> {
                 }
                 self.downstream.event(event, *log_time_ns)
             }
+            Record::Frame { frame, log_time_ns } => self.downstream.frame(frame, *log_time_ns),
         }
     }
 

@@ -8,8 +8,8 @@ use mcap::{parse_record, McapError};
 use super::bounds;
 use super::meta::{RunMeta, PROFILE_MEDIA_TYPE, PROFILE_METADATA, PROFILE_TOML_KEY, SAAC_METADATA};
 use super::schema::{
-    FoxgloveLog, CYCLE_SCHEMA_NAME, CYCLE_TOPIC, EVENT_TOPIC, LOG_SCHEMA_NAME, MESSAGE_ENCODING,
-    SCHEMA_ENCODING, SCHEMA_VERSION, SCHEMA_VERSION_KEY,
+    CanFrameMsg, FoxgloveLog, CAN_RX_TOPIC, CAN_TX_TOPIC, CYCLE_SCHEMA_NAME, CYCLE_TOPIC, EVENT_TOPIC,
+    LOG_SCHEMA_NAME, MESSAGE_ENCODING, SCHEMA_ENCODING, SCHEMA_VERSION, SCHEMA_VERSION_KEY,
 };
 use crate::cycle::Cycle;
 
@@ -53,10 +53,21 @@ pub struct LoggedEvent {
     pub message: String,
 }
 
+/// A CAN frame as read back from `/can/tx` or `/can/rx`.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct LoggedCanFrame {
+    pub rx: bool,
+    pub log_time_ns: u64,
+    pub t_us: u64,
+    pub id: u16,
+    pub data: Vec<u8>,
+}
+
 #[derive(Clone, Copy, PartialEq, Eq)]
 enum Topic {
     Cycle,
     Event,
+    Can { rx: bool },
     Other,
 }
 
@@ -72,6 +83,9 @@ pub struct Decoder {
     pub cycles: Vec<Cycle>,
     pub cycle_log_times_ns: Vec<u64>,
     pub events: Vec<LoggedEvent>,
+    pub can_frames: Vec<LoggedCanFrame>,
+    /// Ids of the `/can/tx` and `/can/rx` channels.
+    pub can_channels: Vec<u16>,
     pub saac: Option<RunMeta>,
     pub profile_toml: Option<String>,
     /// The profile attachment: (name, text).
@@ -180,6 +194,29 @@ impl Decoder {
                 });
                 Ok(())
             }
+            Some(Topic::Can { rx }) => {
+                let rx = *rx;
+                let m: CanFrameMsg = serde_json::from_slice(&data).map_err(|e| {
+                    Stop::damage(format!(
+                        "CAN frame message {} does not decode: {e}",
+                        self.can_frames.len()
+                    ))
+                })?;
+                if m.id > 0x7FF || usize::from(m.dlc) != m.data.len() || m.data.len() > 8 {
+                    return self.problem(Stop::Invalid(format!(
+                        "CAN frame message {} is no classic CAN frame",
+                        self.can_frames.len()
+                    )));
+                }
+                self.can_frames.push(LoggedCanFrame {
+                    rx,
+                    log_time_ns: header.log_time,
+                    t_us: m.t_us,
+                    id: m.id,
+                    data: m.data,
+                });
+                Ok(())
+            }
             Some(Topic::Other) => Ok(()),
         }
     }
@@ -194,9 +231,14 @@ impl Decoder {
                 let topic = match c.topic.as_str() {
                     CYCLE_TOPIC => Topic::Cycle,
                     EVENT_TOPIC => Topic::Event,
+                    CAN_TX_TOPIC => Topic::Can { rx: false },
+                    CAN_RX_TOPIC => Topic::Can { rx: true },
                     _ => Topic::Other,
                 };
-                if topic != Topic::Other {
+                if matches!(topic, Topic::Can { .. }) {
+                    self.can_channels.push(c.id);
+                }
+                if matches!(topic, Topic::Cycle | Topic::Event) {
                     self.check_channel(&c, topic)?;
                 }
                 self.channels.insert(c.id, topic);

@@ -8,8 +8,8 @@ use std::path::Path;
 use mcap::sans_io::{LinearReadEvent, LinearReader, LinearReaderOptions};
 use mcap::MAGIC;
 
-pub use super::decode::LoggedEvent;
 use super::decode::{Decoder, Stop};
+pub use super::decode::{LoggedCanFrame, LoggedEvent};
 use super::meta::RunMeta;
 use super::LogError;
 use crate::cycle::Cycle;
@@ -29,6 +29,8 @@ pub struct LogContents {
     /// One per cycle, ns since the Unix epoch.
     pub cycle_log_times_ns: Vec<u64>,
     pub events: Vec<LoggedEvent>,
+    /// `/can/tx` and `/can/rx`, in file order (empty unless the run logged its frames).
+    pub can_frames: Vec<LoggedCanFrame>,
     /// The file ends with its summary, footer and end magic, all checked.
     pub complete: bool,
     /// What a tolerant read passed over or where it stopped; `None` for a sound file.
@@ -163,6 +165,7 @@ impl Finish<'_> {
             cycles: d.cycles,
             cycle_log_times_ns: d.cycle_log_times_ns,
             events: d.events,
+            can_frames: d.can_frames,
             complete,
             recovered_note: (!notes.is_empty()).then(|| notes.join("; ")),
         })
@@ -183,6 +186,13 @@ impl Finish<'_> {
             let count = |id: Option<u16>| id.and_then(|id| counted.get(&id).copied()).unwrap_or(0);
             let cycles = count(d.cycle_channel);
             let events = count(d.event_channel);
+            let frames: u64 = d.can_channels.iter().map(|id| count(Some(*id))).sum();
+            if frames != d.can_frames.len() as u64 {
+                problems.push(format!(
+                    "the summary counts {frames} CAN frames, the file holds {}",
+                    d.can_frames.len()
+                ));
+            }
             if cycles != d.cycles.len() as u64 || events != d.events.len() as u64 {
                 problems.push(format!(
                     "the summary counts {cycles} periods and {events} events, the file holds {} and {}",

@@ -9,6 +9,36 @@ use crate::cycle::{ControllerKind, Faults, Mode, Phase};
 pub const CYCLE_TOPIC: &str = "/saac/cycle";
 pub const EVENT_TOPIC: &str = "/saac/event";
 pub const CYCLE_SCHEMA_NAME: &str = "saac.Cycle";
+/// CAN frames the console sent and received (only when `can.log_frames` is on).
+pub const CAN_TX_TOPIC: &str = "/can/tx";
+pub const CAN_RX_TOPIC: &str = "/can/rx";
+pub const CAN_SCHEMA_NAME: &str = "saac.CanFrame";
+
+/// One /can/tx or /can/rx message.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct CanFrameMsg {
+    /// Monotonic time since the backend connected, microseconds.
+    pub t_us: u64,
+    /// 11-bit identifier.
+    pub id: u16,
+    pub dlc: u8,
+    pub data: Vec<u8>,
+}
+
+pub const CAN_FRAME_SCHEMA: &str = r#"{
+  "$schema": "https://json-schema.org/draft/2020-12/schema",
+  "title": "saac.CanFrame",
+  "description": "One classic CAN frame on the cell's bus (docs/can.md)",
+  "type": "object",
+  "properties": {
+    "t_us": { "type": "integer", "minimum": 0, "description": "Monotonic time since the backend connected, microseconds" },
+    "id": { "type": "integer", "minimum": 0, "maximum": 2047, "description": "11-bit CAN identifier" },
+    "dlc": { "type": "integer", "minimum": 0, "maximum": 8, "description": "Data length code" },
+    "data": { "type": "array", "items": { "type": "integer", "minimum": 0, "maximum": 255 }, "maxItems": 8, "description": "Data bytes" }
+  },
+  "required": ["t_us", "id", "dlc", "data"],
+  "additionalProperties": false
+}"#;
 pub const LOG_SCHEMA_NAME: &str = "foxglove.Log";
 pub const SCHEMA_ENCODING: &str = "jsonschema";
 pub const MESSAGE_ENCODING: &str = "json";
@@ -346,6 +376,16 @@ mod tests {
             .to_string();
         assert!(d.contains("bit 0 = force_limit"), "{d}");
         assert!(d.contains("bit 8 = backend"), "{d}");
+        for bit in [
+            "bit 9 = node_missing",
+            "bit 10 = heartbeat",
+            "bit 11 = bad_frame",
+            "bit 12 = node_fault",
+            "bit 13 = bus",
+            "bit 14 = kinematics",
+        ] {
+            assert!(d.contains(bit), "{d}");
+        }
     }
 
     #[test]

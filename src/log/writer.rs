@@ -12,7 +12,8 @@ use mcap::{Attachment, Compression, McapError, WriteOptions, Writer};
 
 use super::meta::{RunMeta, PROFILE_MEDIA_TYPE, PROFILE_METADATA, SAAC_METADATA};
 use super::schema::{
-    cycle_schema_text, FoxgloveLog, FoxgloveTime, CYCLE_SCHEMA_NAME, CYCLE_TOPIC, EVENT_FILE, EVENT_TOPIC,
+    cycle_schema_text, CanFrameMsg, FoxgloveLog, FoxgloveTime, CAN_FRAME_SCHEMA, CAN_RX_TOPIC,
+    CAN_SCHEMA_NAME, CAN_TX_TOPIC, CYCLE_SCHEMA_NAME, CYCLE_TOPIC, EVENT_FILE, EVENT_TOPIC,
     FOXGLOVE_LOG_SCHEMA, LOG_SCHEMA_NAME, MESSAGE_ENCODING, SCHEMA_ENCODING, SCHEMA_VERSION,
     SCHEMA_VERSION_KEY,
 };
@@ -41,6 +42,9 @@ pub struct LogWriter {
     event_channel: u16,
     cycle_sequence: u32,
     event_sequence: u32,
+    /// `/can/tx` and `/can/rx`, once `add_can_channels` made them.
+    can_channels: Option<[u16; 2]>,
+    can_sequence: [u32; 2],
     /// Reused so that a period's JSON costs no allocation.
     json: Vec<u8>,
     last_flush: Instant,
@@ -78,6 +82,8 @@ impl LogWriter {
             event_channel: 0,
             cycle_sequence: 0,
             event_sequence: 0,
+            can_channels: None,
+            can_sequence: [0; 2],
             json: Vec::with_capacity(1024),
             last_flush: Instant::now(),
             bytes_on_disk: 0,
@@ -116,6 +122,56 @@ impl LogWriter {
             media_type: PROFILE_MEDIA_TYPE.to_string(),
             data: Cow::Borrowed(meta.profile_text.as_bytes()),
         })
+    }
+
+    /// Adds `/can/tx` and `/can/rx` (a run whose profile logs its frames).
+    pub fn add_can_channels(&mut self) -> Result<(), LogError> {
+        if self.can_channels.is_some() {
+            return Ok(());
+        }
+        let meta = BTreeMap::from([(SCHEMA_VERSION_KEY.to_string(), SCHEMA_VERSION.to_string())]);
+        let mcap_err = |source| LogError::Write {
+            path: self.path.clone(),
+            source,
+        };
+        let schema = self
+            .mcap
+            .add_schema(CAN_SCHEMA_NAME, SCHEMA_ENCODING, CAN_FRAME_SCHEMA.as_bytes())
+            .map_err(mcap_err)?;
+        let tx = self
+            .mcap
+            .add_channel(schema, CAN_TX_TOPIC, MESSAGE_ENCODING, &meta)
+            .map_err(mcap_err)?;
+        let rx = self
+            .mcap
+            .add_channel(schema, CAN_RX_TOPIC, MESSAGE_ENCODING, &meta)
+            .map_err(mcap_err)?;
+        self.can_channels = Some([tx, rx]);
+        Ok(())
+    }
+
+    /// One CAN frame, on `/can/rx` or `/can/tx`; ignored without `add_can_channels`.
+    pub fn write_frame(&mut self, f: &crate::backend::LoggedFrame, log_time_ns: u64) -> Result<(), LogError> {
+        let Some(channels) = self.can_channels else {
+            return Ok(());
+        };
+        let k = usize::from(f.rx);
+        let msg = CanFrameMsg {
+            t_us: f.t_us,
+            id: f.frame.id(),
+            dlc: f.frame.dlc() as u8,
+            data: f.frame.data().to_vec(),
+        };
+        self.json.clear();
+        serde_json::to_writer(&mut self.json, &msg).map_err(LogError::Encode)?;
+        let header = MessageHeader {
+            channel_id: channels[k],
+            sequence: self.can_sequence[k],
+            log_time: log_time_ns,
+            publish_time: log_time_ns,
+        };
+        self.can_sequence[k] = self.can_sequence[k].wrapping_add(1);
+        self.write_json(&header)
     }
 
     /// One period; `log_time_ns` is ns since the Unix epoch.

@@ -2,19 +2,18 @@
 //! frames switched on. The conversions are pure and unit-tested; the socket itself needs a
 //! kernel with CAN (see tests/socketcan_vcan.rs).
 
-use std::time::{Duration, Instant};
+use std::os::fd::AsRawFd;
+use std::time::Instant;
 
 use socketcan::{CanDataFrame, CanSocket, EmbeddedFrame, Frame, Socket, SocketOptions, StandardId};
 
+use super::poll::wait_readable;
 use super::{BusEvent, Transport, TransportError};
 use crate::can::frame::CanFrame;
 
 pub struct SocketCan {
     sock: CanSocket,
 }
-
-/// Shortest read timeout (0 would block forever).
-const MIN_WAIT: Duration = Duration::from_micros(50);
 
 impl SocketCan {
     pub fn open(interface: &str) -> Result<SocketCan, String> {
@@ -65,17 +64,17 @@ impl Transport for SocketCan {
     }
 
     fn recv(&mut self, deadline: Instant) -> Result<Option<BusEvent>, TransportError> {
+        // A deadline of "now" still polls once.
         let wait = deadline.saturating_duration_since(Instant::now());
-        if wait.is_zero() {
+        if !wait_readable(self.sock.as_raw_fd(), wait)? {
             return Ok(None);
         }
-        self.sock.set_read_timeout(wait.max(MIN_WAIT))?;
         match self.sock.read_frame() {
             Ok(f) => Ok(Some(from_socketcan(&f))),
             Err(e)
                 if matches!(
                     e.kind(),
-                    std::io::ErrorKind::WouldBlock | std::io::ErrorKind::TimedOut
+                    std::io::ErrorKind::WouldBlock | std::io::ErrorKind::Interrupted
                 ) =>
             {
                 Ok(None)

@@ -4,9 +4,11 @@
 
 use std::io::{Read, Write};
 use std::net::{SocketAddr, TcpListener, TcpStream, ToSocketAddrs};
+use std::os::fd::AsRawFd;
 use std::time::{Duration, Instant};
 
 use super::ascii::{frame_line, send_line, MessageBuffer, Msg};
+use super::poll::wait_readable;
 use super::{BusEvent, Transport, TransportError};
 use crate::can::frame::CanFrame;
 
@@ -37,9 +39,6 @@ pub enum ConnectError {
     #[error("socketcand at {addr}: {what}")]
     Handshake { addr: String, what: String },
 }
-
-/// Shortest wait a socket read accepts (0 would mean "forever").
-const MIN_WAIT: Duration = Duration::from_micros(50);
 
 impl Socketcand {
     /// Connect to `addr`, open `bus` and switch to raw mode, within `timeout`.
@@ -124,31 +123,33 @@ impl Socketcand {
 
     /// The next message, reading until `deadline`.
     fn next_msg(&mut self, deadline: Instant) -> Result<Option<Msg>, TransportError> {
+        // At least one poll, so that a deadline of "now" still reads what is there.
+        let mut tried = false;
         loop {
             if let Some(m) = self.buf.next_message() {
                 return Ok(Some(m));
             }
             let wait = deadline.saturating_duration_since(Instant::now());
-            if wait.is_zero() {
+            if wait.is_zero() && tried {
                 return Ok(None);
             }
-            self.stream.set_read_timeout(Some(wait.max(MIN_WAIT)))?;
+            tried = true;
+            if !wait_readable(self.stream.as_raw_fd(), wait)? {
+                continue;
+            }
             let room = self.buf.spare();
             if room.is_empty() {
                 return Err(TransportError::Protocol("receive buffer full"));
             }
+            // Readable: this read returns at once, with data or the end of the stream.
             match self.stream.read(room) {
                 Ok(0) => return Err(TransportError::Closed),
                 Ok(n) => self.buf.filled(n),
                 Err(e)
                     if matches!(
                         e.kind(),
-                        std::io::ErrorKind::WouldBlock | std::io::ErrorKind::TimedOut
-                    ) =>
-                {
-                    return Ok(None)
-                }
-                Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
+                        std::io::ErrorKind::WouldBlock | std::io::ErrorKind::Interrupted
+                    ) => {}
                 Err(e) => return Err(e.into()),
             }
         }

@@ -1,0 +1,415 @@
+//! The AUBO-i5 cell over CAN as the loop's backend. `read` sends SYNC and collects this
+//! period's TPDOs until `can.rx_timeout_s`; the watchdogs turn what is missing or wrong
+//! into faults (`take_faults`), and a reading that cannot be trusted reaches the core as
+//! NaN, which holds. `write` turns the tool-axis command into six joint targets through
+//! the IK and sends them; a refused IK keeps the last targets. Nothing here allocates
+//! after `connect`.
+
+use std::time::{Duration, Instant};
+
+use nalgebra::Vector3;
+
+use super::kinematics::{Arm, Joints, WorkFrame};
+use super::link::{Answers, FrameLog, LinkState, FT_INDEX, NODES};
+use super::protocol::{next_sync_counter, CanMap, Message, NmtCommand, JOINTS};
+use super::transport::{Transport, TransportError};
+use super::wrench::{Compensator, Tare, ToolLoad, Wrench};
+use crate::backend::{Backend, BackendError, LoggedFrame};
+use crate::can::frame::CanFrame;
+use crate::control::Feedback;
+use crate::cycle::Faults;
+use crate::profile::can::CanParams;
+use crate::profile::Profile;
+
+/// How far the arm may be from the start pose when the run begins (per joint).
+pub const START_TOLERANCE_RAD: f64 = 0.005;
+
+#[derive(Debug, Clone, Copy)]
+struct Settings {
+    rx_timeout: Duration,
+    missing_periods: u32,
+    heartbeat_timeout_s: f64,
+    joint_limit_rad: f64,
+    /// Largest joint step in one period, for feedback and for targets.
+    max_step_rad: f64,
+}
+
+pub struct CanBackend<T: Transport> {
+    bus: T,
+    map: CanMap,
+    arm: Arm,
+    work: WorkFrame,
+    load: ToolLoad,
+    comp: Compensator,
+    set: Settings,
+    link: LinkState,
+    log: FrameLog,
+    counter: u8,
+    /// Consecutive periods each node missed.
+    missing: [u32; NODES],
+    /// Targets last sent.
+    q_cmd: Joints,
+    /// Last trusted joint feedback and the periods since.
+    q_fb: Joints,
+    fb_age: u32,
+    /// The sample taken at connect, reported as period 0's.
+    pending: Option<Feedback>,
+    stopped: bool,
+    dead: bool,
+}
+
+fn node_name(i: usize) -> String {
+    if i == FT_INDEX {
+        "the F/T sensor".into()
+    } else {
+        format!("joint {}", i + 1)
+    }
+}
+
+impl<T: Transport> CanBackend<T> {
+    /// Start the nodes, wait for their heartbeats, tare if asked, and take a first sample
+    /// that must show the arm at the start pose. Every failure is one line for the operator.
+    pub fn connect(bus: T, p: &Profile) -> Result<CanBackend<T>, String> {
+        let c: CanParams = p.can.clone().ok_or("the profile has no [can] table")?;
+        let map = CanMap::new(&c);
+        let arm = Arm::aubo_i5(c.tool.tcp_m, c.joint_limit_rad, c.min_singular_value);
+        let work = WorkFrame::new(c.work_origin_m);
+        let q_start = arm.ik(&work.pose(p.start.x_m), &c.q_seed_rad).map_err(|e| {
+            format!(
+                "the start pose (start.x_m = {} m above can.work_origin_m) cannot be reached from can.q_seed_rad: {e}",
+                p.start.x_m
+            )
+        })?;
+        let now = Instant::now();
+        let load = ToolLoad {
+            mass_kg: c.tool.mass_kg,
+            com_m: Vector3::from(c.tool.com_m),
+        };
+        let mut b = CanBackend {
+            bus,
+            link: LinkState::new(map.nodes(), now),
+            map,
+            arm,
+            work,
+            load,
+            comp: Compensator::new(load),
+            set: Settings {
+                rx_timeout: Duration::from_secs_f64(c.rx_timeout_s),
+                missing_periods: c.missing_periods,
+                heartbeat_timeout_s: c.heartbeat_timeout_s,
+                joint_limit_rad: c.joint_limit_rad,
+                max_step_rad: c.max_joint_speed_rad_per_s * p.control.period_s,
+            },
+            log: FrameLog::new(c.log_frames, now),
+            counter: 0,
+            missing: [0; NODES],
+            q_cmd: q_start,
+            q_fb: q_start,
+            fb_age: 0,
+            pending: None,
+            stopped: false,
+            dead: false,
+        };
+        b.start_nodes(Duration::from_secs_f64(c.startup_timeout_s))?;
+        if c.tare_periods > 0 {
+            b.tare(c.tare_periods)?;
+        }
+        b.probe(q_start, p.start.x_m)?;
+        Ok(b)
+    }
+
+    fn start_nodes(&mut self, timeout: Duration) -> Result<(), String> {
+        let start = Message::Nmt {
+            command: NmtCommand::Start,
+            node: 0,
+        };
+        self.send(&start)
+            .map_err(|e| format!("CAN: cannot send NMT start: {e}"))?;
+        let deadline = Instant::now() + timeout;
+        let mut answers = Answers::default();
+        while !self.link.all_operational() {
+            match self.recv_one(deadline, None, &mut answers) {
+                Ok(true) => {}
+                Ok(false) => {
+                    let silent: Vec<String> = (0..NODES)
+                        .filter(|i| self.link.state(*i) != Some(super::protocol::NmtState::Operational))
+                        .map(|i| format!("node {} ({})", self.map.nodes()[i], node_name(i)))
+                        .collect();
+                    return Err(format!(
+                        "CAN: no operational heartbeat within {} s from {}",
+                        timeout.as_secs_f64(),
+                        silent.join(", ")
+                    ));
+                }
+                Err(e) => return Err(format!("CAN: {e} while waiting for the nodes' heartbeats")),
+            }
+        }
+        Ok(())
+    }
+
+    fn tare(&mut self, periods: u32) -> Result<(), String> {
+        let mut tare = Tare::default();
+        for _ in 0..periods {
+            let a = self
+                .sync_and_collect()
+                .map_err(|e| format!("CAN: {e} during the tare"))?;
+            if a.complete() {
+                if let Some(q) = self.joints_of(&a) {
+                    let r = self.arm.flange(&q).rotation;
+                    tare.add(&self.load, &self.wrench_of(&a), &r);
+                }
+            }
+        }
+        let bias = tare
+            .bias()
+            .ok_or("CAN: the tare got no complete F/T reading (can.tare_periods)")?;
+        self.comp.set_bias(bias);
+        Ok(())
+    }
+
+    fn probe(&mut self, q_start: Joints, x_m: f64) -> Result<(), String> {
+        let a = self
+            .sync_and_collect()
+            .map_err(|e| format!("CAN: {e} at the first SYNC"))?;
+        if let Some(i) = (0..NODES).find(|i| !a.has_node(*i)) {
+            return Err(format!(
+                "CAN: {} (node {}) did not answer the first SYNC within can.rx_timeout_s",
+                node_name(i),
+                self.map.nodes()[i]
+            ));
+        }
+        let q = self
+            .joints_of(&a)
+            .ok_or("CAN: the first joint reading is out of range or marked invalid")?;
+        for j in 0..JOINTS {
+            if (q[j] - q_start[j]).abs() > START_TOLERANCE_RAD {
+                return Err(format!(
+                    "the arm is not at the start pose: joint {} is at {:.4} rad, start.x_m = {x_m} m needs {:.4} rad; \
+                     move it there first",
+                    j + 1,
+                    q[j],
+                    q_start[j]
+                ));
+            }
+        }
+        self.q_fb = q;
+        self.pending = Some(self.evaluate(&a));
+        Ok(())
+    }
+
+    fn send(&mut self, m: &Message) -> Result<(), TransportError> {
+        let f = self
+            .map
+            .encode(m)
+            .map_err(|_| TransportError::Protocol("a frame the mapping cannot encode"))?;
+        self.send_frame(&f)
+    }
+
+    fn send_frame(&mut self, f: &CanFrame) -> Result<(), TransportError> {
+        self.log.record(false, f, Instant::now());
+        self.bus.send(f)
+    }
+
+    /// One event from the bus; false once `deadline` passed without one.
+    fn recv_one(
+        &mut self,
+        deadline: Instant,
+        counter: Option<u8>,
+        a: &mut Answers,
+    ) -> Result<bool, TransportError> {
+        let Some(e) = self.bus.recv(deadline)? else {
+            return Ok(false);
+        };
+        let now = Instant::now();
+        let decoded = match e {
+            super::transport::BusEvent::Frame(f) => {
+                self.log.record(true, &f, now);
+                Some(self.map.decode(&f))
+            }
+            _ => None,
+        };
+        self.link.event(e, decoded, counter, a, now);
+        Ok(true)
+    }
+
+    /// SYNC, then this period's TPDOs until all came or the timeout. What arrived before
+    /// the SYNC answers an earlier one: it is taken for its heartbeats and faults only.
+    fn sync_and_collect(&mut self) -> Result<Answers, TransportError> {
+        let mut a = Answers::default();
+        while self.recv_one(Instant::now(), None, &mut a)? {}
+        self.counter = next_sync_counter(self.counter);
+        self.send(&Message::Sync {
+            counter: self.counter,
+        })?;
+        let deadline = Instant::now() + self.set.rx_timeout;
+        while !a.complete() && self.recv_one(deadline, Some(self.counter), &mut a)? {}
+        Ok(a)
+    }
+
+    /// Joint angles of a complete answer; `None` if any is marked invalid or out of range,
+    /// or moved faster than a joint can.
+    fn joints_of(&self, a: &Answers) -> Option<Joints> {
+        let mut q = [0.0; JOINTS];
+        for (qj, ans) in q.iter_mut().zip(a.joints) {
+            let rad = self.map.position_rad(ans?.0)?;
+            if rad.is_nan() || rad.abs() > self.set.joint_limit_rad {
+                return None;
+            }
+            *qj = rad;
+        }
+        Some(q)
+    }
+
+    fn wrench_of(&self, a: &Answers) -> Wrench {
+        let part = |k: usize| a.wrench[k].map_or([i32::MIN; 2], |(c, _)| c);
+        let (p0, p1, p2) = (part(0), part(1), part(2));
+        Wrench::from_array(
+            self.map
+                .wrench_from_counts([p0[0], p0[1], p1[0], p1[1], p2[0], p2[1]]),
+        )
+    }
+
+    /// Watchdogs, then the feedback of a complete answer (NaN where it cannot be trusted).
+    fn evaluate(&mut self, a: &Answers) -> Feedback {
+        for i in 0..NODES {
+            if a.has_node(i) {
+                self.missing[i] = 0;
+            } else {
+                self.missing[i] = self.missing[i].saturating_add(1);
+                if self.missing[i] >= self.set.missing_periods {
+                    self.link.faults.insert(Faults::NODE_MISSING);
+                }
+            }
+        }
+        if self
+            .link
+            .heartbeat_lost(Instant::now(), self.set.heartbeat_timeout_s)
+            .is_some()
+        {
+            self.link.faults.insert(Faults::HEARTBEAT);
+        }
+        let q = self.joints_of(a).filter(|q| {
+            let allowed = self.set.max_step_rad * f64::from(self.fb_age + 1);
+            q.iter().zip(self.q_fb).all(|(n, o)| (n - o).abs() <= allowed)
+        });
+        let (x_m, r) = match q {
+            Some(q) => {
+                self.q_fb = q;
+                self.fb_age = 0;
+                let tcp = self.arm.tcp(&q);
+                (self.work.x_m(&tcp), self.arm.flange(&q).rotation)
+            }
+            None => {
+                self.fb_age = self.fb_age.saturating_add(1);
+                (f64::NAN, self.arm.flange(&self.q_cmd).rotation)
+            }
+        };
+        let f_n = self.comp.force_along(&self.wrench_of(a), &r, &self.work.axis());
+        Feedback { x_m, f_n }
+    }
+
+    fn fail(&mut self) -> BackendError {
+        self.dead = true;
+        self.link.faults.insert(Faults::BUS);
+        BackendError::Failed("CAN transport failed")
+    }
+
+    /// Joint targets for a tool-axis command, or `None` if the IK refuses it or it would
+    /// move a joint faster than it can.
+    fn targets(&self, x_c_m: f64) -> Option<Joints> {
+        let q = self.arm.ik(&self.work.pose(x_c_m), &self.q_cmd).ok()?;
+        let ok = q
+            .iter()
+            .zip(self.q_cmd)
+            .all(|(n, o)| (n - o).abs() <= self.set.max_step_rad);
+        ok.then_some(q)
+    }
+
+    /// Frames lost from the log because more came in a period than it holds.
+    pub fn frames_lost(&self) -> u64 {
+        self.log.lost
+    }
+
+    /// Frames from other devices or with ids that are not ours, ignored so far.
+    pub fn foreign_frames(&self) -> u64 {
+        self.link.foreign
+    }
+
+    /// TPDOs that answered an earlier SYNC (late), dropped so far.
+    pub fn stale_frames(&self) -> u64 {
+        self.link.stale
+    }
+}
+
+impl<T: Transport> Backend for CanBackend<T> {
+    fn name(&self) -> &'static str {
+        "can"
+    }
+
+    fn read(&mut self) -> Result<Option<Feedback>, BackendError> {
+        if self.dead {
+            return Err(BackendError::Failed("CAN transport failed"));
+        }
+        if let Some(fb) = self.pending.take() {
+            return Ok(Some(fb));
+        }
+        let a = match self.sync_and_collect() {
+            Ok(a) => a,
+            Err(_) => return Err(self.fail()),
+        };
+        let complete = a.complete();
+        let fb = self.evaluate(&a);
+        Ok(complete.then_some(fb))
+    }
+
+    fn write(&mut self, x_c_m: f64) -> Result<(), BackendError> {
+        if self.dead {
+            return Err(BackendError::Failed("CAN transport failed"));
+        }
+        match self.targets(x_c_m) {
+            Some(q) => self.q_cmd = q,
+            // Hold: the joints get their last targets again.
+            None => self.link.faults.insert(Faults::KINEMATICS),
+        }
+        for joint in 0..JOINTS {
+            let Some(counts) = self.map.position_counts(self.q_cmd[joint]) else {
+                self.link.faults.insert(Faults::KINEMATICS);
+                continue;
+            };
+            if self.send(&Message::JointTarget { joint, counts }).is_err() {
+                return Err(self.fail());
+            }
+        }
+        Ok(())
+    }
+
+    fn shutdown(&mut self) {
+        if self.stopped {
+            return;
+        }
+        self.stopped = true;
+        // The drives stop and hold where they are.
+        let _ = self.send(&Message::Nmt {
+            command: NmtCommand::Stop,
+            node: 0,
+        });
+    }
+
+    fn deadline_critical(&self) -> bool {
+        true
+    }
+
+    fn take_faults(&mut self) -> Faults {
+        std::mem::take(&mut self.link.faults)
+    }
+
+    fn take_frames(&mut self, out: &mut dyn FnMut(LoggedFrame)) {
+        self.log.drain(out);
+    }
+}
+
+impl<T: Transport> Drop for CanBackend<T> {
+    fn drop(&mut self) {
+        self.shutdown();
+    }
+}

@@ -1,0 +1,269 @@
+//! The cell the emulator plays: six joints and the F/T sensor on the bus, driven by the
+//! built-in simulator. Frames in, frames out (with a delay for late-frame faults); no I/O.
+//!
+//! At each SYNC the joints take the targets they hold (the tool-axis coordinate of their
+//! pose drives `Simulator::advance`), then every node answers with what it measures now.
+//! The first SYNC after start only samples, so SYNC n reports the state after n − 1
+//! commands: the same sequence as the loop sees from the simulator in process.
+
+use nalgebra::Vector3;
+use serde::Serialize;
+
+use super::bus_faults::{BusFaults, Effect};
+use crate::can::frame::CanFrame;
+use crate::can::kinematics::{Arm, Joints, WorkFrame};
+use crate::can::link::{FT_INDEX, NODES};
+use crate::can::protocol::{
+    ft_status, joint_status, CanMap, Message, NmtCommand, NmtState, FT_FRAMES, JOINTS,
+};
+use crate::can::wrench::{reading, ToolLoad, Wrench};
+use crate::profile::Profile;
+use crate::sim::rng::Rng;
+use crate::sim::Simulator;
+
+/// A frame to send, `delay_s` after now.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Outgoing {
+    pub frame: CanFrame,
+    pub delay_s: f64,
+}
+
+/// What the emulator's nodes last sent, in physical units (as the frames carry them).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+pub struct Snapshot {
+    /// SYNCs answered.
+    pub syncs: u64,
+    /// The SYNC counter last echoed.
+    pub counter: u8,
+    pub joints_rad: [f64; JOINTS],
+    /// `[Fx, Fy, Fz, Tx, Ty, Tz]` in the sensor frame.
+    pub wrench: [f64; 6],
+    /// The simulator's tool position and contact force behind them.
+    pub x_m: f64,
+    pub f_n: f64,
+}
+
+pub struct Cell {
+    map: CanMap,
+    arm: Arm,
+    work: WorkFrame,
+    load: ToolLoad,
+    tip_m: Vector3<f64>,
+    sim: Simulator,
+    state: [NmtState; NODES],
+    q_target: Joints,
+    syncs: u64,
+    faults: BusFaults,
+    rng: Rng,
+    heartbeat_period_s: f64,
+    next_heartbeat_s: f64,
+    pub snapshot: Snapshot,
+}
+
+impl Cell {
+    /// The cell of profile `p` (its `[can]`, `[sim]` and `[emulator]` tables), at the
+    /// start pose, pre-operational.
+    pub fn new(p: &Profile) -> Result<Cell, String> {
+        let c = p.can.clone().ok_or("the profile has no [can] table")?;
+        let e = p.emulator.clone().unwrap_or_default();
+        let map = CanMap::new(&c);
+        let arm = Arm::aubo_i5(c.tool.tcp_m, c.joint_limit_rad, 0.0);
+        let work = WorkFrame::new(c.work_origin_m);
+        let q_target = arm
+            .ik(&work.pose(p.start.x_m), &c.q_seed_rad)
+            .map_err(|err| format!("the emulated arm cannot reach the start pose: {err}"))?;
+        let default_node = c.joint_nodes[0];
+        Ok(Cell {
+            map,
+            arm,
+            work,
+            load: ToolLoad {
+                mass_kg: c.tool.mass_kg,
+                com_m: Vector3::from(c.tool.com_m),
+            },
+            tip_m: Vector3::from(c.tool.tcp_m),
+            sim: Simulator::new(p),
+            state: [NmtState::PreOperational; NODES],
+            q_target,
+            syncs: 0,
+            faults: BusFaults::new(&e.fault, p.control.period_s, default_node),
+            rng: Rng::new(e.seed),
+            heartbeat_period_s: e.heartbeat_period_s,
+            // Not at once: a client still reading the handshake's `< ok >` wants it alone.
+            next_heartbeat_s: e.heartbeat_period_s,
+            snapshot: Snapshot {
+                joints_rad: q_target,
+                ..Snapshot::default()
+            },
+        })
+    }
+
+    /// The period whose faults apply now.
+    fn period(&self) -> u64 {
+        self.syncs.saturating_sub(1)
+    }
+
+    fn effect(&self, i: usize) -> Effect {
+        self.faults.effect(self.period(), self.map.nodes()[i])
+    }
+
+    fn push(&self, m: &Message, out: &mut Vec<Outgoing>) {
+        if let Ok(frame) = self.map.encode(m) {
+            out.push(Outgoing { frame, delay_s: 0.0 });
+        }
+    }
+
+    fn heartbeat(&self, i: usize, out: &mut Vec<Outgoing>) {
+        if !self.effect(i).silent {
+            let node = self.map.nodes()[i];
+            self.push(
+                &Message::Heartbeat {
+                    node,
+                    state: self.state[i],
+                },
+                out,
+            );
+        }
+    }
+
+    /// Heartbeats when due; `now_s` is the emulator's clock.
+    pub fn tick(&mut self, now_s: f64, out: &mut Vec<Outgoing>) {
+        if now_s < self.next_heartbeat_s {
+            return;
+        }
+        self.next_heartbeat_s = now_s + self.heartbeat_period_s;
+        for i in 0..NODES {
+            self.heartbeat(i, out);
+        }
+    }
+
+    pub fn on_frame(&mut self, f: &CanFrame, out: &mut Vec<Outgoing>) {
+        match self.map.decode(f) {
+            Ok(Message::Nmt { command, node }) => self.nmt(command, node, out),
+            Ok(Message::JointTarget { joint, counts }) => {
+                let operational = self.state.get(joint) == Some(&NmtState::Operational);
+                if let (true, Some(q)) = (operational, self.map.position_rad(counts)) {
+                    if let Some(t) = self.q_target.get_mut(joint) {
+                        *t = q;
+                    }
+                }
+            }
+            Ok(Message::Sync { counter }) => self.sync(counter, out),
+            // Other nodes' traffic and anything undecodable: a node ignores it.
+            _ => {}
+        }
+    }
+
+    fn nmt(&mut self, command: NmtCommand, node: u8, out: &mut Vec<Outgoing>) {
+        for i in 0..NODES {
+            if node != 0 && self.map.nodes()[i] != node {
+                continue;
+            }
+            self.state[i] = match command {
+                NmtCommand::Start => NmtState::Operational,
+                NmtCommand::Stop => NmtState::Stopped,
+                NmtCommand::PreOperational => NmtState::PreOperational,
+                NmtCommand::ResetNode | NmtCommand::ResetCommunication => NmtState::BootUp,
+            };
+            // A state change shows in the next heartbeat at once.
+            self.heartbeat(i, out);
+            if self.state[i] == NmtState::BootUp {
+                self.state[i] = NmtState::PreOperational;
+            }
+        }
+    }
+
+    fn sync(&mut self, counter: u8, out: &mut Vec<Outgoing>) {
+        self.syncs += 1;
+        if self.syncs > 1 {
+            let x = self.work.x_m(&self.arm.tcp(&self.q_target));
+            self.sim.advance(x);
+        }
+        // The simulator's own faults ([[sim.fault]]) act here; a dropout silences all.
+        let Some(fb) = self.sim.report() else {
+            return;
+        };
+        let x_cmd = self.work.x_m(&self.arm.tcp(&self.q_target));
+        // A servo that lags: the joints are where the simulator's tool is.
+        let q_actual = if (fb.x_m - x_cmd).abs() < 1e-12 {
+            self.q_target
+        } else {
+            self.arm
+                .ik(&self.work.pose(fb.x_m), &self.q_target)
+                .unwrap_or(self.q_target)
+        };
+        let r = self.arm.flange(&q_actual).rotation;
+        let w = reading(
+            &self.load,
+            &r,
+            &(self.work.axis() * fb.f_n),
+            &self.tip_m,
+            &Wrench::ZERO,
+        );
+        let (counts, saturated) = self.map.wrench_counts(w.to_array());
+        self.snapshot.syncs = self.syncs;
+        self.snapshot.counter = counter;
+        self.snapshot.x_m = fb.x_m;
+        self.snapshot.f_n = fb.f_n;
+        self.snapshot.wrench = self.map.wrench_from_counts(counts);
+        for (j, q) in q_actual.iter().enumerate() {
+            let c = self.map.position_counts(*q).unwrap_or(i32::MIN);
+            self.snapshot.joints_rad[j] = self.map.position_rad(c).unwrap_or(f64::NAN);
+            let m = Message::JointActual {
+                joint: j,
+                counts: c,
+                status: joint_status::ENABLED,
+                counter,
+            };
+            self.answer(j, &m, out);
+        }
+        let status = ft_status::OK | if saturated { ft_status::SATURATED } else { 0 };
+        for k in 0..FT_FRAMES {
+            let m = Message::Wrench {
+                part: k,
+                counts: [counts[2 * k], counts[2 * k + 1]],
+                status,
+                counter,
+            };
+            self.answer(FT_INDEX, &m, out);
+        }
+    }
+
+    /// Node `i`'s TPDO through its active bus faults.
+    fn answer(&mut self, i: usize, m: &Message, out: &mut Vec<Outgoing>) {
+        if self.state[i] != NmtState::Operational {
+            return;
+        }
+        let e = self.effect(i);
+        if e.lost || e.silent {
+            return;
+        }
+        let Ok(mut frame) = self.map.encode(m) else {
+            return;
+        };
+        let data = frame.data();
+        if e.wrong_dlc {
+            frame = CanFrame::new(frame.id(), &data[..data.len() - 1]).unwrap_or(frame);
+        }
+        if e.garbage {
+            let mut bytes = [0u8; 8];
+            bytes
+                .iter_mut()
+                .for_each(|b| *b = (self.rng.next_u64() & 0xff) as u8);
+            frame = CanFrame::new(frame.id(), &bytes[..frame.dlc()]).unwrap_or(frame);
+            // And a stray frame: a random id and length.
+            let id = (self.rng.next_u64() & 0x7ff) as u16;
+            let len = (self.rng.next_u64() % 9) as usize;
+            if let Ok(stray) = CanFrame::new(id, &bytes[..len]) {
+                out.push(Outgoing {
+                    frame: stray,
+                    delay_s: 0.0,
+                });
+            }
+        }
+        out.push(Outgoing {
+            frame,
+            delay_s: e.late_s,
+        });
+    }
+}

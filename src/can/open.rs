@@ -1,0 +1,28 @@
+//! The CAN backend of a profile: its transport opened and the cell started.
+
+use std::time::Duration;
+
+use super::backend::CanBackend;
+use super::emulator;
+use super::transport::socketcan::SocketCan;
+use super::transport::socketcand::Socketcand;
+use super::transport::Transport;
+use crate::profile::can::TransportKind;
+use crate::profile::Profile;
+
+/// Connect to the cell as the profile's `[can]` says; one line for the operator on failure.
+pub fn backend(p: &Profile) -> Result<CanBackend<Box<dyn Transport>>, String> {
+    let c = p
+        .can
+        .as_ref()
+        .ok_or("backend.kind = \"can\" needs a [can] table")?;
+    let bus: Box<dyn Transport> = match c.transport {
+        TransportKind::Socketcan => Box::new(SocketCan::open(&c.interface)?),
+        TransportKind::Socketcand => Box::new(
+            Socketcand::connect(&c.address, &c.bus, Duration::from_secs_f64(c.startup_timeout_s))
+                .map_err(|e| e.to_string())?,
+        ),
+        TransportKind::Inproc => Box::new(emulator::spawn_inproc(p)?),
+    };
+    CanBackend::connect(bus, p)
+}
