@@ -1,0 +1,203 @@
+//! The paper's case S1 (Liu & Li 2023, Table I) through the full CAN path — IK to joint
+//! targets, RPDOs, socketcand over TCP loopback to the cell emulator, whose joints drive
+//! the simulator, TPDOs back, FK and wrench compensation — against the same profile on the
+//! simulator in process: the same phases, and metrics within 5 %.
+//!
+//! The S1 sensor noise is 1e-4 N, so the mapping here is finer than the shipped one
+//! (1e-5 N and 1e-8 rad per count): the shipped 1e-4 N count would add its own
+//! quantisation noise, q²/12 = 8e-10 N², to an MSE of 4e-9 N². Both runs print their figures.
+
+use std::net::TcpListener;
+use std::path::Path;
+
+use saac_console::can::emulator;
+use saac_console::cycle::{ControllerKind, Phase};
+use saac_console::engine::Pace;
+use saac_console::headless::{self, LogChoice, Options};
+use saac_console::log::{read_log, LogContents};
+use saac_console::metrics::Metrics;
+use saac_console::profile::{self, Profile};
+
+const S1: &str = "profiles/paper-s1.toml";
+
+fn can_table(port: u16, fine: bool) -> String {
+    let scaling = if fine {
+        "position_rad_per_count = 1e-8\nforce_n_per_count = 1e-5\ntorque_nm_per_count = 1e-6\n"
+    } else {
+        ""
+    };
+    format!(
+        "\n[backend]\nkind = \"can\"\n\n[can]\ntransport = \"socketcand\"\naddress = \"127.0.0.1:{port}\"\n\
+         log_frames = true\nwork_origin_m = [-0.40, -0.12, 0.60]\n{scaling}"
+    )
+}
+
+struct Run {
+    metrics: Metrics,
+    log: LogContents,
+}
+
+fn run(text: &str, controller: ControllerKind, dir: &Path, name: &str) -> Run {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(S1);
+    let p: Profile = profile::parse(text, &path).unwrap_or_else(|e| panic!("{e}"));
+    let log = dir.join(format!("{name}.mcap"));
+    let opts = Options {
+        profile_path: path,
+        controller: Some(controller),
+        duration_s: None,
+        pace: Pace::Fast,
+        log: LogChoice::File(log.clone()),
+        script: vec![],
+        window_s: None,
+    };
+    let mut p = p;
+    p.control.controller = controller;
+    let r = headless::run(&opts, p, text).unwrap_or_else(|e| panic!("{name}: {e:#}"));
+    let back = read_log(&log, false).unwrap();
+    assert!(back.complete, "{name}: log complete");
+    Run {
+        metrics: r.report.metrics,
+        log: back,
+    }
+}
+
+/// The phase sequence with the period each phase starts.
+fn phases(log: &LogContents) -> Vec<(Phase, u64)> {
+    let mut v: Vec<(Phase, u64)> = Vec::new();
+    for c in &log.cycles {
+        if v.last().is_none_or(|(p, _)| *p != c.phase) {
+            v.push((c.phase, c.n));
+        }
+    }
+    v
+}
+
+fn within(name: &str, got: f64, want: f64, rel: f64) {
+    let err = (got - want).abs() / want.abs().max(1e-300);
+    assert!(
+        err <= rel,
+        "{name}: CAN {got} vs simulator {want} ({:.2} %)",
+        err * 100.0
+    );
+}
+
+/// The S1 run on the emulator, `fine` or shipped scaling, next to the simulator's.
+fn compare(controller: ControllerKind, fine: bool) -> (Run, Run) {
+    let dir = tempfile::tempdir().unwrap();
+    let base = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join(S1)).unwrap();
+    let sim = run(&base, controller, dir.path(), "sim");
+
+    let listener = TcpListener::bind("127.0.0.1:0").unwrap();
+    let port = listener.local_addr().unwrap().port();
+    let text = base + &can_table(port, fine);
+    let p = profile::parse(&text, Path::new(S1)).unwrap();
+    let server = std::thread::spawn(move || emulator::run_server(&listener, &p, true, &|| false));
+    let can = run(&text, controller, dir.path(), "can");
+    let snapshot = server.join().unwrap().unwrap().unwrap();
+    assert_eq!(snapshot.syncs, 4000, "one SYNC per period");
+
+    let m = |r: &Run| r.metrics.clone();
+    let (s, c) = (m(&sim), m(&can));
+    eprintln!(
+        "S1 {controller} ({} scaling): contact {:?} / {:?} s, settle {:?} / {:?} s, overshoot {:.4e} / {:.4e} N, \
+         MSE {:.4e} / {:.4e} N², mean |e| {:.4e} / {:.4e} N, max |e| {:.4e} / {:.4e} N, k̂ {:.3} / {:.3}, \
+         x̂ {:.6} / {:.6} (simulator / CAN)",
+        if fine { "fine" } else { "shipped" },
+        s.t_contact_s,
+        c.t_contact_s,
+        s.t_settle_s,
+        c.t_settle_s,
+        s.overshoot_n,
+        c.overshoot_n,
+        s.mse_n2.unwrap_or(f64::NAN),
+        c.mse_n2.unwrap_or(f64::NAN),
+        s.mean_abs_error_n.unwrap_or(f64::NAN),
+        c.mean_abs_error_n.unwrap_or(f64::NAN),
+        s.max_abs_error_n.unwrap_or(f64::NAN),
+        c.max_abs_error_n.unwrap_or(f64::NAN),
+        s.k_hat_final,
+        c.k_hat_final,
+        s.x_hat_final,
+        c.x_hat_final,
+    );
+    (sim, can)
+}
+
+fn assert_same_run(sim: &Run, can: &Run) {
+    let (s, c) = (&sim.metrics, &can.metrics);
+    assert!(c.faults.is_empty(), "CAN run faults: {:?}", c.faults);
+    assert_eq!(c.cycles, s.cycles);
+    // The same phases, each starting in the same period to within two.
+    let (ps, pc) = (phases(&sim.log), phases(&can.log));
+    assert_eq!(
+        ps.iter().map(|(p, _)| *p).collect::<Vec<_>>(),
+        pc.iter().map(|(p, _)| *p).collect::<Vec<_>>(),
+        "phase sequence"
+    );
+    for ((_, a), (_, b)) in ps.iter().zip(&pc) {
+        assert!(a.abs_diff(*b) <= 2, "phase change at period {a} vs {b}");
+    }
+    within(
+        "t_contact_s",
+        c.t_contact_s.unwrap(),
+        s.t_contact_s.unwrap(),
+        0.05,
+    );
+    within("t_settle_s", c.t_settle_s.unwrap(), s.t_settle_s.unwrap(), 0.05);
+    within("mse_n2", c.mse_n2.unwrap(), s.mse_n2.unwrap(), 0.05);
+    within(
+        "mean_abs_error_n",
+        c.mean_abs_error_n.unwrap(),
+        s.mean_abs_error_n.unwrap(),
+        0.05,
+    );
+    within(
+        "max_abs_error_n",
+        c.max_abs_error_n.unwrap(),
+        s.max_abs_error_n.unwrap(),
+        0.05,
+    );
+    within("k_hat_final", c.k_hat_final, s.k_hat_final, 0.05);
+    within("x_hat_final", c.x_hat_final, s.x_hat_final, 0.05);
+    if s.overshoot_n > 1e-3 {
+        within("overshoot_n", c.overshoot_n, s.overshoot_n, 0.05);
+    }
+    // Every period's frames are in the log: one SYNC and six RPDOs out, nine TPDOs in.
+    let tx = can.log.can_frames.iter().filter(|f| !f.rx).count();
+    let tpdo = can
+        .log
+        .can_frames
+        .iter()
+        .filter(|f| f.rx && (0x181..=0x186).contains(&f.id) || [0x190, 0x290, 0x390].contains(&f.id))
+        .count();
+    assert_eq!(tx, 1 + 4000 * 7, "NMT start and 4000 × (SYNC + 6 RPDOs)");
+    assert_eq!(tpdo, 4000 * 9, "nine TPDOs a period");
+}
+
+#[test]
+fn s1_saac_through_the_can_path_matches_the_simulator() {
+    let (sim, can) = compare(ControllerKind::Saac, true);
+    assert_same_run(&sim, &can);
+}
+
+#[test]
+fn s1_aac_through_the_can_path_matches_the_simulator() {
+    let (sim, can) = compare(ControllerKind::Aac, true);
+    assert_same_run(&sim, &can);
+}
+
+/// With the shipped scaling the phases and times still match; the MSE carries the 1e-4 N
+/// quantisation (printed, not asserted).
+#[test]
+fn s1_saac_with_the_shipped_scaling_keeps_the_phases() {
+    let (sim, can) = compare(ControllerKind::Saac, false);
+    let (s, c) = (&sim.metrics, &can.metrics);
+    assert!(c.faults.is_empty(), "{:?}", c.faults);
+    within(
+        "t_contact_s",
+        c.t_contact_s.unwrap(),
+        s.t_contact_s.unwrap(),
+        0.05,
+    );
+    within("t_settle_s", c.t_settle_s.unwrap(), s.t_settle_s.unwrap(), 0.05);
+}
