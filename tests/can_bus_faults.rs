@@ -51,7 +51,9 @@ fn run_with(extra: &str) -> LogContents {
 
 fn bus_fault(kind: &str, node: u8, duration_s: f64, value: Option<f64>) -> String {
     let value = value.map(|v| format!("value = {v:?}\n")).unwrap_or_default();
-    format!("[[emulator.fault]]\nkind = \"{kind}\"\nnode = {node}\nat = 6.0\nduration = {duration_s:?}\n{value}")
+    format!(
+        "[[emulator.fault]]\nkind = \"{kind}\"\nnode = {node}\nat = 6.0\nduration = {duration_s:?}\n{value}"
+    )
 }
 
 fn sim_fault(kind: &str, duration_s: f64) -> String {
@@ -64,7 +66,11 @@ fn assert_no_jump(log: &LogContents) {
     for w in log.cycles.windows(2) {
         let dx = (w[1].x_c_m - w[0].x_c_m).abs();
         assert!(dx <= v_max * t + 1e-12, "x_c moved {dx} m at period {}", w[1].n);
-        assert!((lo..=hi).contains(&w[1].x_c_m), "x_c left the box at period {}", w[1].n);
+        assert!(
+            (lo..=hi).contains(&w[1].x_c_m),
+            "x_c left the box at period {}",
+            w[1].n
+        );
     }
 }
 
@@ -76,16 +82,26 @@ fn detected(log: &LogContents, bit: Faults, name: &str) -> usize {
         .iter()
         .position(|c| c.faults.contains(bit))
         .unwrap_or_else(|| panic!("{name} never latched"));
-    assert_eq!(log.cycles[n].mode, Mode::Hold, "{name}: hold in the period of detection");
+    assert_eq!(
+        log.cycles[n].mode,
+        Mode::Hold,
+        "{name}: hold in the period of detection"
+    );
     let t_ns = log.cycle_log_times_ns[n];
     let ev = log
         .events
         .iter()
         .find(|e| e.name == "fault" && e.message.contains(name))
         .unwrap_or_else(|| panic!("no fault event for {name}"));
-    assert_eq!(ev.log_time_ns, t_ns, "{name}: event at the period that latched it");
+    assert_eq!(
+        ev.log_time_ns, t_ns,
+        "{name}: event at the period that latched it"
+    );
     assert_eq!(ev.level, 4, "{name}: an error");
-    assert!(log.cycles[..AT_N].iter().all(|c| c.faults.is_empty()), "nothing before the fault");
+    assert!(
+        log.cycles[..AT_N].iter().all(|c| c.faults.is_empty()),
+        "nothing before the fault"
+    );
     n
 }
 
@@ -116,7 +132,10 @@ fn a_wrong_dlc_is_a_bad_frame_at_once() {
     let log = run_with(&bus_fault("wrong_dlc", 2, 0.1, None));
     let n = detected(&log, Faults::BAD_FRAME, "bad_frame");
     assert_eq!(n, AT_N);
-    let short = log.can_frames.iter().filter(|f| f.rx && f.id == 0x182 && f.data.len() == 6);
+    let short = log
+        .can_frames
+        .iter()
+        .filter(|f| f.rx && f.id == 0x182 && f.data.len() == 6);
     assert_eq!(short.count(), 20, "0.1 s of 6-byte TPDOs, all logged");
     assert_no_jump(&log);
 }
@@ -171,8 +190,14 @@ fn a_silent_node_trips_the_missing_and_heartbeat_watchdogs_in_time() {
         .max()
         .expect("a heartbeat before");
     let gap_s = (sync_us - last_hb_us) as f64 * 1e-6;
-    assert!(gap_s >= HEARTBEAT_TIMEOUT_S - RX_TIMEOUT_S, "tripped early: {gap_s} s");
-    assert!(gap_s <= HEARTBEAT_TIMEOUT_S + 2.0 * RX_TIMEOUT_S + 0.02, "tripped late: {gap_s} s");
+    assert!(
+        gap_s >= HEARTBEAT_TIMEOUT_S - RX_TIMEOUT_S,
+        "tripped early: {gap_s} s"
+    );
+    assert!(
+        gap_s <= HEARTBEAT_TIMEOUT_S + 2.0 * RX_TIMEOUT_S + 0.02,
+        "tripped late: {gap_s} s"
+    );
     assert_no_jump(&log);
 }
 
@@ -185,7 +210,10 @@ fn the_simulators_faults_play_through_the_emulator() {
     assert_no_jump(&log);
     // Dropout: no node answers; node_missing after 3 periods, stale feedback after 4.
     let log = run_with(&sim_fault("dropout", 0.5));
-    assert_eq!(detected(&log, Faults::NODE_MISSING, "node_missing"), AT_N + MISSING - 1);
+    assert_eq!(
+        detected(&log, Faults::NODE_MISSING, "node_missing"),
+        AT_N + MISSING - 1
+    );
     let stale = log
         .cycles
         .iter()

@@ -1,0 +1,163 @@
+//! The CAN backend alone against the emulator on an in-process bus: what `connect`
+//! refuses, an IK refusal, a bus-off, a cell that goes away. Each one a clear error or a
+//! typed fault, never a panic, never a jump of the joints.
+
+use std::path::Path;
+use std::time::{Duration, Instant};
+
+use saac_console::backend::Backend;
+use saac_console::can::backend::CanBackend;
+use saac_console::can::emulator::{self, Cell};
+use saac_console::can::frame::CanFrame;
+use saac_console::can::transport::inproc::{self, InprocEnd};
+use saac_console::can::transport::{error_class, BusEvent, Transport, TransportError};
+use saac_console::cycle::Faults;
+use saac_console::profile::{self, Profile};
+
+fn emulated(extra: &str) -> Profile {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("profiles/aubo-i5-emulated.toml");
+    let text = std::fs::read_to_string(&path)
+        .unwrap()
+        .replace("transport = \"socketcand\"", "transport = \"inproc\"")
+        + "\n"
+        + extra;
+    profile::parse(&text, &path).unwrap_or_else(|e| panic!("{e}"))
+}
+
+fn connect(p: &Profile) -> Result<CanBackend<InprocEnd>, String> {
+    CanBackend::connect(emulator::spawn_inproc(p)?, p)
+}
+
+#[test]
+fn the_first_sample_is_the_start_pose() {
+    let p = emulated("");
+    let mut b = connect(&p).unwrap();
+    let fb = b.read().unwrap().expect("fresh");
+    assert!((fb.x_m - p.start.x_m).abs() < 1e-6, "x = {}", fb.x_m);
+    // Free space: the tool's weight (7.85 N) is compensated and the sensor has no bias,
+    // so what is left is its noise (sim.sensor.noise_n = 0.05 N) and a count (1e-4 N).
+    assert!(fb.f_n.abs() <= 0.05 + 1e-4, "f = {}", fb.f_n);
+    assert!(b.take_faults().is_empty());
+}
+
+#[test]
+fn a_refused_ik_keeps_the_last_targets() {
+    let p = emulated("");
+    let mut b = connect(&p).unwrap();
+    b.read().unwrap();
+    b.write(0.0).unwrap();
+    let before = b.read().unwrap().unwrap();
+    // 5 m up: out of reach. The joints get their last targets again.
+    b.write(5.0).unwrap();
+    assert_eq!(b.take_faults(), Faults::KINEMATICS);
+    let after = b.read().unwrap().unwrap();
+    assert!(
+        (after.x_m - before.x_m).abs() < 1e-9,
+        "moved {} m",
+        after.x_m - before.x_m
+    );
+    // A step bigger than a joint can make in a period is refused the same way.
+    b.write(0.05).unwrap();
+    assert_eq!(b.take_faults(), Faults::KINEMATICS);
+}
+
+#[test]
+fn an_arm_away_from_the_start_pose_is_refused() {
+    // The emulated arm starts 2 cm higher than the console expects.
+    let console = emulated("");
+    let mut cell_profile = console.clone();
+    cell_profile.start.x_m += 0.02;
+    let bus = emulator::spawn_inproc(&cell_profile).unwrap();
+    let e = CanBackend::connect(bus, &console).err().expect("refused");
+    assert!(e.starts_with("the arm is not at the start pose: joint "), "{e}");
+}
+
+#[test]
+fn a_node_that_never_comes_up_is_named() {
+    let p = emulated("[[emulator.fault]]\nkind = \"silent\"\nnode = 16\nat = 0.0\nduration = 100.0\n");
+    let t0 = Instant::now();
+    let e = connect(&p).err().expect("refused");
+    assert!(
+        e.contains("no operational heartbeat within 2 s from node 16 (the F/T sensor)"),
+        "{e}"
+    );
+    assert!(t0.elapsed() < Duration::from_secs(4));
+}
+
+/// The emulator's end, with a bus-off error frame after the `at`-th SYNC.
+struct BusOffAfter {
+    inner: InprocEnd,
+    syncs: u32,
+    at: u32,
+}
+
+impl Transport for BusOffAfter {
+    fn name(&self) -> &'static str {
+        "bus-off"
+    }
+    fn send(&mut self, f: &CanFrame) -> Result<(), TransportError> {
+        self.inner.send(f)
+    }
+    fn recv(&mut self, deadline: Instant) -> Result<Option<BusEvent>, TransportError> {
+        let e = self.inner.recv(deadline)?;
+        if let Some(BusEvent::Frame(f)) = e {
+            if f.id() == 0x080 {
+                self.syncs += 1;
+                if self.syncs == self.at {
+                    self.inner.send_event(BusEvent::Error {
+                        class: error_class::BUS_OFF,
+                    })?;
+                }
+            }
+        }
+        Ok(e)
+    }
+}
+
+#[test]
+fn bus_off_is_a_bus_fault() {
+    let p = emulated("");
+    let (console, cell_end) = inproc::pair();
+    let mut cell = Cell::new(&p).unwrap();
+    let mut end = BusOffAfter {
+        inner: cell_end,
+        syncs: 0,
+        at: 3,
+    };
+    std::thread::spawn(move || emulator::serve(&mut end, &mut cell, &|| false));
+    let mut b = CanBackend::connect(console, &p).unwrap();
+    let mut seen = Faults::NONE;
+    for _ in 0..5 {
+        b.read().unwrap();
+        seen.insert(b.take_faults());
+        b.write(p.start.x_m).unwrap();
+    }
+    assert_eq!(seen, Faults::BUS);
+}
+
+#[test]
+fn a_cell_that_goes_away_is_an_error_at_once() {
+    let p = emulated("");
+    let (console, cell_end) = inproc::pair();
+    let mut cell = Cell::new(&p).unwrap();
+    let mut end = cell_end;
+    // Serve until connect is done and two periods ran, then hang up.
+    let server = std::thread::spawn(move || {
+        let t0 = Instant::now();
+        emulator::serve(&mut end, &mut cell, &|| t0.elapsed() > Duration::from_millis(300))
+    });
+    let mut b = CanBackend::connect(console, &p).unwrap();
+    b.read().unwrap();
+    server.join().unwrap().unwrap();
+    let t0 = Instant::now();
+    let mut failed = false;
+    for _ in 0..3 {
+        if b.read().is_err() {
+            failed = true;
+        }
+    }
+    assert!(failed, "a read fails");
+    assert!(b.take_faults().contains(Faults::BUS));
+    assert!(b.write(0.0).is_err());
+    assert!(t0.elapsed() < Duration::from_millis(100), "no hang");
+}
