@@ -183,14 +183,16 @@ impl Cell {
         let Some(fb) = self.sim.report() else {
             return;
         };
-        let x_cmd = self.work.x_m(&self.arm.tcp(&self.q_target));
-        // A servo that lags: the joints are where the simulator's tool is.
-        let q_actual = if (fb.x_m - x_cmd).abs() < 1e-12 {
+        let commanded = self.arm.tcp(&self.q_target);
+        let dx = fb.x_m - self.work.x_m(&commanded);
+        // A servo that lags: the joints are where the simulator's tool is, along the tool
+        // axis, with the commanded orientation.
+        let q_actual = if dx.abs() < 1e-12 {
             self.q_target
         } else {
-            self.arm
-                .ik(&self.work.pose(fb.x_m), &self.q_target)
-                .unwrap_or(self.q_target)
+            let mut pose = commanded;
+            pose.translation.vector += self.work.axis() * dx;
+            self.arm.ik(&pose, &self.q_target).unwrap_or(self.q_target)
         };
         let r = self.arm.flange(&q_actual).rotation;
         let w = reading(

@@ -1,0 +1,98 @@
+//! An independent peer: python-can's socketcand client (PyPI python-can) connects to
+//! `saac emulate`, sends SYNC and RPDOs and receives TPDOs; cantools decodes them with
+//! profiles/aubo-i5.dbc (tests/python/can_peer.py). What it decoded must be what the
+//! emulator holds (printed by `--once` when the client leaves). Skipped with a message
+//! where the packages are missing, except on CI (.ci/run installs them).
+
+use std::io::{BufRead, BufReader, Read};
+use std::path::Path;
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+const BIN: &str = env!("CARGO_BIN_EXE_saac");
+
+fn python_can_available() -> bool {
+    let ok = Command::new("python3")
+        .args(["-c", "import can, cantools"])
+        .output()
+        .is_ok_and(|o| o.status.success());
+    if !ok && std::env::var_os("CI").is_some() {
+        panic!("CI is set but python3 cannot import can and cantools (pip install python-can cantools)");
+    }
+    if !ok {
+        eprintln!("skipped: python-can or cantools not installed (pip install python-can cantools)");
+    }
+    ok
+}
+
+fn json(line: &str) -> serde_json::Value {
+    serde_json::from_str(line).unwrap_or_else(|e| panic!("{e}: {line}"))
+}
+
+fn floats(v: &serde_json::Value) -> Vec<f64> {
+    v.as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect()
+}
+
+#[test]
+fn python_can_and_cantools_read_what_the_emulator_holds() {
+    if !python_can_available() {
+        return;
+    }
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut emu = Command::new(BIN)
+        .args(["emulate", "--listen", "127.0.0.1:0", "--once", "--profile"])
+        .arg(root.join("profiles/aubo-i5-emulated.toml"))
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut out = BufReader::new(emu.stdout.take().unwrap());
+    let mut first = String::new();
+    out.read_line(&mut first).unwrap();
+    let addr = first
+        .split_whitespace()
+        .find(|w| w.starts_with("127.0.0.1:"))
+        .unwrap_or_else(|| panic!("no address in {first:?}"));
+    let port = addr.rsplit(':').next().unwrap();
+
+    let peer = Command::new("python3")
+        .arg(root.join("tests/python/can_peer.py"))
+        .args(["--host", "127.0.0.1", "--port", port, "--dbc"])
+        .arg(root.join("profiles/aubo-i5.dbc"))
+        .output()
+        .unwrap();
+    let peer_out = String::from_utf8_lossy(&peer.stdout).to_string();
+    assert!(
+        peer.status.success(),
+        "can_peer.py failed: {peer_out}{}",
+        String::from_utf8_lossy(&peer.stderr)
+    );
+
+    // The emulator exits once the client has gone; bounded wait.
+    let t0 = Instant::now();
+    while emu.try_wait().unwrap().is_none() {
+        if t0.elapsed() > Duration::from_secs(10) {
+            let _ = emu.kill();
+            panic!("saac emulate did not exit after the client left");
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let mut rest = String::new();
+    out.read_to_string(&mut rest).unwrap();
+    let held = json(rest.trim());
+    let seen = json(peer_out.trim());
+
+    assert_eq!(held["syncs"], 2, "two SYNCs answered");
+    assert_eq!(held["counter"], seen["counter"]);
+    for (what, tol) in [("joints_rad", 1e-12), ("wrench", 1e-9)] {
+        let (h, s) = (floats(&held[what]), floats(&seen[what]));
+        assert_eq!(h.len(), 6);
+        for (i, (a, b)) in h.iter().zip(&s).enumerate() {
+            assert!((a - b).abs() <= tol, "{what}[{i}]: emulator {a}, cantools {b}");
+        }
+    }
+}
