@@ -271,3 +271,44 @@ proptest! {
         }
     }
 }
+
+/// One period's frames as the console and the cell send them.
+pub(crate) fn one_period(m: &CanMap) -> Vec<CanFrame> {
+    let mut v = vec![m.encode(&Message::Sync { counter: 7 }).unwrap()];
+    for joint in 0..JOINTS {
+        v.push(m.encode(&Message::JointTarget { joint, counts: 123 }).unwrap());
+        v.push(
+            m.encode(&Message::JointActual {
+                joint,
+                counts: 123,
+                status: 1,
+                counter: 7,
+            })
+            .unwrap(),
+        );
+    }
+    for part in 0..FT_FRAMES {
+        v.push(
+            m.encode(&Message::Wrench {
+                part,
+                counts: [1, 2],
+                status: 1,
+                counter: 7,
+            })
+            .unwrap(),
+        );
+    }
+    v
+}
+
+/// docs/can.md's period budget: 1 SYNC (1 byte), 6 RPDOs (4), 6 joint TPDOs (7), 3 F/T
+/// TPDOs (8): by hand 55 + 6·79 + 6·103 + 3·111 = 1480 bits nominal and
+/// 65 + 6·95 + 6·125 + 3·135 = 1790 bits worst case, 1.48 ms and 1.79 ms at 1 Mbit/s.
+#[test]
+fn the_period_budget_at_1_mbit() {
+    let frames = one_period(&map(ByteOrder::Little));
+    assert_eq!(frames.len(), 16);
+    let nominal: u32 = frames.iter().map(CanFrame::wire_bits_nominal).sum();
+    let worst: u32 = frames.iter().map(CanFrame::wire_bits_worst).sum();
+    assert_eq!((nominal, worst), (1480, 1790));
+}
