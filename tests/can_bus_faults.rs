@@ -152,7 +152,7 @@ fn garbage_never_reaches_the_command() {
         .iter()
         .position(|c| c.faults.intersects(any))
         .expect("garbage detected");
-    assert!(n <= AT_N + MISSING - 1, "detected at {n}");
+    assert!(n < AT_N + MISSING, "detected at {n}");
     assert_eq!(log.cycles[n].mode, Mode::Hold);
     assert!(log.events.iter().any(|e| e.name == "fault"));
     // Whatever the bytes said, the force the law used stayed sane and x_c finite.
