@@ -168,7 +168,7 @@ fn assert_same_run(sim: &Run, can: &Run) {
         .log
         .can_frames
         .iter()
-        .filter(|f| f.rx && (0x181..=0x186).contains(&f.id) || [0x190, 0x290, 0x390].contains(&f.id))
+        .filter(|f| f.rx && ((0x181..=0x186).contains(&f.id) || [0x190, 0x290, 0x390].contains(&f.id)))
         .count();
     assert_eq!(tx, 1 + 4000 * 7, "NMT start and 4000 × (SYNC + 6 RPDOs)");
     assert_eq!(tpdo, 4000 * 9, "nine TPDOs a period");
