@@ -161,3 +161,77 @@ fn a_cell_that_goes_away_is_an_error_at_once() {
     assert!(b.write(0.0).is_err());
     assert!(t0.elapsed() < Duration::from_millis(100), "no hang");
 }
+
+#[test]
+fn a_remapped_bus_works_end_to_end() {
+    // Other node ids, other COB-id bases, big-endian PDOs: the console and the cell read
+    // the same [can] table, so they agree.
+    let p = emulated("");
+    let mut p2 = p.clone();
+    let c = p2.can.as_mut().unwrap();
+    c.joint_nodes = [11, 12, 13, 14, 15, 16];
+    c.ft_node = 40;
+    c.rpdo_base = 0x300;
+    c.tpdo_base = 0x280;
+    c.ft_tpdo_bases = [0x480, 0x500, 0x580];
+    c.byte_order = saac_console::profile::can::ByteOrder::Big;
+    let mut b = connect(&p2).unwrap();
+    let fb = b.read().unwrap().unwrap();
+    assert!((fb.x_m - p2.start.x_m).abs() < 1e-6);
+    b.write(p2.start.x_m - 1e-4).unwrap();
+    let fb = b.read().unwrap().unwrap();
+    assert!(b.take_faults().is_empty());
+    assert!(fb.x_m.is_finite() && fb.f_n.is_finite());
+}
+
+/// The console's end, keeping a copy of every frame it sends.
+struct Recording {
+    inner: InprocEnd,
+    sent: std::sync::Arc<std::sync::Mutex<Vec<CanFrame>>>,
+}
+
+impl Transport for Recording {
+    fn name(&self) -> &'static str {
+        "recording"
+    }
+    fn send(&mut self, f: &CanFrame) -> Result<(), TransportError> {
+        self.sent.lock().unwrap().push(*f);
+        self.inner.send(f)
+    }
+    fn recv(&mut self, deadline: Instant) -> Result<Option<BusEvent>, TransportError> {
+        self.inner.recv(deadline)
+    }
+}
+
+#[test]
+fn shutdown_and_drop_stop_the_nodes_once() {
+    let p = emulated("");
+    let sent = std::sync::Arc::new(std::sync::Mutex::new(Vec::new()));
+    let nmt_stop = CanFrame::new(0x000, &[0x02, 0x00]).unwrap();
+    let count = |s: &[CanFrame]| s.iter().filter(|f| **f == nmt_stop).count();
+    {
+        let bus = Recording {
+            inner: emulator::spawn_inproc(&p).unwrap(),
+            sent: sent.clone(),
+        };
+        let mut b = CanBackend::connect(bus, &p).unwrap();
+        b.read().unwrap();
+        b.shutdown();
+        assert_eq!(count(&sent.lock().unwrap()), 1);
+        b.shutdown();
+    }
+    assert_eq!(
+        count(&sent.lock().unwrap()),
+        1,
+        "shutdown, then drop: one NMT stop"
+    );
+    // A backend dropped without shutdown (a control thread that panicked) stops them too.
+    {
+        let bus = Recording {
+            inner: emulator::spawn_inproc(&p).unwrap(),
+            sent: sent.clone(),
+        };
+        let _b = CanBackend::connect(bus, &p).unwrap();
+    }
+    assert_eq!(count(&sent.lock().unwrap()), 2);
+}
