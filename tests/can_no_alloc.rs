@@ -1,0 +1,122 @@
+//! The CAN backend runs on the 200 Hz thread: after `connect`, a period (SYNC, TPDOs,
+//! watchdogs, FK and wrench, IK, RPDOs, the frame log) must not allocate, over the
+//! in-process bus and over socketcand on loopback. Counted per thread, so the emulator's
+//! own thread does not count.
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+
+struct Counting;
+
+thread_local! {
+    // Const-initialised Cells: reading them never allocates, so the allocator may use them.
+    static COUNTING: Cell<bool> = const { Cell::new(false) };
+    static ALLOCATIONS: Cell<u64> = const { Cell::new(0) };
+}
+
+fn note() {
+    if COUNTING.with(Cell::get) {
+        ALLOCATIONS.with(|a| a.set(a.get() + 1));
+    }
+}
+
+// SAFETY: defers every operation to `System`; only counts on the side.
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        note();
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
+        note();
+        unsafe { System.alloc_zeroed(layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        note();
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+/// Allocations made by `f` on this thread.
+fn allocations<R>(f: impl FnOnce() -> R) -> (u64, R) {
+    ALLOCATIONS.with(|a| a.set(0));
+    COUNTING.with(|c| c.set(true));
+    let r = f();
+    COUNTING.with(|c| c.set(false));
+    (ALLOCATIONS.with(Cell::get), r)
+}
+
+use std::net::TcpListener;
+use std::path::Path;
+
+use saac_console::backend::Backend;
+use saac_console::can::backend::CanBackend;
+use saac_console::can::emulator;
+use saac_console::can::transport::socketcand::Socketcand;
+use saac_console::can::transport::Transport;
+use saac_console::profile::{self, Profile};
+
+fn emulated(transport: &str) -> Profile {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("profiles/aubo-i5-emulated.toml");
+    let text = std::fs::read_to_string(&path).unwrap().replace(
+        "transport = \"socketcand\"",
+        &format!("transport = \"{transport}\""),
+    );
+    profile::parse(&text, &path).unwrap()
+}
+
+/// 400 periods after a warm-up: read, the watchdogs, write (with one refused IK), frames.
+fn periods<T: Transport>(b: &mut CanBackend<T>, x0: f64) -> u64 {
+    let mut frames = 0u64;
+    let mut period = |b: &mut CanBackend<T>, x: f64| {
+        let _ = b.read();
+        let _ = b.take_faults();
+        let _ = b.write(x);
+        let _ = b.take_faults();
+        b.take_frames(&mut |_| frames += 1);
+    };
+    for _ in 0..20 {
+        period(b, x0);
+    }
+    let (n, ()) = allocations(|| {
+        for i in 0..400 {
+            // Down 1 µm a period, and once an unreachable command.
+            let x = if i == 200 { 5.0 } else { x0 - 1e-6 * f64::from(i) };
+            period(b, x);
+        }
+    });
+    assert!(frames > 400 * 16, "frames were logged ({frames})");
+    n
+}
+
+#[test]
+fn a_period_over_the_in_process_bus_does_not_allocate() {
+    let p = emulated("inproc");
+    let mut b = CanBackend::connect(emulator::spawn_inproc(&p).unwrap(), &p).unwrap();
+    assert_eq!(periods(&mut b, p.start.x_m), 0);
+}
+
+#[test]
+fn a_period_over_socketcand_does_not_allocate() {
+    let p = emulated("socketcand");
+    let listener = TcpListener::bind("127.0.0.1:0").unwrap();
+    let addr = listener.local_addr().unwrap().to_string();
+    let cell_profile = p.clone();
+    let server = std::thread::spawn(move || emulator::run_server(&listener, &cell_profile, true, &|| false));
+    let bus = Socketcand::connect(&addr, "can0", std::time::Duration::from_secs(5)).unwrap();
+    let mut b = CanBackend::connect(bus, &p).unwrap();
+    assert_eq!(periods(&mut b, p.start.x_m), 0);
+    drop(b);
+    server.join().unwrap().unwrap();
+}
+
+#[test]
+fn the_counter_sees_an_allocation() {
+    let (n, v) = allocations(|| vec![1u8; 16]);
+    assert!(n >= 1 && v.len() == 16);
+}
