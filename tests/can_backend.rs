@@ -235,3 +235,70 @@ fn shutdown_and_drop_stop_the_nodes_once() {
     }
     assert_eq!(count(&sent.lock().unwrap()), 2);
 }
+
+/// The emulator's end, rewriting joint 4's position in its TPDOs from the `at`-th SYNC on.
+struct RewriteJoint4 {
+    inner: InprocEnd,
+    syncs: u32,
+    at: u32,
+    position_rad: f64,
+}
+
+impl Transport for RewriteJoint4 {
+    fn name(&self) -> &'static str {
+        "rewrite"
+    }
+    fn send(&mut self, f: &CanFrame) -> Result<(), TransportError> {
+        if f.id() == 0x184 && self.syncs >= self.at {
+            // 1e-7 rad per count, little-endian i32 in bytes 0-3 (docs/can.md).
+            let counts = (self.position_rad / 1e-7).round() as i32;
+            let mut d = f.data().to_vec();
+            d[0..4].copy_from_slice(&counts.to_le_bytes());
+            return self.inner.send(&CanFrame::new(f.id(), &d).unwrap());
+        }
+        self.inner.send(f)
+    }
+    fn recv(&mut self, deadline: Instant) -> Result<Option<BusEvent>, TransportError> {
+        let e = self.inner.recv(deadline)?;
+        if let Some(BusEvent::Frame(f)) = e {
+            if f.id() == 0x080 {
+                self.syncs += 1;
+            }
+        }
+        Ok(e)
+    }
+}
+
+/// x_m from period 0 on, with joint 4 reading `position_rad` from the 3rd SYNC.
+fn x_with_joint4(position_rad: f64) -> Vec<f64> {
+    let p = emulated("");
+    let (console, cell_end) = inproc::pair();
+    let mut cell = Cell::new(&p).unwrap();
+    let mut end = RewriteJoint4 {
+        inner: cell_end,
+        syncs: 0,
+        at: 3,
+        position_rad,
+    };
+    std::thread::spawn(move || emulator::serve(&mut end, &mut cell, &|| false));
+    let mut b = CanBackend::connect(console, &p).unwrap();
+    (0..4)
+        .map(|_| {
+            let fb = b.read().unwrap().unwrap();
+            b.write(p.start.x_m).unwrap();
+            fb.x_m
+        })
+        .collect()
+}
+
+#[test]
+fn an_out_of_range_or_jumping_joint_reaches_the_core_as_nan() {
+    // Beyond ±175°: out of range. The core turns NaN into bad_position and holds.
+    let x = x_with_joint4(3.2);
+    assert!(x[0].is_finite() && x[1].is_finite(), "{x:?}");
+    assert!(x[2].is_nan() && x[3].is_nan(), "{x:?}");
+    // In range but 0.2 rad away from the last reading: 40 rad/s, faster than 3 rad/s.
+    let start_q4 = -1.8455;
+    let x = x_with_joint4(start_q4 + 0.2);
+    assert!(x[1].is_finite() && x[2].is_nan(), "{x:?}");
+}
