@@ -8,8 +8,13 @@ use std::path::Path;
 use saac_console::can::protocol::{CanMap, Message, NmtCommand, NmtState, FT_FRAMES, JOINTS};
 use saac_console::profile::can::CanParams;
 
-/// `BO_ id name: dlc sender` → id → (name, dlc); `SG_ name : … (factor,offset)` by message.
-fn dbc() -> (BTreeMap<u32, (String, usize)>, BTreeMap<(String, String), f64>) {
+/// id → (message name, DLC).
+type Messages = BTreeMap<u32, (String, usize)>;
+/// (message name, signal name) → scale factor.
+type Factors = BTreeMap<(String, String), f64>;
+
+/// `BO_ id name: dlc sender` and `SG_ name : … (factor,offset)` lines.
+fn dbc() -> (Messages, Factors) {
     let text =
         std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("profiles/aubo-i5.dbc")).unwrap();
     let mut msgs = BTreeMap::new();
