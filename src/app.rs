@@ -165,14 +165,16 @@ fn emulate(args: EmulateArgs) -> Result<(), AppError> {
     if let Err(e) = signals::install(false) {
         eprintln!("warning: cannot catch SIGINT/SIGTERM: {e}");
     }
-    println!("saac emulate: listening on {addr} (socketcand, bus can0)");
-    let _ = std::io::stdout().flush();
+    // Written, not printed: a reader that has gone away is no reason to panic.
+    let mut out = std::io::stdout();
+    let _ = writeln!(out, "saac emulate: listening on {addr} (socketcand, bus can0)");
+    let _ = out.flush();
     let stop = || signals::requested().is_some();
     let snapshot = crate::can::emulator::run_server(&listener, &p, args.once, &stop)
         .map_err(|e| AppError::runtime(anyhow::anyhow!(e)))?;
     if let Some(s) = snapshot {
         let json = serde_json::to_string(&s).map_err(|e| AppError::runtime(e.into()))?;
-        println!("{json}");
+        let _ = writeln!(out, "{json}");
     }
     Ok(())
 }
