@@ -113,6 +113,9 @@ fn run(args: RunArgs) -> Result<(), AppError> {
         window_s,
     };
     let (profile, text) = headless::resolve_profile(&opts)?;
+    if profile.backend.kind == crate::profile::can::BackendKind::Can {
+        crate::can::open::check_pace(&profile, opts.pace).map_err(AppError::usage)?;
+    }
     // SIGINT/SIGTERM stop the loop at a period boundary; the log is then finished.
     if let Err(e) = signals::install(false) {
         eprintln!("warning: cannot catch SIGINT/SIGTERM: {e}");

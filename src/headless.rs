@@ -92,7 +92,9 @@ pub fn run(opts: &Options, profile: Profile, text: &str) -> anyhow::Result<RunRe
     let core = ControlCore::new(&profile, Mode::Run);
     let backend: Box<dyn Backend> = match profile.backend.kind {
         BackendKind::Sim => Box::new(Simulator::new(&profile)),
-        BackendKind::Can => Box::new(crate::can::open::backend(&profile).map_err(anyhow::Error::msg)?),
+        BackendKind::Can => {
+            Box::new(crate::can::open::backend(&profile, opts.pace).map_err(anyhow::Error::msg)?)
+        }
     };
     let backend_name = backend.name();
     let log_frames =

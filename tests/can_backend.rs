@@ -25,7 +25,7 @@ fn emulated(extra: &str) -> Profile {
 }
 
 fn connect(p: &Profile) -> Result<CanBackend<InprocEnd>, String> {
-    CanBackend::connect(emulator::spawn_inproc(p)?, p)
+    CanBackend::connect(emulator::spawn_inproc(p)?, p, true)
 }
 
 #[test]
@@ -68,7 +68,7 @@ fn an_arm_away_from_the_start_pose_is_refused() {
     let mut cell_profile = console.clone();
     cell_profile.start.x_m += 0.02;
     let bus = emulator::spawn_inproc(&cell_profile).unwrap();
-    let e = CanBackend::connect(bus, &console).err().expect("refused");
+    let e = CanBackend::connect(bus, &console, true).err().expect("refused");
     assert!(e.starts_with("the arm is not at the start pose: joint "), "{e}");
 }
 
@@ -125,7 +125,7 @@ fn bus_off_is_a_bus_fault() {
         at: 3,
     };
     std::thread::spawn(move || emulator::serve(&mut end, &mut cell, &|| false));
-    let mut b = CanBackend::connect(console, &p).unwrap();
+    let mut b = CanBackend::connect(console, &p, true).unwrap();
     let mut seen = Faults::NONE;
     for _ in 0..5 {
         b.read().unwrap();
@@ -146,7 +146,7 @@ fn a_cell_that_goes_away_is_an_error_at_once() {
         let t0 = Instant::now();
         emulator::serve(&mut end, &mut cell, &|| t0.elapsed() > Duration::from_millis(300))
     });
-    let mut b = CanBackend::connect(console, &p).unwrap();
+    let mut b = CanBackend::connect(console, &p, true).unwrap();
     b.read().unwrap();
     server.join().unwrap().unwrap();
     let t0 = Instant::now();
@@ -214,7 +214,7 @@ fn shutdown_and_drop_stop_the_nodes_once() {
             inner: emulator::spawn_inproc(&p).unwrap(),
             sent: sent.clone(),
         };
-        let mut b = CanBackend::connect(bus, &p).unwrap();
+        let mut b = CanBackend::connect(bus, &p, true).unwrap();
         b.read().unwrap();
         b.shutdown();
         assert_eq!(count(&sent.lock().unwrap()), 1);
@@ -231,7 +231,7 @@ fn shutdown_and_drop_stop_the_nodes_once() {
             inner: emulator::spawn_inproc(&p).unwrap(),
             sent: sent.clone(),
         };
-        let _b = CanBackend::connect(bus, &p).unwrap();
+        let _b = CanBackend::connect(bus, &p, true).unwrap();
     }
     assert_eq!(count(&sent.lock().unwrap()), 2);
 }
@@ -281,7 +281,7 @@ fn x_with_joint4(position_rad: f64) -> Vec<f64> {
         position_rad,
     };
     std::thread::spawn(move || emulator::serve(&mut end, &mut cell, &|| false));
-    let mut b = CanBackend::connect(console, &p).unwrap();
+    let mut b = CanBackend::connect(console, &p, true).unwrap();
     (0..4)
         .map(|_| {
             let fb = b.read().unwrap().unwrap();

@@ -14,10 +14,9 @@ use saac_console::profile;
 /// Faults start at 6 s (period 1200), while tracking; 5 ms periods; 9 s runs.
 const AT_N: usize = 1200;
 const PERIODS: usize = 1800;
-/// `can.missing_periods`, `can.heartbeat_timeout_s`, `can.rx_timeout_s` of the profile.
+/// `can.missing_periods` and `can.heartbeat_timeout_s` of the profile.
 const MISSING: usize = 3;
 const HEARTBEAT_TIMEOUT_S: f64 = 0.35;
-const RX_TIMEOUT_S: f64 = 0.004;
 
 fn run_with(extra: &str) -> LogContents {
     let dir = tempfile::tempdir().unwrap();
@@ -172,31 +171,29 @@ fn a_silent_node_trips_the_missing_and_heartbeat_watchdogs_in_time() {
         .position(|c| c.faults.contains(Faults::HEARTBEAT))
         .expect("heartbeat timeout");
     assert!(log.events.iter().any(|e| e.message.contains("heartbeat")));
-    // The heartbeat watchdog runs on the monotonic clock: from the sensor's last heartbeat
-    // to the SYNC of the period that latched it, at least the timeout and at most the
-    // timeout plus one period's wait for TPDOs (and scheduling slack).
+    // The heartbeat watchdog counts periods (the emulator's time runs by SYNC; at real time
+    // a period is 5 ms): from the period the sensor's last heartbeat came in to the period
+    // that latched, the timeout's 70 periods (0.35 s), give or take the one period a
+    // heartbeat may wait in the bus queue.
     let t_h = log.cycle_log_times_ns[h];
-    let sync_us = log
+    let last_hb_ns = log
         .can_frames
         .iter()
-        .find(|f| !f.rx && f.id == 0x080 && f.log_time_ns == t_h)
-        .expect("the SYNC of the latching period")
-        .t_us;
-    let last_hb_us = log
-        .can_frames
-        .iter()
-        .filter(|f| f.rx && f.id == 0x710 && f.t_us < sync_us)
-        .map(|f| f.t_us)
+        .filter(|f| f.rx && f.id == 0x710 && f.log_time_ns <= t_h)
+        .map(|f| f.log_time_ns)
         .max()
         .expect("a heartbeat before");
-    let gap_s = (sync_us - last_hb_us) as f64 * 1e-6;
+    let hb = log
+        .cycle_log_times_ns
+        .iter()
+        .position(|t| *t == last_hb_ns)
+        .unwrap();
+    assert!(hb < AT_N + 1, "the last heartbeat came before the silence ({hb})");
+    let timeout_periods = (HEARTBEAT_TIMEOUT_S / 0.005_f64).round() as usize;
     assert!(
-        gap_s >= HEARTBEAT_TIMEOUT_S - RX_TIMEOUT_S,
-        "tripped early: {gap_s} s"
-    );
-    assert!(
-        gap_s <= HEARTBEAT_TIMEOUT_S + 2.0 * RX_TIMEOUT_S + 0.02,
-        "tripped late: {gap_s} s"
+        (timeout_periods..=timeout_periods + 1).contains(&(h - hb)),
+        "latched {} periods after the last heartbeat",
+        h - hb
     );
     assert_no_jump(&log);
 }

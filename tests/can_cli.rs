@@ -112,3 +112,18 @@ fn the_console_runs_against_saac_emulate() {
     let held: serde_json::Value = serde_json::from_str(&held).unwrap();
     assert_eq!(held["syncs"], 2000, "one SYNC a period: {held}");
 }
+
+#[test]
+fn a_real_cell_is_refused_at_fast_pace() {
+    // Fast pace is the default; a real arm would get its periods faster than 200 Hz.
+    let out = Command::new(BIN)
+        .args(["run", "--headless", "--no-log", "--profile"])
+        .arg(root().join("profiles/aubo-i5.toml"))
+        .output()
+        .unwrap();
+    one_line_error(
+        &out,
+        2,
+        "error: profile \"aubo-i5\" drives a real cell (can.emulated = false)",
+    );
+}

@@ -45,6 +45,7 @@ fn every_frame_of_the_default_mapping_is_in_the_dbc() {
     let (msgs, _) = dbc();
     let mut all = vec![
         Message::Sync { counter: 1 },
+        Message::EndOfAnswers { counter: 1 },
         Message::Nmt {
             command: NmtCommand::Start,
             node: 0,

@@ -27,7 +27,7 @@ fn can_table(port: u16, fine: bool) -> String {
         ""
     };
     format!(
-        "\n[backend]\nkind = \"can\"\n\n[can]\ntransport = \"socketcand\"\naddress = \"127.0.0.1:{port}\"\n\
+        "\n[backend]\nkind = \"can\"\n\n[can]\ntransport = \"socketcand\"\naddress = \"127.0.0.1:{port}\"\nemulated = true\n\
          log_frames = true\nwork_origin_m = [-0.40, -0.12, 0.60]\n{scaling}"
     )
 }
@@ -127,7 +127,7 @@ fn assert_same_run(sim: &Run, can: &Run) {
     let (s, c) = (&sim.metrics, &can.metrics);
     assert!(c.faults.is_empty(), "CAN run faults: {:?}", c.faults);
     assert_eq!(c.cycles, s.cycles);
-    // The same phases, each starting in the same period to within two.
+    // The same phases, each starting in the same period.
     let (ps, pc) = (phases(&sim.log), phases(&can.log));
     assert_eq!(
         ps.iter().map(|(p, _)| *p).collect::<Vec<_>>(),
@@ -135,7 +135,7 @@ fn assert_same_run(sim: &Run, can: &Run) {
         "phase sequence"
     );
     for ((_, a), (_, b)) in ps.iter().zip(&pc) {
-        assert!(a.abs_diff(*b) <= 2, "phase change at period {a} vs {b}");
+        assert_eq!(a, b, "phase change at period {a} (simulator) vs {b} (CAN)");
     }
     within(
         "t_contact_s",

@@ -97,7 +97,7 @@ fn periods<T: Transport>(b: &mut CanBackend<T>, x0: f64) -> u64 {
 #[test]
 fn a_period_over_the_in_process_bus_does_not_allocate() {
     let p = emulated("inproc");
-    let mut b = CanBackend::connect(emulator::spawn_inproc(&p).unwrap(), &p).unwrap();
+    let mut b = CanBackend::connect(emulator::spawn_inproc(&p).unwrap(), &p, true).unwrap();
     assert_eq!(periods(&mut b, p.start.x_m), 0);
 }
 
@@ -109,7 +109,7 @@ fn a_period_over_socketcand_does_not_allocate() {
     let cell_profile = p.clone();
     let server = std::thread::spawn(move || emulator::run_server(&listener, &cell_profile, true, &|| false));
     let bus = Socketcand::connect(&addr, "can0", std::time::Duration::from_secs(5)).unwrap();
-    let mut b = CanBackend::connect(bus, &p).unwrap();
+    let mut b = CanBackend::connect(bus, &p, true).unwrap();
     assert_eq!(periods(&mut b, p.start.x_m), 0);
     drop(b);
     server.join().unwrap().unwrap();

@@ -1,5 +1,6 @@
 //! The AUBO-i5 cell over CAN as the loop's backend. `read` sends SYNC and collects this
-//! period's TPDOs until `can.rx_timeout_s`; the watchdogs turn what is missing or wrong
+//! period's TPDOs until `can.rx_timeout_s` (in lockstep with the emulator: until it says
+//! it has answered); the watchdogs turn what is missing or wrong
 //! into faults (`take_faults`), and a reading that cannot be trusted reaches the core as
 //! NaN, which holds. `write` turns the tool-axis command into six joint targets through
 //! the IK and sends them; a refused IK keeps the last targets. Nothing here allocates
@@ -24,11 +25,16 @@ use crate::profile::Profile;
 /// How far the arm may be from the start pose when the run begins (per joint).
 pub const START_TOLERANCE_RAD: f64 = 0.005;
 
+/// In lockstep with an emulated cell, the longest wait for its end-of-answers frame: only
+/// a cell that has hung takes this long.
+pub const LOCKSTEP_TIMEOUT: Duration = Duration::from_secs(2);
+
 #[derive(Debug, Clone, Copy)]
 struct Settings {
+    /// How long to wait for this period's TPDOs.
     rx_timeout: Duration,
     missing_periods: u32,
-    heartbeat_timeout_s: f64,
+    heartbeat_timeout_periods: u64,
     joint_limit_rad: f64,
     /// Largest joint step in one period, for feedback and for targets.
     max_step_rad: f64,
@@ -69,7 +75,9 @@ fn node_name(i: usize) -> String {
 impl<T: Transport> CanBackend<T> {
     /// Start the nodes, wait for their heartbeats, tare if asked, and take a first sample
     /// that must show the arm at the start pose. Every failure is one line for the operator.
-    pub fn connect(bus: T, p: &Profile) -> Result<CanBackend<T>, String> {
+    /// `lockstep`: the cell is emulated and the loop runs at fast pace, so every period
+    /// waits for the emulator's end-of-answers frame instead of `can.rx_timeout_s`.
+    pub fn connect(bus: T, p: &Profile, lockstep: bool) -> Result<CanBackend<T>, String> {
         let c: CanParams = p.can.clone().ok_or("the profile has no [can] table")?;
         let map = CanMap::new(&c);
         let arm = Arm::aubo_i5(c.tool.tcp_m, c.joint_limit_rad, c.min_singular_value);
@@ -94,9 +102,15 @@ impl<T: Transport> CanBackend<T> {
             load,
             comp: Compensator::new(load),
             set: Settings {
-                rx_timeout: Duration::from_secs_f64(c.rx_timeout_s),
+                rx_timeout: if lockstep {
+                    LOCKSTEP_TIMEOUT
+                } else {
+                    Duration::from_secs_f64(c.rx_timeout_s)
+                },
                 missing_periods: c.missing_periods,
-                heartbeat_timeout_s: c.heartbeat_timeout_s,
+                // Whole periods, at least one: the check runs once a period.
+                heartbeat_timeout_periods: (c.heartbeat_timeout_s / p.control.period_s).ceil().max(1.0)
+                    as u64,
                 joint_limit_rad: c.joint_limit_rad,
                 max_step_rad: c.max_joint_speed_rad_per_s * p.control.period_s,
             },
@@ -193,6 +207,7 @@ impl<T: Transport> CanBackend<T> {
             }
         }
         self.q_fb = q;
+        self.link.start_periods();
         self.pending = Some(self.evaluate(&a));
         Ok(())
     }
@@ -238,11 +253,13 @@ impl<T: Transport> CanBackend<T> {
         let mut a = Answers::default();
         while self.recv_one(Instant::now(), None, &mut a)? {}
         self.counter = next_sync_counter(self.counter);
+        self.link.period += 1;
         self.send(&Message::Sync {
             counter: self.counter,
         })?;
+        // Until every answer came, or the emulator says it has sent all it will.
         let deadline = Instant::now() + self.set.rx_timeout;
-        while !a.complete() && self.recv_one(deadline, Some(self.counter), &mut a)? {}
+        while !(a.complete() || a.done) && self.recv_one(deadline, Some(self.counter), &mut a)? {}
         Ok(a)
     }
 
@@ -283,7 +300,7 @@ impl<T: Transport> CanBackend<T> {
         }
         if self
             .link
-            .heartbeat_lost(Instant::now(), self.set.heartbeat_timeout_s)
+            .heartbeat_lost(self.set.heartbeat_timeout_periods)
             .is_some()
         {
             self.link.faults.insert(Faults::HEARTBEAT);

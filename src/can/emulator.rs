@@ -65,7 +65,7 @@ pub fn serve<T: Transport>(
             deadline = deadline.min(*t);
         }
         match bus.recv(deadline) {
-            Ok(Some(BusEvent::Frame(f))) => cell.on_frame(&f, &mut out),
+            Ok(Some(BusEvent::Frame(f))) => cell.on_frame(&f, start.elapsed().as_secs_f64(), &mut out),
             Ok(_) => {}
             Err(e) => break Err(e),
         }

@@ -18,6 +18,8 @@ pub const FT_INDEX: usize = JOINTS;
 pub struct Answers {
     pub joints: [Option<(i32, u16)>; JOINTS],
     pub wrench: [Option<([i32; 2], u8)>; FT_FRAMES],
+    /// The emulator said it has sent everything for this SYNC.
+    pub done: bool,
 }
 
 impl Answers {
@@ -38,7 +40,11 @@ impl Answers {
 #[derive(Debug, Clone)]
 pub struct LinkState {
     nodes: [u8; NODES],
+    /// Wall clock of each node's last heartbeat (start-up) and the period it came in.
     last_heartbeat: [Instant; NODES],
+    last_heartbeat_period: [u64; NODES],
+    /// The period being collected (the SYNC count).
+    pub period: u64,
     state: [Option<NmtState>; NODES],
     /// Faults found since the last `take_faults`.
     pub faults: Faults,
@@ -53,6 +59,8 @@ impl LinkState {
         LinkState {
             nodes,
             last_heartbeat: [now; NODES],
+            last_heartbeat_period: [0; NODES],
+            period: 0,
             state: [None; NODES],
             faults: Faults::NONE,
             foreign: 0,
@@ -73,11 +81,18 @@ impl LinkState {
         self.state.iter().all(|s| *s == Some(NmtState::Operational))
     }
 
-    /// A node whose heartbeat is older than `timeout_s` (index), if any.
-    pub fn heartbeat_lost(&self, now: Instant, timeout_s: f64) -> Option<usize> {
-        self.last_heartbeat
+    /// A node whose last heartbeat is more than `timeout_periods` periods old, if any.
+    /// Counted in periods, so that a loop at fast pace against the emulator (whose time
+    /// runs by SYNC) sees the same timeouts as one at real time.
+    pub fn heartbeat_lost(&self, timeout_periods: u64) -> Option<usize> {
+        self.last_heartbeat_period
             .iter()
-            .position(|t| now.saturating_duration_since(*t).as_secs_f64() > timeout_s)
+            .position(|p| self.period.saturating_sub(*p) > timeout_periods)
+    }
+
+    /// Count heartbeats from now on in periods (the loop starts).
+    pub fn start_periods(&mut self) {
+        self.last_heartbeat_period = [self.period; NODES];
     }
 
     /// One event from the bus. TPDOs go into `answers` only if they carry `counter`
@@ -155,6 +170,7 @@ impl LinkState {
                 if let Some(i) = self.index(node) {
                     let was = self.state[i];
                     self.last_heartbeat[i] = now;
+                    self.last_heartbeat_period[i] = self.period;
                     self.state[i] = Some(state);
                     // Leaving operational (a stop, a reset: boot-up) is a lost node.
                     if was == Some(NmtState::Operational) && state != NmtState::Operational {
@@ -165,6 +181,11 @@ impl LinkState {
             Message::Emcy { code, .. } => {
                 if code != 0 {
                     self.faults.insert(Faults::NODE_FAULT);
+                }
+            }
+            Message::EndOfAnswers { counter: c } => {
+                if Some(c) == counter {
+                    answers.done = true;
                 }
             }
             // Our own traffic, echoed by some transports: nothing to learn.

@@ -151,6 +151,10 @@ pub enum Message {
         code: u16,
         register: u8,
     },
+    /// The emulator has sent every answer to SYNC `counter` (emulated cells only).
+    EndOfAnswers {
+        counter: u8,
+    },
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
@@ -184,6 +188,7 @@ enum Slot {
     FtTpdo(u8),
     Heartbeat(u8),
     Emcy(u8),
+    Done,
 }
 
 const ID_SPACE: usize = 0x800;
@@ -200,6 +205,7 @@ pub struct CanMap {
     ft_tpdo_bases: [u16; FT_FRAMES],
     heartbeat_base: u16,
     emcy_base: u16,
+    done_id: u16,
     order: ByteOrder,
     position_rad_per_count: f64,
     force_n_per_count: f64,
@@ -219,6 +225,7 @@ impl CanMap {
         };
         put(u32::from(p.sync_cob_id), Slot::Sync);
         put(u32::from(p.nmt_cob_id), Slot::Nmt);
+        put(u32::from(p.emulator_done_cob_id), Slot::Done);
         for (j, n) in p.joint_nodes.iter().enumerate() {
             let n32 = u32::from(*n);
             put(u32::from(p.rpdo_base) + n32, Slot::JointRpdo(j as u8));
@@ -241,6 +248,7 @@ impl CanMap {
             ft_tpdo_bases: p.ft_tpdo_bases,
             heartbeat_base: p.heartbeat_base,
             emcy_base: p.emcy_base,
+            done_id: p.emulator_done_cob_id,
             order: p.byte_order,
             position_rad_per_count: p.position_rad_per_count,
             force_n_per_count: p.force_n_per_count,
@@ -328,6 +336,10 @@ impl CanMap {
                 d[2] = register;
                 (self.emcy_base + u16::from(node), EMCY_LEN)
             }
+            Message::EndOfAnswers { counter } => {
+                d[0] = counter;
+                (self.done_id, SYNC_LEN)
+            }
         };
         // Ids were validated 11-bit; a profile that slipped past fails here, not on the bus.
         CanFrame::new(id, &d[..len]).map_err(|_| EncodeError::Node(0))
@@ -406,6 +418,10 @@ impl CanMap {
                     what: "unknown NMT state in a heartbeat",
                 })?;
                 Ok(Message::Heartbeat { node, state })
+            }
+            Slot::Done => {
+                want(SYNC_LEN)?;
+                Ok(Message::EndOfAnswers { counter: d[0] })
             }
             Slot::Emcy(node) => {
                 want(EMCY_LEN)?;

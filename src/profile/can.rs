@@ -128,6 +128,14 @@ pub struct CanParams {
     pub emcy_base: u16,
     #[serde(default = "CanParams::default_nmt")]
     pub nmt_cob_id: u16,
+    /// The emulator's "all answers to this SYNC sent" frame (never sent by a real cell).
+    #[serde(default = "CanParams::default_done")]
+    pub emulator_done_cob_id: u16,
+    /// The cell is `saac emulate` (or the in-process emulator), whose time advances one
+    /// period per SYNC: then, and only then, a run may go at fast pace, and at fast pace the
+    /// console waits for the emulator's answers rather than for `rx_timeout_s`.
+    #[serde(default)]
+    pub emulated: bool,
     /// Joint position scaling (i32 counts).
     #[serde(default = "CanParams::default_position_scale")]
     pub position_rad_per_count: f64,
@@ -143,7 +151,8 @@ pub struct CanParams {
     /// Consecutive periods a node may miss before `node_missing` (then: hold).
     #[serde(default = "CanParams::default_missing")]
     pub missing_periods: u32,
-    /// Time without a heartbeat from a node before `heartbeat` (then: hold).
+    /// Time without a heartbeat from a node before `heartbeat` (then: hold), counted in
+    /// control periods once the loop runs.
     #[serde(default = "CanParams::default_heartbeat_timeout")]
     pub heartbeat_timeout_s: f64,
     /// Time the console waits at start for every node to report operational.
@@ -209,6 +218,9 @@ impl CanParams {
     }
     fn default_nmt() -> u16 {
         0x000
+    }
+    fn default_done() -> u16 {
+        0x7E0
     }
     fn default_position_scale() -> f64 {
         1e-7
@@ -280,6 +292,8 @@ fn unreachable_defaults() -> CanParams {
         heartbeat_base: CanParams::default_heartbeat(),
         emcy_base: CanParams::default_emcy(),
         nmt_cob_id: CanParams::default_nmt(),
+        emulator_done_cob_id: CanParams::default_done(),
+        emulated: false,
         position_rad_per_count: CanParams::default_position_scale(),
         force_n_per_count: CanParams::default_force_scale(),
         torque_nm_per_count: CanParams::default_torque_scale(),

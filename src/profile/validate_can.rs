@@ -154,6 +154,10 @@ impl Profile {
         let mut ids: Vec<(String, u32)> = vec![
             ("can.sync_cob_id".into(), u32::from(c.sync_cob_id)),
             ("can.nmt_cob_id".into(), u32::from(c.nmt_cob_id)),
+            (
+                "can.emulator_done_cob_id".into(),
+                u32::from(c.emulator_done_cob_id),
+            ),
         ];
         for (key, n) in &nodes {
             let n32 = u32::from(*n);

@@ -57,6 +57,10 @@ pub struct Cell {
     rng: Rng,
     heartbeat_period_s: f64,
     next_heartbeat_s: f64,
+    /// Heartbeats go out every this many SYNCs while SYNCs come (the cell's time is the
+    /// SYNC count), and by the wall clock otherwise.
+    heartbeat_every_syncs: u64,
+    last_sync_s: Option<f64>,
     pub snapshot: Snapshot,
 }
 
@@ -91,6 +95,8 @@ impl Cell {
             heartbeat_period_s: e.heartbeat_period_s,
             // Not at once: a client still reading the handshake's `< ok >` wants it alone.
             next_heartbeat_s: e.heartbeat_period_s,
+            heartbeat_every_syncs: (e.heartbeat_period_s / p.control.period_s).round().max(1.0) as u64,
+            last_sync_s: None,
             snapshot: Snapshot {
                 joints_rad: q_target,
                 ..Snapshot::default()
@@ -126,9 +132,13 @@ impl Cell {
         }
     }
 
-    /// Heartbeats when due; `now_s` is the emulator's clock.
+    /// Heartbeats by the wall clock (`now_s`) while no SYNCs come: at start-up, or when
+    /// the console has stopped.
     pub fn tick(&mut self, now_s: f64, out: &mut Vec<Outgoing>) {
-        if now_s < self.next_heartbeat_s {
+        let syncing = self
+            .last_sync_s
+            .is_some_and(|t| now_s - t < self.heartbeat_period_s);
+        if syncing || now_s < self.next_heartbeat_s {
             return;
         }
         self.next_heartbeat_s = now_s + self.heartbeat_period_s;
@@ -137,7 +147,8 @@ impl Cell {
         }
     }
 
-    pub fn on_frame(&mut self, f: &CanFrame, out: &mut Vec<Outgoing>) {
+    /// One frame from the bus at `now_s` on the emulator's wall clock.
+    pub fn on_frame(&mut self, f: &CanFrame, now_s: f64, out: &mut Vec<Outgoing>) {
         match self.map.decode(f) {
             Ok(Message::Nmt { command, node }) => self.nmt(command, node, out),
             Ok(Message::JointTarget { joint, counts }) => {
@@ -148,7 +159,17 @@ impl Cell {
                     }
                 }
             }
-            Ok(Message::Sync { counter }) => self.sync(counter, out),
+            Ok(Message::Sync { counter }) => {
+                self.last_sync_s = Some(now_s);
+                self.sync(counter, out);
+                if self.syncs % self.heartbeat_every_syncs == 0 {
+                    for i in 0..NODES {
+                        self.heartbeat(i, out);
+                    }
+                }
+                // Everything this SYNC gets on time is out: say so (lockstep runs wait for it).
+                self.push(&Message::EndOfAnswers { counter }, out);
+            }
             // Other nodes' traffic and anything undecodable: a node ignores it.
             _ => {}
         }

@@ -224,6 +224,7 @@ fn any_message() -> impl Strategy<Value = Message> {
             ])
         )
             .prop_map(|(node, command)| Message::Nmt { command, node }),
+        any::<u8>().prop_map(|counter| Message::EndOfAnswers { counter }),
         (node, any::<u16>(), any::<u8>()).prop_map(|(node, code, register)| Message::Emcy {
             node,
             code,
