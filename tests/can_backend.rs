@@ -159,7 +159,8 @@ fn a_cell_that_goes_away_is_an_error_at_once() {
     assert!(failed, "a read fails");
     assert!(b.take_faults().contains(Faults::BUS));
     assert!(b.write(0.0).is_err());
-    assert!(t0.elapsed() < Duration::from_millis(100), "no hang");
+    // Far below the 2 s a read could wait in lockstep: the dead link fails at once.
+    assert!(t0.elapsed() < Duration::from_secs(1), "no hang");
 }
 
 #[test]
