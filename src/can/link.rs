@@ -247,3 +247,109 @@ impl FrameLog {
         self.len = 0;
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::can::protocol::CanMap;
+    use crate::can::transport::error_class;
+    use crate::profile::can::CanParams;
+
+    fn feed(link: &mut LinkState, map: &CanMap, id: u16, data: &[u8], counter: Option<u8>, a: &mut Answers) {
+        let f = CanFrame::new(id, data).unwrap();
+        link.event(
+            BusEvent::Frame(f),
+            Some(map.decode(&f)),
+            counter,
+            a,
+            Instant::now(),
+        );
+    }
+
+    fn setup() -> (LinkState, CanMap, Answers) {
+        let map = CanMap::new(&CanParams::default());
+        (
+            LinkState::new(map.nodes(), Instant::now()),
+            map,
+            Answers::default(),
+        )
+    }
+
+    #[test]
+    fn emcy_and_status_bits_are_node_faults() {
+        let (mut l, m, mut a) = setup();
+        // EMCY 0x0000 is "error reset": no fault.
+        feed(&mut l, &m, 0x083, &[0, 0, 0, 0, 0, 0, 0, 0], None, &mut a);
+        assert!(l.faults.is_empty());
+        // EMCY 0x8130 (CiA 301: heartbeat / life guard error) from joint 3.
+        feed(
+            &mut l,
+            &m,
+            0x083,
+            &[0x30, 0x81, 0x11, 0, 0, 0, 0, 0],
+            None,
+            &mut a,
+        );
+        assert_eq!(std::mem::take(&mut l.faults), Faults::NODE_FAULT);
+        // A joint TPDO with the fault bit, and one not enabled.
+        feed(&mut l, &m, 0x181, &[0, 0, 0, 0, 0x09, 0, 5], Some(5), &mut a);
+        assert_eq!(std::mem::take(&mut l.faults), Faults::NODE_FAULT);
+        feed(&mut l, &m, 0x182, &[0, 0, 0, 0, 0x00, 0, 5], Some(5), &mut a);
+        assert_eq!(std::mem::take(&mut l.faults), Faults::NODE_FAULT);
+        // A sensor frame without "measuring".
+        feed(&mut l, &m, 0x190, &[0, 0, 0, 0, 0, 0, 0x00, 5], Some(5), &mut a);
+        assert_eq!(std::mem::take(&mut l.faults), Faults::NODE_FAULT);
+    }
+
+    #[test]
+    fn only_this_syncs_answers_count() {
+        let (mut l, m, mut a) = setup();
+        feed(&mut l, &m, 0x181, &[1, 0, 0, 0, 1, 0, 4], Some(5), &mut a);
+        feed(&mut l, &m, 0x190, &[0, 0, 0, 0, 0, 0, 1, 4], None, &mut a);
+        assert_eq!((a.joints[0], a.wrench[0], l.stale), (None, None, 2));
+        feed(&mut l, &m, 0x181, &[1, 0, 0, 0, 1, 0, 5], Some(5), &mut a);
+        assert_eq!(a.joints[0], Some((1, 1)));
+        assert!(!a.done);
+        feed(&mut l, &m, 0x7E0, &[4], Some(5), &mut a);
+        assert!(!a.done, "an old end-of-answers");
+        feed(&mut l, &m, 0x7E0, &[5], Some(5), &mut a);
+        assert!(a.done);
+        assert!(l.faults.is_empty());
+    }
+
+    #[test]
+    fn heartbeats_bad_frames_and_bus_errors() {
+        let (mut l, m, mut a) = setup();
+        for n in m.nodes() {
+            feed(&mut l, &m, 0x700 + u16::from(n), &[0x05], None, &mut a);
+        }
+        assert!(l.all_operational() && l.faults.is_empty());
+        // Joint 2 resets: its boot-up message means it left operational.
+        feed(&mut l, &m, 0x702, &[0x00], None, &mut a);
+        assert_eq!(std::mem::take(&mut l.faults), Faults::HEARTBEAT);
+        // Timeouts in periods: 71 periods on, every node's heartbeat is stale.
+        l.start_periods();
+        l.period += 70;
+        assert_eq!(l.heartbeat_lost(70), None);
+        l.period += 1;
+        assert_eq!(l.heartbeat_lost(70), Some(0));
+        // A TPDO one byte short, an unknown id, error frames, text gone wrong.
+        feed(&mut l, &m, 0x183, &[0; 6], Some(1), &mut a);
+        assert_eq!(std::mem::take(&mut l.faults), Faults::BAD_FRAME);
+        feed(&mut l, &m, 0x555, &[1, 2], Some(1), &mut a);
+        assert_eq!((l.faults, l.foreign), (Faults::NONE, 1));
+        let now = Instant::now();
+        let arb = BusEvent::Error {
+            class: error_class::LOST_ARBITRATION,
+        };
+        l.event(arb, None, None, &mut a, now);
+        assert!(l.faults.is_empty(), "lost arbitration is normal");
+        let off = BusEvent::Error {
+            class: error_class::BUS_OFF,
+        };
+        l.event(off, None, None, &mut a, now);
+        assert_eq!(std::mem::take(&mut l.faults), Faults::BUS);
+        l.event(BusEvent::Malformed, None, None, &mut a, now);
+        assert_eq!(std::mem::take(&mut l.faults), Faults::BAD_FRAME);
+    }
+}
