@@ -94,8 +94,9 @@ pub fn spawn_inproc(p: &Profile) -> Result<InprocEnd, String> {
     Ok(console)
 }
 
-/// Serve socketcand clients on `listener`, one at a time, each with a fresh cell. With
-/// `once`, return after the first client with what the cell last sent.
+/// Serve socketcand clients on `listener`, one at a time, each with a fresh cell. A client
+/// that fails the handshake or whose connection fails is reported on stderr and the next
+/// one served. With `once`, return after the first client with what the cell last sent.
 pub fn run_server(
     listener: &TcpListener,
     p: &Profile,
@@ -106,14 +107,55 @@ pub fn run_server(
         if stop() {
             return Ok(None);
         }
-        let Some(mut conn) = Socketcand::accept(listener, Instant::now() + Duration::from_millis(200))?
-        else {
-            continue;
+        let mut conn = match Socketcand::accept(listener, Instant::now() + Duration::from_millis(200)) {
+            Ok(Some(c)) => c,
+            Ok(None) => continue,
+            Err(e) => {
+                eprintln!("saac emulate: a client was refused: {e}");
+                if once {
+                    return Err(format!("the client was refused: {e}"));
+                }
+                continue;
+            }
         };
         let mut cell = Cell::new(p)?;
-        serve(&mut conn, &mut cell, stop).map_err(|e| format!("emulator: {e}"))?;
+        if let Err(e) = serve(&mut conn, &mut cell, stop) {
+            eprintln!("saac emulate: the client's connection failed: {e}");
+        }
         if once {
             return Ok(Some(cell.snapshot));
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::io::{Read, Write};
+
+    #[test]
+    fn a_bad_client_does_not_stop_the_server() {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("profiles/aubo-i5-emulated.toml");
+        let p = crate::profile::load(&path).unwrap().0;
+        let listener = TcpListener::bind("127.0.0.1:0").unwrap();
+        let addr = listener.local_addr().unwrap();
+        let done = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+        let flag = done.clone();
+        let server = std::thread::spawn(move || {
+            run_server(&listener, &p, false, &|| {
+                flag.load(std::sync::atomic::Ordering::Relaxed)
+            })
+        });
+        // A client that says the wrong thing, then one that does it right.
+        let mut bad = std::net::TcpStream::connect(addr).unwrap();
+        let mut hi = [0u8; 6];
+        bad.read_exact(&mut hi).unwrap();
+        bad.write_all(b"< rawmode >").unwrap();
+        drop(bad);
+        let good = Socketcand::connect(&addr.to_string(), "can0", Duration::from_secs(5));
+        assert!(good.is_ok(), "{:?}", good.err());
+        drop(good);
+        done.store(true, std::sync::atomic::Ordering::Relaxed);
+        assert!(server.join().unwrap().is_ok());
     }
 }

@@ -266,7 +266,7 @@ impl Cell {
         };
         let data = frame.data();
         if e.wrong_dlc {
-            frame = CanFrame::new(frame.id(), &data[..data.len() - 1]).unwrap_or(frame);
+            frame = CanFrame::new(frame.id(), &data[..data.len().saturating_sub(1)]).unwrap_or(frame);
         }
         if e.garbage {
             let mut bytes = [0u8; 8];
