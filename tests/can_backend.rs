@@ -303,3 +303,18 @@ fn an_out_of_range_or_jumping_joint_reaches_the_core_as_nan() {
     let x = x_with_joint4(start_q4 + 0.2);
     assert!(x[1].is_finite() && x[2].is_nan(), "{x:?}");
 }
+
+#[test]
+fn the_tare_at_start_removes_the_sensor_bias() {
+    // A sensor that reads 0.7 N too much along the tool axis, no noise.
+    let mut p = emulated("");
+    p.sim.sensor.bias_n = 0.7;
+    p.sim.sensor.noise_n = 0.0;
+    let mut raw = connect(&p).unwrap();
+    let f_raw = raw.read().unwrap().unwrap().f_n;
+    assert!((f_raw - 0.7).abs() < 1e-3, "without tare: {f_raw}");
+    p.can.as_mut().unwrap().tare_periods = 10;
+    let mut tared = connect(&p).unwrap();
+    let f = tared.read().unwrap().unwrap().f_n;
+    assert!(f.abs() < 1e-3, "after the tare: {f}");
+}
