@@ -318,3 +318,41 @@ fn the_tare_at_start_removes_the_sensor_bias() {
     let f = tared.read().unwrap().unwrap().f_n;
     assert!(f.abs() < 1e-3, "after the tare: {f}");
 }
+
+#[test]
+fn climbing_into_the_stretched_arm_is_refused_before_the_singularity() {
+    // Straight up from the start, 0.5 mm a period: the arm stretches (elbow q3 → 0 near
+    // x = 0.16 m, where the Jacobian degenerates), the IK refuses before (its smallest
+    // singular value or the joint speed), and the joints then keep their targets.
+    let p = emulated("");
+    let mut b = connect(&p).unwrap();
+    b.read().unwrap();
+    let mut x = p.start.x_m;
+    let mut accepted = None;
+    for _ in 0..1000 {
+        x += 0.0005;
+        b.write(x).unwrap();
+        if b.take_faults().contains(Faults::KINEMATICS) {
+            accepted = Some(x - 0.0005);
+            break;
+        }
+        b.read().unwrap();
+    }
+    let accepted = accepted.expect("refused somewhere on the way up");
+    let up = accepted - p.start.x_m;
+    assert!(up > 0.12 && up < 0.16, "refused {up} m up");
+    // Held: the servo settles on the last accepted targets and goes no further (it is
+    // second order with ζ = 0.9: a few µm of overshoot).
+    let mut fb = b.read().unwrap().unwrap();
+    for _ in 0..100 {
+        b.write(x).unwrap();
+        assert_eq!(b.take_faults(), Faults::KINEMATICS);
+        fb = b.read().unwrap().unwrap();
+        assert!(fb.x_m <= accepted + 1e-5, "went on to {}", fb.x_m);
+    }
+    assert!(
+        (fb.x_m - accepted).abs() < 1e-6,
+        "settled at {} for {accepted}",
+        fb.x_m
+    );
+}
