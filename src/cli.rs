@@ -52,6 +52,9 @@ pub enum Cmd {
     Report(ReportArgs),
     /// Browse logged runs: the list of logs, a run's charts with a cursor, compares.
     Review(ReviewArgs),
+    /// Play the AUBO-i5 cell (joints and F/T sensor, driven by the simulator) on a
+    /// socketcand server, for the console or any CAN tool to connect to.
+    Emulate(EmulateArgs),
     /// Validate a profile and print the resolved parameters.
     CheckProfile {
         /// The profile file.
@@ -123,6 +126,20 @@ pub struct RunArgs {
     /// A polishing task file (default: the profile's `task`, if any).
     #[arg(long)]
     pub task: Option<PathBuf>,
+}
+
+#[derive(Debug, Args)]
+pub struct EmulateArgs {
+    /// Address to listen on, e.g. 127.0.0.1:29536 (port 0: any free port; the address is
+    /// printed on the first line of stdout).
+    #[arg(long, default_value = "127.0.0.1:29536")]
+    pub listen: String,
+    /// The profile: its [can] mapping, [sim] physics and faults, [emulator] bus faults.
+    #[arg(long)]
+    pub profile: PathBuf,
+    /// Serve one client, then print what the cell last sent as JSON and exit.
+    #[arg(long)]
+    pub once: bool,
 }
 
 #[derive(Debug, Args)]

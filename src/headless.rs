@@ -4,12 +4,14 @@ use std::path::{Path, PathBuf};
 
 use anyhow::Context;
 
+use crate::backend::Backend;
 use crate::control::ControlCore;
 use crate::cycle::{ControllerKind, Mode};
 use crate::engine::sink::RunSink;
 use crate::engine::{self, Pace, RunSpec, Scheduled};
 use crate::log::{LogWriter, RunMeta};
 use crate::metrics::MetricsAccumulator;
+use crate::profile::can::BackendKind;
 use crate::profile::{self, Profile};
 use crate::report::Report;
 use crate::sim::Simulator;
@@ -162,8 +164,15 @@ pub fn run(opts: &Options, mut profile: Profile, text: &str) -> anyhow::Result<R
         None => None,
     };
     let core = ControlCore::new(&profile, Mode::Run);
-    let backend = Box::new(Simulator::new(&profile));
-    let backend_name = "sim";
+    let backend: Box<dyn Backend> = match profile.backend.kind {
+        BackendKind::Sim => Box::new(Simulator::new(&profile)),
+        BackendKind::Can => {
+            Box::new(crate::can::open::backend(&profile, opts.pace).map_err(anyhow::Error::msg)?)
+        }
+    };
+    let backend_name = backend.name();
+    let log_frames =
+        profile.backend.kind == BackendKind::Can && profile.can.as_ref().is_some_and(|c| c.log_frames);
     let mut script = opts.script.clone();
     script.sort_by(|a, b| a.t_s.total_cmp(&b.t_s));
     let mut spec = RunSpec::new(core, backend, opts.pace, Some(periods));
@@ -179,7 +188,7 @@ pub fn run(opts: &Options, mut profile: Profile, text: &str) -> anyhow::Result<R
         profile.control.period_s,
     );
 
-    let (log_path, writer) = open_log(
+    let (log_path, mut writer) = open_log(
         &opts.log,
         &profile,
         &opts.profile_path,
@@ -188,6 +197,10 @@ pub fn run(opts: &Options, mut profile: Profile, text: &str) -> anyhow::Result<R
         opts.pace,
         start_epoch_ns,
     )?;
+    if let (true, Some(w), Some(path)) = (log_frames, writer.as_mut(), &log_path) {
+        w.add_can_channels()
+            .with_context(|| format!("cannot add the CAN channels to {}", path.display()))?;
+    }
     let out = engine::run(spec, RunSink::new(metrics, writer))?;
     // Finish the log before reporting any failure: a failed run keeps its record.
     let failure = out.failure();

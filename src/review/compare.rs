@@ -182,6 +182,7 @@ mod tests {
             complete: true,
             recovered_note: None,
             report_json: None,
+            can_frames: vec![],
         };
         RunData::loaded(std::path::Path::new(name), contents)
     }

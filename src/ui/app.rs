@@ -167,6 +167,8 @@ impl App {
         match r {
             Record::Cycle { cycle, .. } => self.ingest_cycle(cycle),
             Record::Event { event, .. } => self.ingest_event(event),
+            // Raw CAN frames are for the log, not the live view.
+            Record::Frame { .. } => {}
         }
     }
 

@@ -1,0 +1,161 @@
+//! `saac emulate`: the AUBO-i5 cell (six joints and the F/T sensor) on a socketcand
+//! server or an in-process bus, driven by the built-in simulator, with the simulator's
+//! feedback faults and bus faults of its own (`[[emulator.fault]]`). Tests and new users
+//! run against it instead of a robot.
+
+pub mod bus_faults;
+pub mod cell;
+
+use std::net::TcpListener;
+use std::time::{Duration, Instant};
+
+pub use cell::{Cell, Outgoing, Snapshot};
+
+use super::frame::CanFrame;
+use super::transport::inproc::{self, InprocEnd};
+use super::transport::socketcand::Socketcand;
+use super::transport::{BusEvent, Transport, TransportError};
+use crate::profile::Profile;
+
+/// Longest wait for a frame, so heartbeats and late frames go out on time.
+const POLL: Duration = Duration::from_millis(2);
+
+fn send_due<T: Transport>(
+    bus: &mut T,
+    out: &mut Vec<Outgoing>,
+    delayed: &mut Vec<(Instant, CanFrame)>,
+    now: Instant,
+) -> Result<(), TransportError> {
+    for o in out.drain(..) {
+        if o.delay_s > 0.0 {
+            delayed.push((now + Duration::from_secs_f64(o.delay_s), o.frame));
+        } else {
+            bus.send(&o.frame)?;
+        }
+    }
+    // In order of due time, each frame once.
+    delayed.sort_by_key(|(t, _)| *t);
+    while delayed.first().is_some_and(|(t, _)| *t <= now) {
+        let (_, f) = delayed.remove(0);
+        bus.send(&f)?;
+    }
+    Ok(())
+}
+
+/// Play `cell` on `bus` until the other side goes away or `stop()` says so.
+pub fn serve<T: Transport>(
+    bus: &mut T,
+    cell: &mut Cell,
+    stop: &dyn Fn() -> bool,
+) -> Result<(), TransportError> {
+    let start = Instant::now();
+    let mut out = Vec::with_capacity(64);
+    let mut delayed = Vec::new();
+    let result = loop {
+        if stop() {
+            break Ok(());
+        }
+        let now = Instant::now();
+        cell.tick(now.duration_since(start).as_secs_f64(), &mut out);
+        if let Err(e) = send_due(bus, &mut out, &mut delayed, now) {
+            break Err(e);
+        }
+        let mut deadline = now + POLL;
+        if let Some((t, _)) = delayed.first() {
+            deadline = deadline.min(*t);
+        }
+        match bus.recv(deadline) {
+            Ok(Some(BusEvent::Frame(f))) => cell.on_frame(&f, start.elapsed().as_secs_f64(), &mut out),
+            Ok(_) => {}
+            Err(e) => break Err(e),
+        }
+        if let Err(e) = send_due(bus, &mut out, &mut delayed, Instant::now()) {
+            break Err(e);
+        }
+    };
+    match result {
+        // The console hung up: the end of a session, not a failure.
+        Err(TransportError::Closed) => Ok(()),
+        r => r,
+    }
+}
+
+/// An emulated cell on its own thread behind an in-process bus; the returned end is the
+/// console's. The thread ends when that end is dropped.
+pub fn spawn_inproc(p: &Profile) -> Result<InprocEnd, String> {
+    let mut cell = Cell::new(p)?;
+    let (console, mut emulator) = inproc::pair();
+    std::thread::Builder::new()
+        .name("saac-emulator".into())
+        .spawn(move || {
+            let _ = serve(&mut emulator, &mut cell, &|| false);
+        })
+        .map_err(|e| format!("cannot start the emulator thread: {e}"))?;
+    Ok(console)
+}
+
+/// Serve socketcand clients on `listener`, one at a time, each with a fresh cell. A client
+/// that fails the handshake or whose connection fails is reported on stderr and the next
+/// one served. With `once`, return after the first client with what the cell last sent.
+pub fn run_server(
+    listener: &TcpListener,
+    p: &Profile,
+    once: bool,
+    stop: &dyn Fn() -> bool,
+) -> Result<Option<Snapshot>, String> {
+    loop {
+        if stop() {
+            return Ok(None);
+        }
+        let mut conn = match Socketcand::accept(listener, Instant::now() + Duration::from_millis(200)) {
+            Ok(Some(c)) => c,
+            Ok(None) => continue,
+            Err(e) => {
+                eprintln!("saac emulate: a client was refused: {e}");
+                if once {
+                    return Err(format!("the client was refused: {e}"));
+                }
+                continue;
+            }
+        };
+        let mut cell = Cell::new(p)?;
+        if let Err(e) = serve(&mut conn, &mut cell, stop) {
+            eprintln!("saac emulate: the client's connection failed: {e}");
+        }
+        if once {
+            return Ok(Some(cell.snapshot));
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::io::{Read, Write};
+
+    #[test]
+    fn a_bad_client_does_not_stop_the_server() {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("profiles/aubo-i5-emulated.toml");
+        let p = crate::profile::load(&path).unwrap().0;
+        let listener = TcpListener::bind("127.0.0.1:0").unwrap();
+        let addr = listener.local_addr().unwrap();
+        let done = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+        let flag = done.clone();
+        let server = std::thread::spawn(move || {
+            run_server(&listener, &p, false, &|| {
+                flag.load(std::sync::atomic::Ordering::Relaxed)
+            })
+        });
+        // A client that says the wrong thing, then one that does it right.
+        let mut bad = std::net::TcpStream::connect(addr).unwrap();
+        let mut hi = [0u8; 6];
+        bad.read_exact(&mut hi).unwrap();
+        bad.write_all(b"< rawmode >").unwrap();
+        drop(bad);
+        let good = Socketcand::connect(&addr.to_string(), "can0", Duration::from_secs(5));
+        assert!(good.is_ok(), "{:?}", good.err());
+        drop(good);
+        done.store(true, std::sync::atomic::Ordering::Relaxed);
+        assert!(server.join().unwrap().is_ok());
+    }
+}
