@@ -222,8 +222,7 @@ fn run_console(args: RunArgs) -> Result<(), AppError> {
         log: log_choice(&args),
         script: vec![],
         window_s: None,
-        // The console's task panel comes with the tasks issue; tasks run headless for now.
-        task_path: None,
+        task_path: args.task.clone(),
     };
     let (profile, text) = headless::resolve_profile(&opts)?;
     // SIGHUP too: a terminal that goes away stops the loop (it holds) and the log is finished.
@@ -235,6 +234,7 @@ fn run_console(args: RunArgs) -> Result<(), AppError> {
         log: opts.log.clone(),
         script,
         offscreen,
+        task: headless::resolve_task(&opts, &profile).map_err(|e| AppError::usage(format!("{e:#}")))?,
     };
     let o = ui::run(&console_opts, profile, &text).map_err(AppError::runtime)?;
     if let Some(screen) = &o.screen {

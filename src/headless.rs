@@ -8,6 +8,7 @@ use crate::backend::Backend;
 use crate::control::ControlCore;
 use crate::cycle::{ControllerKind, Mode};
 use crate::engine::sink::RunSink;
+use crate::engine::task_runner::TaskRunner;
 use crate::engine::{self, Pace, RunSpec, Scheduled};
 use crate::log::{LogWriter, RunMeta};
 use crate::metrics::MetricsAccumulator;
@@ -70,6 +71,7 @@ pub fn run_meta(
     backend: &str,
     pace: Pace,
     start_epoch_ns: u64,
+    task: Option<&crate::task::Task>,
 ) -> RunMeta {
     RunMeta {
         program_version: env!("CARGO_PKG_VERSION").to_string(),
@@ -84,6 +86,7 @@ pub fn run_meta(
         pace: pace.name().to_string(),
         period_s: p.control.period_s,
         start_epoch_ns,
+        task_toml: task.and_then(|t| toml::to_string(t).ok()),
     }
 }
 
@@ -91,19 +94,16 @@ pub fn run_meta(
 pub fn open_log(
     choice: &LogChoice,
     profile: &Profile,
-    profile_path: &Path,
-    text: &str,
-    backend: &str,
-    pace: Pace,
-    start_epoch_ns: u64,
+    meta: &RunMeta,
 ) -> anyhow::Result<(Option<PathBuf>, Option<LogWriter>)> {
     let path = match choice {
         LogChoice::Off => return Ok((None, None)),
         LogChoice::File(p) => p.clone(),
-        LogChoice::Default => default_log_path(start_epoch_ns, &profile.name, profile.control.controller),
+        LogChoice::Default => {
+            default_log_path(meta.start_epoch_ns, &profile.name, profile.control.controller)
+        }
     };
-    let meta = run_meta(profile, profile_path, text, backend, pace, start_epoch_ns);
-    let writer = LogWriter::create(&path, &meta)
+    let writer = LogWriter::create(&path, meta)
         .with_context(|| format!("cannot create the log {}", path.display()))?;
     Ok((Some(path), Some(writer)))
 }
@@ -135,28 +135,30 @@ pub fn resolve_task(opts: &Options, profile: &Profile) -> anyhow::Result<Option<
     crate::task::load(&path).map(Some).map_err(anyhow::Error::msg)
 }
 
+/// Set the profile up for a task (the tool starts at the task's height, which the
+/// profile's limits must allow) and build its runner; it allocates, so before the run.
+pub fn prepare_task(profile: &mut Profile, t: &crate::task::Task) -> anyhow::Result<TaskRunner> {
+    profile.start.x_m = t.approach.start_height_m;
+    profile.validate().map_err(|i| {
+        anyhow::anyhow!(
+            "task {}: start height: {} = {}: {}",
+            t.name,
+            i.key,
+            i.value,
+            i.reason
+        )
+    })?;
+    TaskRunner::new(t).map_err(|i| anyhow::anyhow!("task {}: {} = {}: {}", t.name, i.key, i.value, i.reason))
+}
+
 /// Run the profile's simulator headless and report.
 pub fn run(opts: &Options, mut profile: Profile, text: &str) -> anyhow::Result<RunResult> {
     let start_epoch_ns = timefmt::now_epoch_ns();
     let task = resolve_task(opts, &profile)?;
     let mut periods = (profile.metrics.duration_s / profile.control.period_s).round() as u64;
-    if let Some(t) = &task {
-        // The task starts the tool at its own height, which the profile's limits must allow.
-        profile.start.x_m = t.approach.start_height_m;
-        profile.validate().map_err(|i| {
-            anyhow::anyhow!(
-                "task {}: start height: {} = {}: {}",
-                t.name,
-                i.key,
-                i.value,
-                i.reason
-            )
-        })?;
-    }
     let runner = match &task {
         Some(t) => {
-            let r = crate::engine::task_runner::TaskRunner::new(t)
-                .map_err(|i| anyhow::anyhow!("task {}: {} = {}: {}", t.name, i.key, i.value, i.reason))?;
+            let r = prepare_task(&mut profile, t)?;
             // Time enough for the whole task at its feed, twice over, plus the approach.
             periods = ((2.0 * r.time_left_s() + 20.0) / profile.control.period_s).round() as u64;
             Some(r)
@@ -188,15 +190,16 @@ pub fn run(opts: &Options, mut profile: Profile, text: &str) -> anyhow::Result<R
         profile.control.period_s,
     );
 
-    let (log_path, mut writer) = open_log(
-        &opts.log,
+    let meta = run_meta(
         &profile,
         &opts.profile_path,
         text,
         backend_name,
         opts.pace,
         start_epoch_ns,
-    )?;
+        task.as_ref(),
+    );
+    let (log_path, mut writer) = open_log(&opts.log, &profile, &meta)?;
     if let (true, Some(w), Some(path)) = (log_frames, writer.as_mut(), &log_path) {
         w.add_can_channels()
             .with_context(|| format!("cannot add the CAN channels to {}", path.display()))?;

@@ -1,8 +1,10 @@
 //! Polishing tasks: what a task file says, its path as strokes, the motion along them
 //! and the force schedule. Pure: the engine drives them one period at a time.
 
+pub mod error_map;
 pub mod motion;
 pub mod path;
+pub mod plan;
 pub mod schedule;
 pub mod spec;
 

@@ -43,7 +43,15 @@ fn a_run_reads_back_with_identical_periods() {
     let (p, text) = profile::load(&path).unwrap();
     let dir = tempfile::tempdir().unwrap();
     let log = dir.path().join("s4.mcap");
-    let meta = headless::run_meta(&p, &path, &text, "sim", Pace::Fast, 1_700_000_000_000_000_000);
+    let meta = headless::run_meta(
+        &p,
+        &path,
+        &text,
+        "sim",
+        Pace::Fast,
+        1_700_000_000_000_000_000,
+        None,
+    );
     let tee = Tee {
         writer: LogWriter::create(&log, &meta).unwrap(),
         cycles: vec![],

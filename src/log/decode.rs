@@ -8,6 +8,7 @@ use mcap::{parse_record, McapError};
 use super::bounds;
 use super::meta::{
     RunMeta, PROFILE_MEDIA_TYPE, PROFILE_METADATA, PROFILE_TOML_KEY, REPORT_METADATA, SAAC_METADATA,
+    TASK_METADATA,
 };
 use super::schema::{
     version_problem, CanFrameMsg, FoxgloveLog, CAN_RX_TOPIC, CAN_TX_TOPIC, CYCLE_SCHEMA_NAME, CYCLE_TOPIC,
@@ -94,6 +95,7 @@ pub struct Decoder {
     pub profile_file: Option<(String, String)>,
     /// The run's report as written at its end (absent in a killed run's log).
     pub report_json: Option<String>,
+    pub task_toml: Option<String>,
     /// Per-channel message counts from the summary's statistics.
     pub counted: Option<BTreeMap<u16, u64>>,
     /// Problems a tolerant read passed over.
@@ -317,6 +319,10 @@ impl Decoder {
                     "\"{PROFILE_METADATA}\" metadata lacks {PROFILE_TOML_KEY}"
                 ))),
             },
+            Record::Metadata(m) if m.name == TASK_METADATA => {
+                self.task_toml = m.metadata.get(PROFILE_TOML_KEY).cloned();
+                Ok(())
+            }
             Record::Metadata(m) if m.name == REPORT_METADATA => {
                 self.report_json = m.metadata.get("json").cloned();
                 Ok(())

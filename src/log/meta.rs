@@ -13,6 +13,8 @@ pub const PROFILE_METADATA: &str = "profile";
 pub const PROFILE_TOML_KEY: &str = "toml";
 /// Name of the metadata record holding the run's report as JSON (key "json").
 pub const REPORT_METADATA: &str = "report";
+/// Name of the metadata record holding the run's polishing task (key "toml"), if it had one.
+pub const TASK_METADATA: &str = "task";
 /// Media type of the attached original profile file.
 pub const PROFILE_MEDIA_TYPE: &str = "application/toml";
 
@@ -32,6 +34,8 @@ pub struct RunMeta {
     pub pace: String,
     pub period_s: f64,
     pub start_epoch_ns: u64,
+    /// The run's polishing task as TOML (validated), so a review can draw its path.
+    pub task_toml: Option<String>,
 }
 
 const PROGRAM_VERSION: &str = "program_version";
@@ -67,6 +71,12 @@ impl RunMeta {
     /// The "profile" metadata record.
     pub fn profile_record(&self) -> BTreeMap<String, String> {
         BTreeMap::from([(PROFILE_TOML_KEY.to_string(), self.profile_resolved_toml.clone())])
+    }
+
+    /// The "task" metadata record, for a run with a task.
+    pub fn task_record(&self) -> Option<BTreeMap<String, String>> {
+        let t = self.task_toml.as_ref()?;
+        Some(BTreeMap::from([(PROFILE_TOML_KEY.to_string(), t.clone())]))
     }
 
     /// Parses a "saac" record into the run facts and the schema version it names. The

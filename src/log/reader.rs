@@ -175,6 +175,7 @@ impl Finish<'_> {
         }
         let meta = d.saac.clone().map(|m| RunMeta {
             profile_resolved_toml: d.profile_toml.clone().unwrap_or_default(),
+            task_toml: d.task_toml.clone(),
             profile_text: d
                 .profile_file
                 .as_ref()

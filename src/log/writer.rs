@@ -10,7 +10,9 @@ use std::time::{Duration, Instant};
 use mcap::records::{MessageHeader, Metadata};
 use mcap::{Attachment, Compression, McapError, WriteOptions, Writer};
 
-use super::meta::{RunMeta, PROFILE_MEDIA_TYPE, PROFILE_METADATA, REPORT_METADATA, SAAC_METADATA};
+use super::meta::{
+    RunMeta, PROFILE_MEDIA_TYPE, PROFILE_METADATA, REPORT_METADATA, SAAC_METADATA, TASK_METADATA,
+};
 use super::schema::{
     cycle_schema_text, CanFrameMsg, FoxgloveLog, FoxgloveTime, CAN_FRAME_SCHEMA, CAN_RX_TOPIC,
     CAN_SCHEMA_NAME, CAN_TX_TOPIC, CYCLE_SCHEMA_NAME, CYCLE_TOPIC, EVENT_FILE, EVENT_TOPIC,
@@ -115,6 +117,12 @@ impl LogWriter {
             name: PROFILE_METADATA.to_string(),
             metadata: meta.profile_record(),
         })?;
+        if let Some(task) = meta.task_record() {
+            self.mcap.write_metadata(&Metadata {
+                name: TASK_METADATA.to_string(),
+                metadata: task,
+            })?;
+        }
         self.mcap.attach(&Attachment {
             log_time: meta.start_epoch_ns,
             create_time: meta.start_epoch_ns,

@@ -30,6 +30,7 @@ use crate::metrics::MetricsAccumulator;
 use crate::profile::Profile;
 use crate::report::Report;
 use crate::sim::Simulator;
+use crate::task::Task;
 use crate::timefmt;
 
 /// About 30 frames a second.
@@ -49,6 +50,8 @@ pub struct ConsoleOptions {
     /// Draw into an off-screen buffer of this size instead of the terminal (scripted runs
     /// without a terminal); the last frame is returned.
     pub offscreen: Option<(u16, u16)>,
+    /// A polishing task: it starts with the operator's Start and runs on TRACKING.
+    pub task: Option<Task>,
 }
 
 /// How a console run ended.
@@ -69,18 +72,23 @@ pub struct ConsoleOutcome {
 type Sink = RunSink<Option<LogWriter>>;
 
 /// Run the console on the profile's simulator until the operator quits or a signal stops it.
-pub fn run(opts: &ConsoleOptions, profile: Profile, text: &str) -> anyhow::Result<ConsoleOutcome> {
+pub fn run(opts: &ConsoleOptions, mut profile: Profile, text: &str) -> anyhow::Result<ConsoleOutcome> {
     let backend_name = "sim";
     let start_epoch_ns = timefmt::now_epoch_ns();
-    let (log_path, writer) = headless::open_log(
-        &opts.log,
+    let runner = match &opts.task {
+        Some(t) => Some(headless::prepare_task(&mut profile, t)?),
+        None => None,
+    };
+    let meta = headless::run_meta(
         &profile,
         &opts.profile_path,
         text,
         backend_name,
         Pace::Realtime,
         start_epoch_ns,
-    )?;
+        opts.task.as_ref(),
+    );
+    let (log_path, writer) = headless::open_log(&opts.log, &profile, &meta)?;
     let (cmd_tx, cmd_rx) = rtrb::RingBuffer::<Command>::new(COMMAND_RING);
     let (view_tx, view_rx) = rtrb::RingBuffer::<Record>::new(VIEW_RING);
     // The console waits for Start: nothing moves until the operator says so.
@@ -95,6 +103,8 @@ pub fn run(opts: &ConsoleOptions, profile: Profile, text: &str) -> anyhow::Resul
     spec.watch_signals = true;
     spec.rt = profile.realtime;
     spec.start_epoch_ns = start_epoch_ns;
+    // The console outlives the task: the operator reads the figures, then quits.
+    spec.task = runner;
     let metrics = MetricsAccumulator::new(
         profile.metrics.window,
         profile.phase.band_frac,

@@ -25,6 +25,7 @@ pub mod force_chart;
 mod gain_editor;
 mod help;
 mod metrics_panel;
+pub mod path_map;
 pub mod popup;
 pub mod position_chart;
 mod quit_confirm;

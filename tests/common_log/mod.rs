@@ -26,6 +26,8 @@ pub fn sample_meta() -> RunMeta {
         pace: "fast".into(),
         period_s: 0.005,
         start_epoch_ns: START_EPOCH_NS,
+        // Any text: the log carries it as it is, and the round trip must keep it.
+        task_toml: Some("name = \"line\"\n[path]\nkind = \"line\"\n".into()),
     }
 }
 

@@ -82,7 +82,7 @@ pub fn logged_run(
     );
     spec.script = opts.script.clone();
     spec.start_epoch_ns = start_ns;
-    let meta = headless::run_meta(&p, &profile_path, &text, "sim", Pace::Fast, start_ns);
+    let meta = headless::run_meta(&p, &profile_path, &text, "sim", Pace::Fast, start_ns, None);
     let writer = LogWriter::create(&path, &meta).unwrap();
     let acc = MetricsAccumulator::new(p.metrics.window, p.phase.band_frac, p.control.period_s);
     let out = engine::run(spec, RunSink::new(acc, Steady(writer))).unwrap();
@@ -160,6 +160,7 @@ pub fn hand_written_log(path: &Path, version: &str, cycles: &[serde_json::Value]
         pace: "fast".into(),
         period_s: 0.005,
         start_epoch_ns: START_NS,
+        task_toml: None,
     };
     let mut record = meta.saac_record();
     record.insert("schema_version".into(), version.into());

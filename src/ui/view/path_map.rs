@@ -1,0 +1,216 @@
+//! A polishing path seen from above: the strokes, the force error where the tool has
+//! pressed (symbol and colour by size, so it reads without colour too) and the tool.
+//! Shared by the live console and the review.
+
+use ratatui::buffer::Buffer;
+use ratatui::layout::Rect;
+use ratatui::style::{Color, Modifier, Style};
+use ratatui::text::{Line, Span};
+use ratatui::widgets::{Block, Paragraph, Widget};
+
+use super::fmt;
+use crate::task::error_map::ErrorMap;
+use crate::task::path::Stroke;
+
+/// A terminal cell is about twice as tall as it is wide; the map keeps the part's shape.
+const CELL_ASPECT: f64 = 2.0;
+
+pub struct PathMap<'a> {
+    pub title: String,
+    pub strokes: &'a [Stroke],
+    pub map: &'a ErrorMap,
+    /// The tool's lateral position, if it is to be shown.
+    pub tool_m: Option<[f64; 2]>,
+    /// |e_f| up to this is "in band", up to twice it "near", beyond "out", N.
+    pub band_n: f64,
+}
+
+/// How large an error is against the band.
+fn level(err_n: f64, band_n: f64) -> (&'static str, Color) {
+    if err_n <= band_n {
+        ("▒", Color::Green)
+    } else if err_n <= 2.0 * band_n {
+        ("▓", Color::Yellow)
+    } else {
+        ("█", Color::Red)
+    }
+}
+
+/// World to screen: the map's rectangle fitted into `cols × rows`, centred.
+struct Fit {
+    lo_m: [f64; 2],
+    col_m: f64,
+    off: [f64; 2],
+    cols: usize,
+    rows: usize,
+}
+
+impl Fit {
+    fn new(lo_m: [f64; 2], hi_m: [f64; 2], cols: usize, rows: usize) -> Fit {
+        let w = hi_m[0] - lo_m[0];
+        let h = hi_m[1] - lo_m[1];
+        let col_m = (w / cols as f64).max(h / (rows as f64 * CELL_ASPECT)).max(1e-9);
+        let off = [
+            (cols as f64 - w / col_m) / 2.0,
+            (rows as f64 - h / (col_m * CELL_ASPECT)) / 2.0,
+        ];
+        Fit {
+            lo_m,
+            col_m,
+            off,
+            cols,
+            rows,
+        }
+    }
+
+    /// Column and row (row 0 at the top, so +y is up).
+    fn cell(&self, p: [f64; 2]) -> Option<(usize, usize)> {
+        let c = (p[0] - self.lo_m[0]) / self.col_m + self.off[0];
+        let r = (p[1] - self.lo_m[1]) / (self.col_m * CELL_ASPECT) + self.off[1];
+        if !(c.is_finite() && r.is_finite()) {
+            return None;
+        }
+        // The far edge belongs to the last cell.
+        let (c, r) = (
+            c.floor().min(self.cols as f64 - 1.0),
+            r.floor().min(self.rows as f64 - 1.0),
+        );
+        (c >= 0.0 && r >= 0.0).then(|| (c as usize, self.rows - 1 - r as usize))
+    }
+}
+
+impl Widget for PathMap<'_> {
+    fn render(self, area: Rect, buf: &mut Buffer) {
+        let block = Block::bordered().title(self.title.clone());
+        let inner = block.inner(area);
+        block.render(area, buf);
+        if inner.width < 4 || inner.height < 2 {
+            return;
+        }
+        let legend_h = u16::from(inner.height >= 3);
+        let (cols, rows) = (inner.width as usize, (inner.height - legend_h) as usize);
+        let fit = Fit::new(self.map.lo_m(), self.map.hi_m(), cols, rows);
+        let mut path = vec![false; cols * rows];
+        let mut err: Vec<Option<f64>> = vec![None; cols * rows];
+        let mut mark = |p: [f64; 2], e: Option<f64>| {
+            if let Some((c, r)) = fit.cell(p) {
+                let i = r * cols + c;
+                path[i] = true;
+                if let Some(e) = e {
+                    err[i] = Some(err[i].map_or(e, |o: f64| o.max(e)));
+                }
+            }
+        };
+        // Strokes sampled at a quarter of a column, so none skips a cell.
+        for s in self.strokes {
+            let n = ((s.length_m() / (fit.col_m / 4.0)).ceil() as usize).clamp(1, 100_000);
+            for k in 0..=n {
+                mark(s.at(s.length_m() * k as f64 / n as f64), None);
+            }
+        }
+        for (ix, iy, cell) in self.map.filled() {
+            mark(self.map.centre_m(ix, iy), cell.mean_abs_n());
+        }
+        for r in 0..rows {
+            for c in 0..cols {
+                let i = r * cols + c;
+                let (sym, style) = match err[i] {
+                    Some(e) => {
+                        let (s, colour) = level(e, self.band_n);
+                        (s, Style::new().fg(colour))
+                    }
+                    None if path[i] => ("·", Style::new().fg(Color::DarkGray)),
+                    None => continue,
+                };
+                buf[(inner.x + c as u16, inner.y + r as u16)]
+                    .set_symbol(sym)
+                    .set_style(style);
+            }
+        }
+        if let Some((c, r)) = self.tool_m.and_then(|p| fit.cell(p)) {
+            buf[(inner.x + c as u16, inner.y + r as u16)]
+                .set_symbol("◆")
+                .set_style(Style::new().fg(Color::Cyan).add_modifier(Modifier::BOLD));
+        }
+        if legend_h == 1 {
+            let b = self.band_n;
+            let legend = Line::from(vec![
+                Span::styled("▒", Style::new().fg(Color::Green)),
+                Span::raw(format!("≤{} ", fmt::num(b, 2))),
+                Span::styled("▓", Style::new().fg(Color::Yellow)),
+                Span::raw(format!("≤{} ", fmt::num(2.0 * b, 2))),
+                Span::styled("█", Style::new().fg(Color::Red)),
+                Span::raw("N "),
+                Span::styled("◆", Style::new().fg(Color::Cyan)),
+                Span::raw("tool"),
+            ]);
+            let at = Rect::new(inner.x, inner.y + inner.height - 1, inner.width, 1);
+            Paragraph::new(legend)
+                .style(Style::new().fg(Color::Gray))
+                .render(at, buf);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn text(buf: &Buffer) -> Vec<String> {
+        (0..buf.area.height)
+            .map(|y| (0..buf.area.width).map(|x| buf[(x, y)].symbol()).collect())
+            .collect()
+    }
+
+    #[test]
+    fn a_line_with_an_error_gradient_by_hand() {
+        // An 80 mm line drawn 16 columns wide: 5 mm a column. Errors of 0.2, 0.8 and 2 N
+        // against a 0.5 N band land in columns 0, 8 and 15 as in, near and out of band.
+        let line = [Stroke {
+            from_m: [0.0, 0.0],
+            to_m: [0.08, 0.0],
+            pass: Some(0),
+        }];
+        let mut map = ErrorMap::new([0.0, 0.0], [0.08, 0.0], 16, 1);
+        map.push([0.001, 0.0], 0.2);
+        map.push([0.042, 0.0], 0.8);
+        map.push([0.079, 0.0], 2.0);
+        let mut buf = Buffer::empty(Rect::new(0, 0, 18, 5));
+        PathMap {
+            title: " path ".into(),
+            strokes: &line,
+            map: &map,
+            tool_m: Some([0.02, 0.0]),
+            band_n: 0.5,
+        }
+        .render(buf.area, &mut buf);
+        let t = text(&buf);
+        // 3 rows inside, a legend on the last: the line is on the middle row of the two left.
+        let row: String = t[1].chars().skip(1).take(16).collect();
+        let row2: String = t[2].chars().skip(1).take(16).collect();
+        let drawn = if row.contains('·') { row } else { row2 };
+        assert_eq!(drawn, "▒···◆···▓······█", "{t:#?}");
+        assert!(t[3].starts_with("│▒≤0.50 ▓≤1.00 █N"), "{t:#?}");
+    }
+
+    #[test]
+    fn nonsense_input_draws_without_panicking() {
+        let map = ErrorMap::new([f64::NAN, 0.0], [f64::INFINITY, 0.0], 4, 4);
+        let bad = [Stroke {
+            from_m: [f64::NAN, 0.0],
+            to_m: [1e300, -1e300],
+            pass: None,
+        }];
+        for (w, h) in [(1, 1), (3, 3), (5, 2), (30, 10)] {
+            let mut buf = Buffer::empty(Rect::new(0, 0, w, h));
+            PathMap {
+                title: String::new(),
+                strokes: &bad,
+                map: &map,
+                tool_m: Some([f64::NAN, 0.0]),
+                band_n: f64::NAN,
+            }
+            .render(buf.area, &mut buf);
+        }
+    }
+}
