@@ -63,7 +63,7 @@ pub fn dispatch(cli: Cli) -> Result<(), AppError> {
                 report: None,
                 keys: c.keys,
                 offscreen: c.offscreen,
-                task: None,
+                task: c.task,
             };
             run(args)
         }

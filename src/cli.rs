@@ -42,6 +42,9 @@ pub struct ConsoleArgs {
     /// print the last frame at the end; needs --keys.
     #[arg(long, value_name = "WxH", requires = "keys")]
     pub offscreen: Option<String>,
+    /// A polishing task file (default: the profile's `task`, if any).
+    #[arg(long, value_name = "FILE")]
+    pub task: Option<PathBuf>,
 }
 
 #[derive(Debug, Subcommand)]

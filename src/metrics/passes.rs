@@ -4,6 +4,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::cycle::{Cycle, Phase};
+use crate::task::error_map::on_path;
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct PassMetrics {
@@ -46,7 +47,9 @@ impl PassAccumulator {
             0.0,
         ));
         let err = (c.f_d_n - c.f_e_n).abs();
-        if err.is_finite() {
+        // The error counts while the tool presses on the path, not while it is off the
+        // part (contact lost, an abort's retract): that is a contact loss, counted apart.
+        if err.is_finite() && on_path(c) {
             *n += 1;
             *sum += err;
             m.max_abs_error_n = m.max_abs_error_n.max(err);
@@ -59,6 +62,17 @@ impl PassAccumulator {
         if let Some((mut m, n, sum)) = self.open.take() {
             m.mean_abs_error_n = if n > 0 { sum / n as f64 } else { 0.0 };
             self.done.push(m);
+        }
+    }
+
+    /// The open pass so far, else the last closed one.
+    pub fn last(&self) -> Option<PassMetrics> {
+        match &self.open {
+            Some((m, n, sum)) => Some(PassMetrics {
+                mean_abs_error_n: if *n > 0 { sum / *n as f64 } else { 0.0 },
+                ..m.clone()
+            }),
+            None => self.done.last().cloned(),
         }
     }
 
@@ -75,7 +89,8 @@ mod tests {
 
     #[test]
     fn per_pass_figures_by_hand() {
-        // pass: 0 1 1 1 0 2 2    f_e: 10 9 11 10 10 8 10 (f_d 10); phase free at the 3rd period of pass 1.
+        // pass: 0 1 1 1 0 2 2    f_e: 10 9 11 10 10 8 10 (f_d 10); phase free at the 2nd
+        // period of pass 1, so its error is left out: pass 1 has |e_f| 1 and 0.
         let seq = [
             (0, 10.0, Phase::Tracking),
             (1, 9.0, Phase::Tracking),
@@ -94,6 +109,8 @@ mod tests {
                 f_d_n: 10.0,
                 f_e_n: *f,
                 phase: *ph,
+                task: crate::cycle::TaskState::Running,
+                mode: crate::cycle::Mode::Run,
                 ..Cycle::default()
             };
             acc.push(&c, 0.5);
@@ -101,7 +118,7 @@ mod tests {
         let p = acc.finish();
         assert_eq!(p.len(), 2);
         assert_eq!((p[0].pass, p[0].t_start_s, p[0].duration_s), (1, 0.5, 1.5));
-        assert!((p[0].mean_abs_error_n - 2.0 / 3.0).abs() < 1e-12);
+        assert!((p[0].mean_abs_error_n - 0.5).abs() < 1e-12);
         assert_eq!((p[0].max_abs_error_n, p[0].contact_losses), (1.0, 1));
         assert_eq!(
             (

@@ -2,7 +2,12 @@
 //! the mean and the largest |e_f| of the periods the tool pressed there. Fixed size
 //! whatever the run's length, so a live view can keep it for a whole task.
 
-use crate::cycle::{Cycle, Phase, TaskState};
+use super::plan::Plan;
+use crate::cycle::{Cycle, Mode, Phase, TaskState};
+
+/// Cell side of a map over a path, m; a longer path gets coarser cells.
+const CELL_M: f64 = 1e-3;
+const MAX_CELLS: usize = 120;
 
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Cell {
@@ -26,9 +31,12 @@ pub struct ErrorMap {
     cells: Vec<Cell>,
 }
 
-/// Whether a period's force error belongs on the map: the tool pressing on the path.
+/// Whether a period's force error belongs on the map: the force loop pressing the tool on
+/// the path (not a hold, nor the first periods of a retract, still in contact).
 pub fn on_path(c: &Cycle) -> bool {
-    matches!(c.task, TaskState::Running | TaskState::Paused | TaskState::Dwell) && c.phase != Phase::Free
+    matches!(c.task, TaskState::Running | TaskState::Paused | TaskState::Dwell)
+        && c.phase != Phase::Free
+        && c.mode == Mode::Run
 }
 
 impl ErrorMap {
@@ -54,6 +62,25 @@ impl ErrorMap {
             ny,
             cells: vec![Cell::default(); nx * ny],
         }
+    }
+
+    /// A grid over a task's path, about a millimetre a cell, at most `MAX_CELLS` a side.
+    pub fn for_plan(plan: &Plan) -> Self {
+        let (lo, hi) = plan.bounds_m().unwrap_or(([0.0; 2], [0.0; 2]));
+        Self::covering(lo, hi)
+    }
+
+    /// A grid over `lo_m..hi_m`, about a millimetre a cell, at most `MAX_CELLS` a side.
+    pub fn covering(lo_m: [f64; 2], hi_m: [f64; 2]) -> Self {
+        let n = |i: usize| {
+            let cells = ((hi_m[i] - lo_m[i]) / CELL_M).ceil();
+            if cells.is_finite() {
+                (cells as usize).clamp(1, MAX_CELLS)
+            } else {
+                1
+            }
+        };
+        Self::new(lo_m, hi_m, n(0), n(1))
     }
 
     pub fn lo_m(&self) -> [f64; 2] {
@@ -164,6 +191,7 @@ mod tests {
             phase: Phase::Tracking,
             f_d_n: 10.0,
             f_e_n: 9.5,
+            mode: Mode::Run,
             ..Cycle::default()
         };
         let mut m = ErrorMap::new([0.0, 0.0], [0.01, 0.01], 1, 1);
@@ -172,6 +200,9 @@ mod tests {
         m.push_cycle(&c);
         c.task = TaskState::Running;
         c.phase = Phase::Free;
+        m.push_cycle(&c);
+        c.phase = Phase::Contact;
+        c.mode = Mode::Retract;
         m.push_cycle(&c);
         let cell = m.cell(0, 0).unwrap();
         assert_eq!((cell.count, cell.max_abs_n), (1, 0.5));

@@ -19,6 +19,12 @@ pub enum Action {
     Tare,
     ClearFaults,
     Mark,
+    /// Pause the polishing task where it is, or resume it.
+    TaskPauseResume,
+    /// Go on to the task's next pass.
+    TaskSkip,
+    /// End the task and retract.
+    TaskAbort,
     TogglePause,
     ZoomIn,
     ZoomOut,

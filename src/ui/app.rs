@@ -8,12 +8,15 @@ use super::forms::{ForceEntry, GainForm};
 use super::history::History;
 use super::phase::ShownPhase;
 use super::segment::{Cause, Figures, Segment};
-use crate::cycle::{ControllerKind, Cycle, Mode, Phase};
+use crate::cycle::{ControllerKind, Cycle, Mode, Phase, TaskState};
 use crate::engine::command::{Command, Gain};
 use crate::engine::Record;
 use crate::event::{self, Event, EventKind, Level};
+use crate::metrics::passes::{PassAccumulator, PassMetrics};
 use crate::metrics::{MetricsAccumulator, Timing};
 use crate::profile::{Gains, Profile};
+use crate::task::error_map::ErrorMap;
+use crate::task::plan::Plan;
 
 /// Time windows of the charts, s; `z` and `Z` step through them.
 pub const ZOOM_S: [f64; 6] = [2.0, 5.0, 10.0, 20.0, 30.0, 60.0];
@@ -46,6 +49,8 @@ pub struct AppConfig {
     pub controller: ControllerKind,
     /// The log file as shown, or `None` without a log.
     pub log: Option<String>,
+    /// The polishing task the loop runs, if any.
+    pub task: Option<Plan>,
 }
 
 impl AppConfig {
@@ -64,6 +69,7 @@ impl AppConfig {
             gains: p.control.gains,
             controller: p.control.controller,
             log,
+            task: None,
         }
     }
 }
@@ -131,6 +137,12 @@ pub struct App {
     pub(crate) engine_ended: bool,
     /// The operator quit with L: the review opens after the console.
     pub(crate) review_after: bool,
+    /// The task's force error over the part, for the whole task (fixed size).
+    pub(crate) error_map: Option<ErrorMap>,
+    /// Figures of each pass so far.
+    pub(crate) passes: PassAccumulator,
+    /// The operator paused the task (P); P again resumes.
+    pub(crate) task_held: bool,
 }
 
 impl App {
@@ -158,6 +170,9 @@ impl App {
             log_size_bytes: None,
             engine_ended: false,
             review_after: false,
+            error_map: cfg.task.as_ref().map(ErrorMap::for_plan),
+            passes: PassAccumulator::default(),
+            task_held: false,
             cfg,
         }
     }
@@ -194,6 +209,13 @@ impl App {
         }
         self.segment.push(c);
         self.run.push(c);
+        if let Some(m) = self.error_map.as_mut() {
+            m.push_cycle(c);
+        }
+        self.passes.push(c, self.cfg.period_s);
+        if matches!(c.task, TaskState::Done | TaskState::Aborted) {
+            self.task_held = false;
+        }
         self.history.push(*c);
         // Done when the retract has come to rest at the safe height (the acceleration
         // limit may carry it a little past before it stops).
@@ -220,6 +242,9 @@ impl App {
                 }
             }
             EventKind::Refused { name } => {
+                if name == "task_pause" {
+                    self.task_held = false;
+                }
                 if name == "fd" {
                     self.f_d_target_n = self.f_d_confirmed_n;
                 } else if Gain::ALL.iter().any(|(_, n)| *n == name) {
@@ -334,6 +359,11 @@ impl App {
 
     pub fn set_note(&mut self, level: Level, text: impl Into<String>) {
         self.note = Some((level, text.into()));
+    }
+
+    /// The pass under way, or the last one.
+    pub fn pass_figures(&self) -> Option<PassMetrics> {
+        self.passes.last()
     }
 
     pub fn config(&self) -> &AppConfig {

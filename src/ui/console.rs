@@ -30,6 +30,7 @@ use crate::metrics::MetricsAccumulator;
 use crate::profile::Profile;
 use crate::report::Report;
 use crate::sim::Simulator;
+use crate::task::plan::Plan;
 use crate::task::Task;
 use crate::timefmt;
 
@@ -112,11 +113,14 @@ pub fn run(opts: &ConsoleOptions, mut profile: Profile, text: &str) -> anyhow::R
     );
     let bg = Background::spawn(spec, RunSink::new(metrics, writer))?;
 
-    let app = App::new(AppConfig::from_profile(
+    let mut cfg = AppConfig::from_profile(
         &profile,
         backend_name,
         log_path.as_ref().map(|p| p.display().to_string()),
-    ));
+    );
+    // The runner was built from the same task, so its plan is sound.
+    cfg.task = opts.task.as_ref().and_then(|t| Plan::of(t).ok());
+    let app = App::new(cfg);
     let mut session = Session {
         app,
         cmd_tx,

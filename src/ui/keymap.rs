@@ -27,7 +27,7 @@ const fn k(keys: &'static str, short: &'static str, what: &'static str) -> KeyHe
 }
 
 /// Every key of the main screen, in the order of the footer (most urgent first).
-pub const KEYS: [KeyHelp; 17] = [
+pub const KEYS: [KeyHelp; 20] = [
     k("Space", "STOP", "E-stop: hold at once (any screen)"),
     k("s", "start", "start / approach the surface"),
     k("h", "hold", "hold the arm where it is"),
@@ -39,6 +39,9 @@ pub const KEYS: [KeyHelp; 17] = [
     k("t", "tare", "tare the force sensor (free space)"),
     k("c", "clear", "clear latched faults"),
     k("m", "mark", "mark an event in the log"),
+    k("P", "task pause", "task: pause where it is / resume"),
+    k("N", "next pass", "task: skip to the next pass"),
+    k("X", "abort task", "task: abort (retracts)"),
     k("p", "pause", "pause / resume the charts"),
     k("z Z", "zoom", "time window shorter / longer"),
     k("?", "help", "this help"),
@@ -100,6 +103,9 @@ fn main_key(code: KeyCode) -> Option<Action> {
         't' => Action::Tare,
         'c' => Action::ClearFaults,
         'm' => Action::Mark,
+        'P' => Action::TaskPauseResume,
+        'N' => Action::TaskSkip,
+        'X' => Action::TaskAbort,
         'p' => Action::TogglePause,
         'z' => Action::ZoomIn,
         'Z' => Action::ZoomOut,
@@ -159,7 +165,7 @@ mod tests {
     fn the_table_names_every_main_key() {
         // Each single-character key of the main screen appears in the help table.
         let listed: String = KEYS.iter().map(|k| k.keys).collect::<Vec<_>>().join(" ");
-        for c in "shr123+-fgtcmpzZ?qL".chars() {
+        for c in "shr123+-fgtcmPNXpzZ?qL".chars() {
             assert!(main_key(KeyCode::Char(c)).is_some(), "{c}");
             assert!(
                 listed.split(' ').any(|w| w == c.to_string()),

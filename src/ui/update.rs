@@ -8,6 +8,7 @@ use super::keymap::Context;
 use crate::control::CoreCommand;
 use crate::cycle::Mode;
 use crate::engine::command::{Command, DEFAULT_TARE_PERIODS};
+use crate::engine::task_runner::TaskCommand;
 use crate::event::{Label, Level};
 
 impl App {
@@ -64,6 +65,24 @@ impl App {
                 self.send(Command::Mark(Label::new(&label)));
                 self.set_note(Level::Info, format!("{label} sent to the log"));
             }
+            Action::TaskPauseResume => {
+                let c = if self.task_held {
+                    TaskCommand::Resume
+                } else {
+                    TaskCommand::Pause
+                };
+                if self.task_command(c) {
+                    self.task_held = c == TaskCommand::Pause;
+                }
+            }
+            Action::TaskSkip => {
+                self.task_command(TaskCommand::Skip);
+            }
+            Action::TaskAbort => {
+                if self.task_command(TaskCommand::Abort) {
+                    self.task_held = false;
+                }
+            }
             Action::TogglePause => {
                 self.frozen = match self.frozen {
                     Some(_) => None,
@@ -90,6 +109,23 @@ impl App {
             | Action::Up
             | Action::Down => self.form(a),
         }
+    }
+
+    /// Sends a task command; without a task, says so and sends nothing.
+    fn task_command(&mut self, c: TaskCommand) -> bool {
+        if self.cfg.task.is_none() {
+            self.set_note(Level::Warning, "no task loaded (saac --task FILE)");
+            return false;
+        }
+        self.send(Command::Task(c));
+        let what = match c {
+            TaskCommand::Pause => "task: pause sent",
+            TaskCommand::Resume => "task: resume sent (it moves once TRACKING)",
+            TaskCommand::Skip => "task: skip to the next pass sent",
+            TaskCommand::Abort => "task: abort sent (retracting)",
+        };
+        self.set_note(Level::Info, what);
+        true
     }
 
     fn ask_force(&mut self, f_n: f64) {
@@ -208,6 +244,7 @@ mod tests {
             },
             controller: ControllerKind::Saac,
             log: None,
+            task: None,
         }
     }
 

@@ -4,8 +4,9 @@
 //! ┌ force (N) ───────────────────────┐┌ badge ───────┐
 //! │                                  ││ estimates    │
 //! ├ position (mm) ───────────────────┤│ segment      │
-//! │                                  ││ events       │  ← a task panel goes here later
+//! │                  │ path (task)   ││ events       │
 //! └──────────────────────────────────┘└──────────────┘
+//!   with a task: a task panel under the badge (in the segment's place when narrow)
 //!  status: profile │ backend │ law │ f_d │ loop health
 //!  status: log │ faults │ newest note
 //!  keys
@@ -30,6 +31,7 @@ pub mod popup;
 pub mod position_chart;
 mod quit_confirm;
 mod status_bar;
+mod task_panel;
 pub mod time_chart;
 
 use ratatui::buffer::Buffer;
@@ -42,8 +44,10 @@ use estimates::Estimates;
 use events_panel::EventsPanel;
 use force_chart::ForceChart;
 use metrics_panel::MetricsPanel;
+use path_map::PathMap;
 use position_chart::PositionChart;
 use status_bar::StatusBar;
+use task_panel::TaskPanel;
 use time_chart::TimeWindow;
 
 /// The smallest screen that gets the whole layout.
@@ -63,6 +67,7 @@ impl Widget for &App {
         StatusBar { app: self }.render(status, buf);
         footer::Footer {
             context: self.context(),
+            task: self.cfg.task.is_some(),
         }
         .render(keys, buf);
         self.render_overlay(area, buf);
@@ -84,8 +89,18 @@ impl App {
         let side_w = if wide { 48 } else { 26 };
         let [charts, side] =
             Layout::horizontal([Constraint::Min(20), Constraint::Length(side_w)]).areas(area);
-        let [force, position] =
+        let [force, lower] =
             Layout::vertical([Constraint::Percentage(55), Constraint::Percentage(45)]).areas(charts);
+        // With a task the position chart shares its row with the top view of the path.
+        let (position, map) = match (&self.cfg.task, &self.error_map) {
+            (Some(plan), Some(m)) => {
+                let map_w = (lower.width * 2 / 5).clamp(24, 64);
+                let [p, t] =
+                    Layout::horizontal([Constraint::Min(10), Constraint::Length(map_w)]).areas(lower);
+                (p, Some((t, plan, m)))
+            }
+            _ => (lower, None),
+        };
         let cycles = self.chart_cycles();
         let window = TimeWindow::ending_at(cycles.last().map_or(0.0, |c| c.t_s), self.window_s());
         let note = self.paused().then_some("PAUSED (p resumes)");
@@ -97,28 +112,54 @@ impl App {
         }
         .render(force, buf);
         PositionChart { cycles, window, note }.render(position, buf);
+        if let Some((at, plan, m)) = map {
+            let latest = self.latest();
+            PathMap {
+                title: " path (top view) ".into(),
+                strokes: &plan.strokes,
+                map: m,
+                tool_m: latest.map(|c| [c.lateral_x_m, c.lateral_y_m]),
+                band_n: self.cfg.band_frac * latest.map_or(self.cfg.f_d_n, |c| c.f_d_n),
+            }
+            .render(at, buf);
+        }
 
         let (badge_h, panel_h) = if wide { (5, 6) } else { (3, 6) };
-        let [badge, est, seg, events] = Layout::vertical([
+        let task_h = if self.cfg.task.is_some() { 7 } else { 0 };
+        // On a narrow screen the task panel takes the segment's place: a pass is the segment.
+        let seg_h = if task_h > 0 && !wide { 0 } else { panel_h };
+        let [badge, task, est, seg, events] = Layout::vertical([
             Constraint::Length(badge_h),
+            Constraint::Length(task_h),
             Constraint::Length(panel_h),
-            Constraint::Length(panel_h),
+            Constraint::Length(seg_h),
             Constraint::Min(0),
         ])
         .areas(side);
         self.badge().render(badge, buf);
+        if let Some(plan) = &self.cfg.task {
+            TaskPanel {
+                plan,
+                latest: self.latest(),
+                pass: self.pass_figures(),
+                held: self.task_held,
+            }
+            .render(task, buf);
+        }
         Estimates {
             latest: self.latest(),
             gains: &self.gains,
         }
         .render(est, buf);
-        MetricsPanel {
-            figures: self.segment_figures(),
-            cause: self.segment.cause,
-            start_t_s: self.segment.start_t_s,
-            f_d_n: self.latest().map(|c| c.f_d_n),
+        if seg_h > 0 {
+            MetricsPanel {
+                figures: self.segment_figures(),
+                cause: self.segment.cause,
+                start_t_s: self.segment.start_t_s,
+                f_d_n: self.latest().map(|c| c.f_d_n),
+            }
+            .render(seg, buf);
         }
-        .render(seg, buf);
         EventsPanel { events: &self.events }.render(events, buf);
     }
 

@@ -10,7 +10,12 @@ use crate::ui::keymap::{Context, KEYS};
 
 pub struct Footer {
     pub context: Context,
+    /// A task is loaded: its keys come right after quit.
+    pub task: bool,
 }
+
+/// The task's keys, shown only with a task.
+const TASK_KEYS: [&str; 3] = ["P", "N", "X"];
 
 fn key(k: &str) -> Span<'static> {
     Span::styled(
@@ -29,11 +34,17 @@ impl Widget for Footer {
                 // Quit goes right after the motion keys: it is what a narrow screen must keep.
                 let mut v: Vec<(&str, &str)> = KEYS
                     .iter()
-                    .filter(|k| !matches!(k.keys, "Esc" | "?" | "q"))
+                    .filter(|k| !matches!(k.keys, "Esc" | "?" | "q") && !TASK_KEYS.contains(&k.keys))
                     .map(|k| (k.keys, k.short))
                     .collect();
                 let at = v.iter().position(|p| p.0 == "f").unwrap_or(v.len());
                 v.insert(at, ("q", "quit"));
+                if self.task {
+                    let task = KEYS.iter().filter(|k| TASK_KEYS.contains(&k.keys));
+                    for (i, k) in task.enumerate() {
+                        v.insert(at + 1 + i, (k.keys, k.short));
+                    }
+                }
                 v
             }
             Context::Form => vec![

@@ -25,6 +25,15 @@ pub struct PathMap<'a> {
     pub band_n: f64,
 }
 
+/// A force for the legend: two decimals at most, trailing zeros dropped (0.5, 1, 0.75).
+fn short(v: f64) -> String {
+    if !v.is_finite() {
+        return fmt::num(v, 0);
+    }
+    let s = format!("{v:.2}");
+    s.trim_end_matches('0').trim_end_matches('.').to_string()
+}
+
 /// How large an error is against the band.
 fn level(err_n: f64, band_n: f64) -> (&'static str, Color) {
     if err_n <= band_n {
@@ -136,11 +145,11 @@ impl Widget for PathMap<'_> {
             let b = self.band_n;
             let legend = Line::from(vec![
                 Span::styled("▒", Style::new().fg(Color::Green)),
-                Span::raw(format!("≤{} ", fmt::num(b, 2))),
+                Span::raw(format!("≤{} ", short(b))),
                 Span::styled("▓", Style::new().fg(Color::Yellow)),
-                Span::raw(format!("≤{} ", fmt::num(2.0 * b, 2))),
+                Span::raw(format!("≤{} ", short(2.0 * b))),
                 Span::styled("█", Style::new().fg(Color::Red)),
-                Span::raw("N "),
+                Span::raw(format!(">{} N ", short(2.0 * b))),
                 Span::styled("◆", Style::new().fg(Color::Cyan)),
                 Span::raw("tool"),
             ]);
@@ -190,7 +199,7 @@ mod tests {
         let row2: String = t[2].chars().skip(1).take(16).collect();
         let drawn = if row.contains('·') { row } else { row2 };
         assert_eq!(drawn, "▒···◆···▓······█", "{t:#?}");
-        assert!(t[3].starts_with("│▒≤0.50 ▓≤1.00 █N"), "{t:#?}");
+        assert!(t[3].starts_with("│▒≤0.5 ▓≤1 █>1 N"), "{t:#?}");
     }
 
     #[test]
