@@ -84,6 +84,20 @@ impl Report {
             line("warning", w.clone());
         }
         line("log", self.log.clone().unwrap_or_else(|| "none".into()));
+        if !m.passes.is_empty() {
+            s.push_str("pass   start s   time s   mean |e_f| N   max |e_f| N   contact losses\n");
+            for p in &m.passes {
+                s.push_str(&format!(
+                    "{:>4} {:>9.3} {:>8.3} {:>14.4} {:>13.4} {:>16}\n",
+                    p.pass,
+                    p.t_start_s,
+                    p.duration_s,
+                    p.mean_abs_error_n,
+                    p.max_abs_error_n,
+                    p.contact_losses
+                ));
+            }
+        }
         s
     }
 }

@@ -118,6 +118,8 @@ impl TaskRunner {
         if !self.started {
             self.started = true;
             core.limit_speed(Some(self.approach_speed_m_per_s));
+            // The approach presses at the schedule's first force, so the path starts on it.
+            let _ = core.command(CoreCommand::SetForce(self.force.at(0.0)));
         }
         let tracking = core.phase() == Phase::Tracking;
         let in_contact = core.phase() != Phase::Free;
