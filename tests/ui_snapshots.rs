@@ -111,3 +111,54 @@ fn any_size_draws_without_panicking() {
         screen(&a, w, h);
     }
 }
+
+#[test]
+fn a_task_under_way_at_both_sizes() {
+    // Tracking from 2.7 s: pass 1 (60 mm, 6.2 s), a step-over (1.2 s), and by 14.5 s the
+    // tool is on pass 2, past the patch.
+    let a = common_ui::task_app(14.5);
+    for (w, h) in [(80, 24), (160, 48)] {
+        let shot = screen(&a, w, h);
+        let text = format!("{shot}");
+        for want in ["task: raster-soft-patch", "running", "pass 2/3", "path (top view)", "◆", "/200 mm"] {
+            assert!(text.contains(want), "{want:?} missing at {w}x{h}:\n{text}");
+        }
+        // The patch's error shows as near and out of band, the steel as in band.
+        for level in ['▒', '▓', '█'] {
+            assert!(text.contains(level), "{level} missing at {w}x{h}:\n{text}");
+        }
+        insta::assert_snapshot!(format!("task_running_{w}x{h}"), shot);
+    }
+}
+
+#[test]
+fn a_task_before_start_and_paused_by_the_operator() {
+    let a = common_ui::task_app(0.5);
+    let shot = format!("{}", screen(&a, 80, 24));
+    assert!(shot.contains("ready: s starts") && shot.contains("0/200 mm"), "{shot}");
+    let mut a2 = common_ui::task_app(8.0);
+    press(&mut a2, KeyCode::Char('P'));
+    assert_eq!(
+        a2.take_commands(),
+        vec![saac_console::engine::Command::Task(
+            saac_console::engine::task_runner::TaskCommand::Pause
+        )]
+    );
+    let shot = screen(&a2, 80, 24);
+    assert!(format!("{shot}").contains("task: pause"), "{shot}");
+    insta::assert_snapshot!("task_pause_sent_80x24", shot);
+    // P again resumes; N skips; X aborts.
+    press(&mut a2, KeyCode::Char('P'));
+    press(&mut a2, KeyCode::Char('N'));
+    press(&mut a2, KeyCode::Char('X'));
+    use saac_console::engine::task_runner::TaskCommand as T;
+    assert_eq!(
+        a2.take_commands(),
+        [T::Resume, T::Skip, T::Abort].map(saac_console::engine::Command::Task)
+    );
+    // Without a task the keys say so and send nothing.
+    let mut plain = app(Story::Track, 12.0);
+    press(&mut plain, KeyCode::Char('X'));
+    assert!(plain.take_commands().is_empty());
+    assert!(format!("{}", screen(&plain, 160, 48)).contains("no task loaded"));
+}

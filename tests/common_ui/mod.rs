@@ -196,3 +196,60 @@ pub fn app(story: Story, until_s: f64) -> App {
     app.set_log_size(Some(1_234_567));
     app
 }
+
+/// The shipped raster over the soft patch, as the console is given it.
+pub fn task_plan() -> saac_console::task::plan::Plan {
+    let p = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("profiles/tasks/raster-soft-patch.toml");
+    saac_console::task::plan::Plan::of(&saac_console::task::load(&p).unwrap()).unwrap()
+}
+
+/// The tracking story with a polishing task on it: the path starts at TRACKING and moves
+/// at the task's feed (10 mm/s, 0.05 m/s²), and the force error grows on the patch at
+/// (30, 10) mm (a closed form, so the map has every level).
+pub fn task_records(until_s: f64) -> Vec<Record> {
+    use saac_console::cycle::TaskState;
+    use saac_console::task::motion::Motion;
+    let plan = task_plan();
+    let mut motion = Motion::new(plan.strokes.clone(), 0.01, 0.05, 1);
+    let mut running = false;
+    let mut out = records(Story::Track, until_s);
+    for r in out.iter_mut() {
+        let Record::Cycle { cycle: c, .. } = r else {
+            continue;
+        };
+        running |= c.phase == Phase::Tracking;
+        let p = if running {
+            motion.step(T_S, true)
+        } else {
+            motion.progress()
+        };
+        c.task = if running {
+            TaskState::Running
+        } else {
+            TaskState::Approach
+        };
+        c.pass = if running { p.pass.map_or(0, |i| i as u32 + 1) } else { 0 };
+        [c.lateral_x_m, c.lateral_y_m] = p.lateral_m;
+        c.task_done_m = p.done_m;
+        c.task_left_s = motion.time_left_s();
+        if running {
+            let d2 = (p.lateral_m[0] - 0.03).powi(2) + (p.lateral_m[1] - 0.01).powi(2);
+            c.f_e_n -= 1.6 * (-d2 / 0.008f64.powi(2)).exp();
+            c.e_f_n = c.f_d_n - c.f_e_n;
+        }
+    }
+    out
+}
+
+/// An app with the task loaded that has seen the task run up to `until_s`.
+pub fn task_app(until_s: f64) -> App {
+    let mut cfg = config();
+    cfg.profile_name = "soft-patch".into();
+    cfg.task = Some(task_plan());
+    let mut app = App::new(cfg);
+    for r in task_records(until_s) {
+        app.ingest(&r);
+    }
+    app.set_log_size(Some(1_234_567));
+    app
+}
