@@ -203,3 +203,103 @@ fn what_the_console_refuses_before_it_starts() {
         assert!(stderr.contains(want), "{args:?}: {stderr}");
     }
 }
+
+#[test]
+fn task_keys_pause_resume_skip_and_abort_the_task() {
+    use saac_console::cycle::TaskState;
+    let dir = tempfile::tempdir().unwrap();
+    let log = dir.path().join("task.mcap");
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let out = Command::new(BIN)
+        .arg("--profile")
+        .arg(root.join("profiles/soft-patch.toml"))
+        .arg("--log")
+        .arg(&log)
+        .arg("--keys")
+        .arg(keys("task-pause-resume-abort.keys"))
+        .args(["--offscreen", "100x30"])
+        .stdin(Stdio::null())
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{}\n{stdout}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(stdout.contains("task: raster-soft-patch"), "{stdout}");
+    assert!(stdout.contains("aborted"), "{stdout}");
+
+    let back = complete_log(&log);
+    assert_events_in_order(
+        &back,
+        &[
+            "command start",
+            "phase contact -> tracking",
+            "command task_pause",
+            "command task_resume",
+            "command task_skip",
+            "command task_abort",
+            "mode run -> retract",
+            "command stop",
+        ],
+    );
+    let cycles = &back.cycles;
+    let at = |name: &str| {
+        let e = back
+            .events
+            .iter()
+            .find(|e| e.message == format!("command {name}"))
+            .unwrap();
+        // The period the command applied at carries the event's log time.
+        back.cycle_log_times_ns
+            .iter()
+            .position(|t| *t >= e.log_time_ns)
+            .unwrap()
+    };
+    let (pause, resume, skip, abort) = (
+        at("task_pause"),
+        at("task_resume"),
+        at("task_skip"),
+        at("task_abort"),
+    );
+    // Paused by the operator: the path brakes at its acceleration limit (10 mm/s at
+    // 0.05 m/s² stops in 0.2 s, 1 mm) and then stands still until the resume.
+    let stop = pause + (0.25 / T_S) as usize;
+    assert!(stop < resume);
+    let held = &cycles[stop..resume];
+    assert!(held.iter().all(|c| c.task == TaskState::Paused));
+    assert!(held
+        .iter()
+        .all(|c| c.lateral_x_m == held[0].lateral_x_m && c.lateral_y_m == held[0].lateral_y_m));
+    let braked = (cycles[stop].task_done_m - cycles[pause].task_done_m).abs();
+    assert!(braked <= 0.001 + 1e-9, "braked over {braked} m");
+    // It goes on from where it stood, in pass 1.
+    assert!(cycles[resume..skip]
+        .iter()
+        .any(|c| c.task == TaskState::Running && c.pass == 1));
+    // The skip: the tool is in pass 2 (or on its way there) before the abort, never back in pass 1.
+    assert!(
+        cycles[skip..abort].iter().any(|c| c.pass == 2),
+        "the skip never reached pass 2"
+    );
+    // It brakes in pass 1 (0.2 s), then leaves it for good.
+    let left = skip + cycles[skip..].iter().position(|c| c.pass != 1).unwrap();
+    assert!(
+        left - skip <= (0.25 / T_S) as usize,
+        "{} periods to brake",
+        left - skip
+    );
+    assert!(cycles[left..].iter().all(|c| c.pass != 1));
+    // The abort ends the task and retracts; the path stands still from then on.
+    assert!(cycles[abort..].iter().all(|c| c.task == TaskState::Aborted));
+    assert!(cycles[abort + 1..].iter().all(|c| c.mode != Mode::Run));
+    let after = &cycles[abort..];
+    assert!(after.iter().all(|c| c.lateral_x_m == after[0].lateral_x_m));
+    // Lateral set-point: never faster than the feed, through every command.
+    for w in cycles.windows(2) {
+        let d = (w[1].lateral_x_m - w[0].lateral_x_m).hypot(w[1].lateral_y_m - w[0].lateral_y_m);
+        assert!(d <= 0.01 * T_S + 1e-12, "lateral step {d} m at t = {}", w[1].t_s);
+    }
+    assert_no_jump(cycles);
+}

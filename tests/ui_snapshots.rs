@@ -120,7 +120,14 @@ fn a_task_under_way_at_both_sizes() {
     for (w, h) in [(80, 24), (160, 48)] {
         let shot = screen(&a, w, h);
         let text = format!("{shot}");
-        for want in ["task: raster-soft-patch", "running", "pass 2/3", "path (top view)", "◆", "/200 mm"] {
+        for want in [
+            "task: raster-soft-patch",
+            "running",
+            "pass 2/3",
+            "path (top view)",
+            "◆",
+            "/200 mm",
+        ] {
             assert!(text.contains(want), "{want:?} missing at {w}x{h}:\n{text}");
         }
         // The patch's error shows as near and out of band, the steel as in band.
@@ -135,7 +142,10 @@ fn a_task_under_way_at_both_sizes() {
 fn a_task_before_start_and_paused_by_the_operator() {
     let a = common_ui::task_app(0.5);
     let shot = format!("{}", screen(&a, 80, 24));
-    assert!(shot.contains("ready: s starts") && shot.contains("0/200 mm"), "{shot}");
+    assert!(
+        shot.contains("ready: s starts") && shot.contains("0/200 mm"),
+        "{shot}"
+    );
     let mut a2 = common_ui::task_app(8.0);
     press(&mut a2, KeyCode::Char('P'));
     assert_eq!(

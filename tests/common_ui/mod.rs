@@ -228,7 +228,11 @@ pub fn task_records(until_s: f64) -> Vec<Record> {
         } else {
             TaskState::Approach
         };
-        c.pass = if running { p.pass.map_or(0, |i| i as u32 + 1) } else { 0 };
+        c.pass = if running {
+            p.pass.map_or(0, |i| i as u32 + 1)
+        } else {
+            0
+        };
         [c.lateral_x_m, c.lateral_y_m] = p.lateral_m;
         c.task_done_m = p.done_m;
         c.task_left_s = motion.time_left_s();
