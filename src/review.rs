@@ -7,3 +7,4 @@ pub mod loader;
 pub mod overview;
 pub mod run;
 pub mod segments;
+pub mod task;

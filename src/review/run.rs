@@ -9,6 +9,7 @@ use crate::metrics::{Metrics, MetricsAccumulator};
 use crate::profile::{MetricsParams, PhaseParams};
 use crate::review::overview::Overview;
 use crate::review::segments::{segments, Segment};
+use crate::review::task::TaskReview;
 
 /// What the figures are computed with: from the logged profile, or defaults when the
 /// log has none (a killed run that lost its metadata).
@@ -92,6 +93,8 @@ pub struct Finished {
     pub metrics: Metrics,
     pub complete: bool,
     pub recovered_note: Option<String>,
+    /// The polishing task's map and passes; `None` for a run without one.
+    pub task: Option<TaskReview>,
 }
 
 impl Finished {
@@ -101,11 +104,14 @@ impl Finished {
         for cy in &c.cycles {
             acc.push(cy);
         }
+        let metrics = acc.finish();
+        let task_toml = c.meta.as_ref().and_then(|m| m.task_toml.as_deref());
         Finished {
             meta: c.meta.clone(),
             events: place_events(&c.events, &c.cycles, &c.cycle_log_times_ns),
             segments: segments(&c.cycles, settings.band_frac, settings.period_s),
-            metrics: acc.finish(),
+            task: TaskReview::of(task_toml, &c.cycles, &metrics.passes, settings.band_frac),
+            metrics,
             settings,
             complete: c.complete,
             recovered_note: c.recovered_note.clone(),

@@ -21,6 +21,7 @@ pub mod scrub;
 mod segments_table;
 pub mod session;
 mod signals;
+mod task_panel;
 mod update;
 
 use std::path::{Path, PathBuf};
@@ -49,6 +50,8 @@ pub enum Focus {
     Chart,
     Events,
     Segments,
+    /// The task's passes (a task run only).
+    Task,
 }
 
 pub(crate) struct RunView {
@@ -57,6 +60,8 @@ pub(crate) struct RunView {
     pub(crate) focus: Focus,
     pub(crate) event: usize,
     pub(crate) segment: usize,
+    /// The selected pass of the task's table.
+    pub(crate) pass: usize,
 }
 
 pub(crate) struct CompareView {
@@ -161,6 +166,11 @@ impl Review {
     pub fn wait_loaded(&mut self) {
         let failed = self.runs.wait();
         self.after_loads(failed);
+    }
+
+    /// The task of a loaded run, if it has one.
+    pub(crate) fn run_task(&self, path: &Path) -> Option<&crate::review::task::TaskReview> {
+        self.runs.get(path)?.finished.as_ref()?.task.as_ref()
     }
 
     /// The cursor's period in the run view (tests, the bench).

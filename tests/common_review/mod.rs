@@ -58,6 +58,20 @@ pub fn logged_run(
     switches: &[&str],
     start_ns: u64,
 ) -> PathBuf {
+    logged_task_run(dir, file, profile, controller, switches, start_ns, None)
+}
+
+/// `logged_run` with the profile's task (or `task`, a file under `profiles/tasks/`) run
+/// as `saac run --headless` runs one: until the task is over.
+pub fn logged_task_run(
+    dir: &Path,
+    file: &str,
+    profile: &str,
+    controller: Option<ControllerKind>,
+    switches: &[&str],
+    start_ns: u64,
+    task: Option<&str>,
+) -> PathBuf {
     let path = dir.join(file);
     let profile_path = Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("profiles")
@@ -70,10 +84,21 @@ pub fn logged_run(
         log: LogChoice::File(path.clone()),
         script: switches.iter().map(|s| parse_switch(s).unwrap()).collect(),
         window_s: None,
-        task_path: None,
+        task_path: task.map(|t| {
+            Path::new(env!("CARGO_MANIFEST_DIR"))
+                .join("profiles/tasks")
+                .join(t)
+        }),
     };
-    let (p, text) = headless::resolve_profile(&opts).unwrap();
-    let periods = (p.metrics.duration_s / p.control.period_s).round() as u64;
+    let (mut p, text) = headless::resolve_profile(&opts).unwrap();
+    let mut periods = (p.metrics.duration_s / p.control.period_s).round() as u64;
+    // As headless::run: a task sets the run up and runs it to its end.
+    let task = headless::resolve_task(&opts, &p).unwrap();
+    let runner = task.as_ref().map(|t| {
+        let r = headless::prepare_task(&mut p, t).unwrap();
+        periods = ((2.0 * r.time_left_s() + 20.0) / p.control.period_s).round() as u64;
+        r
+    });
     let mut spec = RunSpec::new(
         ControlCore::new(&p, Mode::Run),
         Box::new(Simulator::new(&p)),
@@ -82,7 +107,17 @@ pub fn logged_run(
     );
     spec.script = opts.script.clone();
     spec.start_epoch_ns = start_ns;
-    let meta = headless::run_meta(&p, &profile_path, &text, "sim", Pace::Fast, start_ns, None);
+    spec.stop_when_task_over = runner.is_some();
+    spec.task = runner;
+    let meta = headless::run_meta(
+        &p,
+        &profile_path,
+        &text,
+        "sim",
+        Pace::Fast,
+        start_ns,
+        task.as_ref(),
+    );
     let writer = LogWriter::create(&path, &meta).unwrap();
     let acc = MetricsAccumulator::new(p.metrics.window, p.phase.band_frac, p.control.period_s);
     let out = engine::run(spec, RunSink::new(acc, Steady(writer))).unwrap();

@@ -6,16 +6,17 @@ use ratatui::style::{Modifier, Style};
 use ratatui::text::{Line, Span};
 use ratatui::widgets::{Block, Clear, Paragraph, Widget};
 
-use super::keys::{self, Screen};
+use crate::ui::keymap::KeyHelp;
 use crate::ui::view::popup;
 
-pub struct Help {
-    pub screen: Screen,
+pub struct Help<'a> {
+    /// The screen's keys.
+    pub table: &'a [KeyHelp],
 }
 
-impl Widget for Help {
+impl Widget for Help<'_> {
     fn render(self, area: Rect, buf: &mut Buffer) {
-        let table = keys::table(self.screen);
+        let table = self.table;
         let lines: Vec<Line> = table
             .iter()
             .map(|k| {

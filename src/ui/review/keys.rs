@@ -31,6 +31,8 @@ pub enum Act {
     Sort,
     Reverse,
     Help,
+    /// The run's task: its path map and passes.
+    Task,
     Back,
     /// Ctrl-C: leave at once.
     Quit,
@@ -89,6 +91,23 @@ pub const RUN_KEYS: [KeyHelp; 11] = [
     k("?", "help", "this help"),
 ];
 
+/// The run view's task key, listed only for a run with a task (a plain run's screen
+/// stays as it was).
+pub const TASK_KEY: KeyHelp = k(
+    "t",
+    "task",
+    "the task: path map and passes (↑ ↓ Enter a pass; t again: back)",
+);
+
+/// The run view's keys, with the task key after Tab for a run with a task.
+pub fn run_table(task: bool) -> Vec<KeyHelp> {
+    let mut t = RUN_KEYS.to_vec();
+    if task {
+        t.insert(3, TASK_KEY);
+    }
+    t
+}
+
 pub const COMPARE_KEYS: [KeyHelp; 5] = [
     k("← →", "pan", "pan by a tenth of the window"),
     k("+ -", "zoom", "zoom in / out around the middle"),
@@ -137,6 +156,7 @@ pub fn action(key: KeyEvent) -> Option<Act> {
             'C' => Act::Compare,
             's' => Act::Sort,
             'r' => Act::Reverse,
+            't' => Act::Task,
             '?' => Act::Help,
             'q' | 'Q' => Act::Back,
             _ => return None,
@@ -165,9 +185,22 @@ mod tests {
     }
 
     #[test]
+    fn the_task_key_only_for_a_task_run() {
+        assert_eq!(run_table(false), RUN_KEYS.to_vec());
+        let t = run_table(true);
+        assert_eq!((t.len(), t[3].keys), (RUN_KEYS.len() + 1, "t"));
+        assert_eq!(key(KeyCode::Char('t'), KeyModifiers::NONE), Some(Act::Task));
+    }
+
+    #[test]
     fn every_table_key_does_something() {
-        for screen in [Screen::List, Screen::Run, Screen::Compare] {
-            for h in table(screen) {
+        let tables = [
+            table(Screen::List).to_vec(),
+            run_table(true),
+            table(Screen::Compare).to_vec(),
+        ];
+        for (screen, t) in [Screen::List, Screen::Run, Screen::Compare].iter().zip(&tables) {
+            for h in t {
                 for word in h.keys.split(' ') {
                     let code = match word {
                         "↑" => KeyCode::Up,

@@ -12,6 +12,9 @@
 //! └──────────────────────────┘└───────────────┘
 //! ┌ segments (narrow: or events, with Tab) ───┐
 //! ```
+//!
+//! A task run: wide, the path map and the passes under the charts; narrow, `t` puts
+//! the map in place of the signals and the passes in place of the segments.
 
 use ratatui::buffer::Buffer;
 use ratatui::layout::{Constraint, Layout, Rect};
@@ -24,6 +27,7 @@ use super::events_list::EventsList;
 use super::list_view::duration;
 use super::segments_table::SegmentsTable;
 use super::signals::Signals;
+use super::task_panel::{path_map, PassesTable};
 use super::{Focus, Review, RunView};
 use crate::review::run::RunData;
 use crate::ui::view::fmt;
@@ -125,9 +129,36 @@ impl Review {
         let side_w = if wide { 48 } else { 30 };
         let [charts, side] =
             Layout::horizontal([Constraint::Min(20), Constraint::Length(side_w)]).areas(main);
+        let cursor_cycle = run.cycles.get(v.scrub.cursor);
+        let task = finished.and_then(|f| f.task.as_ref());
+        let passes = task.map(|t| PassesTable {
+            task: t,
+            selected: v.pass,
+            focused: v.focus == Focus::Task,
+            current: cursor_cycle.and_then(|c| t.pass_index(c.pass)),
+            wide,
+        });
+        let charts = match (task, passes) {
+            (Some(t), Some(passes)) if wide => {
+                let h = (main.height * 2 / 5).clamp(8, 16);
+                let [charts, row] =
+                    Layout::vertical([Constraint::Min(8), Constraint::Length(h)]).areas(charts);
+                let [map, table] =
+                    Layout::horizontal([Constraint::Min(20), Constraint::Length(60)]).areas(row);
+                path_map(t, cursor_cycle).render(map, buf);
+                passes.render(table, buf);
+                charts
+            }
+            (Some(t), Some(passes)) if v.focus == Focus::Task => {
+                self.render_charts(v, run, charts, buf);
+                path_map(t, cursor_cycle).render(side, buf);
+                passes.render(bottom, buf);
+                return;
+            }
+            _ => charts,
+        };
         self.render_charts(v, run, charts, buf);
 
-        let cursor_cycle = run.cycles.get(v.scrub.cursor);
         let events = EventsList {
             events: finished.map(|f| f.events.as_slice()),
             selected: v.event,

@@ -7,9 +7,20 @@ use ratatui::style::{Color, Modifier, Style};
 use ratatui::text::{Line, Span};
 use ratatui::widgets::{Paragraph, Widget};
 
-use super::keys::{self, Screen};
+use super::keys;
 use super::{Review, View};
 use crate::event::Level;
+use crate::ui::keymap::KeyHelp;
+
+impl Review {
+    /// The keys of the screen up; the run view of a task run has the task key too.
+    pub(crate) fn key_table(&self) -> Vec<KeyHelp> {
+        match self.stack.last() {
+            Some(View::Run(v)) => keys::run_table(self.run_task(&v.path).is_some()),
+            _ => keys::table(self.screen()).to_vec(),
+        }
+    }
+}
 
 fn key(k: &str) -> Span<'static> {
     Span::styled(
@@ -22,13 +33,13 @@ fn key(k: &str) -> Span<'static> {
 }
 
 /// As many keys as the width holds, in the table's order; the help key always.
-fn footer(screen: Screen, area: Rect, buf: &mut Buffer) {
+fn footer(table: &[KeyHelp], area: Rect, buf: &mut Buffer) {
     let width = usize::from(area.width);
     let cost = |k: &str, s: &str| k.chars().count() + s.chars().count() + 4;
     let reserve = cost("?", "help");
     let mut used = 0;
     let mut spans = Vec::new();
-    for h in keys::table(screen).iter().filter(|h| h.keys != "?") {
+    for h in table.iter().filter(|h| h.keys != "?") {
         // The line has room for the first of a key's alternatives only.
         let k = h.keys.replace(" Space", "").replace(" Esc", "");
         if used + cost(&k, h.short) + reserve > width {
@@ -60,12 +71,10 @@ impl Widget for &Review {
             });
             Paragraph::new(Line::styled(format!(" {text}"), style)).render(message, buf);
         }
-        footer(self.screen(), keys, buf);
+        let table = self.key_table();
+        footer(&table, keys, buf);
         if self.help {
-            super::help::Help {
-                screen: self.screen(),
-            }
-            .render(area, buf);
+            super::help::Help { table: &table }.render(area, buf);
         }
     }
 }

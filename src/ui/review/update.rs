@@ -76,6 +76,7 @@ impl Review {
             focus: Focus::Chart,
             event: 0,
             segment: 0,
+            pass: 0,
         }));
     }
 
@@ -216,6 +217,7 @@ impl Review {
 
     fn run_act(&mut self, a: Act) {
         let mut mark = None;
+        let mut no_task = None;
         {
             let Review { stack, runs, .. } = &mut *self;
             let Some(View::Run(v)) = stack.last_mut() else {
@@ -231,6 +233,7 @@ impl Review {
                 .finished
                 .as_ref()
                 .map_or((0, 0), |f| (f.events.len(), f.segments.len()));
+            let task = run.finished.as_ref().and_then(|f| f.task.as_ref());
             let s = &mut v.scrub;
             match a {
                 Act::Left => s.step(c, -1.0),
@@ -256,6 +259,7 @@ impl Review {
                         Focus::Chart => return,
                         Focus::Events => (&mut v.event, n_events),
                         Focus::Segments => (&mut v.segment, n_segments),
+                        Focus::Task => (&mut v.pass, task.map_or(0, |t| t.passes.len())),
                     };
                     *sel = if up {
                         sel.saturating_sub(1)
@@ -281,6 +285,30 @@ impl Review {
                                 s.show(c, g.t0_s, g.t1_s.max(g.t0_s + 50.0 * period), g.start + contact);
                             }
                         }
+                        Focus::Task => {
+                            // The pass whole, the cursor at its start.
+                            if let Some(p) = task.and_then(|t| t.passes.get(v.pass)) {
+                                let start = c.partition_point(|x| x.t_s < p.t_start_s);
+                                let end = p.t_start_s + p.duration_s.max(50.0 * period);
+                                s.show(c, p.t_start_s, end, start);
+                            }
+                        }
+                    }
+                }
+                Act::Task => {
+                    if task.is_none() {
+                        no_task = Some(if run.is_loaded() {
+                            "this run has no polishing task"
+                        } else {
+                            "the task shows once the log is loaded"
+                        });
+                    } else if v.focus == Focus::Task {
+                        v.focus = Focus::Chart;
+                    } else {
+                        v.focus = Focus::Task;
+                        // The pass the cursor is in, or the first.
+                        let pass = c.get(s.cursor).map_or(0, |x| x.pass);
+                        v.pass = task.and_then(|t| t.pass_index(pass)).unwrap_or(v.pass);
                     }
                 }
                 Act::Mark => {
@@ -301,6 +329,11 @@ impl Review {
             }
             Act::Compare => self.open_compare(),
             Act::Back => self.back(),
+            Act::Task => {
+                if let Some(text) = no_task {
+                    self.note(Level::Info, text);
+                }
+            }
             _ => {}
         }
     }

@@ -1,0 +1,277 @@
+//! A logged polishing task as review shows it: its plan (from the log's "task" record),
+//! the force error over the part and the figures of each pass.
+
+use crate::cycle::Cycle;
+use crate::metrics::passes::PassMetrics;
+use crate::task::error_map::{on_path, ErrorMap};
+use crate::task::plan::{bounds, Plan};
+
+/// A map cell is about this wide…
+const CELL_M: f64 = 1e-3;
+/// …but the long side has at most this many cells, so a large part stays a small map.
+const MAX_CELLS: usize = 120;
+
+#[derive(Debug, Clone)]
+pub struct TaskReview {
+    /// `None`: no task record, or one that does not parse (see `note`).
+    pub plan: Option<Plan>,
+    pub map: ErrorMap,
+    /// The metrics' per-pass figures (the same as `saac report`'s).
+    pub passes: Vec<PassMetrics>,
+    /// |e_f| the map counts as in band: the band fraction × the mean f_d on the path, N.
+    pub band_n: f64,
+    /// Why the map is drawn without the plan, if it is.
+    pub note: Option<String>,
+}
+
+/// `nx × ny` cells of about `CELL_M` over `lo..hi`, at most `MAX_CELLS` on the long side.
+fn grid(lo: [f64; 2], hi: [f64; 2]) -> (usize, usize) {
+    let w = (hi[0] - lo[0]).max(0.0);
+    let h = (hi[1] - lo[1]).max(0.0);
+    let long = w.max(h);
+    // The slack keeps 60 mm / 1 mm at 60 cells despite rounding.
+    let cells = |side: f64, cell: f64| ((side / cell - 1e-6).ceil() as usize).clamp(1, MAX_CELLS);
+    let cell = long / cells(long, CELL_M) as f64;
+    if !(cell > 0.0 && cell.is_finite()) {
+        return (1, 1);
+    }
+    let n = |side: f64| cells(side, cell);
+    (n(w), n(h))
+}
+
+/// Mean of `f_d` over the periods on the path; over all periods if none is on it.
+fn mean_f_d(cycles: &[Cycle]) -> f64 {
+    let mean = |it: &mut dyn Iterator<Item = f64>| {
+        let (n, sum) = it
+            .filter(|f| f.is_finite())
+            .fold((0u64, 0.0), |(n, s), f| (n + 1, s + f));
+        (n > 0).then(|| sum / n as f64)
+    };
+    mean(&mut cycles.iter().filter(|c| on_path(c)).map(|c| c.f_d_n))
+        .or_else(|| mean(&mut cycles.iter().map(|c| c.f_d_n)))
+        .unwrap_or(0.0)
+}
+
+impl TaskReview {
+    /// The task of a run: `None` for a run with neither a task record nor a period on a
+    /// path (a plain force run, which the review shows as it always did).
+    pub fn of(
+        task_toml: Option<&str>,
+        cycles: &[Cycle],
+        passes: &[PassMetrics],
+        band_frac: f64,
+    ) -> Option<TaskReview> {
+        let on_path_xy = || {
+            cycles
+                .iter()
+                .filter(|c| on_path(c))
+                .map(|c| [c.lateral_x_m, c.lateral_y_m])
+        };
+        let logged = bounds(on_path_xy());
+        if task_toml.is_none() && logged.is_none() {
+            return None;
+        }
+        let plan = task_toml.and_then(Plan::from_toml);
+        let note = match (task_toml, &plan) {
+            (Some(_), None) => Some("the task record does not parse: no path".to_string()),
+            (None, _) => Some("no task record: the map spans the logged positions".to_string()),
+            _ => None,
+        };
+        let (lo, hi) = plan
+            .as_ref()
+            .and_then(Plan::bounds_m)
+            .or(logged)
+            .unwrap_or(([0.0; 2], [0.0; 2]));
+        let (nx, ny) = grid(lo, hi);
+        let mut map = ErrorMap::new(lo, hi, nx, ny);
+        for c in cycles {
+            map.push_cycle(c);
+        }
+        Some(TaskReview {
+            plan,
+            map,
+            passes: passes.to_vec(),
+            band_n: band_frac * mean_f_d(cycles),
+            note,
+        })
+    }
+
+    /// The map's title: the task's name, or why there is no path.
+    pub fn title(&self) -> String {
+        match (&self.plan, &self.note) {
+            (Some(p), _) => format!(" task: {} ", p.name),
+            (None, Some(n)) if n.contains("does not parse") => " task: record does not parse ".into(),
+            (None, _) => " task: logged positions ".into(),
+        }
+    }
+
+    /// The pass a period belongs to, as an index into `passes`.
+    pub fn pass_index(&self, pass: u32) -> Option<usize> {
+        if pass == 0 {
+            return None;
+        }
+        self.passes.iter().position(|p| p.pass == pass)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::cycle::{Phase, TaskState};
+    use crate::log::{LogContents, RunMeta};
+    use crate::review::run::Finished;
+
+    /// A 20 mm line along x: a 20 × 1 grid of 1 mm cells.
+    const LINE: &str = r#"
+name = "line-20"
+[approach]
+start_height_m = 0.0
+speed_max_m_per_s = 0.03
+[force]
+along = "distance"
+shape = "step"
+points = [[0.0, 10.0]]
+[path]
+kind = "line"
+from_m = [0.0, 0.0]
+to_m = [0.02, 0.0]
+feed_m_per_s = 0.01
+accel_max_m_per_s2 = 0.05
+[finish]
+dwell_s = 0.5
+repeat = 1
+"#;
+
+    /// f_d 10 N throughout; (task, pass, phase, x mm, y mm, f_e N) each period of 5 ms.
+    fn hand_log(task_toml: Option<&str>) -> LogContents {
+        use Phase::{Contact, Free, Tracking};
+        use TaskState::{Approach, Dwell, Lift, Paused, Running};
+        let rows = [
+            (Approach, 0, Contact, 0.0, 0.0, 5.0),  // coming down: not on the path
+            (Running, 1, Tracking, 0.5, 0.0, 9.0),  // |e| 1, cell 0
+            (Running, 1, Tracking, 0.7, 0.1, 12.0), // |e| 2, cell 0
+            (Running, 1, Free, 10.5, 0.0, 0.0),     // contact lost: |e| 10, off the map
+            (Paused, 1, Contact, 10.5, 0.0, 10.5),  // |e| 0.5, cell 10
+            (Dwell, 0, Tracking, 20.0, 0.0, 10.0),  // |e| 0 at the far end, cell 19
+            (Running, 2, Tracking, 20.0, 0.0, 7.0), // pass 2: |e| 3, cell 19
+            (Lift, 0, Contact, 20.0, 0.0, 1.0),     // lifting: not on the path
+        ];
+        let cycles: Vec<Cycle> = rows
+            .iter()
+            .enumerate()
+            .map(|(i, &(task, pass, phase, x, y, f_e))| Cycle {
+                n: i as u64,
+                t_s: i as f64 * 0.005,
+                task,
+                pass,
+                phase,
+                lateral_x_m: x * 1e-3,
+                lateral_y_m: y * 1e-3,
+                f_d_n: 10.0,
+                f_e_n: f_e,
+                ..Cycle::default()
+            })
+            .collect();
+        let meta = RunMeta {
+            program_version: "0".into(),
+            profile_name: "flat".into(),
+            profile_file_name: "flat.toml".into(),
+            profile_text: String::new(),
+            profile_resolved_toml: String::new(),
+            backend: "sim".into(),
+            controller: "saac".into(),
+            pace: "fast".into(),
+            period_s: 0.005,
+            start_epoch_ns: 0,
+            task_toml: task_toml.map(str::to_string),
+        };
+        LogContents {
+            meta: Some(meta),
+            cycle_log_times_ns: (0..cycles.len() as u64).map(|i| i * 5_000_000).collect(),
+            cycles,
+            events: Vec::new(),
+            can_frames: Vec::new(),
+            complete: true,
+            recovered_note: None,
+            report_json: None,
+        }
+    }
+
+    fn approx(a: f64, b: f64) -> bool {
+        (a - b).abs() < 1e-12
+    }
+
+    #[test]
+    fn a_hand_built_task_log_by_hand() {
+        let f = Finished::of(&hand_log(Some(LINE)));
+        let t = f.task.expect("a task run");
+        assert_eq!(t.plan.as_ref().map(|p| p.name.as_str()), Some("line-20"));
+        assert_eq!((t.title(), t.note.clone()), (" task: line-20 ".to_string(), None));
+        assert_eq!(t.map.size(), (20, 1));
+        // Band: 5 % (the defaults: the profile is empty) of the 10 N on the path.
+        assert!(approx(t.band_n, 0.5), "{}", t.band_n);
+        let cell = |ix| t.map.cell(ix, 0).unwrap();
+        assert_eq!((cell(0).count, cell(0).max_abs_n), (2, 2.0));
+        assert_eq!(cell(0).mean_abs_n(), Some(1.5));
+        assert_eq!((cell(10).count, cell(10).max_abs_n), (1, 0.5));
+        // The dwell (0) and pass 2 (3) at the far end.
+        assert_eq!((cell(19).count, cell(19).max_abs_n), (2, 3.0));
+        assert_eq!(cell(19).mean_abs_n(), Some(1.5));
+        assert_eq!(t.map.filled().count(), 3);
+        // Pass 1: periods 1–4 (t 5 ms, 20 ms long), |e| 1, 2, 10, 0.5: mean 3.375, max
+        // 10, one contact loss. Pass 2: period 6 alone, |e| 3.
+        let p = &t.passes;
+        assert_eq!(p.len(), 2);
+        assert_eq!((p[0].pass, p[0].contact_losses), (1, 1));
+        assert!(approx(p[0].t_start_s, 0.005) && approx(p[0].duration_s, 0.02));
+        assert!(approx(p[0].mean_abs_error_n, 3.375) && approx(p[0].max_abs_error_n, 10.0));
+        assert_eq!((p[1].pass, p[1].contact_losses), (2, 0));
+        assert!(approx(p[1].t_start_s, 0.030) && approx(p[1].duration_s, 0.005));
+        assert!(approx(p[1].mean_abs_error_n, 3.0) && approx(p[1].max_abs_error_n, 3.0));
+        // The very figures of the metrics (`saac report`), not a second count.
+        assert_eq!(t.passes, f.metrics.passes);
+        assert_eq!(
+            (t.pass_index(2), t.pass_index(0), t.pass_index(7)),
+            (Some(1), None, None)
+        );
+    }
+
+    #[test]
+    fn without_a_task_record_the_map_spans_the_logged_positions() {
+        let t = Finished::of(&hand_log(None)).task.expect("on-path periods");
+        assert!(t.plan.is_none());
+        assert_eq!(t.title(), " task: logged positions ");
+        // On the path: x 0.5 to 20 mm, y 0 to 0.1 mm: 20 cells of 0.975 mm, one across.
+        assert_eq!(t.map.lo_m(), [0.0005, 0.0]);
+        assert_eq!(t.map.size(), (20, 1));
+        assert_eq!(t.map.filled().map(|(_, _, c)| c.count).sum::<u32>(), 5);
+        assert_eq!(t.passes.len(), 2);
+    }
+
+    #[test]
+    fn a_task_record_that_does_not_parse_gives_no_path() {
+        for bad in ["name = 3", "[[[", ""] {
+            let t = Finished::of(&hand_log(Some(bad)))
+                .task
+                .expect("the record is there");
+            assert!(t.plan.is_none(), "{bad}");
+            assert_eq!(t.title(), " task: record does not parse ");
+            // The error still lands on the map, over the logged positions.
+            assert_eq!(t.map.filled().map(|(_, _, c)| c.count).sum::<u32>(), 5);
+        }
+    }
+
+    #[test]
+    fn the_grid_is_a_millimetre_or_120_cells_on_the_long_side() {
+        assert_eq!(grid([0.0, 0.0], [0.06, 0.02]), (60, 20));
+        // A 0.5 m line: 120 cells of 4.2 mm, one across.
+        assert_eq!(grid([0.0, 0.0], [0.5, 0.0]), (120, 1));
+        assert_eq!(grid([0.0, 0.0], [0.0, 0.0]), (1, 1));
+    }
+
+    #[test]
+    fn no_task_and_no_path_is_no_task() {
+        let cycles = vec![Cycle::default(); 3];
+        assert!(TaskReview::of(None, &cycles, &[], 0.05).is_none());
+    }
+}
