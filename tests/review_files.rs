@@ -1,7 +1,12 @@
 //! The log browser's list and the exports, on real runs and on bad files.
 
+mod common_review;
+
 use std::path::Path;
 use std::process::Command;
+
+use saac_console::cycle::{Cycle, Phase, TaskState};
+use saac_console::ui::review::Review;
 
 use saac_console::review::catalog::{self, SortKey, Status};
 
@@ -168,4 +173,72 @@ fn report_on_bad_files_says_one_line_and_never_panics() {
         assert_eq!(err.lines().count(), 1, "{name}: {err}");
         assert!(err.contains(why) && !err.contains("panicked"), "{name}: {err}");
     }
+}
+
+/// 4 s along a 40 mm line at y = 5 mm, pressing (pass 1), the force 1 N short of 10 N
+/// for the first half and on it for the second.
+fn pressing_along_a_line() -> Vec<Cycle> {
+    (0..800)
+        .map(|i| Cycle {
+            n: i,
+            t_s: i as f64 * 0.005,
+            task: TaskState::Running,
+            pass: 1,
+            phase: Phase::Tracking,
+            lateral_x_m: i as f64 * 0.00005,
+            lateral_y_m: 0.005,
+            f_d_n: 10.0,
+            f_e_n: if i < 400 { 9.0 } else { 10.0 },
+            ..Cycle::default()
+        })
+        .collect()
+}
+
+#[test]
+fn a_task_record_that_does_not_parse_opens_without_the_path() {
+    let tmp = tempfile::tempdir().unwrap();
+    let log = tmp.path().join("bad-task.mcap");
+    common_review::hand_task_log(&log, Some("[path]\nkind = 7 ]]"), &pressing_along_a_line());
+    let mut r = Review::open_file(&log).unwrap();
+    for (w, h) in [(80, 24), (160, 48)] {
+        let t = common_review::keys(&mut r, "t\n", w, h);
+        assert!(t.contains("task: record does not parse"), "{t}");
+        // No strokes (`·`), but the error where the tool pressed: 1 N, near a 0.5 N band
+        // (▓), on the first half, in band (▒) on the second.
+        assert!(
+            !t.contains('·') && t.contains("▓▓▓▓▓") && t.contains("▒▒▒▒▒"),
+            "{t}"
+        );
+        // One pass of 4 s, mean |e_f| 0.5 N, max 1 N.
+        assert!(t.contains("0.00    4.00       0.5000      1.0000"), "{t}");
+        common_review::keys(&mut r, "t\n", w, h);
+    }
+}
+
+#[test]
+fn without_a_task_record_the_map_is_drawn_from_the_logged_positions() {
+    let tmp = tempfile::tempdir().unwrap();
+    let log = tmp.path().join("no-task.mcap");
+    common_review::hand_task_log(&log, None, &pressing_along_a_line());
+    let mut r = Review::open_file(&log).unwrap();
+    let t = common_review::keys(&mut r, "t\n", 80, 24);
+    assert!(t.contains("task: logged positions"), "{t}");
+    assert!(t.contains("▓▓▓▒▒▒") && t.contains('◆'), "{t}");
+    // A plain run keeps its screen: no task key, and t only says so.
+    let plain = tmp.path().join("plain.mcap");
+    let flat: Vec<Cycle> = pressing_along_a_line()
+        .into_iter()
+        .map(|c| Cycle {
+            task: TaskState::None,
+            pass: 0,
+            ..c
+        })
+        .collect();
+    common_review::hand_task_log(&plain, None, &flat);
+    let mut r = Review::open_file(&plain).unwrap();
+    let t = common_review::keys(&mut r, "t\n", 80, 24);
+    assert!(
+        t.contains("this run has no polishing task") && !t.contains(" t  task"),
+        "{t}"
+    );
 }

@@ -7,7 +7,7 @@ mod common_review;
 
 use std::path::{Path, PathBuf};
 
-use common_review::{keys, logged_run, screen, text, MINUTE_NS, START_NS};
+use common_review::{keys, logged_run, logged_task_run, screen, text, MINUTE_NS, START_NS};
 use saac_console::cycle::ControllerKind;
 use saac_console::ui::review::{Review, Screen};
 
@@ -167,4 +167,58 @@ fn the_help_of_the_run_view() {
     let before = r.cursor();
     keys(&mut r, "right\nesc\n", 80, 24);
     assert_eq!(r.cursor(), before);
+}
+
+/// `logs/` with one run of the soft-patch profile and its raster task (60 × 20 mm, three
+/// lines 10 mm apart, each a pass).
+fn task_fixture() -> (tempfile::TempDir, PathBuf) {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("logs");
+    std::fs::create_dir(&dir).unwrap();
+    let log = logged_task_run(&dir, "soft-patch.mcap", "soft-patch", None, &[], START_NS, None);
+    (tmp, log)
+}
+
+#[test]
+fn a_task_run_with_its_map_and_passes_at_both_sizes() {
+    let (_tmp, log) = task_fixture();
+    let cycles = saac_console::log::read_log(&log, false).unwrap().cycles;
+    for (w, h) in SIZES {
+        let mut r = Review::open_file(&log).unwrap();
+        // The task, pass 2 shown whole with the cursor at its start, then half-way along.
+        let steps = "right\n".repeat(50);
+        let t = keys(&mut r, &format!("t\ndown\nenter\n{steps}"), w, h);
+        assert!(t.contains("task: raster-soft-patch"), "{t}");
+        assert!(t.contains("passes") && t.contains("mean|e_f| N"), "{t}");
+        // The raster's three lines are three passes.
+        for pass in ["   1 ", "   2 ", "   3 "] {
+            assert!(t.contains(pass), "{pass}: {t}");
+        }
+        assert!(!t.contains("   4 "), "{t}");
+        // Each 60 mm line at 10 mm/s with 0.05 m/s² ramps: 60 / 10 + 0.01 / 0.05 = 6.2 s,
+        // counted here from the periods of each pass.
+        for pass in 1..=3 {
+            let time = cycles.iter().filter(|c| c.pass == pass).count() as f64 * 0.005;
+            assert!((time - 6.2).abs() < 0.1, "pass {pass}: {time}");
+            assert!(t.contains(&format!("{time:.2}")), "{pass}: {time}: {t}");
+        }
+        let c = &cycles[r.cursor().unwrap()];
+        // Pass 2 is the line at y = 10 mm, run from x = 60 mm back to 0: half-way (the
+        // window is the pass, about 6 s at 10 mm/s) the tool is near the middle.
+        assert_eq!(c.pass, 2, "{c:?}");
+        assert!((c.lateral_y_m - 0.01).abs() < 1e-6, "{c:?}");
+        assert!((0.02..0.04).contains(&c.lateral_x_m), "{c:?}");
+        assert!(t.contains('◆') && t.contains("▸    2"), "{t}");
+        // The task key is listed in the footer and the help.
+        assert!(t.contains(" t  task"), "{t}");
+        insta::assert_snapshot!(format!("run_task_{w}x{h}"), screen(&r, w, h));
+    }
+}
+
+#[test]
+fn the_help_of_a_task_run_lists_the_task_key() {
+    let (_tmp, log) = task_fixture();
+    let mut r = Review::open_file(&log).unwrap();
+    let t = keys(&mut r, "?\n", 80, 24);
+    assert!(t.contains("the task: path map and passes"), "{t}");
 }

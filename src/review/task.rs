@@ -24,19 +24,29 @@ pub struct TaskReview {
     pub note: Option<String>,
 }
 
-/// `nx × ny` cells of about `CELL_M` over `lo..hi`, at most `MAX_CELLS` on the long side.
-fn grid(lo: [f64; 2], hi: [f64; 2]) -> (usize, usize) {
-    let w = (hi[0] - lo[0]).max(0.0);
-    let h = (hi[1] - lo[1]).max(0.0);
-    let long = w.max(h);
+/// The grid over `lo..hi`: cells of about `CELL_M` (at most `MAX_CELLS` on the long
+/// side), half a cell beyond the bounds so that the path's edges are cell centres (the
+/// map draws a cell at its centre: on the stroke, not beside it).
+fn grid(lo: [f64; 2], hi: [f64; 2]) -> ([f64; 2], [f64; 2], usize, usize) {
+    let side = |i: usize| (hi[i] - lo[i]).max(0.0);
+    let long = side(0).max(side(1));
     // The slack keeps 60 mm / 1 mm at 60 cells despite rounding.
-    let cells = |side: f64, cell: f64| ((side / cell - 1e-6).ceil() as usize).clamp(1, MAX_CELLS);
-    let cell = long / cells(long, CELL_M) as f64;
-    if !(cell > 0.0 && cell.is_finite()) {
-        return (1, 1);
+    let n_long = ((long / CELL_M - 1e-6).ceil() as usize).clamp(1, MAX_CELLS - 1);
+    let cell = long / n_long as f64;
+    let cell = if cell > 0.0 && cell.is_finite() {
+        cell
+    } else {
+        CELL_M
+    };
+    let mut out = (lo, hi, [1usize; 2]);
+    for i in 0..2 {
+        let n = ((side(i) / cell).round() as usize + 1).clamp(1, MAX_CELLS);
+        let pad = 0.5 * (n as f64 * cell - side(i));
+        out.0[i] = lo[i] - pad;
+        out.1[i] = hi[i] + pad;
+        out.2[i] = n;
     }
-    let n = |side: f64| cells(side, cell);
-    (n(w), n(h))
+    (out.0, out.1, out.2[0], out.2[1])
 }
 
 /// Mean of `f_d` over the periods on the path; over all periods if none is on it.
@@ -82,7 +92,7 @@ impl TaskReview {
             .and_then(Plan::bounds_m)
             .or(logged)
             .unwrap_or(([0.0; 2], [0.0; 2]));
-        let (nx, ny) = grid(lo, hi);
+        let (lo, hi, nx, ny) = grid(lo, hi);
         let mut map = ErrorMap::new(lo, hi, nx, ny);
         for c in cycles {
             map.push_cycle(c);
@@ -121,7 +131,7 @@ mod tests {
     use crate::log::{LogContents, RunMeta};
     use crate::review::run::Finished;
 
-    /// A 20 mm line along x: a 20 × 1 grid of 1 mm cells.
+    /// A 20 mm line along x: 21 × 1 cells of 1 mm, centred on 0, 1, … 20 mm.
     const LINE: &str = r#"
 name = "line-20"
 [approach]
@@ -148,12 +158,12 @@ repeat = 1
         use TaskState::{Approach, Dwell, Lift, Paused, Running};
         let rows = [
             (Approach, 0, Contact, 0.0, 0.0, 5.0),  // coming down: not on the path
-            (Running, 1, Tracking, 0.5, 0.0, 9.0),  // |e| 1, cell 0
-            (Running, 1, Tracking, 0.7, 0.1, 12.0), // |e| 2, cell 0
-            (Running, 1, Free, 10.5, 0.0, 0.0),     // contact lost: |e| 10, off the map
-            (Paused, 1, Contact, 10.5, 0.0, 10.5),  // |e| 0.5, cell 10
-            (Dwell, 0, Tracking, 20.0, 0.0, 10.0),  // |e| 0 at the far end, cell 19
-            (Running, 2, Tracking, 20.0, 0.0, 7.0), // pass 2: |e| 3, cell 19
+            (Running, 1, Tracking, 0.2, 0.0, 9.0),  // |e| 1, cell 0
+            (Running, 1, Tracking, 0.4, 0.1, 12.0), // |e| 2, cell 0
+            (Running, 1, Free, 10.3, 0.0, 0.0),     // contact lost: |e| 10, off the map
+            (Paused, 1, Contact, 10.3, 0.0, 10.5),  // |e| 0.5, cell 10
+            (Dwell, 0, Tracking, 20.0, 0.0, 10.0),  // |e| 0 at the far end, cell 20
+            (Running, 2, Tracking, 20.0, 0.0, 7.0), // pass 2: |e| 3, cell 20
             (Lift, 0, Contact, 20.0, 0.0, 1.0),     // lifting: not on the path
         ];
         let cycles: Vec<Cycle> = rows
@@ -207,7 +217,7 @@ repeat = 1
         let t = f.task.expect("a task run");
         assert_eq!(t.plan.as_ref().map(|p| p.name.as_str()), Some("line-20"));
         assert_eq!((t.title(), t.note.clone()), (" task: line-20 ".to_string(), None));
-        assert_eq!(t.map.size(), (20, 1));
+        assert_eq!(t.map.size(), (21, 1));
         // Band: 5 % (the defaults: the profile is empty) of the 10 N on the path.
         assert!(approx(t.band_n, 0.5), "{}", t.band_n);
         let cell = |ix| t.map.cell(ix, 0).unwrap();
@@ -215,8 +225,8 @@ repeat = 1
         assert_eq!(cell(0).mean_abs_n(), Some(1.5));
         assert_eq!((cell(10).count, cell(10).max_abs_n), (1, 0.5));
         // The dwell (0) and pass 2 (3) at the far end.
-        assert_eq!((cell(19).count, cell(19).max_abs_n), (2, 3.0));
-        assert_eq!(cell(19).mean_abs_n(), Some(1.5));
+        assert_eq!((cell(20).count, cell(20).max_abs_n), (2, 3.0));
+        assert_eq!(cell(20).mean_abs_n(), Some(1.5));
         assert_eq!(t.map.filled().count(), 3);
         // Pass 1: periods 1–4 (t 5 ms, 20 ms long), |e| 1, 2, 10, 0.5: mean 3.375, max
         // 10, one contact loss. Pass 2: period 6 alone, |e| 3.
@@ -241,9 +251,14 @@ repeat = 1
         let t = Finished::of(&hand_log(None)).task.expect("on-path periods");
         assert!(t.plan.is_none());
         assert_eq!(t.title(), " task: logged positions ");
-        // On the path: x 0.5 to 20 mm, y 0 to 0.1 mm: 20 cells of 0.975 mm, one across.
-        assert_eq!(t.map.lo_m(), [0.0005, 0.0]);
-        assert_eq!(t.map.size(), (20, 1));
+        // On the path: x 0.2 to 20 mm, y 0 to 0.1 mm: cells of 19.8 / 20 = 0.99 mm,
+        // 21 along from 0.2 − 0.495 mm, one across centred on 0.05 mm.
+        assert_eq!(t.map.size(), (21, 1));
+        assert!(
+            near(t.map.lo_m(), [0.0002 - 0.000495, 0.00005 - 0.000495]),
+            "{:?}",
+            t.map.lo_m()
+        );
         assert_eq!(t.map.filled().map(|(_, _, c)| c.count).sum::<u32>(), 5);
         assert_eq!(t.passes.len(), 2);
     }
@@ -261,12 +276,25 @@ repeat = 1
         }
     }
 
+    fn near(a: [f64; 2], b: [f64; 2]) -> bool {
+        (a[0] - b[0]).abs() < 1e-12 && (a[1] - b[1]).abs() < 1e-12
+    }
+
     #[test]
     fn the_grid_is_a_millimetre_or_120_cells_on_the_long_side() {
-        assert_eq!(grid([0.0, 0.0], [0.06, 0.02]), (60, 20));
-        // A 0.5 m line: 120 cells of 4.2 mm, one across.
-        assert_eq!(grid([0.0, 0.0], [0.5, 0.0]), (120, 1));
-        assert_eq!(grid([0.0, 0.0], [0.0, 0.0]), (1, 1));
+        // 60 × 20 mm: 1 mm cells centred on the edges, so 61 × 21 over -0.5..60.5 mm.
+        let (lo, hi, nx, ny) = grid([0.0, 0.0], [0.06, 0.02]);
+        assert_eq!((nx, ny), (61, 21));
+        assert!(
+            near(lo, [-0.0005, -0.0005]) && near(hi, [0.0605, 0.0205]),
+            "{lo:?} {hi:?}"
+        );
+        // A 0.5 m line: 119 cells of 4.2 mm and a half one at each end, one across.
+        let (lo, hi, nx, ny) = grid([0.0, 0.0], [0.5, 0.0]);
+        assert_eq!((nx, ny), (120, 1));
+        let cell = 0.5 / 119.0;
+        assert!(near(lo, [-cell / 2.0; 2]) && near(hi, [0.5 + cell / 2.0, cell / 2.0]));
+        assert_eq!(grid([0.0, 0.0], [0.0, 0.0]).2, 1);
     }
 
     #[test]

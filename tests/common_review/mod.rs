@@ -250,6 +250,20 @@ pub fn hand_written_log(path: &Path, version: &str, cycles: &[serde_json::Value]
     w.finish().unwrap();
 }
 
+/// A log written through the program's own writer with `cycles` and, if given, `task_toml`
+/// as its "task" record (which need not parse); the profile is paper S1's.
+pub fn hand_task_log(path: &Path, task_toml: Option<&str>, cycles: &[Cycle]) {
+    let profile = Path::new(env!("CARGO_MANIFEST_DIR")).join("profiles/paper-s1.toml");
+    let (p, text) = saac_console::profile::load(&profile).unwrap();
+    let mut meta = headless::run_meta(&p, &profile, &text, "sim", Pace::Fast, START_NS, None);
+    meta.task_toml = task_toml.map(str::to_string);
+    let mut w = LogWriter::create(path, &meta).unwrap();
+    for (i, c) in cycles.iter().enumerate() {
+        w.write_cycle(c, START_NS + i as u64 * 5_000_000).unwrap();
+    }
+    w.finish().unwrap();
+}
+
 /// Cycles as an early schema-1 log has them: without `dropped` and `viewer_dropped`.
 pub fn early_schema_cycles(n: u64) -> Vec<serde_json::Value> {
     (0..n)

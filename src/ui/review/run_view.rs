@@ -144,7 +144,7 @@ impl Review {
                 let [charts, row] =
                     Layout::vertical([Constraint::Min(8), Constraint::Length(h)]).areas(charts);
                 let [map, table] =
-                    Layout::horizontal([Constraint::Min(20), Constraint::Length(60)]).areas(row);
+                    Layout::horizontal([Constraint::Min(20), Constraint::Length(66)]).areas(row);
                 path_map(t, cursor_cycle).render(map, buf);
                 passes.render(table, buf);
                 charts
