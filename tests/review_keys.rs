@@ -7,8 +7,8 @@ mod common_review;
 use std::path::Path;
 use std::process::Command;
 
-use common_review::{keys, logged_run, MINUTE_NS, START_NS};
-use saac_console::cycle::ControllerKind;
+use common_review::{hand_task_log, keys, logged_run, MINUTE_NS, START_NS};
+use saac_console::cycle::{ControllerKind, Cycle, Phase, TaskState};
 use saac_console::ui::review::{Review, Screen};
 
 const BIN: &str = env!("CARGO_BIN_EXE_saac");
@@ -194,4 +194,46 @@ fn saac_review_runs_a_key_script_off_screen() {
     let out = Command::new(BIN).arg("review").arg(tmp.path()).output().unwrap();
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("needs a terminal"));
+}
+
+#[test]
+fn the_task_key_selects_and_shows_a_pass() {
+    // Two passes of 2 s (400 periods each) along a 40 mm line, no task record.
+    let cycles: Vec<Cycle> = (0..800)
+        .map(|i| Cycle {
+            n: i,
+            t_s: i as f64 * 0.005,
+            task: TaskState::Running,
+            pass: 1 + (i / 400) as u32,
+            phase: Phase::Tracking,
+            lateral_x_m: i as f64 * 0.00005,
+            f_d_n: 10.0,
+            f_e_n: 9.8,
+            ..Cycle::default()
+        })
+        .collect();
+    let tmp = tempfile::tempdir().unwrap();
+    let log = tmp.path().join("passes.mcap");
+    hand_task_log(&log, None, &cycles);
+    let mut r = Review::open_file(&log).unwrap();
+    // At 80×24 the task replaces the signals and the segments.
+    let t = keys(&mut r, "t\n", 80, 24);
+    assert!(
+        t.contains("task: logged positions") && t.contains(" passes "),
+        "{t}"
+    );
+    assert!(!t.contains("cursor (N") && !t.contains("segments"), "{t}");
+    // ↓ Enter: pass 2 whole (its periods from 2 s to 3.995 s), the cursor at its first.
+    keys(&mut r, "down\nenter\n", 80, 24);
+    assert_eq!(r.cursor(), Some(400));
+    let w = r.window().unwrap();
+    assert!(
+        (w.t0_s - 2.0).abs() < 1e-9 && (w.t1_s - 3.995).abs() < 1e-9,
+        "{w:?}"
+    );
+    // ↑ Enter: pass 1; t again: the signals and segments are back.
+    keys(&mut r, "up\nenter\n", 80, 24);
+    assert_eq!(r.cursor(), Some(0));
+    let t = keys(&mut r, "t\n", 80, 24);
+    assert!(t.contains("cursor (N") && t.contains("segments"), "{t}");
 }

@@ -286,10 +286,10 @@ impl Review {
                             }
                         }
                         Focus::Task => {
-                            // The pass whole, the cursor at its start.
+                            // The pass whole (first to last period), the cursor at its start.
                             if let Some(p) = task.and_then(|t| t.passes.get(v.pass)) {
                                 let start = c.partition_point(|x| x.t_s < p.t_start_s);
-                                let end = p.t_start_s + p.duration_s.max(50.0 * period);
+                                let end = p.t_start_s + (p.duration_s - period).max(50.0 * period);
                                 s.show(c, p.t_start_s, end, start);
                             }
                         }
