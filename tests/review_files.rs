@@ -224,6 +224,10 @@ fn without_a_task_record_the_map_is_drawn_from_the_logged_positions() {
     let t = common_review::keys(&mut r, "t\n", 80, 24);
     assert!(t.contains("task: logged positions"), "{t}");
     assert!(t.contains("▓▓▓▒▒▒") && t.contains('◆'), "{t}");
+    // Any size draws, the task focused or not.
+    for (w, h) in [(1, 1), (20, 6), (119, 30), (120, 14), (250, 70)] {
+        common_review::keys(&mut r, "t\n", w, h);
+    }
     // A plain run keeps its screen: no task key, and t only says so.
     let plain = tmp.path().join("plain.mcap");
     let flat: Vec<Cycle> = pressing_along_a_line()
