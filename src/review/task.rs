@@ -228,13 +228,14 @@ repeat = 1
         assert_eq!((cell(20).count, cell(20).max_abs_n), (2, 3.0));
         assert_eq!(cell(20).mean_abs_n(), Some(1.5));
         assert_eq!(t.map.filled().count(), 3);
-        // Pass 1: periods 1–4 (t 5 ms, 20 ms long), |e| 1, 2, 10, 0.5: mean 3.375, max
-        // 10, one contact loss. Pass 2: period 6 alone, |e| 3.
+        // Pass 1: periods 1–4 (t 5 ms, 20 ms long), one contact loss; its error only
+        // while pressing on the path, |e| 1, 2, 0.5: mean 3.5 / 3, max 2 (the 10 N of
+        // the lost contact is left out). Pass 2: period 6 alone, |e| 3.
         let p = &t.passes;
         assert_eq!(p.len(), 2);
         assert_eq!((p[0].pass, p[0].contact_losses), (1, 1));
         assert!(approx(p[0].t_start_s, 0.005) && approx(p[0].duration_s, 0.02));
-        assert!(approx(p[0].mean_abs_error_n, 3.375) && approx(p[0].max_abs_error_n, 10.0));
+        assert!(approx(p[0].mean_abs_error_n, 3.5 / 3.0) && approx(p[0].max_abs_error_n, 2.0));
         assert_eq!((p[1].pass, p[1].contact_losses), (2, 0));
         assert!(approx(p[1].t_start_s, 0.030) && approx(p[1].duration_s, 0.005));
         assert!(approx(p[1].mean_abs_error_n, 3.0) && approx(p[1].max_abs_error_n, 3.0));
