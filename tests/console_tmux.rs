@@ -8,7 +8,7 @@
 mod common_console;
 mod common_tmux;
 
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 use common_console::*;
 use common_tmux::*;
