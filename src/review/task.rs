@@ -6,11 +6,6 @@ use crate::metrics::passes::PassMetrics;
 use crate::task::error_map::{on_path, ErrorMap};
 use crate::task::plan::{bounds, Plan};
 
-/// A map cell is about this wide…
-const CELL_M: f64 = 1e-3;
-/// …but the long side has at most this many cells, so a large part stays a small map.
-const MAX_CELLS: usize = 120;
-
 #[derive(Debug, Clone)]
 pub struct TaskReview {
     /// `None`: no task record, or one that does not parse (see `note`).
@@ -22,31 +17,6 @@ pub struct TaskReview {
     pub band_n: f64,
     /// Why the map is drawn without the plan, if it is.
     pub note: Option<String>,
-}
-
-/// The grid over `lo..hi`: cells of about `CELL_M` (at most `MAX_CELLS` on the long
-/// side), half a cell beyond the bounds so that the path's edges are cell centres (the
-/// map draws a cell at its centre: on the stroke, not beside it).
-fn grid(lo: [f64; 2], hi: [f64; 2]) -> ([f64; 2], [f64; 2], usize, usize) {
-    let side = |i: usize| (hi[i] - lo[i]).max(0.0);
-    let long = side(0).max(side(1));
-    // The slack keeps 60 mm / 1 mm at 60 cells despite rounding.
-    let n_long = ((long / CELL_M - 1e-6).ceil() as usize).clamp(1, MAX_CELLS - 1);
-    let cell = long / n_long as f64;
-    let cell = if cell > 0.0 && cell.is_finite() {
-        cell
-    } else {
-        CELL_M
-    };
-    let mut out = (lo, hi, [1usize; 2]);
-    for i in 0..2 {
-        let n = ((side(i) / cell).round() as usize + 1).clamp(1, MAX_CELLS);
-        let pad = 0.5 * (n as f64 * cell - side(i));
-        out.0[i] = lo[i] - pad;
-        out.1[i] = hi[i] + pad;
-        out.2[i] = n;
-    }
-    (out.0, out.1, out.2[0], out.2[1])
 }
 
 /// Mean of `f_d` over the periods on the path; over all periods if none is on it.
@@ -92,8 +62,7 @@ impl TaskReview {
             .and_then(Plan::bounds_m)
             .or(logged)
             .unwrap_or(([0.0; 2], [0.0; 2]));
-        let (lo, hi, nx, ny) = grid(lo, hi);
-        let mut map = ErrorMap::new(lo, hi, nx, ny);
+        let mut map = ErrorMap::covering(lo, hi);
         for c in cycles {
             map.push_cycle(c);
         }
@@ -279,23 +248,6 @@ repeat = 1
 
     fn near(a: [f64; 2], b: [f64; 2]) -> bool {
         (a[0] - b[0]).abs() < 1e-12 && (a[1] - b[1]).abs() < 1e-12
-    }
-
-    #[test]
-    fn the_grid_is_a_millimetre_or_120_cells_on_the_long_side() {
-        // 60 × 20 mm: 1 mm cells centred on the edges, so 61 × 21 over -0.5..60.5 mm.
-        let (lo, hi, nx, ny) = grid([0.0, 0.0], [0.06, 0.02]);
-        assert_eq!((nx, ny), (61, 21));
-        assert!(
-            near(lo, [-0.0005, -0.0005]) && near(hi, [0.0605, 0.0205]),
-            "{lo:?} {hi:?}"
-        );
-        // A 0.5 m line: 119 cells of 4.2 mm and a half one at each end, one across.
-        let (lo, hi, nx, ny) = grid([0.0, 0.0], [0.5, 0.0]);
-        assert_eq!((nx, ny), (120, 1));
-        let cell = 0.5 / 119.0;
-        assert!(near(lo, [-cell / 2.0; 2]) && near(hi, [0.5 + cell / 2.0, cell / 2.0]));
-        assert_eq!(grid([0.0, 0.0], [0.0, 0.0]).2, 1);
     }
 
     #[test]

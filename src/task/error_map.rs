@@ -5,8 +5,9 @@
 use super::plan::Plan;
 use crate::cycle::{Cycle, Mode, Phase, TaskState};
 
-/// Cell side of a map over a path, m; a longer path gets coarser cells.
+/// A map cell is about this wide…
 const CELL_M: f64 = 1e-3;
+/// …but the long side has at most this many cells, so a large part stays a small map.
 const MAX_CELLS: usize = 120;
 
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -29,6 +30,31 @@ pub struct ErrorMap {
     nx: usize,
     ny: usize,
     cells: Vec<Cell>,
+}
+
+/// The grid over `lo..hi`: cells of about `CELL_M` (at most `MAX_CELLS` on the long
+/// side), half a cell beyond the bounds so that the path's edges are cell centres (the
+/// map draws a cell at its centre: on the stroke, not beside it).
+fn grid(lo: [f64; 2], hi: [f64; 2]) -> ([f64; 2], [f64; 2], usize, usize) {
+    let side = |i: usize| (hi[i] - lo[i]).max(0.0);
+    let long = side(0).max(side(1));
+    // The slack keeps 60 mm / 1 mm at 60 cells despite rounding.
+    let n_long = ((long / CELL_M - 1e-6).ceil() as usize).clamp(1, MAX_CELLS - 1);
+    let cell = long / n_long as f64;
+    let cell = if cell > 0.0 && cell.is_finite() {
+        cell
+    } else {
+        CELL_M
+    };
+    let mut out = (lo, hi, [1usize; 2]);
+    for i in 0..2 {
+        let n = ((side(i) / cell).round() as usize + 1).clamp(1, MAX_CELLS);
+        let pad = 0.5 * (n as f64 * cell - side(i));
+        out.0[i] = lo[i] - pad;
+        out.1[i] = hi[i] + pad;
+        out.2[i] = n;
+    }
+    (out.0, out.1, out.2[0], out.2[1])
 }
 
 /// Whether a period's force error belongs on the map: the force loop pressing the tool on
@@ -70,17 +96,10 @@ impl ErrorMap {
         Self::covering(lo, hi)
     }
 
-    /// A grid over `lo_m..hi_m`, about a millimetre a cell, at most `MAX_CELLS` a side.
+    /// A grid over `lo_m..hi_m`: see `grid`.
     pub fn covering(lo_m: [f64; 2], hi_m: [f64; 2]) -> Self {
-        let n = |i: usize| {
-            let cells = ((hi_m[i] - lo_m[i]) / CELL_M).ceil();
-            if cells.is_finite() {
-                (cells as usize).clamp(1, MAX_CELLS)
-            } else {
-                1
-            }
-        };
-        Self::new(lo_m, hi_m, n(0), n(1))
+        let (lo, hi, nx, ny) = grid(lo_m, hi_m);
+        Self::new(lo, hi, nx, ny)
     }
 
     pub fn lo_m(&self) -> [f64; 2] {
@@ -154,6 +173,27 @@ impl ErrorMap {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn near(a: [f64; 2], b: [f64; 2]) -> bool {
+        (a[0] - b[0]).abs() < 1e-12 && (a[1] - b[1]).abs() < 1e-12
+    }
+
+    #[test]
+    fn the_grid_is_a_millimetre_or_120_cells_on_the_long_side() {
+        // 60 × 20 mm: 1 mm cells centred on the edges, so 61 × 21 over -0.5..60.5 mm.
+        let (lo, hi, nx, ny) = grid([0.0, 0.0], [0.06, 0.02]);
+        assert_eq!((nx, ny), (61, 21));
+        assert!(
+            near(lo, [-0.0005, -0.0005]) && near(hi, [0.0605, 0.0205]),
+            "{lo:?} {hi:?}"
+        );
+        // A 0.5 m line: 119 cells of 4.2 mm and a half one at each end, one across.
+        let (lo, hi, nx, ny) = grid([0.0, 0.0], [0.5, 0.0]);
+        assert_eq!((nx, ny), (120, 1));
+        let cell = 0.5 / 119.0;
+        assert!(near(lo, [-cell / 2.0; 2]) && near(hi, [0.5 + cell / 2.0, cell / 2.0]));
+        assert_eq!(grid([0.0, 0.0], [0.0, 0.0]).2, 1);
+    }
 
     #[test]
     fn samples_land_in_their_cells_by_hand() {

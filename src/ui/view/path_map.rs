@@ -117,8 +117,37 @@ impl Widget for PathMap<'_> {
                 mark(s.at(s.length_m() * k as f64 / n as f64), None);
             }
         }
+        // A map cell may span several screen cells: it colours those of them on a stroke,
+        // and always the one at its centre (a path without a plan has no strokes).
+        let (nx, ny) = self.map.size();
+        let (lo, hi) = (self.map.lo_m(), self.map.hi_m());
+        // A hair inside the cell, so that its edges do not spill into the next screen cell.
+        let inset = 1.0 - 1e-9;
+        let half = [
+            inset * (hi[0] - lo[0]) / (2 * nx) as f64,
+            inset * (hi[1] - lo[1]) / (2 * ny) as f64,
+        ];
         for (ix, iy, cell) in self.map.filled() {
-            mark(self.map.centre_m(ix, iy), cell.mean_abs_n());
+            let Some(e) = cell.mean_abs_n() else { continue };
+            let m = self.map.centre_m(ix, iy);
+            if let Some((c, r)) = fit.cell(m) {
+                err[r * cols + c] = Some(err[r * cols + c].map_or(e, |o| o.max(e)));
+                path[r * cols + c] = true;
+            }
+            let corners = (
+                fit.cell([m[0] - half[0], m[1] + half[1]]),
+                fit.cell([m[0] + half[0], m[1] - half[1]]),
+            );
+            if let (Some((c0, r0)), Some((c1, r1))) = corners {
+                for r in r0..=r1 {
+                    for c in c0..=c1 {
+                        let i = r * cols + c;
+                        if path[i] {
+                            err[i] = Some(err[i].map_or(e, |o| o.max(e)));
+                        }
+                    }
+                }
+            }
         }
         for r in 0..rows {
             for c in 0..cols {
@@ -200,6 +229,36 @@ mod tests {
         let drawn = if row.contains('·') { row } else { row2 };
         assert_eq!(drawn, "▒···◆···▓······█", "{t:#?}");
         assert!(t[3].starts_with("│▒≤0.5 ▓≤1 █>1 N"), "{t:#?}");
+    }
+
+    #[test]
+    fn a_coarse_map_on_a_wide_screen_has_no_gaps() {
+        // 4 cells of 20 mm over an 80 mm line on 16 columns (5 mm each): every column of
+        // the line is coloured, 4 by each cell.
+        let line = [Stroke {
+            from_m: [0.0, 0.0],
+            to_m: [0.08, 0.0],
+            pass: Some(0),
+        }];
+        let mut map = ErrorMap::new([0.0, 0.0], [0.08, 0.0], 4, 1);
+        for (x, e) in [(0.01, 0.1), (0.03, 0.7), (0.05, 0.1), (0.07, 3.0)] {
+            map.push([x, 0.0], e);
+        }
+        let mut buf = Buffer::empty(Rect::new(0, 0, 18, 5));
+        PathMap {
+            title: String::new(),
+            strokes: &line,
+            map: &map,
+            tool_m: None,
+            band_n: 0.5,
+        }
+        .render(buf.area, &mut buf);
+        let t = text(&buf);
+        let drawn: Vec<String> = t[1..3]
+            .iter()
+            .map(|r| r.chars().skip(1).take(16).collect())
+            .collect();
+        assert!(drawn.contains(&"▒▒▒▒▓▓▓▓▒▒▒▒████".to_string()), "{t:#?}");
     }
 
     #[test]
