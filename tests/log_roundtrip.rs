@@ -142,10 +142,13 @@ fn the_file_has_foxglove_schemas_channels_metadata_and_attachment() {
         if m.name == "profile" {
             assert_eq!(m.metadata["toml"], RESOLVED_TOML);
         }
+        if m.name == "task" {
+            assert_eq!(Some(&m.metadata["toml"]), sample_meta().task_toml.as_ref());
+        }
         names.push(m.name);
     }
     names.sort();
-    assert_eq!(names, ["profile", "saac"]);
+    assert_eq!(names, ["profile", "saac", "task"]);
 
     assert_eq!(summary.attachment_indexes.len(), 1);
     let a = mcap::read::attachment(&bytes, &summary.attachment_indexes[0]).unwrap();

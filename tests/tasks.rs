@@ -96,16 +96,40 @@ fn saac_tracks_better_than_aac_over_the_soft_patch_and_the_waves_and_neither_los
             mean(&saac),
             mean(&aac)
         );
+        // Pass by pass, both the mean and the largest error.
         for (s, a) in saac.passes.iter().zip(&aac.passes) {
             assert!(
-                s.mean_abs_error_n < a.mean_abs_error_n,
-                "{profile} pass {}: {} vs {}",
+                s.mean_abs_error_n < a.mean_abs_error_n && s.max_abs_error_n < a.max_abs_error_n,
+                "{profile} pass {}: mean {} vs {}, max {} vs {}",
                 s.pass,
                 s.mean_abs_error_n,
-                a.mean_abs_error_n
+                a.mean_abs_error_n,
+                s.max_abs_error_n,
+                a.max_abs_error_n
             );
         }
     }
+}
+
+#[test]
+fn the_path_waits_for_the_settling_time_in_tracking() {
+    // The raster's approach.settle_s = 1.0: the path moves in the first period after 200
+    // periods (1 s) of unbroken TRACKING, not before (the task steps before the force
+    // loop, on the phase the last period ended in); until then the tool stays put.
+    let (_, c) = run(&profiles().join("soft-patch.toml"), ControllerKind::Saac, &[]);
+    let go = c.iter().position(|x| x.task == TaskState::Running).unwrap();
+    let tracked_from = c[..=go]
+        .iter()
+        .rposition(|x| x.phase != saac_console::cycle::Phase::Tracking)
+        .map_or(0, |i| i + 1);
+    assert_eq!(
+        go - tracked_from,
+        200,
+        "TRACKING from period {tracked_from}, path from {go}"
+    );
+    assert!(c[..go]
+        .iter()
+        .all(|x| x.task == TaskState::Approach && x.lateral_x_m == 0.0));
 }
 
 #[test]

@@ -45,6 +45,9 @@ pub struct TaskRunner {
     motion: Motion,
     force: ForceSchedule,
     approach_speed_m_per_s: f64,
+    settle_s: f64,
+    /// Time TRACKING so far in the approach.
+    tracked_s: f64,
     state: TaskState,
     held_by_operator: bool,
     moving_s: f64,
@@ -65,6 +68,8 @@ impl TaskRunner {
             ),
             force: task.force.clone(),
             approach_speed_m_per_s: task.approach.speed_max_m_per_s,
+            settle_s: task.approach.settle_s,
+            tracked_s: 0.0,
             state: TaskState::Approach,
             held_by_operator: false,
             moving_s: 0.0,
@@ -124,8 +129,23 @@ impl TaskRunner {
         let tracking = core.phase() == Phase::Tracking;
         let in_contact = core.phase() != Phase::Free;
         let running_loop = core.mode() == Mode::Run;
+        if self.state == TaskState::Approach {
+            // Out of TRACKING (or held) starts the settling time again.
+            self.tracked_s = if tracking && running_loop && !self.held_by_operator {
+                self.tracked_s + period_s
+            } else {
+                0.0
+            };
+        }
         match self.state {
-            TaskState::Approach if tracking && running_loop => {
+            // Within half a period of the settling time: a time that is a whole number of
+            // periods is not lost to rounding.
+            TaskState::Approach
+                if tracking
+                    && running_loop
+                    && !self.held_by_operator
+                    && self.tracked_s >= self.settle_s - 0.5 * period_s =>
+            {
                 core.limit_speed(None);
                 self.state = TaskState::Running;
             }

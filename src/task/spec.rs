@@ -24,6 +24,10 @@ pub struct Approach {
     pub start_height_m: f64,
     /// Limit on the tool-axis speed during the approach.
     pub speed_max_m_per_s: f64,
+    /// Time the force must have been TRACKING before the path moves: the contact
+    /// transient dies down before the feed adds its own.
+    #[serde(default)]
+    pub settle_s: f64,
 }
 
 /// What `f_d` is measured against.
@@ -250,6 +254,10 @@ impl Task {
             ));
         }
         positive("approach.speed_max_m_per_s", self.approach.speed_max_m_per_s)?;
+        let settle = self.approach.settle_s;
+        if !(settle.is_finite() && (0.0..=60.0).contains(&settle)) {
+            return Err(bad("approach.settle_s", settle, "must be in [0, 60] s"));
+        }
         let f = &self.force;
         if f.points.is_empty() {
             return Err(bad(
