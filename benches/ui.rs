@@ -1,11 +1,12 @@
 //! Render time of one console frame: a tracking run with a full 60 s history, drawn to
 //! an off-screen 160×48 (and 80×24) terminal, as the console does about 30 times a
-//! second. Also the cost of taking in a second of periods from the viewer ring.
+//! second; the same with a polishing task's panel and map. Also the cost of taking in
+//! a second of periods from the viewer ring.
 
 #[path = "../tests/common_ui/mod.rs"]
 mod common_ui;
 
-use common_ui::{app, records, Story};
+use common_ui::{app, records, task_app, Story};
 use criterion::{criterion_group, criterion_main, Criterion};
 use ratatui::backend::TestBackend;
 use ratatui::Terminal;
@@ -29,6 +30,14 @@ fn frame(c: &mut Criterion) {
     }
     let mut t = Terminal::new(TestBackend::new(160, 48)).expect("terminal");
     g.bench_function("tracking_160x48_60s_window", |b| {
+        b.iter(|| {
+            t.draw(|f| f.render_widget(&a, f.area())).expect("draw");
+        })
+    });
+    // A polishing task 20 s in: the task panel and the path map with its error cells too.
+    let a = task_app(20.0);
+    let mut t = Terminal::new(TestBackend::new(160, 48)).expect("terminal");
+    g.bench_function("task_160x48", |b| {
         b.iter(|| {
             t.draw(|f| f.render_widget(&a, f.area())).expect("draw");
         })
