@@ -4,6 +4,7 @@
 
 mod common_console;
 
+use std::path::Path;
 use std::process::{Command, Stdio};
 use std::time::Duration;
 
@@ -18,21 +19,31 @@ fn console(args: &[&str]) -> std::process::Output {
         .unwrap()
 }
 
+/// The console on `profile`, logging to `log`, driven by the key file `keys` off-screen.
+fn keyed(profile: &Path, log: &Path, keys: &Path, size: &str) -> std::process::Output {
+    let (p, l, k) = (profile.as_os_str(), log.as_os_str(), keys.as_os_str());
+    let args = [
+        "--profile".as_ref(),
+        p,
+        "--log".as_ref(),
+        l,
+        "--keys".as_ref(),
+        k,
+        "--offscreen".as_ref(),
+        size.as_ref(),
+    ];
+    Command::new(BIN)
+        .args(args)
+        .stdin(Stdio::null())
+        .output()
+        .unwrap()
+}
+
 #[test]
 fn a_key_file_drives_the_console_off_screen() {
     let dir = tempfile::tempdir().unwrap();
     let log = dir.path().join("run.mcap");
-    let out = Command::new(BIN)
-        .arg("--profile")
-        .arg(profile())
-        .arg("--log")
-        .arg(&log)
-        .arg("--keys")
-        .arg(keys("track-switch.keys"))
-        .args(["--offscreen", "80x24"])
-        .stdin(Stdio::null())
-        .output()
-        .unwrap();
+    let out = keyed(&profile(), &log, &keys("track-switch.keys"), "80x24");
     let stdout = String::from_utf8_lossy(&out.stdout);
     assert!(
         out.status.success(),
@@ -81,16 +92,7 @@ fn a_refused_gain_is_not_sent_and_a_good_one_is() {
         "g\ntype=0\nenter\ndown\ndown\ndown\ntype=4\nenter\nesc\nwait=0.3\nq\n",
     )
     .unwrap();
-    let out = Command::new(BIN)
-        .arg("--profile")
-        .arg(profile())
-        .arg("--log")
-        .arg(&log)
-        .arg("--keys")
-        .arg(&script)
-        .args(["--offscreen", "80x24"])
-        .output()
-        .unwrap();
+    let out = keyed(&profile(), &log, &script, "80x24");
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let back = complete_log(&log);
     let msgs: Vec<&str> = back.events.iter().map(|e| e.message.as_str()).collect();
@@ -209,18 +211,9 @@ fn task_keys_pause_resume_skip_and_abort_the_task() {
     use saac_console::cycle::TaskState;
     let dir = tempfile::tempdir().unwrap();
     let log = dir.path().join("task.mcap");
-    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
-    let out = Command::new(BIN)
-        .arg("--profile")
-        .arg(root.join("profiles/soft-patch.toml"))
-        .arg("--log")
-        .arg(&log)
-        .arg("--keys")
-        .arg(keys("task-pause-resume-abort.keys"))
-        .args(["--offscreen", "100x30"])
-        .stdin(Stdio::null())
-        .output()
-        .unwrap();
+    let soft_patch = Path::new(env!("CARGO_MANIFEST_DIR")).join("profiles/soft-patch.toml");
+    let script = keys("task-pause-resume-abort.keys");
+    let out = keyed(&soft_patch, &log, &script, "100x30");
     let stdout = String::from_utf8_lossy(&out.stdout);
     assert!(
         out.status.success(),
