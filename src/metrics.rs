@@ -6,7 +6,8 @@ pub mod passes;
 
 use serde::{Deserialize, Serialize};
 
-use crate::cycle::{ControllerKind, Cycle, Faults, Phase};
+use crate::cycle::{ControllerKind, Cycle, Faults, Phase, TaskState};
+use crate::task::error_map::on_path;
 use histogram::Histogram;
 
 /// Loop timing of a run, from the cycles' own timing fields.
@@ -58,6 +59,10 @@ pub struct Metrics {
     /// Largest `f_e − f_d` after contact (0 if the force never exceeded the set-point).
     pub overshoot_n: f64,
     pub window_s: [f64; 2],
+    /// A polishing task's run: the window is its path (the periods the tool pressed on
+    /// it), not `window_s`, which would catch the approach or the lift-off.
+    #[serde(default)]
+    pub window_on_path: bool,
     /// Periods inside the window.
     pub window_cycles: u64,
     /// Mean of `e_f²` over the window.
@@ -75,6 +80,15 @@ pub struct Metrics {
 }
 
 impl Metrics {
+    /// `10–20 s`, or `the path` for a task's run.
+    pub fn window_text(&self) -> String {
+        if self.window_on_path {
+            "the path".into()
+        } else {
+            format!("{}–{} s", self.window_s[0], self.window_s[1])
+        }
+    }
+
     /// `force_limit at 6.000 s, …`, or `none`.
     pub fn faults_text(&self) -> String {
         if self.faults.is_empty() {
@@ -86,6 +100,27 @@ impl Metrics {
             .map(|f| format!("{} at {:.3} s", f.fault, f.t_s))
             .collect();
         parts.join(", ")
+    }
+}
+
+/// Sums of the force error over a set of periods.
+#[derive(Debug, Clone, Copy, Default)]
+struct ErrorSums {
+    n: u64,
+    sum_sq: f64,
+    sum_abs: f64,
+    max_abs: f64,
+}
+
+impl ErrorSums {
+    fn push(&mut self, err_n: f64) {
+        // Bad samples (NaN, inf) are faults of their own; they do not poison the statistics.
+        if err_n.is_finite() {
+            self.n += 1;
+            self.sum_sq += err_n * err_n;
+            self.sum_abs += err_n.abs();
+            self.max_abs = self.max_abs.max(err_n.abs());
+        }
     }
 }
 
@@ -101,10 +136,10 @@ pub struct MetricsAccumulator {
     /// Time of the first sample after the last out-of-band sample since contact.
     settled_since_s: Option<f64>,
     overshoot_n: f64,
-    win_n: u64,
-    win_sum_sq: f64,
-    win_sum_abs: f64,
-    win_max_abs: f64,
+    /// |e_f| in the time window, and on a task's path.
+    win: ErrorSums,
+    path: ErrorSums,
+    task_seen: bool,
     faults: Vec<FaultRecord>,
     switches: Vec<SwitchRecord>,
     period_error: Histogram,
@@ -127,10 +162,9 @@ impl MetricsAccumulator {
             t_contact_s: None,
             settled_since_s: None,
             overshoot_n: 0.0,
-            win_n: 0,
-            win_sum_sq: 0.0,
-            win_sum_abs: 0.0,
-            win_max_abs: 0.0,
+            win: ErrorSums::default(),
+            path: ErrorSums::default(),
+            task_seen: false,
             faults: Vec::new(),
             switches: Vec::new(),
             period_error: Histogram::new(),
@@ -180,7 +214,9 @@ impl MetricsAccumulator {
         if self.t_contact_s.is_none() && c.phase != Phase::Free {
             self.t_contact_s = Some(c.t_s);
         }
-        if self.t_contact_s.is_some() {
+        // A task's lift-off leaves the set-point on purpose: it is not a loss of settling.
+        let lifting = matches!(c.task, TaskState::Lift | TaskState::Done | TaskState::Aborted);
+        if self.t_contact_s.is_some() && !lifting {
             let in_band = err_n.abs() <= self.band_frac * c.f_d_n.abs();
             if !in_band {
                 self.settled_since_s = None;
@@ -193,18 +229,19 @@ impl MetricsAccumulator {
         }
         // Half a period of slack so that [10, 20] holds both ends of a 5 ms grid.
         let tol = 0.5 * self.period_s;
-        // Bad samples (NaN, inf) are faults of their own; they do not poison the statistics.
-        if err_n.is_finite() && c.t_s >= self.window_s[0] - tol && c.t_s <= self.window_s[1] + tol {
-            self.win_n += 1;
-            self.win_sum_sq += err_n * err_n;
-            self.win_sum_abs += err_n.abs();
-            self.win_max_abs = self.win_max_abs.max(err_n.abs());
+        if c.t_s >= self.window_s[0] - tol && c.t_s <= self.window_s[1] + tol {
+            self.win.push(err_n);
+        }
+        self.task_seen |= c.task != TaskState::None;
+        if on_path(c) {
+            self.path.push(err_n);
         }
     }
 
     pub fn finish(&self) -> Metrics {
         let settle_abs = self.settled_since_s;
-        let win = |v: f64| (self.win_n > 0).then_some(v);
+        let w = if self.task_seen { &self.path } else { &self.win };
+        let win = |v: f64| (w.n > 0).then_some(v);
         Metrics {
             controller: self.first.map_or(ControllerKind::default(), |c| c.controller),
             duration_s: self.cycles as f64 * self.period_s,
@@ -217,10 +254,11 @@ impl MetricsAccumulator {
             t_settle_from_start_s: settle_abs,
             overshoot_n: self.overshoot_n,
             window_s: self.window_s,
-            window_cycles: self.win_n,
-            mse_n2: win(self.win_sum_sq / self.win_n.max(1) as f64),
-            mean_abs_error_n: win(self.win_sum_abs / self.win_n.max(1) as f64),
-            max_abs_error_n: win(self.win_max_abs),
+            window_on_path: self.task_seen,
+            window_cycles: w.n,
+            mse_n2: win(w.sum_sq / w.n.max(1) as f64),
+            mean_abs_error_n: win(w.sum_abs / w.n.max(1) as f64),
+            max_abs_error_n: win(w.max_abs),
             k_hat_final: self.last.map_or(f64::NAN, |c| c.k_hat_n_per_m),
             x_hat_final: self.last.map_or(f64::NAN, |c| c.x_hat_m),
             faults: self.faults.clone(),
@@ -286,6 +324,40 @@ mod tests {
         assert!((r.mse_n2.unwrap() - 0.03).abs() < 1e-12);
         assert!((r.mean_abs_error_n.unwrap() - 0.5 / 3.0).abs() < 1e-12);
         assert!((r.max_abs_error_n.unwrap() - 0.2).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_task_run_takes_its_figures_on_the_path_and_not_in_the_lift() {
+        use crate::cycle::Mode;
+        // (f_e, phase, task): approach, three periods on the path, then the lift-off.
+        let seq = [
+            (0.0, Phase::Free, TaskState::Approach),
+            (9.0, Phase::Tracking, TaskState::Approach),
+            (10.4, Phase::Tracking, TaskState::Running),
+            (9.9, Phase::Tracking, TaskState::Running),
+            (10.2, Phase::Tracking, TaskState::Dwell),
+            (3.0, Phase::Contact, TaskState::Lift),
+            (0.0, Phase::Free, TaskState::Done),
+        ];
+        // A time window over the whole run would take the approach and the lift.
+        let mut m = MetricsAccumulator::new([0.0, 3.0], 0.05, 0.5);
+        for (i, (f, p, t)) in seq.iter().enumerate() {
+            m.push(&Cycle {
+                task: *t,
+                mode: Mode::Run,
+                ..cyc(i as u64, *f, *p)
+            });
+        }
+        let r = m.finish();
+        assert!(r.window_on_path);
+        // On the path: errors −0.4, 0.1, −0.2 → MSE (0.16 + 0.01 + 0.04)/3 = 0.07.
+        assert_eq!(r.window_cycles, 3);
+        assert!((r.mse_n2.unwrap() - 0.07).abs() < 1e-12);
+        assert!((r.max_abs_error_n.unwrap() - 0.4).abs() < 1e-12);
+        // In band from 1.0 s (10.4 N: |e_f| 0.4 ≤ 0.5) on; the lift's 3 N and 0 N do not
+        // unsettle it.
+        assert_eq!(r.t_settle_from_start_s, Some(1.0));
+        assert_eq!(r.window_text(), "the path");
     }
 
     #[test]

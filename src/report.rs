@@ -41,10 +41,14 @@ impl Report {
         line("overshoot", format!("{:.4} N", m.overshoot_n));
         line(
             "window",
-            format!(
-                "[{}, {}] s, {} periods",
-                m.window_s[0], m.window_s[1], m.window_cycles
-            ),
+            if m.window_on_path {
+                format!("the path, {} periods", m.window_cycles)
+            } else {
+                format!(
+                    "[{}, {}] s, {} periods",
+                    m.window_s[0], m.window_s[1], m.window_cycles
+                )
+            },
         );
         line("MSE", opt(m.mse_n2, "N²"));
         line("mean |e_f|", opt(m.mean_abs_error_n, "N"));

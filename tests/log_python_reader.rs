@@ -91,3 +91,31 @@ fn python_mcap_reads_a_log_with_no_periods() {
     assert!(ok.status.success(), "{}", text(&ok));
     assert!(text(&ok).contains("0 periods, 0 events"), "{}", text(&ok));
 }
+
+#[test]
+fn python_mcap_reads_a_polishing_task_log() {
+    if !python_mcap_available() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("task.mcap");
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let run = Command::new(env!("CARGO_BIN_EXE_saac"))
+        .args(["run", "--headless", "--profile"])
+        .arg(root.join("profiles/soft-patch.toml"))
+        .arg("--task")
+        .arg(root.join("profiles/tasks/line-soft-patch.toml"))
+        .arg("--log")
+        .arg(&path)
+        .output()
+        .unwrap();
+    assert!(run.status.success(), "{}", text(&run));
+    let ok = check(&path, None);
+    assert!(ok.status.success(), "{}", text(&ok));
+    // The task record is there, and its states came in the order a task goes through.
+    let out = text(&ok);
+    assert!(out.contains("metadata saac+profile+task"), "{out}");
+    assert!(out.contains("task approach>running>dwell>lift>done"), "{out}");
+    // Its per-pass figures, recomputed in Python from the periods, match the report's.
+    assert!(out.contains("1 passes agree with the report"), "{out}");
+}

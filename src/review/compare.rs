@@ -61,7 +61,7 @@ pub fn side(run: &RunData, mark: &Mark) -> Option<Side> {
                     part: "whole run".into(),
                     profile,
                     controllers,
-                    window: format!("{}–{} s", m.window_s[0], m.window_s[1]),
+                    window: m.window_text(),
                     t_contact_s: m.t_contact_s,
                     t_settle_s: m.t_settle_s,
                     overshoot_n: m.overshoot_n,
@@ -75,10 +75,11 @@ pub fn side(run: &RunData, mark: &Mark) -> Option<Side> {
         }
         Some(i) => {
             let s = f.segments.get(i)?;
-            let window = s.steady_s.map_or_else(
-                || "never settled".into(),
-                |[a, b]| format!("steady {a:.2}–{b:.2} s"),
-            );
+            let window = match s.steady_s {
+                _ if s.on_path => "the path".into(),
+                Some([a, b]) => format!("steady {a:.2}–{b:.2} s"),
+                None => "never settled".into(),
+            };
             Some(Side {
                 figures: Figures {
                     label: format!("{name} § {}", i + 1),

@@ -101,7 +101,7 @@ pub fn markdown(r: &Report, segments: &[Segment]) -> String {
         ("contact at", format!("{} s", opt(m.t_contact_s, 3))),
         ("settled after contact", format!("{} s", opt(m.t_settle_s, 3))),
         ("overshoot", format!("{:.4} N", m.overshoot_n)),
-        ("window", format!("{}–{} s", m.window_s[0], m.window_s[1])),
+        ("window", m.window_text()),
         ("MSE", format!("{} N²", sci(m.mse_n2))),
         ("mean abs e_f", format!("{} N", opt(m.mean_abs_error_n, 4))),
         ("max abs e_f", format!("{} N", opt(m.max_abs_error_n, 4))),

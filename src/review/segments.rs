@@ -23,6 +23,8 @@ pub struct Segment {
     pub overshoot_n: f64,
     /// Steady window: the second half of `[settled, end]`; absent if it never settled.
     pub steady_s: Option<[f64; 2]>,
+    /// A polishing task's segment: its figures are over the periods on the path instead.
+    pub on_path: bool,
     pub mse_n2: Option<f64>,
     pub max_abs_error_n: Option<f64>,
 }
@@ -47,8 +49,17 @@ pub fn segments(cycles: &[Cycle], band_frac: f64, period_s: f64) -> Vec<Segment>
         let (t0, t1) = (part[0].t_s, part[part.len() - 1].t_s);
         // First pass: where it settles; second: the error from there to the end.
         let first = metrics(part, [t0, t1], band_frac, period_s);
-        let steady = first.t_settle_from_start_s.map(|s| [0.5 * (s + t1), t1]);
-        let second = steady.map(|w| metrics(part, w, band_frac, period_s));
+        // A task's segment takes its error on the path, whatever the window.
+        let on_path = first.window_on_path;
+        let steady = first
+            .t_settle_from_start_s
+            .filter(|_| !on_path)
+            .map(|s| [0.5 * (s + t1), t1]);
+        let second = if on_path {
+            Some(first.clone())
+        } else {
+            steady.map(|w| metrics(part, w, band_frac, period_s))
+        };
         out.push(Segment {
             controller: part[0].controller,
             start,
@@ -59,6 +70,7 @@ pub fn segments(cycles: &[Cycle], band_frac: f64, period_s: f64) -> Vec<Segment>
             t_settle_s: first.t_settle_s,
             overshoot_n: first.overshoot_n,
             steady_s: steady,
+            on_path,
             mse_n2: second.as_ref().and_then(|m| m.mse_n2),
             max_abs_error_n: second.as_ref().and_then(|m| m.max_abs_error_n),
         });

@@ -9,6 +9,7 @@ sound; prints the first failure and exits 1 otherwise (2 for usage or missing mo
 
 import argparse
 import json
+import math
 import sys
 
 try:
@@ -84,6 +85,8 @@ def check_cycles(reader, channel, periods):
     props = channel.parsed_schema["properties"]
     names = set(props)
     count, last_time = 0, None
+    tasks = []  # the task states in the order they came, each once per stretch
+    on_path = {}  # pass -> |e_f| of its periods on the path
     for _, _, msg in reader.iter_messages(topics=[CYCLE_TOPIC], log_time_order=False):
         try:
             c = json.loads(msg.data)
@@ -99,10 +102,38 @@ def check_cycles(reader, channel, periods):
         check(last_time is None or msg.log_time >= last_time,
               f"{CYCLE_TOPIC}: log_time goes back at n = {count}")
         last_time = msg.log_time
+        if not tasks or tasks[-1] != c["task"]:
+            tasks.append(c["task"])
+        # The tool pressing on the path during a pass (pass 0 is between passes), as the
+        # report counts a pass's error; non-finite forces come as strings and do not count.
+        pressing = c["task"] in ("running", "paused", "dwell") and c["phase"] != "free"
+        if pressing and c["mode"] == "run" and c["pass"] > 0:
+            f_d, f_e = c["f_d_n"], c["f_e_n"]
+            if not isinstance(f_d, str) and not isinstance(f_e, str) and math.isfinite(f_d - f_e):
+                on_path.setdefault(c["pass"], []).append(abs(f_d - f_e))
         count += 1
     if periods is not None:
         check(count == periods, f"{count} periods, expected {periods}")
-    return count
+    return count, tasks, on_path
+
+
+def check_passes(reader, on_path):
+    """The report's per-pass figures against the same figures computed here from the
+    periods. Returns how many passes agreed (0 without a report or a task)."""
+    metadata = {m.name: m.metadata for m in reader.iter_metadata()}
+    if "report" not in metadata:
+        return 0
+    passes = json.loads(metadata["report"]["json"]).get("passes", [])
+    for p in passes:
+        errs = on_path.get(p["pass"], [])
+        mean = sum(errs) / len(errs) if errs else 0.0
+        peak = max(errs, default=0.0)
+        check(math.isclose(p["mean_abs_error_n"], mean, rel_tol=1e-9, abs_tol=1e-12),
+              f"pass {p['pass']}: report mean |e_f| {p['mean_abs_error_n']}, periods give {mean}")
+        check(math.isclose(p["max_abs_error_n"], peak, rel_tol=1e-12, abs_tol=1e-12),
+              f"pass {p['pass']}: report max |e_f| {p['max_abs_error_n']}, periods give {peak}")
+    check(len(passes) == len(on_path), f"report has {len(passes)} passes, periods {sorted(on_path)}")
+    return len(passes)
 
 
 def check_events(reader):
@@ -129,7 +160,10 @@ def check_metadata_and_attachment(reader):
     check("toml" in metadata["profile"], "\"profile\" metadata lacks toml")
     profiles = [a for a in reader.iter_attachments() if a.media_type == "application/toml"]
     check(profiles, "no application/toml attachment (the profile file)")
-    return profiles[0].name
+    task = metadata.get("task")
+    if task is not None:
+        check(task.get("toml", "").strip(), "\"task\" metadata lacks toml")
+    return profiles[0].name, task is not None
 
 
 def main():
@@ -143,13 +177,17 @@ def main():
             summary = reader.get_summary()
             check(summary is not None, "no summary section (was the log finished?)")
             channels = check_schemas_and_channels(summary)
-            periods = check_cycles(reader, channels[CYCLE_TOPIC], args.periods)
+            periods, tasks, on_path = check_cycles(reader, channels[CYCLE_TOPIC], args.periods)
             events = check_events(reader)
             counts = summary.statistics.channel_message_counts if summary.statistics else {}
             for topic, n in ((CYCLE_TOPIC, periods), (EVENT_TOPIC, events)):
                 counted = counts.get(channels[topic].id, 0)
                 check(counted == n, f"{topic}: statistics count {counted}, file holds {n}")
-            profile = check_metadata_and_attachment(reader)
+            profile, has_task = check_metadata_and_attachment(reader)
+            # A run whose periods carry a task state carries the task it ran.
+            ran_task = any(t != "none" for t in tasks)
+            check(has_task or not ran_task, f"task states {tasks} but no \"task\" metadata")
+            passes = check_passes(reader, on_path)
     except CheckFailed as e:
         print(f"FAIL {args.log}: {e}")
         return 1
@@ -158,7 +196,9 @@ def main():
         return 1
     n_range = f" (n 0..{periods - 1})" if periods else ""
     print(f"ok {args.log}: {periods} periods{n_range}, {events} events, "
-          f"{len(summary.chunk_indexes)} chunks, metadata saac+profile, attachment {profile}")
+          f"{len(summary.chunk_indexes)} chunks, metadata saac+profile{'+task' if has_task else ''}, "
+          f"attachment {profile}" + (f", task {'>'.join(tasks)}" if has_task else "")
+          + (f", {passes} passes agree with the report" if passes else ""))
     return 0
 
 

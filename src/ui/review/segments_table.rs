@@ -70,9 +70,11 @@ impl Widget for SegmentsTable<'_> {
         {
             let mark = (self.marks)(i).unwrap_or(' ');
             let text = if self.wide {
-                let steady = g
-                    .steady_s
-                    .map_or_else(|| "never settled".into(), |[a, b]| format!("{a:.2}–{b:.2}"));
+                let steady = match g.steady_s {
+                    _ if g.on_path => "the path".into(),
+                    Some([a, b]) => format!("{a:.2}–{b:.2}"),
+                    None => "never settled".into(),
+                };
                 format!(
                     "{mark} {:>2}  {:<6} {:>9} {:>9} {:>11} {:>9} {:>12}  {:<15} {:>10} {:>11}",
                     i + 1,
