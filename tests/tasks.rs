@@ -46,6 +46,12 @@ fn assert_path_never_jumps(cycles: &[Cycle], feed_m_per_s: f64, period_s: f64) {
             "f_d jump at period {}",
             w[1].n
         );
+        // The tool axis too: never faster than the profiles' v_max = 0.05 m/s.
+        assert!(
+            (w[1].x_c_m - w[0].x_c_m).abs() <= 0.05 * period_s + 1e-12,
+            "x_c jump at period {}",
+            w[1].n
+        );
     }
 }
 
@@ -134,12 +140,21 @@ fn the_path_waits_for_the_settling_time_in_tracking() {
 
 #[test]
 fn the_path_pauses_while_contact_is_lost_and_resumes_at_the_same_point() {
-    // A step edge 15 mm down (deeper than the 7 mm the pad and plate give at 10 N) at x = 30 mm: the surface falls away under the tool.
+    // A step edge 15 mm down (deeper than the 7 mm the pad and plate give at 10 N) at
+    // x = 30 mm: the surface falls away under the tool.
     let dir = tempfile::tempdir().unwrap();
     let base = std::fs::read_to_string(profiles().join("wavy-plate.toml")).unwrap();
+    let task = profiles().join("tasks/line-wavy.toml");
+    let wavy = "kind = \"wavy\"\n\
+                amplitude_m = 0.001           # height of the waves, m (±)\n\
+                wavelength_m = 0.04           # wavelength along x, m";
+    let edge = "kind = \"step_edge\"\nedge_x_m = 0.03\nheight_m = -0.015\nblend_m = 0.0";
     let text = base
-        .replace("task = \"tasks/line-wavy.toml\"", &format!("task = {:?}", profiles().join("tasks/line-wavy.toml").display().to_string()))
-        .replace("kind = \"wavy\"\namplitude_m = 0.001           # height of the waves, m (±)\nwavelength_m = 0.04           # wavelength along x, m", "kind = \"step_edge\"\nedge_x_m = 0.03\nheight_m = -0.015\nblend_m = 0.0");
+        .replace(
+            "task = \"tasks/line-wavy.toml\"",
+            &format!("task = {:?}", task.display().to_string()),
+        )
+        .replace(wavy, edge);
     assert!(text.contains("step_edge"));
     let prof = dir.path().join("edge.toml");
     std::fs::write(&prof, text).unwrap();
@@ -190,6 +205,8 @@ fn an_operator_pause_holds_the_path_and_abort_retracts() {
     assert!(at(8.5).lateral_x_m > b.lateral_x_m);
     let ab = at(10.1);
     assert_eq!((ab.task, ab.mode), (TaskState::Aborted, Mode::Retract));
+    // Pause, resume and abort move no set-point by a step.
+    assert_path_never_jumps(&c, 0.01, 0.005);
     let last = c.last().unwrap();
     assert!(
         last.x_c_m >= 0.05 - 1e-9,
