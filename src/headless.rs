@@ -138,6 +138,26 @@ pub fn resolve_task(opts: &Options, profile: &Profile) -> anyhow::Result<Option<
 /// Set the profile up for a task (the tool starts at the task's height, which the
 /// profile's limits must allow) and build its runner; it allocates, so before the run.
 pub fn prepare_task(profile: &mut Profile, t: &crate::task::Task) -> anyhow::Result<TaskRunner> {
+    if profile.backend.kind != BackendKind::Sim {
+        // The CAN link commands the tool axis only: a path would be reported as polished
+        // where the arm never moved sideways.
+        anyhow::bail!(
+            "task {}: the CAN backend does not move the tool sideways; tasks run on the simulator",
+            t.name
+        );
+    }
+    // Every force of the schedule must be one the core takes and the phase detector sees.
+    let (contact_n, max_n) = (profile.phase.contact_n, profile.limits.force_max_n);
+    for (i, [_, f_n]) in t.force.points.iter().enumerate() {
+        let why = if *f_n <= contact_n {
+            format!("must exceed the profile's phase.contact_n = {contact_n} N")
+        } else if let Some(m) = max_n.filter(|m| f_n >= m) {
+            format!("must be below the profile's limits.force_max_n = {m} N")
+        } else {
+            continue;
+        };
+        anyhow::bail!("task {}: force.points[{i}] = {f_n} N: {why}", t.name);
+    }
     profile.start.x_m = t.approach.start_height_m;
     profile.validate().map_err(|i| {
         anyhow::anyhow!(
@@ -160,7 +180,8 @@ pub fn run(opts: &Options, mut profile: Profile, text: &str) -> anyhow::Result<R
         Some(t) => {
             let r = prepare_task(&mut profile, t)?;
             // Time enough for the whole task at its feed, twice over, plus the approach.
-            periods = ((2.0 * r.time_left_s() + 20.0) / profile.control.period_s).round() as u64;
+            periods = ((2.0 * r.time_left_s() + t.approach.settle_s + 20.0) / profile.control.period_s)
+                .round() as u64;
             Some(r)
         }
         None => None,

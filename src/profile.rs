@@ -7,6 +7,7 @@ mod load;
 mod tagged;
 mod validate;
 mod validate_can;
+pub(crate) use validate::Num;
 
 pub use error::ProfileError;
 pub use load::{load, parse};

@@ -16,6 +16,27 @@ fn profiles() -> PathBuf {
 }
 
 fn run(profile: &Path, controller: ControllerKind, commands: &[&str]) -> (Metrics, Vec<Cycle>) {
+    run_task(profile, None, controller, commands)
+}
+
+/// A shipped task file with some of its text replaced, in `dir`.
+fn edited_task(dir: &Path, name: &str, edits: &[(&str, &str)]) -> PathBuf {
+    let mut text = std::fs::read_to_string(profiles().join("tasks").join(name)).unwrap();
+    for (from, to) in edits {
+        assert!(text.contains(from), "{name} has no {from:?}");
+        text = text.replace(from, to);
+    }
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+fn run_task(
+    profile: &Path,
+    task: Option<&Path>,
+    controller: ControllerKind,
+    commands: &[&str],
+) -> (Metrics, Vec<Cycle>) {
     let dir = tempfile::tempdir().unwrap();
     let log = dir.path().join("task.mcap");
     let opts = Options {
@@ -26,7 +47,7 @@ fn run(profile: &Path, controller: ControllerKind, commands: &[&str]) -> (Metric
         log: LogChoice::File(log.clone()),
         script: commands.iter().map(|c| parse_command(c).unwrap()).collect(),
         window_s: None,
-        task_path: None,
+        task_path: task.map(Path::to_path_buf),
     };
     let (p, text) = headless::resolve_profile(&opts).unwrap();
     let r = headless::run(&opts, p, &text).unwrap();
@@ -187,6 +208,139 @@ fn the_path_pauses_while_contact_is_lost_and_resumes_at_the_same_point() {
         "it finished after the pause"
     );
     assert_path_never_jumps(&c, 0.01, 0.005);
+    // Off the part the tool comes down again as in the approach: at its 0.03 m/s at
+    // most, and the path waits for the task's settle_s = 1 s of TRACKING again.
+    for w in c[first_pause..resumed].windows(2) {
+        let v = (w[1].x_c_m - w[0].x_c_m).abs() / 0.005;
+        assert!(v <= 0.03 + 1e-9, "{v} m/s at period {}", w[1].n);
+    }
+    let tracked_from = c[..resumed]
+        .iter()
+        .rposition(|x| x.phase != saac_console::cycle::Phase::Tracking)
+        .map_or(0, |i| i + 1);
+    assert_eq!(resumed - tracked_from, 200, "resumed before it settled again");
+}
+
+#[test]
+fn a_repeated_path_travels_back_to_its_start_and_never_jumps() {
+    let dir = tempfile::tempdir().unwrap();
+    let task = edited_task(
+        dir.path(),
+        "raster-soft-patch.toml",
+        &[("repeat = 1 ", "repeat = 2 ")],
+    );
+    let (m, c) = run_task(
+        &profiles().join("soft-patch.toml"),
+        Some(&task),
+        ControllerKind::Saac,
+        &[],
+    );
+    // 3 lines twice, no contact lost, and done.
+    let passes: Vec<u32> = m.passes.iter().map(|p| p.pass).collect();
+    assert_eq!(passes, [1, 2, 3, 4, 5, 6]);
+    assert!(m.passes.iter().all(|p| p.contact_losses == 0));
+    assert!(c.iter().any(|x| x.task == TaskState::Done));
+    // The raster ends at (60, 20) mm and starts at (0, 0): between the runs the tool
+    // travels back, in contact, at the feed.
+    let back = c
+        .iter()
+        .filter(|x| {
+            x.task == TaskState::Running && x.pass == 0 && x.lateral_y_m < 0.0199 && x.lateral_y_m > 0.0001
+        })
+        .count();
+    assert!(back > 100, "{back} periods on the way back");
+    assert_path_never_jumps(&c, 0.01, 0.005);
+}
+
+#[test]
+fn a_hold_in_the_dwell_stops_it_and_the_task_never_overrides_the_hold() {
+    let dir = tempfile::tempdir().unwrap();
+    let task = edited_task(
+        dir.path(),
+        "line-soft-patch.toml",
+        &[("dwell_s = 0.3 ", "dwell_s = 3.0 ")],
+    );
+    let profile = profiles().join("soft-patch.toml");
+    let (_, held) = run_task(&profile, Some(&task), ControllerKind::Saac, &["6.5:hold"]);
+    let dwell = held.iter().position(|x| x.task == TaskState::Dwell).unwrap();
+    assert!(held[dwell].t_s < 6.5, "the dwell began at {} s", held[dwell].t_s);
+    // Held in the dwell, to the end of the run: no lift-off, no retract.
+    let after: Vec<_> = held.iter().filter(|x| x.t_s > 6.52).collect();
+    assert!(after
+        .iter()
+        .all(|x| x.mode == Mode::Hold && x.task == TaskState::Dwell));
+    // Released after 2 s, the dwell goes on from where it stopped: it lifts 2 s late.
+    let (_, go) = run_task(
+        &profile,
+        Some(&task),
+        ControllerKind::Saac,
+        &["6.5:hold", "8.5:start"],
+    );
+    let (_, plain) = run_task(&profile, Some(&task), ControllerKind::Saac, &[]);
+    let lift = |c: &[Cycle]| c.iter().find(|x| x.task == TaskState::Lift).unwrap().t_s;
+    let late_s = lift(&go) - lift(&plain);
+    assert!((late_s - 2.0).abs() < 0.05, "lifted {late_s} s late");
+}
+
+#[test]
+fn a_slow_approach_from_high_up_is_held_to_its_speed_and_is_no_fault() {
+    // 40 mm above the start at 0.01 m/s: about 5 s clamped at the approach's own speed,
+    // longer than the 2 s of clamping (limit_hits_to_hold) that holds a law pushing
+    // against the limits.
+    let dir = tempfile::tempdir().unwrap();
+    let task = edited_task(
+        dir.path(),
+        "line-soft-patch.toml",
+        &[
+            ("start_height_m = 0.0 ", "start_height_m = 0.04"),
+            ("speed_max_m_per_s = 0.03", "speed_max_m_per_s = 0.01"),
+        ],
+    );
+    let (m, c) = run_task(
+        &profiles().join("soft-patch.toml"),
+        Some(&task),
+        ControllerKind::Saac,
+        &[],
+    );
+    assert!(m.faults.is_empty(), "{:?}", m.faults);
+    assert!(c.iter().any(|x| x.task == TaskState::Done));
+    let approach: Vec<_> = c.iter().filter(|x| x.task == TaskState::Approach).collect();
+    assert!(approach.len() as f64 * 0.005 > 4.0);
+    for w in approach.windows(2) {
+        assert!((w[1].x_c_m - w[0].x_c_m).abs() <= 0.01 * 0.005 + 1e-12);
+    }
+}
+
+#[test]
+fn a_task_the_profile_cannot_run_is_refused_before_the_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let cases = [
+        (
+            "[[0.0, 8.0], [0.01, 10.0]]",
+            "[[0.0, 8.0], [0.01, 100.0]]",
+            "force.points[1] = 100 N: must be below the profile's limits.force_max_n = 40 N",
+        ),
+        (
+            "[[0.0, 8.0], [0.01, 10.0]]",
+            "[[0.0, 0.1]]",
+            "force.points[0] = 0.1 N: must exceed the profile's phase.contact_n = 0.5 N",
+        ),
+    ];
+    for (from, to, want) in cases {
+        let task = edited_task(dir.path(), "line-soft-patch.toml", &[(from, to)]);
+        let t = saac_console::task::load(&task).unwrap();
+        let (mut p, _) = saac_console::profile::load(&profiles().join("soft-patch.toml")).unwrap();
+        let err = headless::prepare_task(&mut p, &t).err().expect(want).to_string();
+        assert!(err.contains(want), "{err}");
+    }
+    // The CAN link moves the tool axis only: a path there would never be polished.
+    let t = saac_console::task::load(&profiles().join("tasks/line-soft-patch.toml")).unwrap();
+    let (mut p, _) = saac_console::profile::load(&profiles().join("aubo-i5-emulated.toml")).unwrap();
+    let err = headless::prepare_task(&mut p, &t)
+        .err()
+        .expect("refused")
+        .to_string();
+    assert!(err.contains("does not move the tool sideways"), "{err}");
 }
 
 #[test]
@@ -236,5 +390,5 @@ fn bad_task_files_are_refused_with_one_line_naming_the_key() {
             want.trim()
         );
     }
-    assert!(n >= 9);
+    assert!(n >= 15);
 }

@@ -129,6 +129,9 @@ pub struct ControlCore {
     last_good: Feedback,
     bad_data: BadData,
     limit_streak: LimitStreak,
+    /// A task's approach speed is in force: being held to it is what was asked for, not
+    /// the law pushing against the limits, so it does not count towards a hold.
+    approach_limit: bool,
     n: u64,
 }
 
@@ -180,6 +183,7 @@ impl ControlCore {
             },
             bad_data: BadData::Clear,
             limit_streak: LimitStreak::NONE,
+            approach_limit: false,
             n: 0,
         };
         core.x_d_m = core.reference();
@@ -217,6 +221,7 @@ impl ControlCore {
             (a, b) => a.or(b),
         };
         self.limiter.set_v_max(v);
+        self.approach_limit = v_max_m_per_s.is_some();
     }
 
     /// The tool is at (or above) the height a retract goes to.
@@ -483,7 +488,8 @@ impl ControlCore {
         };
         let limiter_before = self.limiter;
         let (mut x_c_m, limited) = self.limiter.apply(x_prop_m, period_s, stop);
-        if self.mode == Mode::Run && !limited.is_empty() {
+        let asked_for = self.approach_limit && limited == Faults::SPEED_LIMIT;
+        if self.mode == Mode::Run && !limited.is_empty() && !asked_for {
             self.limit_streak.periods += 1;
             self.limit_streak.acted.insert(limited);
             if self.limit_streak.periods >= self.params.limit_hits_to_hold {

@@ -53,6 +53,9 @@ pub struct TaskRunner {
     moving_s: f64,
     dwell_left_s: f64,
     started: bool,
+    /// Contact was lost while paused: the tool comes down again at the approach's speed
+    /// and the path waits for the settling time in TRACKING, as at the start.
+    reapproach: bool,
 }
 
 impl TaskRunner {
@@ -75,6 +78,7 @@ impl TaskRunner {
             moving_s: 0.0,
             dwell_left_s: task.finish.dwell_s,
             started: false,
+            reapproach: false,
         })
     }
 
@@ -129,7 +133,13 @@ impl TaskRunner {
         let tracking = core.phase() == Phase::Tracking;
         let in_contact = core.phase() != Phase::Free;
         let running_loop = core.mode() == Mode::Run;
-        if self.state == TaskState::Approach {
+        if self.state == TaskState::Paused && !in_contact && !self.reapproach {
+            self.reapproach = true;
+            core.limit_speed(Some(self.approach_speed_m_per_s));
+        }
+        let approaching =
+            self.state == TaskState::Approach || (self.state == TaskState::Paused && self.reapproach);
+        if approaching {
             // Out of TRACKING (or held) starts the settling time again.
             self.tracked_s = if tracking && running_loop && !self.held_by_operator {
                 self.tracked_s + period_s
@@ -137,24 +147,29 @@ impl TaskRunner {
                 0.0
             };
         }
+        let settled = self.tracked_s >= self.settle_s - 0.5 * period_s;
         match self.state {
             // Within half a period of the settling time: a time that is a whole number of
             // periods is not lost to rounding.
-            TaskState::Approach
-                if tracking
-                    && running_loop
-                    && !self.held_by_operator
-                    && self.tracked_s >= self.settle_s - 0.5 * period_s =>
-            {
+            TaskState::Approach if tracking && running_loop && !self.held_by_operator && settled => {
                 core.limit_speed(None);
                 self.state = TaskState::Running;
+                self.tracked_s = 0.0;
             }
             // Contact lost, or the loop no longer runs (hold, fault): the path waits.
             TaskState::Running if !in_contact || !running_loop || self.held_by_operator => {
                 self.state = TaskState::Paused;
             }
-            // It resumes where it stopped once the force is tracked again.
-            TaskState::Paused if tracking && running_loop && !self.held_by_operator => {
+            // It resumes where it stopped once the force is tracked again (and, after a
+            // loss of contact, has settled again).
+            TaskState::Paused
+                if tracking && running_loop && !self.held_by_operator && (!self.reapproach || settled) =>
+            {
+                if self.reapproach {
+                    self.reapproach = false;
+                    self.tracked_s = 0.0;
+                    core.limit_speed(None);
+                }
                 self.state = TaskState::Running
             }
             _ => {}
@@ -183,7 +198,9 @@ impl TaskRunner {
                 self.state = TaskState::Dwell;
             }
         }
-        if self.state == TaskState::Dwell {
+        // The dwell counts only while the loop presses; a hold (the operator's, a fault's)
+        // stops it, and the task never overrides a hold with its lift-off.
+        if self.state == TaskState::Dwell && running_loop && in_contact {
             self.dwell_left_s -= period_s;
             if self.dwell_left_s <= 1e-12 {
                 self.state = TaskState::Lift;
@@ -202,7 +219,10 @@ impl TaskRunner {
                 0
             },
             done_m: p.done_m,
-            left_s: self.motion.time_left_s() + self.dwell_left_s.max(0.0),
+            left_s: match self.state {
+                TaskState::Aborted | TaskState::Done => 0.0,
+                _ => self.motion.time_left_s() + self.dwell_left_s.max(0.0),
+            },
         }
     }
 }

@@ -9,7 +9,7 @@ use super::{
 pub(super) type Check = Result<(), Invalid>;
 
 /// A number as a profile would spell it: `nan`, `inf`, `1e6`, `0.005`.
-pub(super) struct Num(pub(super) f64);
+pub(crate) struct Num(pub(crate) f64);
 
 impl std::fmt::Display for Num {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {

@@ -101,16 +101,29 @@ impl Motion {
         }
         let (v, a) = (self.feed_m_per_s, self.accel_m_per_s2);
         let here = stroke_time_s((self.current().length_m() - self.s_m).max(0.0), v, a);
-        let rest_of_round: f64 = self.strokes[self.idx + 1..]
+        // In a transit the stroke it leads to is still all to do.
+        let next = if self.transit.is_some() {
+            self.idx
+        } else {
+            self.idx + 1
+        };
+        let time = |s: &Stroke| stroke_time_s(s.length_m(), v, a);
+        let rest_of_round: f64 = self.strokes[next.min(self.strokes.len())..]
             .iter()
-            .map(|s| stroke_time_s(s.length_m(), v, a))
+            .map(time)
             .sum();
-        let round: f64 = self
-            .strokes
-            .iter()
-            .map(|s| stroke_time_s(s.length_m(), v, a))
-            .sum();
+        let round: f64 = self.strokes.iter().map(time).sum::<f64>() + time(&self.way_back());
         here + rest_of_round + round * f64::from(self.repeat.saturating_sub(1 + self.round))
+    }
+
+    /// From the path's end back to its start, between two runs through it.
+    fn way_back(&self) -> Stroke {
+        let (first, last) = (self.strokes.first(), self.strokes.last());
+        Stroke {
+            from_m: last.map_or([0.0; 2], |s| s.to_m),
+            to_m: first.map_or([0.0; 2], |s| s.from_m),
+            pass: None,
+        }
     }
 
     pub fn is_at_rest(&self) -> bool {
@@ -146,15 +159,21 @@ impl Motion {
         };
         let ds = 0.5 * (self.v_m_per_s + v) * dt_s;
         self.v_m_per_s = v;
+        // Transits (a skip's, the way back between runs) are travel, not path done.
+        let on_path = self.transit.is_none();
         if ds >= remaining || (v == 0.0 && remaining < 1e-9 && !braking) {
             // End of the stroke: land on it exactly, at rest.
-            self.done_m += remaining;
+            if on_path {
+                self.done_m += remaining;
+            }
             self.s_m = 0.0;
             self.v_m_per_s = 0.0;
             self.next_stroke();
         } else {
             self.s_m += ds;
-            self.done_m += ds;
+            if on_path {
+                self.done_m += ds;
+            }
         }
         if braking && self.v_m_per_s == 0.0 {
             if let Some(to) = self.skip_to {
@@ -171,7 +190,7 @@ impl Motion {
             return;
         }
         let here = self.current().at(self.s_m);
-        // The path not done is skipped; the transit itself is travelled.
+        // The path not done is skipped (and counts as done); the transit is travel.
         self.done_m += self.strokes[self.idx..to]
             .iter()
             .map(Stroke::length_m)
@@ -200,6 +219,12 @@ impl Motion {
             }
             self.round += 1;
             self.idx = 0;
+            // The next run starts where the path does, which may be far from its end:
+            // travel there at the feed rather than jump.
+            let back = self.way_back();
+            if back.length_m() > 1e-12 {
+                self.transit = Some(back);
+            }
         }
     }
 }
@@ -281,9 +306,21 @@ mod tests {
         });
         let mut m = Motion::new(s, 0.02, 0.5, 2);
         assert!((m.total_m() - 2.0 * 0.05).abs() < 1e-12);
+        // Two runs of 2 lines of 20 mm and a 10 mm step-over, and the 10 mm way back
+        // between them, each stroke from rest to rest.
+        let t = |l| stroke_time_s(l, 0.02, 0.5);
+        let expect_s = 2.0 * (2.0 * t(0.02) + t(0.01)) + t(0.01);
+        assert!((m.time_left_s() - expect_s).abs() < 1e-12, "{}", m.time_left_s());
         let mut passes = vec![];
-        for _ in 0..10_000 {
+        let (mut jumps, mut went_back, mut prev) = (vec![], false, m.progress().lateral_m);
+        for k in 0..10_000 {
             let p = m.step(T, true);
+            if dist(p.lateral_m, prev) > 0.02 * T + 1e-12 {
+                jumps.push(k);
+            }
+            went_back |= p.pass.is_none() && p.lateral_m[0] == 0.0 && p.lateral_m[1] < 0.009;
+            prev = p.lateral_m;
+
             if let Some(i) = p.pass {
                 if passes.last() != Some(&i) {
                     passes.push(i);
@@ -294,6 +331,9 @@ mod tests {
             }
         }
         assert_eq!(passes, vec![0, 1, 2, 3]);
+        // Between the runs it travels back from (0, 0.01) to (0, 0) instead of jumping.
+        assert!(jumps.is_empty(), "jumps at periods {jumps:?}");
+        assert!(went_back, "never travelled back to the start");
         assert!(m.progress().finished);
         assert!((m.progress().done_m - 0.1).abs() < 1e-9);
         assert_eq!(m.time_left_s(), 0.0);

@@ -1,6 +1,8 @@
 //! Task files (`profiles/tasks/*.toml`): approach, force schedule, path, finish. Read and
 //! validated like profiles: unknown keys are errors, each error one line with its key.
 
+use super::path::strokes;
+use crate::profile::Num;
 use serde::{Deserialize, Serialize};
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -212,11 +214,35 @@ fn bad(key: impl Into<String>, value: impl std::fmt::Display, reason: impl Into<
     }
 }
 
+/// Lateral coordinates stay within this of the part frame's origin (the AUBO-i5 reaches
+/// 886 mm), m.
+pub const REACH_M: f64 = 1.0;
+/// The fastest lateral feed a task may ask for, m/s.
+pub const FEED_MAX_M_PER_S: f64 = 0.1;
+/// The longest distance a pause, a hold or a fault may take to stop the path (feed²/2a), m.
+pub const BRAKE_MAX_M: f64 = 0.002;
+/// The longest dwell, s, and the longest run through the path, m.
+pub const DWELL_MAX_S: f64 = 600.0;
+pub const PATH_MAX_M: f64 = 100.0;
+
+fn in_reach(key: &str, p: [f64; 2]) -> Result<(), Invalid> {
+    finite2(key, p)?;
+    if p.iter().all(|v| v.abs() <= REACH_M) {
+        Ok(())
+    } else {
+        Err(bad(
+            key,
+            format!("[{}, {}]", Num(p[0]), Num(p[1])),
+            format!("must be within ±{REACH_M} m of the part's origin"),
+        ))
+    }
+}
+
 fn positive(key: &str, v: f64) -> Result<(), Invalid> {
     if v.is_finite() && v > 0.0 {
         Ok(())
     } else {
-        Err(bad(key, v, "must be a finite number > 0"))
+        Err(bad(key, Num(v), "must be a finite number > 0"))
     }
 }
 
@@ -226,7 +252,7 @@ fn finite2(key: &str, p: [f64; 2]) -> Result<(), Invalid> {
     } else {
         Err(bad(
             key,
-            format!("[{}, {}]", p[0], p[1]),
+            format!("[{}, {}]", Num(p[0]), Num(p[1])),
             "must be finite numbers",
         ))
     }
@@ -278,15 +304,39 @@ impl Task {
             positive(&key, fd)?;
             last = w;
         }
-        positive("path.feed_m_per_s", self.path.feed_m_per_s)?;
-        positive("path.accel_max_m_per_s2", self.path.accel_max_m_per_s2)?;
+        let (feed, accel) = (self.path.feed_m_per_s, self.path.accel_max_m_per_s2);
+        positive("path.feed_m_per_s", feed)?;
+        if feed > FEED_MAX_M_PER_S {
+            return Err(bad(
+                "path.feed_m_per_s",
+                Num(feed),
+                format!("must be at most {FEED_MAX_M_PER_S} m/s"),
+            ));
+        }
+        positive("path.accel_max_m_per_s2", accel)?;
+        // A pause, a hold or a fault brakes the path at this limit: it must stop it soon.
+        let brake_m = feed * feed / (2.0 * accel);
+        if brake_m > BRAKE_MAX_M {
+            return Err(bad(
+                "path.accel_max_m_per_s2",
+                Num(accel),
+                format!(
+                    "stops the feed in {:.1} mm, more than {} mm: raise it to {} m/s² or more",
+                    brake_m * 1e3,
+                    BRAKE_MAX_M * 1e3,
+                    feed * feed / (2.0 * BRAKE_MAX_M)
+                ),
+            ));
+        }
         match &self.path.geometry()? {
             PathKind::Raster {
                 origin_m,
                 size_m,
                 pitch_m,
             } => {
-                finite2("path.origin_m", *origin_m)?;
+                in_reach("path.origin_m", *origin_m)?;
+                in_reach("path.size_m", *size_m)?;
+                in_reach("path.size_m", [origin_m[0] + size_m[0], origin_m[1] + size_m[1]])?;
                 positive("path.size_m", size_m[0])?;
                 if !(size_m[1].is_finite() && size_m[1] >= 0.0) {
                     return Err(bad(
@@ -296,13 +346,20 @@ impl Task {
                     ));
                 }
                 positive("path.pitch_m", *pitch_m)?;
+                if size_m[1] > 0.0 && *pitch_m > size_m[1] {
+                    return Err(bad(
+                        "path.pitch_m",
+                        pitch_m,
+                        "is wider than the rectangle (size_m's y): use a line, or a smaller pitch",
+                    ));
+                }
                 if size_m[1] / pitch_m > 10_000.0 {
                     return Err(bad("path.pitch_m", pitch_m, "gives more than 10,000 lines"));
                 }
             }
             PathKind::Line { from_m, to_m } => {
-                finite2("path.from_m", *from_m)?;
-                finite2("path.to_m", *to_m)?;
+                in_reach("path.from_m", *from_m)?;
+                in_reach("path.to_m", *to_m)?;
                 if from_m == to_m {
                     return Err(bad(
                         "path.to_m",
@@ -315,13 +372,36 @@ impl Task {
                 if points_m.len() < 2 {
                     return Err(bad("path.points_m", points_m.len(), "needs at least two points"));
                 }
+                if points_m.len() > 10_000 {
+                    return Err(bad("path.points_m", points_m.len(), "more than 10,000 points"));
+                }
                 for (i, p) in points_m.iter().enumerate() {
-                    finite2(&format!("path.points_m[{i}]"), *p)?;
+                    in_reach(&format!("path.points_m[{i}]"), *p)?;
                 }
             }
         }
-        if !(self.finish.dwell_s.is_finite() && self.finish.dwell_s >= 0.0) {
-            return Err(bad("finish.dwell_s", self.finish.dwell_s, "must be >= 0"));
+        let length_m: f64 = strokes(&self.path.geometry()?).iter().map(|s| s.length_m()).sum();
+        if length_m < 1e-3 {
+            return Err(bad(
+                "path",
+                format!("{:.3} mm", length_m * 1e3),
+                "has no length (at least 1 mm)",
+            ));
+        }
+        if length_m > PATH_MAX_M {
+            return Err(bad(
+                "path",
+                format!("{length_m:.1} m"),
+                format!("is longer than {PATH_MAX_M} m"),
+            ));
+        }
+        let dwell = self.finish.dwell_s;
+        if !(dwell.is_finite() && (0.0..=DWELL_MAX_S).contains(&dwell)) {
+            return Err(bad(
+                "finish.dwell_s",
+                Num(dwell),
+                format!("must be in [0, {DWELL_MAX_S}] s"),
+            ));
         }
         if !(1..=1000).contains(&self.finish.repeat) {
             return Err(bad("finish.repeat", self.finish.repeat, "must be 1 to 1000"));
