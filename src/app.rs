@@ -149,6 +149,7 @@ fn run_headless(args: RunArgs) -> Result<(), AppError> {
         task_path: args.task.clone(),
     };
     let (profile, text) = headless::resolve_profile(&opts)?;
+    headless::check_task(&opts, &profile).map_err(|e| AppError::usage(format!("{e:#}")))?;
     if profile.backend.kind == crate::profile::can::BackendKind::Can {
         crate::can::open::check_pace(&profile, opts.pace).map_err(AppError::usage)?;
     }
@@ -234,7 +235,7 @@ fn run_console(args: RunArgs) -> Result<(), AppError> {
         log: opts.log.clone(),
         script,
         offscreen,
-        task: headless::resolve_task(&opts, &profile).map_err(|e| AppError::usage(format!("{e:#}")))?,
+        task: headless::check_task(&opts, &profile).map_err(|e| AppError::usage(format!("{e:#}")))?,
     };
     let o = ui::run(&console_opts, profile, &text).map_err(AppError::runtime)?;
     if let Some(screen) = &o.screen {
@@ -325,8 +326,23 @@ fn emulate(args: EmulateArgs) -> Result<(), AppError> {
 
 fn check_profile(path: &std::path::Path) -> Result<(), AppError> {
     let (p, _) = profile::load(path)?;
+    // The task it names must load and suit it too.
+    let opts = Options {
+        profile_path: path.to_path_buf(),
+        controller: None,
+        duration_s: None,
+        pace: Pace::Fast,
+        log: LogChoice::Off,
+        script: vec![],
+        window_s: None,
+        task_path: None,
+    };
+    let task = headless::check_task(&opts, &p).map_err(|e| AppError::usage(format!("{e:#}")))?;
     let resolved = toml::to_string_pretty(&p).map_err(|e| AppError::runtime(e.into()))?;
     println!("# {}: valid", path.display());
+    if let Some(t) = task {
+        println!("# task {}: valid", t.name);
+    }
     println!(
         "# AC reference x_d = {} m; retract to {} m",
         p.ac_x_d_m(),

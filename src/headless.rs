@@ -135,6 +135,17 @@ pub fn resolve_task(opts: &Options, profile: &Profile) -> anyhow::Result<Option<
     crate::task::load(&path).map(Some).map_err(anyhow::Error::msg)
 }
 
+/// The run's task, loaded and checked against the profile (its forces, its backend, its
+/// start height), without building anything for the run: for the command line to refuse
+/// a bad task as it refuses a bad profile.
+pub fn check_task(opts: &Options, profile: &Profile) -> anyhow::Result<Option<crate::task::Task>> {
+    let task = resolve_task(opts, profile)?;
+    if let Some(t) = &task {
+        prepare_task(&mut profile.clone(), t)?;
+    }
+    Ok(task)
+}
+
 /// Set the profile up for a task (the tool starts at the task's height, which the
 /// profile's limits must allow) and build its runner; it allocates, so before the run.
 pub fn prepare_task(profile: &mut Profile, t: &crate::task::Task) -> anyhow::Result<TaskRunner> {

@@ -77,6 +77,9 @@ pub struct Metrics {
     /// One entry per pass of a polishing task (empty without a task).
     #[serde(default)]
     pub passes: Vec<passes::PassMetrics>,
+    /// Where the task was at the run's end (`done` when it finished; null without one).
+    #[serde(default)]
+    pub task_final: Option<TaskState>,
 }
 
 impl Metrics {
@@ -275,6 +278,7 @@ impl MetricsAccumulator {
                 viewer_dropped: self.viewer_dropped,
             },
             passes: self.passes.finish(),
+            task_final: self.last.filter(|_| self.task_seen).map(|c| c.task),
         }
     }
 }
@@ -358,6 +362,7 @@ mod tests {
         // unsettle it.
         assert_eq!(r.t_settle_from_start_s, Some(1.0));
         assert_eq!(r.window_text(), "the path");
+        assert_eq!(r.task_final, Some(TaskState::Done));
     }
 
     #[test]

@@ -88,6 +88,14 @@ impl Report {
             line("warning", w.clone());
         }
         line("log", self.log.clone().unwrap_or_else(|| "none".into()));
+        if let Some(t) = m.task_final {
+            let how = match t {
+                crate::cycle::TaskState::Done => "done".to_string(),
+                crate::cycle::TaskState::Aborted => "aborted".to_string(),
+                other => format!("not finished ({} at the end of the run)", other.name()),
+            };
+            s.push_str(&format!("{:<22} {how}\n", "task"));
+        }
         if !m.passes.is_empty() {
             s.push_str("pass   start s   time s   mean |e_f| N   max |e_f| N   contact losses\n");
             for p in &m.passes {

@@ -10,7 +10,7 @@ use crate::ui::keymap::{Context, KEYS};
 
 pub struct Footer {
     pub context: Context,
-    /// A task is loaded: its keys come right after quit.
+    /// A task is loaded: its keys come right after quit, before the controller's.
     pub task: bool,
 }
 
@@ -37,7 +37,10 @@ impl Widget for Footer {
                     .filter(|k| !matches!(k.keys, "Esc" | "?" | "q") && !TASK_KEYS.contains(&k.keys))
                     .map(|k| (k.keys, k.short))
                     .collect();
-                let at = v.iter().position(|p| p.0 == "f").unwrap_or(v.len());
+                // With a task its keys outrank the controller and f_d keys: 80 columns
+                // keep stop, start, hold, retract, quit, pause, skip and abort.
+                let after = if self.task { "1 2 3" } else { "f" };
+                let at = v.iter().position(|p| p.0 == after).unwrap_or(v.len());
                 v.insert(at, ("q", "quit"));
                 if self.task {
                     let task = KEYS.iter().filter(|k| TASK_KEYS.contains(&k.keys));
