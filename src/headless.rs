@@ -141,6 +141,14 @@ pub fn resolve_task(opts: &Options, profile: &Profile) -> anyhow::Result<Option<
 pub fn check_task(opts: &Options, profile: &Profile) -> anyhow::Result<Option<crate::task::Task>> {
     let task = resolve_task(opts, profile)?;
     if let Some(t) = &task {
+        // A task's run lasts as long as the task, and its figures are taken on its path.
+        if opts.duration_s.is_some() || opts.window_s.is_some() {
+            anyhow::bail!(
+                "task {}: --duration and --window do not apply to a task's run (it lasts as \
+                 long as the task, and its figures are taken on the path)",
+                t.name
+            );
+        }
         prepare_task(&mut profile.clone(), t)?;
     }
     Ok(task)

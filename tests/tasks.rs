@@ -333,6 +333,23 @@ fn a_task_the_profile_cannot_run_is_refused_before_the_run() {
         let err = headless::prepare_task(&mut p, &t).err().expect(want).to_string();
         assert!(err.contains(want), "{err}");
     }
+    // A task's run lasts as long as its task: a --duration (or --window) is refused.
+    let (p, _) = saac_console::profile::load(&profiles().join("soft-patch.toml")).unwrap();
+    let opts = Options {
+        profile_path: profiles().join("soft-patch.toml"),
+        controller: None,
+        duration_s: Some(5.0),
+        pace: Pace::Fast,
+        log: LogChoice::Off,
+        script: vec![],
+        window_s: None,
+        task_path: None,
+    };
+    let err = headless::check_task(&opts, &p)
+        .err()
+        .expect("refused")
+        .to_string();
+    assert!(err.contains("--duration and --window do not apply"), "{err}");
     // The CAN link moves the tool axis only: a path there would never be polished.
     let t = saac_console::task::load(&profiles().join("tasks/line-soft-patch.toml")).unwrap();
     let (mut p, _) = saac_console::profile::load(&profiles().join("aubo-i5-emulated.toml")).unwrap();
