@@ -330,7 +330,10 @@ fn a_task_the_profile_cannot_run_is_refused_before_the_run() {
         let task = edited_task(dir.path(), "line-soft-patch.toml", &[(from, to)]);
         let t = saac_console::task::load(&task).unwrap();
         let (mut p, _) = saac_console::profile::load(&profiles().join("soft-patch.toml")).unwrap();
-        let err = headless::prepare_task(&mut p, &t).err().expect(want).to_string();
+        let Err(err) = headless::prepare_task(&mut p, &t) else {
+            panic!("not refused: {want}");
+        };
+        let err = err.to_string();
         assert!(err.contains(want), "{err}");
     }
     // A task's run lasts as long as its task: a --duration (or --window) is refused.
@@ -345,18 +348,18 @@ fn a_task_the_profile_cannot_run_is_refused_before_the_run() {
         window_s: None,
         task_path: None,
     };
-    let err = headless::check_task(&opts, &p)
-        .err()
-        .expect("refused")
-        .to_string();
+    let Err(err) = headless::check_task(&opts, &p) else {
+        panic!("a --duration with a task was not refused");
+    };
+    let err = err.to_string();
     assert!(err.contains("--duration and --window do not apply"), "{err}");
     // The CAN link moves the tool axis only: a path there would never be polished.
     let t = saac_console::task::load(&profiles().join("tasks/line-soft-patch.toml")).unwrap();
     let (mut p, _) = saac_console::profile::load(&profiles().join("aubo-i5-emulated.toml")).unwrap();
-    let err = headless::prepare_task(&mut p, &t)
-        .err()
-        .expect("refused")
-        .to_string();
+    let Err(err) = headless::prepare_task(&mut p, &t) else {
+        panic!("a task on the CAN backend was not refused");
+    };
+    let err = err.to_string();
     assert!(err.contains("does not move the tool sideways"), "{err}");
 }
 
