@@ -50,3 +50,32 @@ fn a_whole_task_with_every_command_does_not_allocate() {
     // The task was over, so the abort was refused (without allocating).
     assert!(!done);
 }
+
+#[test]
+fn an_abort_in_the_middle_of_a_pass_does_not_allocate() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("profiles");
+    let (mut p, _) = saac_console::profile::load(&root.join("soft-patch.toml")).unwrap();
+    let task = saac_console::task::load(&root.join("tasks/raster-soft-patch.toml")).unwrap();
+    let mut runner = saac_console::headless::prepare_task(&mut p, &task).unwrap();
+    let mut core = ControlCore::new(&p, Mode::Run);
+    let mut sim = Simulator::new(&p);
+    let period_s = p.control.period_s;
+    let (n, (accepted, state)) = allocations(|| {
+        let mut accepted = false;
+        let mut state = TaskState::None;
+        for k in 0..4000u64 {
+            // 10 s in: on the second line.
+            if k == 2000 {
+                accepted = runner.command(TaskCommand::Abort, &mut core);
+            }
+            let out = runner.step(&mut core, period_s);
+            state = out.state;
+            sim.set_lateral(out.lateral_m);
+            let c = core.step(k as f64 * period_s, sim.measure());
+            sim.advance(c.x_c_m);
+        }
+        (accepted, state)
+    });
+    assert_eq!(n, 0, "{n} allocations around an abort");
+    assert!(accepted && state == TaskState::Aborted && core.mode() == Mode::Retract);
+}

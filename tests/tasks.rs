@@ -412,3 +412,98 @@ fn bad_task_files_are_refused_with_one_line_naming_the_key() {
     }
     assert!(n >= 15);
 }
+
+#[test]
+fn a_fault_on_the_path_stops_the_path_within_its_braking_distance_and_retracts() {
+    // A 50 N spike (over the 40 N limit) at 5 s, in the middle of the raster's first line.
+    let dir = tempfile::tempdir().unwrap();
+    let base = std::fs::read_to_string(profiles().join("soft-patch.toml")).unwrap();
+    let task = profiles().join("tasks/raster-soft-patch.toml");
+    let text = base.replace(
+        "task = \"tasks/raster-soft-patch.toml\"",
+        &format!("task = {:?}", task.display().to_string()),
+    ) + "\n[[sim.fault]]\nkind = \"spike\"\nat = 5.0\nduration = 0.05\nvalue = 50.0\n";
+    let prof = dir.path().join("fault.toml");
+    std::fs::write(&prof, text).unwrap();
+    let (m, c) = run(&prof, ControllerKind::Saac, &[]);
+    assert_eq!(m.faults[0].fault, "force_limit", "{:?}", m.faults);
+    let hit = c.iter().position(|x| x.mode == Mode::Retract).unwrap();
+    assert!((c[hit].t_s - 5.0).abs() < 0.02, "retract at {} s", c[hit].t_s);
+    // From the fault on, the path is paused, and the tool stops sideways within the
+    // feed's braking distance, 0.01²/(2·0.05) = 1 mm, and stays there.
+    assert!(c[hit + 1..].iter().all(|x| x.task == TaskState::Paused));
+    let at = (c[hit].lateral_x_m, c[hit].lateral_y_m);
+    let stop = c.last().unwrap();
+    let slid = (stop.lateral_x_m - at.0).hypot(stop.lateral_y_m - at.1);
+    assert!(slid <= 0.001 + 1e-9, "slid {slid} m after the fault");
+    assert!(
+        stop.x_c_m >= 0.05 - 1e-9,
+        "not back at the safe height: {}",
+        stop.x_c_m
+    );
+    assert_path_never_jumps(&c, 0.01, 0.005);
+}
+
+#[test]
+fn a_schedule_over_time_sets_the_force_by_the_time_on_the_path() {
+    // 8 N ramping to 12 N over the first 2 s the path moves, then held.
+    let dir = tempfile::tempdir().unwrap();
+    let task = edited_task(
+        dir.path(),
+        "line-soft-patch.toml",
+        &[
+            ("along = \"distance\"", "along = \"time\""),
+            ("[[0.0, 8.0], [0.01, 10.0]]", "[[0.0, 8.0], [2.0, 12.0]]"),
+        ],
+    );
+    let (_, c) = run_task(
+        &profiles().join("soft-patch.toml"),
+        Some(&task),
+        ControllerKind::Saac,
+        &[],
+    );
+    let go = c.iter().position(|x| x.task == TaskState::Running).unwrap();
+    // The time on the path is the periods it has moved; the core ramps f_d at most
+    // 20 N/s, faster than this 2 N/s, so f_d is the schedule's value a period late.
+    let mut moved = 0;
+    for x in &c[go..] {
+        if x.task != TaskState::Running {
+            break;
+        }
+        moved += 1;
+        let t_s = (moved - 1) as f64 * 0.005;
+        let want = if t_s < 2.0 { 8.0 + 2.0 * t_s } else { 12.0 };
+        assert!(
+            (x.f_d_n - want).abs() <= 0.011,
+            "f_d {} N at {t_s} s on the path, want {want}",
+            x.f_d_n
+        );
+    }
+    assert!(
+        moved as f64 * 0.005 > 2.5,
+        "the path took {} s",
+        moved as f64 * 0.005
+    );
+}
+
+#[test]
+fn the_tilted_plate_and_the_step_edge_examples_run_to_the_end() {
+    // Up a 1:20 slope: no contact lost, and SAAC follows the rising surface more closely.
+    let tilted = profiles().join("tilted-plate.toml");
+    let (saac, c) = run(&tilted, ControllerKind::Saac, &[]);
+    let (aac, _) = run(&tilted, ControllerKind::Aac, &[]);
+    assert!(c.iter().any(|x| x.task == TaskState::Done));
+    let (s, a) = (&saac.passes[0], &aac.passes[0]);
+    assert_eq!((s.contact_losses, a.contact_losses), (0, 0));
+    assert!(s.mean_abs_error_n < a.mean_abs_error_n && s.max_abs_error_n < a.max_abs_error_n);
+    assert_path_never_jumps(&c, 0.01, 0.005);
+    // Over a 15 mm step down: contact is lost once, the path waits, and the task ends.
+    for law in [ControllerKind::Saac, ControllerKind::Aac] {
+        let (m, c) = run(&profiles().join("step-edge.toml"), law, &[]);
+        assert_eq!(m.passes.len(), 1);
+        assert_eq!(m.passes[0].contact_losses, 1, "{law}");
+        assert!(m.faults.is_empty(), "{law}: {:?}", m.faults);
+        assert!(c.iter().any(|x| x.task == TaskState::Done), "{law}");
+        assert_path_never_jumps(&c, 0.01, 0.005);
+    }
+}
