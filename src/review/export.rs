@@ -7,7 +7,7 @@ use crate::report::Report;
 use crate::review::segments::Segment;
 
 /// The CSV columns, in the order of the log schema's fields.
-pub const CSV_COLUMNS: [&str; 24] = [
+pub const CSV_COLUMNS: [&str; 30] = [
     "n",
     "t_s",
     "f_d_n",
@@ -32,6 +32,12 @@ pub const CSV_COLUMNS: [&str; 24] = [
     "compute_us",
     "dropped",
     "viewer_dropped",
+    "lateral_x_m",
+    "lateral_y_m",
+    "task",
+    "pass",
+    "task_done_m",
+    "task_left_s",
 ];
 
 /// Shortest text that reads back to the same f64 (Rust's `Display`); NaN and ±inf as
@@ -49,7 +55,7 @@ pub fn write_csv(out: &mut impl Write, cycles: &[Cycle]) -> std::io::Result<()> 
     for c in cycles {
         writeln!(
             out,
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
             c.n,
             real(c.t_s),
             real(c.f_d_n),
@@ -74,6 +80,12 @@ pub fn write_csv(out: &mut impl Write, cycles: &[Cycle]) -> std::io::Result<()> 
             real(c.compute_us),
             c.dropped,
             c.viewer_dropped,
+            real(c.lateral_x_m),
+            real(c.lateral_y_m),
+            c.task.name(),
+            c.pass,
+            real(c.task_done_m),
+            real(c.task_left_s),
         )?;
     }
     Ok(())
@@ -144,6 +156,21 @@ mod tests {
     use super::*;
 
     #[test]
+    fn the_csv_has_every_field_of_the_log_schema() {
+        let schema = crate::log::schema::cycle_schema();
+        let mut fields: Vec<&str> = schema["properties"]
+            .as_object()
+            .expect("properties")
+            .keys()
+            .map(String::as_str)
+            .collect();
+        let mut columns = CSV_COLUMNS.to_vec();
+        fields.sort_unstable();
+        columns.sort_unstable();
+        assert_eq!(columns, fields);
+    }
+
+    #[test]
     fn csv_has_one_row_per_period_and_keeps_non_finite_values() {
         let mut c = Cycle {
             n: 7,
@@ -159,9 +186,10 @@ mod tests {
         let text = String::from_utf8(buf).unwrap();
         let lines: Vec<_> = text.lines().collect();
         assert_eq!(lines.len(), 3);
-        assert_eq!(lines[0].split(',').count(), 24);
+        assert_eq!(lines[0].split(',').count(), 30);
         let row: Vec<_> = lines[1].split(',').collect();
-        assert_eq!(row.len(), 24);
+        assert_eq!(row.len(), 30);
+        assert_eq!((row[26], row[27]), ("none", "0"));
         assert_eq!(
             (row[0], row[1], row[2], row[3], row[7]),
             ("7", "0.035", "10", "NaN", "-inf")
