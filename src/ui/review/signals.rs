@@ -7,7 +7,7 @@ use ratatui::style::{Color, Style};
 use ratatui::text::{Line, Span};
 use ratatui::widgets::{Block, Paragraph, Widget};
 
-use crate::cycle::{Cycle, Faults};
+use crate::cycle::{Cycle, Faults, TaskState};
 use crate::ui::view::fmt;
 
 pub struct Signals<'a> {
@@ -27,7 +27,7 @@ fn faults(f: Faults) -> String {
 /// (name, value, unit) of every field of the cycle, in the order of the log schema.
 fn rows(c: &Cycle) -> Vec<(&'static str, String, &'static str)> {
     let mm = |v: f64| fmt::num(v * 1e3, 3);
-    vec![
+    let mut rows = vec![
         ("t", fmt::num(c.t_s, 3), "s"),
         ("n", c.n.to_string(), ""),
         ("f_d", fmt::num(c.f_d_n, 3), "N"),
@@ -51,11 +51,31 @@ fn rows(c: &Cycle) -> Vec<(&'static str, String, &'static str)> {
         ("late", fmt::micros(c.period_error_us), ""),
         ("cpu", fmt::micros(c.compute_us), ""),
         ("drop", format!("{}/{}", c.dropped, c.viewer_dropped), ""),
-    ]
+    ];
+    // A task's fields, in a run that has one.
+    if c.task != TaskState::None {
+        rows.extend([
+            ("task", c.task.name().into(), ""),
+            ("pass", c.pass.to_string(), ""),
+            (
+                "lat",
+                format!(
+                    "{},{}",
+                    fmt::num(c.lateral_x_m * 1e3, 1),
+                    fmt::num(c.lateral_y_m * 1e3, 1)
+                ),
+                "mm",
+            ),
+            ("done", fmt::num(c.task_done_m * 1e3, 1), "mm"),
+            ("left", fmt::num(c.task_left_s, 1), "s"),
+        ]);
+    }
+    rows
 }
 
-/// Two signals a line on a narrow screen; the faults have a line of their own.
-const NARROW: [(&str, Option<&str>); 12] = [
+/// Two signals a line on a narrow screen; the faults have a line of their own. The last
+/// three lines are a task's, shown only in a run with one.
+const NARROW: [(&str, Option<&str>); 15] = [
     ("t", Some("n")),
     ("f_d", Some("f_e")),
     ("f̂_e", Some("e_f")),
@@ -68,6 +88,9 @@ const NARROW: [(&str, Option<&str>); 12] = [
     ("late", Some("cpu")),
     ("faults", None),
     ("limit", Some("drop")),
+    ("task", Some("pass")),
+    ("lat", None),
+    ("done", Some("left")),
 ];
 
 /// `s` padded to `w` columns as drawn (a combining accent takes none).
@@ -78,7 +101,8 @@ fn pad(s: &str, w: usize) -> String {
 
 impl Widget for Signals<'_> {
     fn render(self, area: Rect, buf: &mut Buffer) {
-        let title = match (self.cycle, self.wide) {
+        let fits = |c: &Cycle| rows(c).len() + 2 <= usize::from(area.height);
+        let title = match (self.cycle, self.wide && self.cycle.is_some_and(fits)) {
             (Some(c), true) => format!(" at the cursor, {} s ", fmt::num(c.t_s, 3)),
             (Some(_), false) => " cursor (N, mm, s) ".into(),
             (None, _) => " at the cursor ".into(),
@@ -90,7 +114,9 @@ impl Widget for Signals<'_> {
         };
         let name = Style::new().fg(Color::Gray);
         let rows = rows(c);
-        let lines: Vec<Line> = if self.wide {
+        // One a line only if they all fit: otherwise two a line rather than cut some off.
+        let wide = self.wide && rows.len() + 2 <= usize::from(area.height);
+        let lines: Vec<Line> = if wide {
             rows.iter()
                 .map(|(n, v, u)| {
                     Line::from(vec![
@@ -106,6 +132,7 @@ impl Widget for Signals<'_> {
             let value = |n: &str| rows.iter().find(|r| r.0 == n).map_or("", |r| r.1.as_str());
             NARROW
                 .iter()
+                .filter(|(a, _)| rows.iter().any(|r| r.0 == *a))
                 .map(|(a, b)| {
                     let mut spans = Vec::new();
                     // A lone signal (the fault names) has the whole line.
@@ -140,10 +167,16 @@ mod tests {
 
     #[test]
     fn every_field_has_a_row() {
-        // 24 fields in the log schema: t_s .. viewer_dropped; dropped and viewer_dropped
-        // share a row, so 23 rows.
+        // 30 fields in the log schema: t_s .. viewer_dropped, then the task's six;
+        // dropped and viewer_dropped share a row, and so do the lateral x and y: 23 rows
+        // without a task, 28 with one.
         assert_eq!(rows(&Cycle::default()).len(), 23);
-        assert_eq!(crate::review::export::CSV_COLUMNS.len(), 24);
+        let in_task = Cycle {
+            task: TaskState::Running,
+            ..Cycle::default()
+        };
+        assert_eq!(rows(&in_task).len(), 28);
+        assert_eq!(crate::review::export::CSV_COLUMNS.len(), 30);
         let c = Cycle {
             x_m: -0.0123456,
             f_e_n: f64::NAN,
@@ -159,7 +192,7 @@ mod tests {
             .flat_map(|(a, b)| std::iter::once(*a).chain(*b))
             .collect();
         named.sort_unstable();
-        let mut all: Vec<&str> = r.iter().map(|x| x.0).collect();
+        let mut all: Vec<&str> = rows(&in_task).iter().map(|x| x.0).collect();
         all.sort_unstable();
         assert_eq!(named, all);
     }
