@@ -149,7 +149,7 @@ pub fn check_task(opts: &Options, profile: &Profile) -> anyhow::Result<Option<cr
                 t.name
             );
         }
-        prepare_task(&mut profile.clone(), t)?;
+        fit_task(&mut profile.clone(), t)?;
     }
     Ok(task)
 }
@@ -157,6 +157,12 @@ pub fn check_task(opts: &Options, profile: &Profile) -> anyhow::Result<Option<cr
 /// Set the profile up for a task (the tool starts at the task's height, which the
 /// profile's limits must allow) and build its runner; it allocates, so before the run.
 pub fn prepare_task(profile: &mut Profile, t: &crate::task::Task) -> anyhow::Result<TaskRunner> {
+    fit_task(profile, t)?;
+    TaskRunner::new(t).map_err(|i| anyhow::anyhow!("task {}: {} = {}: {}", t.name, i.key, i.value, i.reason))
+}
+
+/// Whether the profile can run the task, with the profile set to start at its height.
+fn fit_task(profile: &mut Profile, t: &crate::task::Task) -> anyhow::Result<()> {
     if profile.backend.kind != BackendKind::Sim {
         // The CAN link commands the tool axis only: a path would be reported as polished
         // where the arm never moved sideways.
@@ -186,8 +192,7 @@ pub fn prepare_task(profile: &mut Profile, t: &crate::task::Task) -> anyhow::Res
             i.value,
             i.reason
         )
-    })?;
-    TaskRunner::new(t).map_err(|i| anyhow::anyhow!("task {}: {} = {}: {}", t.name, i.key, i.value, i.reason))
+    })
 }
 
 /// Run the profile's simulator headless and report.

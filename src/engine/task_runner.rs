@@ -133,6 +133,7 @@ impl TaskRunner {
         let tracking = core.phase() == Phase::Tracking;
         let in_contact = core.phase() != Phase::Free;
         let running_loop = core.mode() == Mode::Run;
+        // Out of contact is out of TRACKING, so the settling count starts again from 0.
         if self.state == TaskState::Paused && !in_contact && !self.reapproach {
             self.reapproach = true;
             core.limit_speed(Some(self.approach_speed_m_per_s));
@@ -154,7 +155,6 @@ impl TaskRunner {
             TaskState::Approach if tracking && running_loop && !self.held_by_operator && settled => {
                 core.limit_speed(None);
                 self.state = TaskState::Running;
-                self.tracked_s = 0.0;
             }
             // Contact lost, or the loop no longer runs (hold, fault): the path waits.
             TaskState::Running if !in_contact || !running_loop || self.held_by_operator => {
@@ -167,7 +167,6 @@ impl TaskRunner {
             {
                 if self.reapproach {
                     self.reapproach = false;
-                    self.tracked_s = 0.0;
                     core.limit_speed(None);
                 }
                 self.state = TaskState::Running

@@ -328,7 +328,8 @@ impl Task {
                 ),
             ));
         }
-        match &self.path.geometry()? {
+        let kind = self.path.geometry()?;
+        match &kind {
             PathKind::Raster {
                 origin_m,
                 size_m,
@@ -380,7 +381,7 @@ impl Task {
                 }
             }
         }
-        let length_m: f64 = strokes(&self.path.geometry()?).iter().map(|s| s.length_m()).sum();
+        let length_m: f64 = strokes(&kind).iter().map(|s| s.length_m()).sum();
         if length_m < 1e-3 {
             return Err(bad(
                 "path",

@@ -101,21 +101,21 @@ fn pad(s: &str, w: usize) -> String {
 
 impl Widget for Signals<'_> {
     fn render(self, area: Rect, buf: &mut Buffer) {
-        let fits = |c: &Cycle| rows(c).len() + 2 <= usize::from(area.height);
-        let title = match (self.cycle, self.wide && self.cycle.is_some_and(fits)) {
-            (Some(c), true) => format!(" at the cursor, {} s ", fmt::num(c.t_s, 3)),
-            (Some(_), false) => " cursor (N, mm, s) ".into(),
-            (None, _) => " at the cursor ".into(),
-        };
-        let block = Block::bordered().title(title);
         let Some(c) = self.cycle else {
+            let block = Block::bordered().title(" at the cursor ");
             Paragraph::new("no periods").block(block).render(area, buf);
             return;
         };
-        let name = Style::new().fg(Color::Gray);
         let rows = rows(c);
         // One a line only if they all fit: otherwise two a line rather than cut some off.
         let wide = self.wide && rows.len() + 2 <= usize::from(area.height);
+        let title = if wide {
+            format!(" at the cursor, {} s ", fmt::num(c.t_s, 3))
+        } else {
+            " cursor (N, mm, s) ".into()
+        };
+        let block = Block::bordered().title(title);
+        let name = Style::new().fg(Color::Gray);
         let lines: Vec<Line> = if wide {
             rows.iter()
                 .map(|(n, v, u)| {
