@@ -8,19 +8,49 @@ mod common_alloc;
 use common_alloc::allocations;
 use saac_console::control::ControlCore;
 use saac_console::cycle::{Mode, TaskState};
-use saac_console::engine::task_runner::TaskCommand;
+use saac_console::engine::task_runner::{TaskCommand, TaskOutput, TaskRunner};
 use saac_console::sim::Simulator;
+
+/// The raster task on the soft-patch simulator, closed loop, as the engine runs it.
+struct Cell {
+    runner: TaskRunner,
+    core: ControlCore,
+    sim: Simulator,
+    period_s: f64,
+}
+
+impl Cell {
+    /// Built before the run, as the engine does (this allocates).
+    fn new() -> Cell {
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("profiles");
+        let (mut p, _) = saac_console::profile::load(&root.join("soft-patch.toml")).unwrap();
+        let task = saac_console::task::load(&root.join("tasks/raster-soft-patch.toml")).unwrap();
+        let runner = saac_console::headless::prepare_task(&mut p, &task).unwrap();
+        Cell {
+            runner,
+            core: ControlCore::new(&p, Mode::Run),
+            sim: Simulator::new(&p),
+            period_s: p.control.period_s,
+        }
+    }
+
+    fn command(&mut self, c: TaskCommand) -> bool {
+        self.runner.command(c, &mut self.core)
+    }
+
+    /// Period `k`: the task, then the force loop on the simulator.
+    fn period(&mut self, k: u64) -> TaskOutput {
+        let out = self.runner.step(&mut self.core, self.period_s);
+        self.sim.set_lateral(out.lateral_m);
+        let c = self.core.step(k as f64 * self.period_s, self.sim.measure());
+        self.sim.advance(c.x_c_m);
+        out
+    }
+}
 
 #[test]
 fn a_whole_task_with_every_command_does_not_allocate() {
-    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("profiles");
-    let (mut p, _) = saac_console::profile::load(&root.join("soft-patch.toml")).unwrap();
-    let task = saac_console::task::load(&root.join("tasks/raster-soft-patch.toml")).unwrap();
-    // Built before the run, as the engine does (this allocates).
-    let mut runner = saac_console::headless::prepare_task(&mut p, &task).unwrap();
-    let mut core = ControlCore::new(&p, Mode::Run);
-    let mut sim = Simulator::new(&p);
-    let period_s = p.control.period_s;
+    let mut cell = Cell::new();
     let mut states = [false; 9];
     let (n, done) = allocations(|| {
         for k in 0..12_000u64 {
@@ -32,16 +62,11 @@ fn a_whole_task_with_every_command_does_not_allocate() {
                 _ => None,
             };
             if let Some(c) = cmd {
-                runner.command(c, &mut core);
+                cell.command(c);
             }
-            let out = runner.step(&mut core, period_s);
-            states[out.state as usize] = true;
-            sim.set_lateral(out.lateral_m);
-            let fb = sim.measure();
-            let c = core.step(k as f64 * period_s, fb);
-            sim.advance(c.x_c_m);
+            states[cell.period(k).state as usize] = true;
         }
-        runner.command(TaskCommand::Abort, &mut core)
+        cell.command(TaskCommand::Abort)
     });
     assert_eq!(n, 0, "{n} allocations in a whole task");
     // It really went through the task: ran, paused, and reached its end before the abort.
@@ -53,29 +78,19 @@ fn a_whole_task_with_every_command_does_not_allocate() {
 
 #[test]
 fn an_abort_in_the_middle_of_a_pass_does_not_allocate() {
-    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("profiles");
-    let (mut p, _) = saac_console::profile::load(&root.join("soft-patch.toml")).unwrap();
-    let task = saac_console::task::load(&root.join("tasks/raster-soft-patch.toml")).unwrap();
-    let mut runner = saac_console::headless::prepare_task(&mut p, &task).unwrap();
-    let mut core = ControlCore::new(&p, Mode::Run);
-    let mut sim = Simulator::new(&p);
-    let period_s = p.control.period_s;
+    let mut cell = Cell::new();
     let (n, (accepted, state)) = allocations(|| {
         let mut accepted = false;
         let mut state = TaskState::None;
         for k in 0..4000u64 {
             // 10 s in: on the second line.
             if k == 2000 {
-                accepted = runner.command(TaskCommand::Abort, &mut core);
+                accepted = cell.command(TaskCommand::Abort);
             }
-            let out = runner.step(&mut core, period_s);
-            state = out.state;
-            sim.set_lateral(out.lateral_m);
-            let c = core.step(k as f64 * period_s, sim.measure());
-            sim.advance(c.x_c_m);
+            state = cell.period(k).state;
         }
         (accepted, state)
     });
     assert_eq!(n, 0, "{n} allocations around an abort");
-    assert!(accepted && state == TaskState::Aborted && core.mode() == Mode::Retract);
+    assert!(accepted && state == TaskState::Aborted && cell.core.mode() == Mode::Retract);
 }

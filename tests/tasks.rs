@@ -31,6 +31,30 @@ fn edited_task(dir: &Path, name: &str, edits: &[(&str, &str)]) -> PathBuf {
     p
 }
 
+/// A shipped task, edited, run with SAAC on the soft-patch simulator.
+fn run_edited_task(name: &str, edits: &[(&str, &str)], commands: &[&str]) -> (Metrics, Vec<Cycle>) {
+    let dir = tempfile::tempdir().unwrap();
+    let task = edited_task(dir.path(), name, edits);
+    let profile = profiles().join("soft-patch.toml");
+    run_task(&profile, Some(&task), ControllerKind::Saac, commands)
+}
+
+/// A shipped profile, edited (its task named by an absolute path, since the copy is
+/// elsewhere), then `extra` appended, in `dir`.
+fn edited_profile(dir: &Path, name: &str, edits: &[(&str, &str)], extra: &str) -> PathBuf {
+    let tasks = profiles().join("tasks");
+    let mut text = std::fs::read_to_string(profiles().join(name))
+        .unwrap()
+        .replace("task = \"tasks/", &format!("task = \"{}/", tasks.display()));
+    for (from, to) in edits {
+        assert!(text.contains(from), "{name} has no {from:?}");
+        text = text.replace(from, to);
+    }
+    let p = dir.join(name);
+    std::fs::write(&p, text + extra).unwrap();
+    p
+}
+
 fn run_task(
     profile: &Path,
     task: Option<&Path>,
@@ -164,21 +188,11 @@ fn the_path_pauses_while_contact_is_lost_and_resumes_at_the_same_point() {
     // A step edge 15 mm down (deeper than the 7 mm the pad and plate give at 10 N) at
     // x = 30 mm: the surface falls away under the tool.
     let dir = tempfile::tempdir().unwrap();
-    let base = std::fs::read_to_string(profiles().join("wavy-plate.toml")).unwrap();
-    let task = profiles().join("tasks/line-wavy.toml");
     let wavy = "kind = \"wavy\"\n\
                 amplitude_m = 0.001           # height of the waves, m (±)\n\
                 wavelength_m = 0.04           # wavelength along x, m";
     let edge = "kind = \"step_edge\"\nedge_x_m = 0.03\nheight_m = -0.015\nblend_m = 0.0";
-    let text = base
-        .replace(
-            "task = \"tasks/line-wavy.toml\"",
-            &format!("task = {:?}", task.display().to_string()),
-        )
-        .replace(wavy, edge);
-    assert!(text.contains("step_edge"));
-    let prof = dir.path().join("edge.toml");
-    std::fs::write(&prof, text).unwrap();
+    let prof = edited_profile(dir.path(), "wavy-plate.toml", &[(wavy, edge)], "");
     let (_, c) = run(&prof, ControllerKind::Saac, &[]);
     let first_pause = c
         .iter()
@@ -223,18 +237,7 @@ fn the_path_pauses_while_contact_is_lost_and_resumes_at_the_same_point() {
 
 #[test]
 fn a_repeated_path_travels_back_to_its_start_and_never_jumps() {
-    let dir = tempfile::tempdir().unwrap();
-    let task = edited_task(
-        dir.path(),
-        "raster-soft-patch.toml",
-        &[("repeat = 1 ", "repeat = 2 ")],
-    );
-    let (m, c) = run_task(
-        &profiles().join("soft-patch.toml"),
-        Some(&task),
-        ControllerKind::Saac,
-        &[],
-    );
+    let (m, c) = run_edited_task("raster-soft-patch.toml", &[("repeat = 1 ", "repeat = 2 ")], &[]);
     // 3 lines twice, no contact lost, and done.
     let passes: Vec<u32> = m.passes.iter().map(|p| p.pass).collect();
     assert_eq!(passes, [1, 2, 3, 4, 5, 6]);
@@ -254,14 +257,15 @@ fn a_repeated_path_travels_back_to_its_start_and_never_jumps() {
 
 #[test]
 fn a_hold_in_the_dwell_stops_it_and_the_task_never_overrides_the_hold() {
-    let dir = tempfile::tempdir().unwrap();
-    let task = edited_task(
-        dir.path(),
-        "line-soft-patch.toml",
-        &[("dwell_s = 0.3 ", "dwell_s = 3.0 ")],
-    );
-    let profile = profiles().join("soft-patch.toml");
-    let (_, held) = run_task(&profile, Some(&task), ControllerKind::Saac, &["6.5:hold"]);
+    let run = |commands: &[&str]| {
+        run_edited_task(
+            "line-soft-patch.toml",
+            &[("dwell_s = 0.3 ", "dwell_s = 3.0 ")],
+            commands,
+        )
+        .1
+    };
+    let held = run(&["6.5:hold"]);
     let dwell = held.iter().position(|x| x.task == TaskState::Dwell).unwrap();
     assert!(held[dwell].t_s < 6.5, "the dwell began at {} s", held[dwell].t_s);
     // Held in the dwell, to the end of the run: no lift-off, no retract.
@@ -270,13 +274,7 @@ fn a_hold_in_the_dwell_stops_it_and_the_task_never_overrides_the_hold() {
         .iter()
         .all(|x| x.mode == Mode::Hold && x.task == TaskState::Dwell));
     // Released after 2 s, the dwell goes on from where it stopped: it lifts 2 s late.
-    let (_, go) = run_task(
-        &profile,
-        Some(&task),
-        ControllerKind::Saac,
-        &["6.5:hold", "8.5:start"],
-    );
-    let (_, plain) = run_task(&profile, Some(&task), ControllerKind::Saac, &[]);
+    let (go, plain) = (run(&["6.5:hold", "8.5:start"]), run(&[]));
     let lift = |c: &[Cycle]| c.iter().find(|x| x.task == TaskState::Lift).unwrap().t_s;
     let late_s = lift(&go) - lift(&plain);
     assert!((late_s - 2.0).abs() < 0.05, "lifted {late_s} s late");
@@ -287,19 +285,12 @@ fn a_slow_approach_from_high_up_is_held_to_its_speed_and_is_no_fault() {
     // 40 mm above the start at 0.01 m/s: about 5 s clamped at the approach's own speed,
     // longer than the 2 s of clamping (limit_hits_to_hold) that holds a law pushing
     // against the limits.
-    let dir = tempfile::tempdir().unwrap();
-    let task = edited_task(
-        dir.path(),
+    let (m, c) = run_edited_task(
         "line-soft-patch.toml",
         &[
             ("start_height_m = 0.0 ", "start_height_m = 0.04"),
             ("speed_max_m_per_s = 0.03", "speed_max_m_per_s = 0.01"),
         ],
-    );
-    let (m, c) = run_task(
-        &profiles().join("soft-patch.toml"),
-        Some(&task),
-        ControllerKind::Saac,
         &[],
     );
     assert!(m.faults.is_empty(), "{:?}", m.faults);
@@ -417,14 +408,8 @@ fn bad_task_files_are_refused_with_one_line_naming_the_key() {
 fn a_fault_on_the_path_stops_the_path_within_its_braking_distance_and_retracts() {
     // A 50 N spike (over the 40 N limit) at 5 s, in the middle of the raster's first line.
     let dir = tempfile::tempdir().unwrap();
-    let base = std::fs::read_to_string(profiles().join("soft-patch.toml")).unwrap();
-    let task = profiles().join("tasks/raster-soft-patch.toml");
-    let text = base.replace(
-        "task = \"tasks/raster-soft-patch.toml\"",
-        &format!("task = {:?}", task.display().to_string()),
-    ) + "\n[[sim.fault]]\nkind = \"spike\"\nat = 5.0\nduration = 0.05\nvalue = 50.0\n";
-    let prof = dir.path().join("fault.toml");
-    std::fs::write(&prof, text).unwrap();
+    let spike = "\n[[sim.fault]]\nkind = \"spike\"\nat = 5.0\nduration = 0.05\nvalue = 50.0\n";
+    let prof = edited_profile(dir.path(), "soft-patch.toml", &[], spike);
     let (m, c) = run(&prof, ControllerKind::Saac, &[]);
     assert_eq!(m.faults[0].fault, "force_limit", "{:?}", m.faults);
     let hit = c.iter().position(|x| x.mode == Mode::Retract).unwrap();
@@ -447,19 +432,12 @@ fn a_fault_on_the_path_stops_the_path_within_its_braking_distance_and_retracts()
 #[test]
 fn a_schedule_over_time_sets_the_force_by_the_time_on_the_path() {
     // 8 N ramping to 12 N over the first 2 s the path moves, then held.
-    let dir = tempfile::tempdir().unwrap();
-    let task = edited_task(
-        dir.path(),
+    let (_, c) = run_edited_task(
         "line-soft-patch.toml",
         &[
             ("along = \"distance\"", "along = \"time\""),
             ("[[0.0, 8.0], [0.01, 10.0]]", "[[0.0, 8.0], [2.0, 12.0]]"),
         ],
-    );
-    let (_, c) = run_task(
-        &profiles().join("soft-patch.toml"),
-        Some(&task),
-        ControllerKind::Saac,
         &[],
     );
     let go = c.iter().position(|x| x.task == TaskState::Running).unwrap();
