@@ -117,10 +117,9 @@ def check_cycles(reader, channel, periods):
     return count, tasks, on_path
 
 
-def check_passes(reader, on_path):
+def check_passes(metadata, on_path):
     """The report's per-pass figures against the same figures computed here from the
     periods. Returns how many passes agreed (0 without a report or a task)."""
-    metadata = {m.name: m.metadata for m in reader.iter_metadata()}
     if "report" not in metadata:
         return 0
     passes = json.loads(metadata["report"]["json"]).get("passes", [])
@@ -151,8 +150,7 @@ def check_events(reader):
     return count
 
 
-def check_metadata_and_attachment(reader):
-    metadata = {m.name: m.metadata for m in reader.iter_metadata()}
+def check_metadata_and_attachment(reader, metadata):
     check("saac" in metadata, "no \"saac\" metadata record")
     missing = SAAC_KEYS - set(metadata["saac"])
     check(not missing, f"\"saac\" metadata lacks {sorted(missing)}")
@@ -183,11 +181,12 @@ def main():
             for topic, n in ((CYCLE_TOPIC, periods), (EVENT_TOPIC, events)):
                 counted = counts.get(channels[topic].id, 0)
                 check(counted == n, f"{topic}: statistics count {counted}, file holds {n}")
-            profile, has_task = check_metadata_and_attachment(reader)
+            metadata = {m.name: m.metadata for m in reader.iter_metadata()}
+            profile, has_task = check_metadata_and_attachment(reader, metadata)
             # A run whose periods carry a task state carries the task it ran.
             ran_task = any(t != "none" for t in tasks)
             check(has_task or not ran_task, f"task states {tasks} but no \"task\" metadata")
-            passes = check_passes(reader, on_path)
+            passes = check_passes(metadata, on_path)
     except CheckFailed as e:
         print(f"FAIL {args.log}: {e}")
         return 1
