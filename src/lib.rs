@@ -10,6 +10,7 @@ pub mod cycle;
 pub mod engine;
 pub mod event;
 pub mod headless;
+pub mod io;
 pub mod json_f64;
 pub mod log;
 pub mod log_store;
