@@ -168,9 +168,16 @@ impl Faults {
     /// The inverse kinematics refused the command: singular, unreachable, out of the joint
     /// range or a jump (then: hold; the joints keep their last targets).
     pub const KINEMATICS: Faults = Faults(1 << 14);
+    /// The connection to a networked device closed, failed or spoke out of protocol
+    /// (then: hold).
+    pub const LINK_LOST: Faults = Faults(1 << 15);
+    /// A networked device's state missed its period too many times in a row (then: hold).
+    pub const LATE: Faults = Faults(1 << 16);
+    /// A device refused a command with an error code: a limit, not in servo mode (then: hold).
+    pub const DEVICE_ERROR: Faults = Faults(1 << 17);
 
     /// Every named flag with its log name, in bit order.
-    pub const NAMED: [(Faults, &'static str); 15] = [
+    pub const NAMED: [(Faults, &'static str); 18] = [
         (Faults::FORCE_LIMIT, "force_limit"),
         (Faults::BAD_FORCE, "bad_force"),
         (Faults::BAD_POSITION, "bad_position"),
@@ -186,6 +193,9 @@ impl Faults {
         (Faults::NODE_FAULT, "node_fault"),
         (Faults::BUS, "bus"),
         (Faults::KINEMATICS, "kinematics"),
+        (Faults::LINK_LOST, "link_lost"),
+        (Faults::LATE, "late"),
+        (Faults::DEVICE_ERROR, "device_error"),
     ];
 
     pub const NONE: Faults = Faults(0);

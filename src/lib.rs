@@ -2,8 +2,10 @@
 //! polishing cell, after Liu and Li, Robotica 41 (2023) 1991–2011.
 
 pub mod app;
+pub mod arcs;
 pub mod backend;
 pub mod can;
+pub mod cell;
 pub mod cli;
 pub mod control;
 pub mod cycle;

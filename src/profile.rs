@@ -1,6 +1,8 @@
 //! Profiles: one TOML file holds everything a run needs (gains, limits, phase
 //! thresholds, metrics window, the simulated cell). Unknown keys are errors.
 
+pub mod arcs;
+pub mod arm;
 pub mod can;
 pub mod error;
 mod load;

@@ -1,0 +1,5 @@
+//! A real cell as the loop's backend: an arm device and a force-sensor device, joined by
+//! the arm's kinematics (tool-axis command to joint targets, joint positions to the tool
+//! position) and the wrench compensation (the contact force along the tool axis).
+
+pub mod device;

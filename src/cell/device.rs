@@ -1,0 +1,89 @@
+//! The two parts of a real cell, as the control thread sees them: an arm that takes joint
+//! targets and reports joint positions, and a force sensor that reports a wrench. Each is
+//! a device behind some link (CAN, the ARCS interface, an Ethernet sensor). Every call is
+//! made once a period from the control thread, so none waits on a socket: an implementor
+//! hands data to and from its I/O tasks through lock-free structures (`crate::io`).
+
+use std::fmt;
+
+use crate::can::kinematics::Joints;
+use crate::cycle::Faults;
+
+/// The state of a device's link, for the status bar and the log.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum LinkStatus {
+    /// Not connected yet, or connecting.
+    #[default]
+    Connecting,
+    /// Connected and answering; the arm is not taking targets yet.
+    Ready,
+    /// The arm takes a target every period (ARCS servo mode, drives enabled).
+    ServoOn,
+    /// The link failed or closed.
+    Lost,
+}
+
+impl LinkStatus {
+    pub fn name(self) -> &'static str {
+        match self {
+            LinkStatus::Connecting => "connecting",
+            LinkStatus::Ready => "ready",
+            LinkStatus::ServoOn => "servo on",
+            LinkStatus::Lost => "lost",
+        }
+    }
+
+    /// One byte for lock-free status cells (`AtomicU8`).
+    pub fn to_u8(self) -> u8 {
+        match self {
+            LinkStatus::Connecting => 0,
+            LinkStatus::Ready => 1,
+            LinkStatus::ServoOn => 2,
+            LinkStatus::Lost => 3,
+        }
+    }
+
+    pub fn from_u8(b: u8) -> LinkStatus {
+        match b {
+            1 => LinkStatus::Ready,
+            2 => LinkStatus::ServoOn,
+            3 => LinkStatus::Lost,
+            _ => LinkStatus::Connecting,
+        }
+    }
+}
+
+impl fmt::Display for LinkStatus {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// An arm that takes six joint targets a period.
+pub trait ArmDevice: Send {
+    /// Short kind name for the status bar and the log ("arcs").
+    fn name(&self) -> &'static str;
+    /// The joint positions that arrived since the last call (the newest of them), or
+    /// `None` if none did this period (late). Never waits on a socket.
+    fn joints(&mut self) -> Option<Joints>;
+    /// This period's joint targets. Never waits on a socket.
+    fn command(&mut self, q_rad: &Joints);
+    /// Faults the device detected since the last call (a lost link, late periods, an error
+    /// code); the engine latches them and holds.
+    fn take_faults(&mut self) -> Faults;
+    fn link(&self) -> LinkStatus;
+    /// Stop taking targets (servo mode off) and leave the arm holding. Also done on drop.
+    fn shutdown(&mut self);
+}
+
+/// A force/torque sensor.
+pub trait ForceDevice: Send {
+    fn name(&self) -> &'static str;
+    /// The newest wrench `[Fx, Fy, Fz, Tx, Ty, Tz]` (N, N·m) in the sensor (= flange)
+    /// frame, as the sensor measures it (tool gravity and bias included), if one arrived
+    /// since the last call. Never waits on a socket.
+    fn wrench(&mut self) -> Option<[f64; 6]>;
+    fn take_faults(&mut self) -> Faults;
+    fn link(&self) -> LinkStatus;
+    fn shutdown(&mut self) {}
+}
