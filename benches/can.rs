@@ -69,7 +69,7 @@ fn bench(c: &mut Criterion) {
         })
     });
 
-    let p = CanParams::default();
+    let p = saac_console::profile::arm::ArmParams::default();
     let arm = Arm::aubo_i5(p.tool.tcp_m, p.joint_limit_rad, p.min_singular_value);
     let work = WorkFrame::new(p.work_origin_m);
     let q0 = arm.ik(&work.pose(0.0), &p.q_seed_rad).unwrap();

@@ -150,9 +150,7 @@ fn run_headless(args: RunArgs) -> Result<(), AppError> {
     };
     let (profile, text) = headless::resolve_profile(&opts)?;
     headless::check_task(&opts, &profile).map_err(|e| AppError::usage(format!("{e:#}")))?;
-    if profile.backend.kind == crate::profile::can::BackendKind::Can {
-        crate::can::open::check_pace(&profile, opts.pace).map_err(AppError::usage)?;
-    }
+    crate::cell::open::check_pace(&profile, opts.pace).map_err(AppError::usage)?;
     // SIGINT/SIGTERM stop the loop at a period boundary; the log is then finished.
     if let Err(e) = signals::install(false) {
         eprintln!("warning: cannot catch SIGINT/SIGTERM: {e}");

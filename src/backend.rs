@@ -1,7 +1,9 @@
-//! The cell the control loop talks to: the built-in simulator or the CAN link.
-//! Chosen at run time from the profile, so one binary holds every backend.
+//! The cell the control loop talks to: the built-in simulator, the CAN link, or a cell
+//! of devices (`crate::cell`). Chosen at run time from the profile by `crate::cell::open`,
+//! so one binary holds every backend.
 
 use crate::can::frame::CanFrame;
+use crate::cell::device::LinkStatus;
 use crate::control::Feedback;
 use crate::cycle::Faults;
 use crate::sim::Simulator;
@@ -15,10 +17,42 @@ pub struct LoggedFrame {
     pub t_us: u64,
 }
 
+/// Something a backend can do beyond the tool axis; a run that needs one the backend
+/// lacks is refused before it starts.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Capability {
+    /// Move the tool sideways on a task's path (`set_lateral`).
+    Lateral,
+}
+
+impl Capability {
+    pub fn name(self) -> &'static str {
+        match self {
+            Capability::Lateral => "lateral motion",
+        }
+    }
+}
+
+/// What a backend can do.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Capabilities {
+    pub lateral: bool,
+}
+
+impl Capabilities {
+    pub fn has(self, c: Capability) -> bool {
+        match c {
+            Capability::Lateral => self.lateral,
+        }
+    }
+}
+
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum BackendError {
     #[error("backend: {0}")]
     Failed(&'static str),
+    #[error("backend: this cell has no {}", .0.name())]
+    Unsupported(Capability),
 }
 
 pub trait Backend: Send {
@@ -28,9 +62,21 @@ pub trait Backend: Send {
     fn read(&mut self) -> Result<Option<Feedback>, BackendError>;
     /// The position command for the coming period.
     fn write(&mut self, x_c_m: f64) -> Result<(), BackendError>;
+    /// What it can do beyond the tool axis.
+    fn capabilities(&self) -> Capabilities {
+        Capabilities::default()
+    }
     /// The lateral set-point of a polishing path (the force loop holds the tool axis).
-    /// A backend without lateral axes ignores it.
-    fn set_lateral(&mut self, _xy_m: [f64; 2]) {}
+    /// Only for a backend with `Capability::Lateral`; a run that needs it is refused on
+    /// any other before it starts, so the default refusal is a fault, never a no-op.
+    fn set_lateral(&mut self, _xy_m: [f64; 2]) -> Result<(), BackendError> {
+        Err(BackendError::Unsupported(Capability::Lateral))
+    }
+    /// The state of the link to the cell (an atomic read at most: once a period); `None`
+    /// for a cell in process, which has no link.
+    fn link(&self) -> Option<LinkStatus> {
+        None
+    }
     /// Leave the cell safe at the end of a run (a real cell: stop the drives holding).
     /// Implementors also make `Drop` safe, for a control thread that panicked.
     fn shutdown(&mut self) {}
@@ -57,8 +103,13 @@ impl Backend for Simulator {
         false
     }
 
-    fn set_lateral(&mut self, xy_m: [f64; 2]) {
+    fn capabilities(&self) -> Capabilities {
+        Capabilities { lateral: true }
+    }
+
+    fn set_lateral(&mut self, xy_m: [f64; 2]) -> Result<(), BackendError> {
         Simulator::set_lateral(self, xy_m);
+        Ok(())
     }
 
     fn read(&mut self) -> Result<Option<Feedback>, BackendError> {

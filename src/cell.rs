@@ -3,3 +3,5 @@
 //! position) and the wrench compensation (the contact force along the tool axis).
 
 pub mod device;
+pub mod joint_cell;
+pub mod open;

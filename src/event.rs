@@ -1,6 +1,7 @@
 //! Events: phase changes, switches, faults, operator actions. `Copy` and heap-free so
 //! that the control thread can hand them over on a ring; formatted on the writer side.
 
+use crate::cell::device::LinkStatus;
 use crate::cycle::{ControllerKind, Cycle, Faults, Mode, Phase};
 
 /// Severity, with the numbers of foxglove.Log's `level` enum.
@@ -97,6 +98,8 @@ pub enum EventKind {
     Mark(Label),
     /// Something the program could not do but carries on without (e.g. SCHED_FIFO refused).
     Warning(&'static str),
+    /// The link to the cell changed state (connecting, ready, servo on, lost).
+    Link(LinkStatus),
 }
 
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -110,7 +113,7 @@ impl Event {
         match self.kind {
             // A limit fault latches only on repeated hits, and then holds: an error like the
             // others. The single hit is the LimitHit warning.
-            EventKind::FaultRaised(_) => Level::Error,
+            EventKind::FaultRaised(_) | EventKind::Link(LinkStatus::Lost) => Level::Error,
             EventKind::LimitHit(_) | EventKind::Refused { .. } | EventKind::Warning(_) => Level::Warning,
             _ => Level::Info,
         }
@@ -131,6 +134,7 @@ impl Event {
             EventKind::Refused { .. } => "refused",
             EventKind::Mark(_) => "mark",
             EventKind::Warning(_) => "warning",
+            EventKind::Link(_) => "link",
         }
     }
 
@@ -150,6 +154,7 @@ impl Event {
             EventKind::Refused { name } => format!("refused {name}"),
             EventKind::Mark(l) => format!("mark {}", l.as_str()),
             EventKind::Warning(w) => format!("warning {w}"),
+            EventKind::Link(l) => format!("link {}", l.name()),
         }
     }
 }

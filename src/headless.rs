@@ -12,7 +12,6 @@ use crate::engine::task_runner::TaskRunner;
 use crate::engine::{self, Pace, RunSpec, Scheduled};
 use crate::log::{LogWriter, RunMeta};
 use crate::metrics::MetricsAccumulator;
-use crate::profile::can::BackendKind;
 use crate::profile::{self, Profile};
 use crate::report::Report;
 use crate::sim::Simulator;
@@ -163,14 +162,14 @@ pub fn prepare_task(profile: &mut Profile, t: &crate::task::Task) -> anyhow::Res
 
 /// Whether the profile can run the task, with the profile set to start at its height.
 fn fit_task(profile: &mut Profile, t: &crate::task::Task) -> anyhow::Result<()> {
-    if profile.backend.kind != BackendKind::Sim {
-        // The CAN link commands the tool axis only: a path would be reported as polished
-        // where the arm never moved sideways.
-        anyhow::bail!(
-            "task {}: the CAN backend does not move the tool sideways; tasks run on the simulator",
-            t.name
-        );
-    }
+    // A path on an arm that cannot move sideways would be reported as polished where the
+    // tool never went.
+    crate::cell::open::require(
+        profile,
+        crate::backend::Capability::Lateral,
+        &format!("task {}", t.name),
+    )
+    .map_err(anyhow::Error::msg)?;
     // Every force of the schedule must be one the core takes and the phase detector sees.
     let (contact_n, max_n) = (profile.phase.contact_n, profile.limits.force_max_n);
     for (i, [_, f_n]) in t.force.points.iter().enumerate() {
@@ -211,15 +210,10 @@ pub fn run(opts: &Options, mut profile: Profile, text: &str) -> anyhow::Result<R
         None => None,
     };
     let core = ControlCore::new(&profile, Mode::Run);
-    let backend: Box<dyn Backend> = match profile.backend.kind {
-        BackendKind::Sim => Box::new(Simulator::new(&profile)),
-        BackendKind::Can => {
-            Box::new(crate::can::open::backend(&profile, opts.pace).map_err(anyhow::Error::msg)?)
-        }
-    };
+    let backend: Box<dyn Backend> =
+        crate::cell::open::open(&profile, opts.pace).map_err(anyhow::Error::msg)?;
     let backend_name = backend.name();
-    let log_frames =
-        profile.backend.kind == BackendKind::Can && profile.can.as_ref().is_some_and(|c| c.log_frames);
+    let log_frames = log_frames(&profile);
     let mut script = opts.script.clone();
     script.sort_by(|a, b| a.t_s.total_cmp(&b.t_s));
     let mut spec = RunSpec::new(core, backend, opts.pace, Some(periods));
@@ -261,6 +255,11 @@ pub fn run(opts: &Options, mut profile: Profile, text: &str) -> anyhow::Result<R
         anyhow::bail!("{f}{saved}");
     }
     Ok(RunResult { report, signal })
+}
+
+/// Whether the run logs the CAN frames (`can.log_frames` on a CAN cell).
+pub fn log_frames(p: &Profile) -> bool {
+    p.cell.arm == crate::profile::arm::ArmKind::Can && p.can.as_ref().is_some_and(|c| c.log_frames)
 }
 
 /// The report of a run, written into its log as the "report" record before the log is

@@ -9,6 +9,7 @@ mod load;
 mod tagged;
 mod validate;
 mod validate_can;
+mod validate_cell;
 pub(crate) use validate::Num;
 
 pub use error::ProfileError;
@@ -45,10 +46,17 @@ pub struct Profile {
     #[serde(default)]
     pub realtime: crate::engine::rt::RtSettings,
     pub sim: SimParams,
-    /// Which cell the loop drives: the simulator (default) or the CAN link.
-    #[serde(default, skip_serializing_if = "can::BackendParams::is_default")]
-    pub backend: can::BackendParams,
-    /// The CAN link; required when `backend.kind = "can"`, and by `saac emulate`.
+    /// The parts of the cell the loop drives: its arm and its force sensor (default: the
+    /// simulator for both).
+    #[serde(default, skip_serializing_if = "arm::CellParams::is_default")]
+    pub cell: arm::CellParams,
+    /// The real arm's kinematics, joint limits and tool (CAN joints and ARCS).
+    #[serde(default, skip_serializing_if = "arm::ArmParams::is_default")]
+    pub arm: arm::ArmParams,
+    /// The AUBO cabinet's ARCS interface; required when the cell's arm or sensor is "arcs".
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub arcs: Option<arcs::ArcsParams>,
+    /// The CAN link; required when the cell's arm or sensor is "can".
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub can: Option<can::CanParams>,
     /// Bus faults of the cell emulator (`saac emulate`).

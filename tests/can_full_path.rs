@@ -27,8 +27,8 @@ fn can_table(port: u16, fine: bool) -> String {
         ""
     };
     format!(
-        "\n[backend]\nkind = \"can\"\n\n[can]\ntransport = \"socketcand\"\naddress = \"127.0.0.1:{port}\"\nemulated = true\n\
-         log_frames = true\nwork_origin_m = [-0.40, -0.12, 0.60]\n{scaling}"
+        "\n[cell]\narm = \"can\"\nsensor = \"can\"\n\n[arm]\nwork_origin_m = [-0.40, -0.12, 0.60]\n\n[can]\n\
+         transport = \"socketcand\"\naddress = \"127.0.0.1:{port}\"\nemulated = true\nlog_frames = true\n{scaling}"
     )
 }
 

@@ -351,7 +351,7 @@ fn a_task_the_profile_cannot_run_is_refused_before_the_run() {
         panic!("a task on the CAN backend was not refused");
     };
     let err = err.to_string();
-    assert!(err.contains("does not move the tool sideways"), "{err}");
+    assert!(err.contains("the can arm has no lateral motion"), "{err}");
 }
 
 #[test]

@@ -80,9 +80,9 @@ impl<T: Transport> CanBackend<T> {
     pub fn connect(bus: T, p: &Profile, lockstep: bool) -> Result<CanBackend<T>, String> {
         let c: CanParams = p.can.clone().ok_or("the profile has no [can] table")?;
         let map = CanMap::new(&c);
-        let arm = Arm::aubo_i5(c.tool.tcp_m, c.joint_limit_rad, c.min_singular_value);
-        let work = WorkFrame::new(c.work_origin_m);
-        let q_start = arm.ik(&work.pose(p.start.x_m), &c.q_seed_rad).map_err(|e| {
+        let arm = Arm::aubo_i5(p.arm.tool.tcp_m, p.arm.joint_limit_rad, p.arm.min_singular_value);
+        let work = WorkFrame::new(p.arm.work_origin_m);
+        let q_start = arm.ik(&work.pose(p.start.x_m), &p.arm.q_seed_rad).map_err(|e| {
             format!(
                 "the start pose (start.x_m = {} m above can.work_origin_m) cannot be reached from can.q_seed_rad: {e}",
                 p.start.x_m
@@ -90,8 +90,8 @@ impl<T: Transport> CanBackend<T> {
         })?;
         let now = Instant::now();
         let load = ToolLoad {
-            mass_kg: c.tool.mass_kg,
-            com_m: Vector3::from(c.tool.com_m),
+            mass_kg: p.arm.tool.mass_kg,
+            com_m: Vector3::from(p.arm.tool.com_m),
         };
         let mut b = CanBackend {
             bus,
@@ -111,8 +111,8 @@ impl<T: Transport> CanBackend<T> {
                 // Whole periods, at least one: the check runs once a period.
                 heartbeat_timeout_periods: (c.heartbeat_timeout_s / p.control.period_s).ceil().max(1.0)
                     as u64,
-                joint_limit_rad: c.joint_limit_rad,
-                max_step_rad: c.max_joint_speed_rad_per_s * p.control.period_s,
+                joint_limit_rad: p.arm.joint_limit_rad,
+                max_step_rad: p.arm.max_joint_speed_rad_per_s * p.control.period_s,
             },
             log: FrameLog::new(c.log_frames, now),
             counter: 0,
@@ -422,6 +422,18 @@ impl<T: Transport> Backend for CanBackend<T> {
 
     fn take_frames(&mut self, out: &mut dyn FnMut(LoggedFrame)) {
         self.log.drain(out);
+    }
+
+    fn link(&self) -> Option<crate::cell::device::LinkStatus> {
+        use crate::cell::device::LinkStatus;
+        Some(if self.dead {
+            LinkStatus::Lost
+        } else if self.stopped {
+            LinkStatus::Ready
+        } else {
+            // The nodes were started at connect and take targets every SYNC.
+            LinkStatus::ServoOn
+        })
     }
 }
 

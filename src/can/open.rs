@@ -11,26 +11,9 @@ use crate::engine::Pace;
 use crate::profile::can::TransportKind;
 use crate::profile::Profile;
 
-/// Whether a profile may run at this pace: a real arm moves in real time, so periods sent
-/// faster than the profile's would move it faster than its limits allow.
-pub fn check_pace(p: &Profile, pace: Pace) -> Result<(), String> {
-    match &p.can {
-        Some(c) if pace == Pace::Fast && !c.emulated => Err(format!(
-            "profile {:?} drives a real cell (can.emulated = false): run it with --pace realtime; \
-             at fast pace the arm would get its periods faster than every {} s",
-            p.name, p.control.period_s
-        )),
-        _ => Ok(()),
-    }
-}
-
 /// Connect to the cell as the profile's `[can]` says; one line for the operator on failure.
 pub fn backend(p: &Profile, pace: Pace) -> Result<CanBackend<Box<dyn Transport>>, String> {
-    let c = p
-        .can
-        .as_ref()
-        .ok_or("backend.kind = \"can\" needs a [can] table")?;
-    check_pace(p, pace)?;
+    let c = p.can.as_ref().ok_or("cell.arm = \"can\" needs a [can] table")?;
     let bus: Box<dyn Transport> = match c.transport {
         TransportKind::Socketcan => Box::new(SocketCan::open(&c.interface)?),
         TransportKind::Socketcand => Box::new(

@@ -162,6 +162,10 @@ pub fn run(spec: RunSpec, log: rtrb::Producer<Record>) -> LoopStats {
     };
     let mut missed_window = 0u64;
     let deadline_critical = backend.deadline_critical();
+    let mut link = backend.link();
+    if let Some(l) = link {
+        out.event(0.0, EventKind::Link(l), log_time(0, pacer.start_ns()));
+    }
     let mut warned_burst = false;
     let mut stop = false;
     let mut signal = None;
@@ -260,7 +264,11 @@ pub fn run(spec: RunSpec, log: rtrb::Producer<Record>) -> LoopStats {
         // The task moves the tool across the part before the force loop's step.
         let task_out = task.as_mut().map(|r| r.step(&mut core, period_s));
         if let Some(o) = &task_out {
-            backend.set_lateral(o.lateral_m);
+            // Refused before the run on a backend without lateral motion; still a fault.
+            if backend.set_lateral(o.lateral_m).is_err() && !core.faults().contains(Faults::BACKEND) {
+                core.raise(Faults::BACKEND);
+                let _ = core.command(CoreCommand::Hold);
+            }
         }
         let mut cycle = core.step(t_s, fb);
         if let Some(o) = task_out {
@@ -283,6 +291,13 @@ pub fn run(spec: RunSpec, log: rtrb::Producer<Record>) -> LoopStats {
             let _ = core.command(CoreCommand::Hold);
         }
         backend.take_frames(&mut |frame| out.push_frame(frame, log_time_ns));
+        let now_link = backend.link();
+        if now_link != link {
+            link = now_link;
+            if let Some(l) = link {
+                out.event(t_s, EventKind::Link(l), log_time_ns);
+            }
+        }
         if pace == Pace::Realtime {
             cycle.period_error_us = late_ns as f64 / 1e3;
         }

@@ -1,32 +1,8 @@
-//! Profile tables of the CAN link: `[backend]` (which cell), `[can]` (the frame mapping,
-//! the transport, the watchdogs, the arm's work frame and the tool) and `[emulator]` (the
-//! cell emulator's bus faults). All optional: a profile without them runs the simulator.
+//! Profile tables of the CAN link: `[can]` (the frame mapping, the transport, the
+//! watchdogs) and `[emulator]` (the cell emulator's bus faults). The arm's kinematics and
+//! tool are `[arm]` (profile/arm.rs).
 
 use serde::{Deserialize, Serialize};
-
-/// Which cell the loop drives.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
-#[serde(rename_all = "snake_case")]
-pub enum BackendKind {
-    /// The built-in simulator (`[sim]`).
-    #[default]
-    Sim,
-    /// The AUBO-i5 cell over CAN (`[can]`).
-    Can,
-}
-
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
-#[serde(deny_unknown_fields)]
-pub struct BackendParams {
-    #[serde(default)]
-    pub kind: BackendKind,
-}
-
-impl BackendParams {
-    pub fn is_default(&self) -> bool {
-        *self == BackendParams::default()
-    }
-}
 
 /// How the console reaches the bus.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
@@ -48,43 +24,6 @@ pub enum ByteOrder {
     #[default]
     Little,
     Big,
-}
-
-/// The tool on the flange: what the F/T sensor carries and where the tip is.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct ToolParams {
-    /// Mass below the sensor's measuring plane (gravity compensation).
-    #[serde(default = "ToolParams::default_mass")]
-    pub mass_kg: f64,
-    /// Its centre of mass in the sensor (= flange) frame.
-    #[serde(default = "ToolParams::default_com")]
-    pub com_m: [f64; 3],
-    /// Tool tip (TCP) in the flange frame; the tool axis is the flange's z.
-    #[serde(default = "ToolParams::default_tcp")]
-    pub tcp_m: [f64; 3],
-}
-
-impl ToolParams {
-    fn default_mass() -> f64 {
-        0.8
-    }
-    fn default_com() -> [f64; 3] {
-        [0.0, 0.0, 0.05]
-    }
-    fn default_tcp() -> [f64; 3] {
-        [0.0, 0.0, 0.12]
-    }
-}
-
-impl Default for ToolParams {
-    fn default() -> Self {
-        ToolParams {
-            mass_kg: Self::default_mass(),
-            com_m: Self::default_com(),
-            tcp_m: Self::default_tcp(),
-        }
-    }
 }
 
 /// `[can]`: the frame mapping (docs/can.md, profiles/aubo-i5.dbc), the transport and the
@@ -165,24 +104,6 @@ pub struct CanParams {
     /// (0: no tare; the sensor's own zero is trusted).
     #[serde(default)]
     pub tare_periods: u32,
-    /// Tool tip position (base frame) at control coordinate x = 0; the tool axis is base z,
-    /// up positive, and the tool points straight down.
-    #[serde(default = "CanParams::default_work_origin")]
-    pub work_origin_m: [f64; 3],
-    /// Joint configuration the inverse kinematics starts from (chooses the arm's branch).
-    #[serde(default = "CanParams::default_q_seed")]
-    pub q_seed_rad: [f64; 6],
-    /// |q| above this is an out-of-range joint reading or target (AUBO: ±175°).
-    #[serde(default = "CanParams::default_joint_limit")]
-    pub joint_limit_rad: f64,
-    /// Feedback that moves a joint faster than this between two periods is implausible.
-    #[serde(default = "CanParams::default_joint_speed")]
-    pub max_joint_speed_rad_per_s: f64,
-    /// The IK refuses a pose whose Jacobian's smallest singular value is below this.
-    #[serde(default = "CanParams::default_min_sv")]
-    pub min_singular_value: f64,
-    #[serde(default)]
-    pub tool: ToolParams,
 }
 
 impl CanParams {
@@ -243,28 +164,6 @@ impl CanParams {
     fn default_startup() -> f64 {
         2.0
     }
-    fn default_work_origin() -> [f64; 3] {
-        [-0.40, -0.12, 0.35]
-    }
-    fn default_q_seed() -> [f64; 6] {
-        [
-            -0.0038,
-            1.3732,
-            1.0985,
-            -1.8455,
-            std::f64::consts::FRAC_PI_2,
-            1.567,
-        ]
-    }
-    fn default_joint_limit() -> f64 {
-        175f64.to_radians()
-    }
-    fn default_joint_speed() -> f64 {
-        3.0
-    }
-    fn default_min_sv() -> f64 {
-        0.02
-    }
 }
 
 impl Default for CanParams {
@@ -303,12 +202,6 @@ fn unreachable_defaults() -> CanParams {
         startup_timeout_s: CanParams::default_startup(),
         log_frames: false,
         tare_periods: 0,
-        work_origin_m: CanParams::default_work_origin(),
-        q_seed_rad: CanParams::default_q_seed(),
-        joint_limit_rad: CanParams::default_joint_limit(),
-        max_joint_speed_rad_per_s: CanParams::default_joint_speed(),
-        min_singular_value: CanParams::default_min_sv(),
-        tool: ToolParams::default(),
     }
 }
 

@@ -255,6 +255,7 @@ impl Profile {
         }
 
         self.validate_sim()?;
+        self.validate_cell()?;
         self.validate_can()
     }
 

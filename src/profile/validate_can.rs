@@ -1,7 +1,7 @@
-//! Validation of `[backend]`, `[can]` and `[emulator]`: ids that collide on the bus,
+//! Validation of `[can]` and `[emulator]`: ids that collide on the bus,
 //! scalings that cannot carry the sensor's range, watchdogs that could never trip.
 
-use super::can::{BackendKind, BusFaultKind, CanParams, TransportKind, MAX_BUS_FAULTS};
+use super::can::{BusFaultKind, CanParams, TransportKind, MAX_BUS_FAULTS};
 use super::error::Invalid;
 use super::validate::{non_negative, positive, Check, Num};
 use super::Profile;
@@ -11,19 +11,12 @@ const MAX_COB_ID: u16 = 0x7FF;
 /// Largest magnitude an i24 field carries (−2^23 is the "no value" marker).
 const I24_MAX: f64 = 8_388_607.0;
 
-fn triple(v: [f64; 3]) -> String {
+pub(super) fn triple(v: [f64; 3]) -> String {
     format!("[{}, {}, {}]", Num(v[0]), Num(v[1]), Num(v[2]))
 }
 
 impl Profile {
     pub(super) fn validate_can(&self) -> Check {
-        if self.backend.kind == BackendKind::Can && self.can.is_none() {
-            return Err(Invalid::new(
-                "backend.kind",
-                "\"can\"",
-                "needs a [can] table (the frame mapping and the transport)",
-            ));
-        }
         if let Some(c) = &self.can {
             self.check_can(c)?;
         }
@@ -60,11 +53,11 @@ impl Profile {
         positive("can.position_rad_per_count", c.position_rad_per_count)?;
         positive("can.force_n_per_count", c.force_n_per_count)?;
         positive("can.torque_nm_per_count", c.torque_nm_per_count)?;
-        if c.position_rad_per_count * f64::from(i32::MAX - 1) <= c.joint_limit_rad {
+        if c.position_rad_per_count * f64::from(i32::MAX - 1) <= self.arm.joint_limit_rad {
             return Err(Invalid::new(
                 "can.position_rad_per_count",
                 Num(c.position_rad_per_count),
-                "too fine: an i32 count cannot reach can.joint_limit_rad",
+                "too fine: an i32 count cannot reach arm.joint_limit_rad",
             ));
         }
         if let Some(r) = self.limits.sensor_range_n {
@@ -97,40 +90,6 @@ impl Profile {
         }
         positive("can.heartbeat_timeout_s", c.heartbeat_timeout_s)?;
         positive("can.startup_timeout_s", c.startup_timeout_s)?;
-        if !(c.joint_limit_rad.is_finite()
-            && c.joint_limit_rad > 0.0
-            && c.joint_limit_rad <= std::f64::consts::PI)
-        {
-            return Err(Invalid::new(
-                "can.joint_limit_rad",
-                Num(c.joint_limit_rad),
-                "must be > 0 and <= pi",
-            ));
-        }
-        for (i, q) in c.q_seed_rad.iter().enumerate() {
-            if !(q.is_finite() && q.abs() < c.joint_limit_rad) {
-                return Err(Invalid::new(
-                    format!("can.q_seed_rad[{i}]"),
-                    Num(*q),
-                    format!("must be inside ±can.joint_limit_rad = {}", Num(c.joint_limit_rad)),
-                ));
-            }
-        }
-        positive("can.max_joint_speed_rad_per_s", c.max_joint_speed_rad_per_s)?;
-        non_negative("can.min_singular_value", c.min_singular_value)?;
-        if !c.work_origin_m.iter().all(|v| v.is_finite()) {
-            return Err(Invalid::new(
-                "can.work_origin_m",
-                triple(c.work_origin_m),
-                "must be finite numbers",
-            ));
-        }
-        non_negative("can.tool.mass_kg", c.tool.mass_kg)?;
-        for (key, v) in [("can.tool.com_m", c.tool.com_m), ("can.tool.tcp_m", c.tool.tcp_m)] {
-            if !v.iter().all(|x| x.is_finite()) {
-                return Err(Invalid::new(key, triple(v), "must be finite numbers"));
-            }
-        }
         Ok(())
     }
 

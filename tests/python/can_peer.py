@@ -17,7 +17,7 @@ import can
 import cantools
 
 G = 9.80665
-TOOL_MASS_KG = 0.8  # [can.tool] mass_kg of profiles/aubo-i5-emulated.toml
+TOOL_MASS_KG = 0.8  # [arm.tool] mass_kg of profiles/aubo-i5-emulated.toml
 NOISE_N = 0.05  # [sim.sensor] noise_n
 WRIST_TURN_RAD = 0.1
 

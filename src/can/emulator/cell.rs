@@ -71,10 +71,10 @@ impl Cell {
         let c = p.can.clone().ok_or("the profile has no [can] table")?;
         let e = p.emulator.clone().unwrap_or_default();
         let map = CanMap::new(&c);
-        let arm = Arm::aubo_i5(c.tool.tcp_m, c.joint_limit_rad, 0.0);
-        let work = WorkFrame::new(c.work_origin_m);
+        let arm = Arm::aubo_i5(p.arm.tool.tcp_m, p.arm.joint_limit_rad, 0.0);
+        let work = WorkFrame::new(p.arm.work_origin_m);
         let q_target = arm
-            .ik(&work.pose(p.start.x_m), &c.q_seed_rad)
+            .ik(&work.pose(p.start.x_m), &p.arm.q_seed_rad)
             .map_err(|err| format!("the emulated arm cannot reach the start pose: {err}"))?;
         let default_node = c.joint_nodes[0];
         Ok(Cell {
@@ -82,10 +82,10 @@ impl Cell {
             arm,
             work,
             load: ToolLoad {
-                mass_kg: c.tool.mass_kg,
-                com_m: Vector3::from(c.tool.com_m),
+                mass_kg: p.arm.tool.mass_kg,
+                com_m: Vector3::from(p.arm.tool.com_m),
             },
-            tip_m: Vector3::from(c.tool.tcp_m),
+            tip_m: Vector3::from(p.arm.tool.tcp_m),
             sim: Simulator::new(p),
             state: [NmtState::PreOperational; NODES],
             q_target,

@@ -5,7 +5,6 @@ use nalgebra::{Matrix4, Vector3};
 use proptest::prelude::*;
 
 use super::*;
-use crate::profile::can::CanParams;
 
 fn arm() -> Arm {
     Arm::aubo_i5([0.0; 3], 175f64.to_radians(), 0.02)
@@ -65,7 +64,7 @@ fn known_poses_match_aubos_closed_form() {
         [FRAC_PI_2, 0.0, 0.0, 0.0, 0.0, 0.0],
         [0.3, -0.5, 1.2, 0.4, 1.0, -0.7],
         [-2.0, 1.1, -0.3, 2.5, -1.4, 3.0],
-        CanParams::default().q_seed_rad,
+        crate::profile::arm::ArmParams::default().q_seed_rad,
     ];
     for q in poses {
         let d = max_diff(&arm().flange(&q).to_homogeneous(), &aubo_forward(&q));
@@ -95,7 +94,7 @@ fn the_jacobian_is_the_derivative_of_the_pose() {
 
 #[test]
 fn the_default_work_frame_is_reachable_and_regular() {
-    let c = CanParams::default();
+    let c = crate::profile::arm::ArmParams::default();
     let a = Arm::aubo_i5(c.tool.tcp_m, c.joint_limit_rad, c.min_singular_value);
     let w = WorkFrame::new(c.work_origin_m);
     let mut seed = c.q_seed_rad;
@@ -167,7 +166,7 @@ proptest! {
 #[test]
 #[ignore]
 fn print_the_default_seed() {
-    let c = CanParams::default();
+    let c = crate::profile::arm::ArmParams::default();
     let a = Arm::aubo_i5(c.tool.tcp_m, c.joint_limit_rad, 0.0);
     let w = WorkFrame::new(c.work_origin_m);
     let r = a.ik(&w.pose(0.0), &c.q_seed_rad);

@@ -1,0 +1,116 @@
+//! The one backend factory: the console, headless runs and the tests open the profile's
+//! cell here, and `saac emulate` reads the same description of it.
+
+use crate::backend::{Backend, Capabilities, Capability};
+use crate::engine::Pace;
+use crate::profile::arm::ArmKind;
+use crate::profile::can::TransportKind;
+use crate::profile::Profile;
+use crate::sim::Simulator;
+
+/// The cell a profile names, described without connecting to it.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct CellInfo {
+    /// The arm's kind: "sim", "can" or "arcs".
+    pub kind: &'static str,
+    /// Where it is reached ("127.0.0.1:30004", "can0"), if anywhere.
+    pub address: Option<String>,
+    pub capabilities: Capabilities,
+    /// Whether `saac emulate` plays it (its time runs by the loop's periods).
+    pub emulated: bool,
+}
+
+impl CellInfo {
+    /// "arcs 127.0.0.1:30004", "sim".
+    pub fn label(&self) -> String {
+        match &self.address {
+            Some(a) => format!("{} {a}", self.kind),
+            None => self.kind.to_string(),
+        }
+    }
+}
+
+pub fn info(p: &Profile) -> CellInfo {
+    match p.cell.arm {
+        ArmKind::Sim => CellInfo {
+            kind: "sim",
+            address: None,
+            capabilities: Capabilities { lateral: true },
+            emulated: true,
+        },
+        ArmKind::Can => {
+            let c = p.can.clone().unwrap_or_default();
+            let address = match c.transport {
+                TransportKind::Socketcan => Some(c.interface.clone()),
+                TransportKind::Socketcand => Some(c.address.clone()),
+                TransportKind::Inproc => Some("in-process".into()),
+            };
+            CellInfo {
+                kind: "can",
+                address,
+                // The CAN mapping commands the tool axis only.
+                capabilities: Capabilities { lateral: false },
+                emulated: c.emulated,
+            }
+        }
+        ArmKind::Arcs => {
+            let a = p.arcs.clone().unwrap_or_default();
+            CellInfo {
+                kind: "arcs",
+                address: Some(a.address.clone()),
+                capabilities: Capabilities { lateral: true },
+                emulated: a.emulated,
+            }
+        }
+    }
+}
+
+/// Whether a profile may run at this pace: a real arm moves in real time, so periods sent
+/// faster than the profile's would move it faster than its limits allow.
+pub fn check_pace(p: &Profile, pace: Pace) -> Result<(), String> {
+    let i = info(p);
+    if pace == Pace::Fast && !i.emulated {
+        return Err(format!(
+            "profile {:?} drives a real cell ({}): run it with --pace realtime; at fast pace the \
+             arm would get its periods faster than every {} s",
+            p.name,
+            i.label(),
+            p.control.period_s
+        ));
+    }
+    Ok(())
+}
+
+/// Refuse, before the run, a run that needs what the profile's cell cannot do.
+pub fn require(p: &Profile, c: Capability, why: &str) -> Result<(), String> {
+    let i = info(p);
+    if i.capabilities.has(c) {
+        Ok(())
+    } else {
+        Err(format!(
+            "{why}: the {} arm has no {} (it commands the tool axis only); use the simulator or an ARCS arm",
+            i.kind,
+            c.name()
+        ))
+    }
+}
+
+/// Connect to the profile's cell and bring it to the start: one line for the operator on
+/// failure (refused, timed out, wrong protocol, not at the start pose).
+pub fn open(p: &Profile, pace: Pace) -> Result<Box<dyn Backend>, String> {
+    check_pace(p, pace)?;
+    match p.cell.arm {
+        ArmKind::Sim => Ok(Box::new(Simulator::new(p))),
+        ArmKind::Can => Ok(Box::new(crate::can::open::backend(p, pace)?)),
+        ArmKind::Arcs => open_arcs(p),
+    }
+}
+
+fn open_arcs(p: &Profile) -> Result<Box<dyn Backend>, String> {
+    let a = p
+        .arcs
+        .as_ref()
+        .ok_or("cell.arm = \"arcs\" needs an [arcs] table")?;
+    let _ = a;
+    Err("the ARCS client is not built yet".into())
+}

@@ -1,0 +1,191 @@
+//! Validation of `[cell]` (which parts make a cell, and the tables they need), `[arm]`
+//! (the real arm's kinematics and tool) and `[arcs]` (the cabinet interface).
+
+use super::arcs::{ArcsFaultKind, ArcsParams, MAX_ARCS_FAULTS};
+use super::arm::{ArmKind, SensorKind};
+use super::error::Invalid;
+use super::validate::{non_negative, positive, Check, Num};
+use super::validate_can::triple;
+use super::Profile;
+
+/// Whether `host:port` has a host and a port number.
+pub(super) fn host_port_ok(address: &str) -> bool {
+    address
+        .rsplit_once(':')
+        .is_some_and(|(host, port)| !host.is_empty() && port.parse::<u16>().is_ok())
+}
+
+impl Profile {
+    pub(super) fn validate_cell(&self) -> Check {
+        let (arm, sensor) = (self.cell.arm, self.cell.sensor);
+        // Each real sensor sits on its arm's link for now; a networked sensor of its own
+        // (an Ethernet F/T) will combine with any arm.
+        let paired = matches!(
+            (arm, sensor),
+            (ArmKind::Sim, SensorKind::Sim)
+                | (ArmKind::Can, SensorKind::Can)
+                | (ArmKind::Arcs, SensorKind::Arcs)
+        );
+        if !paired {
+            return Err(Invalid::new(
+                "cell.sensor",
+                format!("{:?}", sensor.name()),
+                format!(
+                    "cannot go with cell.arm = {:?}: the sensor must be {:?} (the sensor on the arm's own link)",
+                    arm.name(),
+                    arm.name()
+                ),
+            ));
+        }
+        if arm == ArmKind::Can && self.can.is_none() {
+            return Err(Invalid::new(
+                "cell.arm",
+                "\"can\"",
+                "needs a [can] table (the frame mapping and the transport)",
+            ));
+        }
+        if arm == ArmKind::Arcs && self.arcs.is_none() {
+            return Err(Invalid::new(
+                "cell.arm",
+                "\"arcs\"",
+                "needs an [arcs] table (the cabinet's address and the servo settings)",
+            ));
+        }
+        self.check_arm()?;
+        if let Some(a) = &self.arcs {
+            self.check_arcs(a)?;
+        }
+        Ok(())
+    }
+
+    fn check_arm(&self) -> Check {
+        let a = &self.arm;
+        if !(a.joint_limit_rad.is_finite()
+            && a.joint_limit_rad > 0.0
+            && a.joint_limit_rad <= std::f64::consts::PI)
+        {
+            return Err(Invalid::new(
+                "arm.joint_limit_rad",
+                Num(a.joint_limit_rad),
+                "must be > 0 and <= pi",
+            ));
+        }
+        for (i, q) in a.q_seed_rad.iter().enumerate() {
+            if !(q.is_finite() && q.abs() < a.joint_limit_rad) {
+                return Err(Invalid::new(
+                    format!("arm.q_seed_rad[{i}]"),
+                    Num(*q),
+                    format!("must be inside ±arm.joint_limit_rad = {}", Num(a.joint_limit_rad)),
+                ));
+            }
+        }
+        positive("arm.max_joint_speed_rad_per_s", a.max_joint_speed_rad_per_s)?;
+        non_negative("arm.min_singular_value", a.min_singular_value)?;
+        if !a.work_origin_m.iter().all(|v| v.is_finite()) {
+            return Err(Invalid::new(
+                "arm.work_origin_m",
+                triple(a.work_origin_m),
+                "must be finite numbers",
+            ));
+        }
+        non_negative("arm.tool.mass_kg", a.tool.mass_kg)?;
+        for (key, v) in [("arm.tool.com_m", a.tool.com_m), ("arm.tool.tcp_m", a.tool.tcp_m)] {
+            if !v.iter().all(|x| x.is_finite()) {
+                return Err(Invalid::new(key, triple(v), "must be finite numbers"));
+            }
+        }
+        Ok(())
+    }
+
+    fn check_arcs(&self, a: &ArcsParams) -> Check {
+        if !host_port_ok(&a.address) {
+            return Err(Invalid::new(
+                "arcs.address",
+                format!("{:?}", a.address),
+                "needs HOST:PORT, e.g. \"127.0.0.1:30004\"",
+            ));
+        }
+        if a.user.is_empty() || a.user.contains('\n') {
+            return Err(Invalid::new(
+                "arcs.user",
+                format!("{:?}", a.user),
+                "needs a user name on one line (AUBO's default: \"aubo\")",
+            ));
+        }
+        if a.password.contains('\n') {
+            return Err(Invalid::new("arcs.password", "(hidden)", "must be on one line"));
+        }
+        if !(a.connect_timeout_s.is_finite() && a.connect_timeout_s > 0.0 && a.connect_timeout_s <= 60.0) {
+            return Err(Invalid::new(
+                "arcs.connect_timeout_s",
+                Num(a.connect_timeout_s),
+                "must be > 0 and <= 60 s",
+            ));
+        }
+        if !(1..=1000).contains(&a.late_periods) {
+            return Err(Invalid::new(
+                "arcs.late_periods",
+                a.late_periods,
+                "must be 1 to 1000 periods",
+            ));
+        }
+        // AUBO documents these ranges for servoJoint.
+        if !(a.lookahead_time_s.is_finite() && (0.03..=0.2).contains(&a.lookahead_time_s)) {
+            return Err(Invalid::new(
+                "arcs.lookahead_time_s",
+                Num(a.lookahead_time_s),
+                "must be 0.03 to 0.2 s (AUBO's servoJoint range)",
+            ));
+        }
+        if !(a.gain.is_finite() && (100.0..=200.0).contains(&a.gain)) {
+            return Err(Invalid::new(
+                "arcs.gain",
+                Num(a.gain),
+                "must be 100 to 200 (AUBO's servoJoint range)",
+            ));
+        }
+        if !(1024..=(64 << 20)).contains(&a.max_message_bytes) {
+            return Err(Invalid::new(
+                "arcs.max_message_bytes",
+                a.max_message_bytes,
+                "must be 1024 to 67108864 bytes",
+            ));
+        }
+        if a.tare_periods > 10_000 {
+            return Err(Invalid::new(
+                "arcs.tare_periods",
+                a.tare_periods,
+                "must be at most 10000 periods",
+            ));
+        }
+        if a.fault.len() > MAX_ARCS_FAULTS {
+            return Err(Invalid::new(
+                "arcs.fault",
+                format!("{} entries", a.fault.len()),
+                format!("at most {MAX_ARCS_FAULTS}"),
+            ));
+        }
+        for (i, f) in a.fault.iter().enumerate() {
+            let key = |k: &str| format!("arcs.fault[{i}].{k}");
+            if !(f.at.is_finite() && f.at >= 0.0) {
+                return Err(Invalid::new(key("at"), Num(f.at), "must be >= 0 s"));
+            }
+            if !(f.duration.is_finite() && f.duration >= 0.0 && f.duration <= 3600.0) {
+                return Err(Invalid::new(
+                    key("duration"),
+                    Num(f.duration),
+                    "must be 0 to 3600 s",
+                ));
+            }
+            let needs_time = matches!(f.kind, ArcsFaultKind::Stall | ArcsFaultKind::NotServo);
+            if needs_time && f.duration <= 0.0 {
+                return Err(Invalid::new(
+                    key("duration"),
+                    Num(f.duration),
+                    format!("a {} fault needs a duration > 0 s", f.kind.name()),
+                ));
+            }
+        }
+        Ok(())
+    }
+}
