@@ -198,11 +198,23 @@ impl LogWriter {
 
     /// One event as foxglove.Log; `log_time_ns` is ns since the Unix epoch.
     pub fn write_event(&mut self, e: &Event, log_time_ns: u64) -> Result<(), LogError> {
+        self.write_message(e.level(), e.name(), e.message(), log_time_ns)
+    }
+
+    /// A line of the program's own on `/saac/event` (a failed connection, before any
+    /// period): the same foxglove.Log record as an event.
+    pub fn write_message(
+        &mut self,
+        level: crate::event::Level,
+        name: &str,
+        message: String,
+        log_time_ns: u64,
+    ) -> Result<(), LogError> {
         let msg = FoxgloveLog {
             timestamp: FoxgloveTime::from_epoch_ns(log_time_ns),
-            level: e.level() as u8,
-            message: e.message(),
-            name: e.name().to_string(),
+            level: level as u8,
+            message,
+            name: name.to_string(),
             file: EVENT_FILE.to_string(),
             line: 0,
         };

@@ -8,6 +8,7 @@ use super::forms::{ForceEntry, GainForm};
 use super::history::History;
 use super::phase::ShownPhase;
 use super::segment::{Cause, Figures, Segment};
+use crate::cell::device::LinkStatus;
 use crate::cycle::{ControllerKind, Cycle, Mode, Phase, TaskState};
 use crate::engine::command::{Command, Gain};
 use crate::engine::Record;
@@ -143,6 +144,10 @@ pub struct App {
     pub(crate) passes: PassAccumulator,
     /// The operator paused the task (P); P again resumes.
     pub(crate) task_held: bool,
+    /// The link to the cell (`None`: the simulator in process has none).
+    pub(crate) link: Option<LinkStatus>,
+    /// Why the cell could not be connected, until a retry.
+    pub(crate) connect_error: Option<String>,
 }
 
 impl App {
@@ -173,7 +178,33 @@ impl App {
             error_map: cfg.task.as_ref().map(ErrorMap::for_plan),
             passes: PassAccumulator::default(),
             task_held: false,
+            link: None,
+            connect_error: None,
             cfg,
+        }
+    }
+
+    /// The state of the link to the cell, as the console's connector or the loop says.
+    pub fn set_link(&mut self, l: LinkStatus) {
+        self.link = Some(l);
+        if l != LinkStatus::Lost {
+            self.connect_error = None;
+        }
+    }
+
+    /// The cell could not be connected: the reason stays on screen until a retry.
+    pub fn set_connect_failed(&mut self, why: &str) {
+        self.link = Some(LinkStatus::Lost);
+        self.connect_error = Some(why.to_string());
+        self.note = Some((Level::Error, format!("cannot connect: {why} (s: retry, q: quit)")));
+        self.events.push_back(EventLine {
+            t_s: self.latest().map_or(0.0, |c| c.t_s),
+            level: Level::Error,
+            text: format!("cannot connect: {why}"),
+            count: 1,
+        });
+        if self.events.len() > EVENTS_KEPT {
+            self.events.pop_front();
         }
     }
 
@@ -261,6 +292,15 @@ impl App {
             }
             EventKind::Warning(w) if !self.warnings.iter().any(|x| x == w) => {
                 self.warnings.push(w.to_string());
+            }
+            EventKind::Link(l) => {
+                self.link = Some(l);
+                if l == LinkStatus::Lost {
+                    self.note = Some((
+                        Level::Error,
+                        "the link to the cell is lost: the loop holds".to_string(),
+                    ));
+                }
             }
             _ => {}
         }

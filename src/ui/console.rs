@@ -19,6 +19,8 @@ use super::input::{self, Input};
 use super::keymap;
 use super::script::{Poll, Runner, Step};
 use super::terminal;
+use crate::cell::device::LinkStatus;
+use crate::cell::open as cell_open;
 use crate::control::ControlCore;
 use crate::cycle::Mode;
 use crate::engine::sink::RunSink;
@@ -68,13 +70,34 @@ pub struct ConsoleOutcome {
     pub ui_error: Option<String>,
     /// The operator quit with L: open the review next.
     pub review: bool,
+    /// The cell never connected: why (the exit status is 1).
+    pub connect_error: Option<String>,
 }
 
 type Sink = RunSink<Option<LogWriter>>;
 
-/// Run the console on the profile's simulator until the operator quits or a signal stops it.
+/// Where the console stands with the cell.
+enum Conn {
+    /// The connector thread is opening the cell; its answer comes on the channel.
+    Connecting(mpsc::Receiver<Result<Box<dyn crate::backend::Backend>, String>>),
+    /// It could not (or has not tried yet): the reason is on screen; `s` tries again.
+    Failed,
+    /// The engine runs on the cell.
+    Running,
+}
+
+/// What the engine needs once the cell is connected (taken when it starts).
+struct Pending {
+    profile: Profile,
+    runner: Option<crate::engine::task_runner::TaskRunner>,
+    writer: Option<LogWriter>,
+    start_epoch_ns: u64,
+}
+
+/// Run the console on the profile's cell until the operator quits or a signal stops it.
 pub fn run(opts: &ConsoleOptions, mut profile: Profile, text: &str) -> anyhow::Result<ConsoleOutcome> {
-    let backend_name = "sim";
+    let info = cell_open::info(&profile);
+    let backend_name = info.kind;
     let start_epoch_ns = timefmt::now_epoch_ns();
     let runner = match &opts.task {
         Some(t) => Some(headless::prepare_task(&mut profile, t)?),
@@ -89,43 +112,47 @@ pub fn run(opts: &ConsoleOptions, mut profile: Profile, text: &str) -> anyhow::R
         start_epoch_ns,
         opts.task.as_ref(),
     );
-    let (log_path, writer) = headless::open_log(&opts.log, &profile, &meta)?;
-    let (cmd_tx, cmd_rx) = rtrb::RingBuffer::<Command>::new(COMMAND_RING);
-    let (view_tx, view_rx) = rtrb::RingBuffer::<Record>::new(VIEW_RING);
-    // The console waits for Start: nothing moves until the operator says so.
-    let mut spec = RunSpec::new(
-        ControlCore::new(&profile, Mode::Idle),
-        Box::new(Simulator::new(&profile)),
-        Pace::Realtime,
-        None,
+    let (log_path, mut writer) = headless::open_log(&opts.log, &profile, &meta)?;
+    if let (true, Some(w), Some(path)) = (headless::log_frames(&profile), writer.as_mut(), &log_path) {
+        w.add_can_channels()
+            .with_context(|| format!("cannot add the CAN channels to {}", path.display()))?;
+    }
+    let mut cfg = AppConfig::from_profile(
+        &profile,
+        &info.label(),
+        log_path.as_ref().map(|p| p.display().to_string()),
     );
-    spec.commands = Some(cmd_rx);
-    spec.viewers = vec![view_tx];
-    spec.watch_signals = true;
-    spec.rt = profile.realtime;
-    spec.start_epoch_ns = start_epoch_ns;
-    // The console outlives the task: the operator reads the figures, then quits.
-    spec.task = runner;
+    // The runner was built from the same task, so its plan is sound.
+    cfg.task = opts.task.as_ref().and_then(|t| Plan::of(t).ok());
+    let mut app = App::new(cfg);
     let metrics = MetricsAccumulator::new(
         profile.metrics.window,
         profile.phase.band_frac,
         profile.control.period_s,
     );
-    let bg = Background::spawn(spec, RunSink::new(metrics, writer))?;
-
-    let mut cfg = AppConfig::from_profile(
-        &profile,
-        backend_name,
-        log_path.as_ref().map(|p| p.display().to_string()),
-    );
-    // The runner was built from the same task, so its plan is sound.
-    cfg.task = opts.task.as_ref().and_then(|t| Plan::of(t).ok());
-    let app = App::new(cfg);
+    let (cmd_tx, cmd_rx) = rtrb::RingBuffer::<Command>::new(COMMAND_RING);
+    let (view_tx, view_rx) = rtrb::RingBuffer::<Record>::new(VIEW_RING);
+    let is_sim = profile.cell.is_sim();
     let mut session = Session {
-        app,
+        app: {
+            if !is_sim {
+                app.set_link(LinkStatus::Connecting);
+            }
+            app
+        },
         cmd_tx,
         view_rx,
-        bg: Some(bg),
+        engine_ends: Some((cmd_rx, view_tx)),
+        bg: None,
+        conn: Conn::Failed,
+        pending: Some(Pending {
+            profile,
+            runner,
+            writer,
+            start_epoch_ns,
+        }),
+        metrics: Some(metrics),
+        connect_error: None,
         script: opts.script.clone().map(Runner::new),
         script_error: None,
         log_path: log_path.clone(),
@@ -133,6 +160,14 @@ pub fn run(opts: &ConsoleOptions, mut profile: Profile, text: &str) -> anyhow::R
         // UI leaves the terminal usable and the log complete.
         test_panic: std::env::var_os(TEST_PANIC_VAR).is_some(),
     };
+    if is_sim {
+        // In process: it cannot fail to connect, and the first frame shows it running.
+        let backend: Box<dyn crate::backend::Backend> =
+            Box::new(Simulator::new(&session.pending_profile()?.clone()));
+        session.start_engine(backend)?;
+    } else {
+        session.connect()?;
+    }
     let (ui_error, screen) = match opts.offscreen {
         Some((w, h)) => {
             let mut t = Terminal::new(TestBackend::new(w, h)).context("off-screen terminal")?;
@@ -151,7 +186,7 @@ pub fn run(opts: &ConsoleOptions, mut profile: Profile, text: &str) -> anyhow::R
             }
         }
     };
-    let outcome = session.finish(&profile, log_path)?;
+    let outcome = session.finish(log_path)?;
     Ok(ConsoleOutcome {
         ui_error: ui_error.or(outcome.1),
         screen,
@@ -163,7 +198,14 @@ struct Session {
     app: App,
     cmd_tx: rtrb::Producer<Command>,
     view_rx: rtrb::Consumer<Record>,
+    /// The engine's ends of the two rings, until it starts.
+    engine_ends: Option<(rtrb::Consumer<Command>, rtrb::Producer<Record>)>,
     bg: Option<Background<Sink>>,
+    conn: Conn,
+    pending: Option<Pending>,
+    metrics: Option<MetricsAccumulator>,
+    /// The last failure to connect, if the cell never connected: the exit status is 1.
+    connect_error: Option<String>,
     script: Option<Runner>,
     script_error: Option<String>,
     log_path: Option<PathBuf>,
@@ -191,7 +233,92 @@ impl Session {
     }
 
     fn engine_finished(&self) -> bool {
-        self.bg.as_ref().is_none_or(|b| b.is_finished())
+        self.bg.as_ref().is_some_and(|b| b.is_finished())
+    }
+
+    fn pending_profile(&self) -> anyhow::Result<&Profile> {
+        self.pending
+            .as_ref()
+            .map(|p| &p.profile)
+            .context("the engine was already started")
+    }
+
+    /// Open the cell on a thread of its own, so that the screen stays live (and `q`
+    /// works) while a cabinet takes its time to answer.
+    fn connect(&mut self) -> anyhow::Result<()> {
+        let p = self.pending_profile()?.clone();
+        let label = cell_open::info(&p).label();
+        let (tx, rx) = mpsc::channel();
+        std::thread::Builder::new()
+            .name("saac-connect".into())
+            .spawn(move || {
+                let _ = tx.send(cell_open::open(&p, Pace::Realtime));
+            })
+            .context("cannot start the connector thread")?;
+        self.app.set_link(LinkStatus::Connecting);
+        self.app.set_note(Level::Info, format!("connecting to {label}"));
+        self.conn = Conn::Connecting(rx);
+        Ok(())
+    }
+
+    /// The connector's answer, once it has come.
+    fn poll_connect(&mut self) {
+        let Conn::Connecting(rx) = &self.conn else {
+            return;
+        };
+        let answer = match rx.try_recv() {
+            Ok(a) => a,
+            Err(mpsc::TryRecvError::Empty) => return,
+            Err(mpsc::TryRecvError::Disconnected) => {
+                Err("the connector thread ended without an answer".into())
+            }
+        };
+        let result = answer.and_then(|b| self.start_engine(b).map_err(|e| format!("{e:#}")));
+        if let Err(why) = result {
+            self.app.set_connect_failed(&why);
+            if let Some(w) = self.pending.as_mut().and_then(|p| p.writer.as_mut()) {
+                let _ = w.write_message(
+                    Level::Error,
+                    "connect",
+                    format!("cannot connect: {why}"),
+                    timefmt::now_epoch_ns(),
+                );
+            }
+            self.connect_error = Some(why);
+            self.conn = Conn::Failed;
+        }
+    }
+
+    /// Start the engine on a connected cell.
+    fn start_engine(&mut self, backend: Box<dyn crate::backend::Backend>) -> anyhow::Result<()> {
+        let pending = self.pending.take().context("the engine was already started")?;
+        let (cmd_rx, view_tx) = self
+            .engine_ends
+            .take()
+            .context("the engine was already started")?;
+        let metrics = self.metrics.take().context("the engine was already started")?;
+        let profile = &pending.profile;
+        // The console waits for Start: nothing moves until the operator says so.
+        let mut spec = RunSpec::new(
+            ControlCore::new(profile, Mode::Idle),
+            backend,
+            Pace::Realtime,
+            None,
+        );
+        spec.commands = Some(cmd_rx);
+        spec.viewers = vec![view_tx];
+        spec.watch_signals = true;
+        spec.rt = profile.realtime;
+        spec.start_epoch_ns = pending.start_epoch_ns;
+        // The console outlives the task: the operator reads the figures, then quits.
+        spec.task = pending.runner;
+        self.bg = Some(Background::spawn(spec, RunSink::new(metrics, pending.writer))?);
+        if self.connect_error.take().is_some() || matches!(self.conn, Conn::Connecting(_)) {
+            self.app
+                .set_note(Level::Info, "connected: s starts the force loop");
+        }
+        self.conn = Conn::Running;
+        Ok(())
     }
 
     fn ui_loop<B: Backend>(&mut self, t: &mut Terminal<B>, input: bool) -> io::Result<()> {
@@ -221,8 +348,15 @@ impl Session {
                 None => std::thread::sleep(timeout),
             }
             self.script_step(input);
+            self.poll_connect();
             // Sent before drawing: the E-stop does not wait for a frame.
             self.send_commands();
+            if self.bg.is_none() && (self.app.quit_state() != Quit::Running || signals::requested().is_some())
+            {
+                // Nothing moves without the engine: a quit needs no retract.
+                t.draw(|f| f.render_widget(&self.app, f.area()))?;
+                return Ok(());
+            }
 
             let now = Instant::now();
             if now >= next_frame {
@@ -306,6 +440,26 @@ impl Session {
     }
 
     fn send_commands(&mut self) {
+        if self.bg.is_none() {
+            // No engine yet: Start retries a failed connection; nothing else has a loop to go to.
+            let wants_start = self
+                .app
+                .take_commands()
+                .iter()
+                .any(|c| matches!(c, Command::Core(crate::control::CoreCommand::Start)));
+            match &self.conn {
+                Conn::Failed if wants_start => {
+                    if let Err(e) = self.connect() {
+                        self.app.set_connect_failed(&format!("{e:#}"));
+                    }
+                }
+                Conn::Connecting(_) if wants_start => {
+                    self.app.set_note(Level::Warning, "still connecting to the cell");
+                }
+                _ => {}
+            }
+            return;
+        }
         for c in self.app.take_commands() {
             if self.cmd_tx.push(c).is_err() {
                 let (name, _) = c.describe();
@@ -316,12 +470,33 @@ impl Session {
     }
 
     /// Stop the loop (it holds), wait for it, finish the log, and make the report.
-    fn finish(
-        mut self,
-        profile: &Profile,
-        log_path: Option<PathBuf>,
-    ) -> anyhow::Result<(ConsoleOutcome, Option<String>)> {
-        let bg = self.bg.take().context("the engine was already joined")?;
+    fn finish(mut self, log_path: Option<PathBuf>) -> anyhow::Result<(ConsoleOutcome, Option<String>)> {
+        let Some(bg) = self.bg.take() else {
+            // The cell never connected: the log keeps why, and the run is a failure.
+            let pending = self.pending.take().context("the engine state was lost")?;
+            let metrics = self.metrics.take().context("the engine state was lost")?;
+            let report = headless::finish(
+                &pending.profile.name,
+                RunSink::new(metrics, pending.writer),
+                log_path.as_deref(),
+            )?;
+            let why = self
+                .connect_error
+                .clone()
+                .unwrap_or_else(|| "the operator quit before the cell connected".into());
+            return Ok((
+                ConsoleOutcome {
+                    report,
+                    signal: signals::requested(),
+                    screen: None,
+                    script_error: self.script_error,
+                    ui_error: None,
+                    review: false,
+                    connect_error: Some(why),
+                },
+                None,
+            ));
+        };
         if signals::requested().is_some() {
             // A signal is stopping the loop on its own (and logging which one): let it.
             let t0 = Instant::now();
@@ -339,7 +514,7 @@ impl Session {
         let out = bg.join()?;
         let failure = out.failure();
         let stats = out.stats;
-        let report = headless::finish(&profile.name, out.sink, log_path.as_deref())?;
+        let report = headless::finish(&self.app.config().profile_name, out.sink, log_path.as_deref())?;
         Ok((
             ConsoleOutcome {
                 report,
@@ -348,6 +523,7 @@ impl Session {
                 script_error: self.script_error,
                 ui_error: None,
                 review: self.app.review_after,
+                connect_error: None,
             },
             failure.map(|f| f.to_string()),
         ))

@@ -9,6 +9,7 @@ use ratatui::widgets::{Paragraph, Widget};
 
 use super::events_panel::level_colour;
 use super::fmt;
+use crate::cell::device::LinkStatus;
 use crate::event::Level;
 use crate::ui::app::App;
 
@@ -40,6 +41,20 @@ impl StatusBar<'_> {
             Span::styled(format!(" {}", cfg.profile_name), bold),
             sep(),
             Span::raw(cfg.backend.clone()),
+        ];
+        if let Some(l) = app.link {
+            let style = match l {
+                LinkStatus::Lost => Style::new()
+                    .fg(Color::White)
+                    .bg(Color::Red)
+                    .add_modifier(Modifier::BOLD),
+                LinkStatus::Connecting => Style::new().fg(Color::Yellow),
+                LinkStatus::Ready | LinkStatus::ServoOn => Style::new().fg(Color::Green),
+            };
+            spans.push(Span::raw(" "));
+            spans.push(Span::styled(l.name(), style));
+        }
+        spans.extend([
             sep(),
             Span::styled(ctrl.name().to_ascii_uppercase(), bold),
             sep(),
@@ -53,7 +68,7 @@ impl StatusBar<'_> {
             Span::raw(format!("late p99 {}", fmt::micros(t.period_error_p99_us))),
             Span::styled(format!(" miss {}", t.missed_deadlines), late),
             Span::raw(format!(" drop {}", t.dropped)),
-        ];
+        ]);
         if app.lost > 0 {
             spans.push(Span::styled(
                 format!(" ui-lost {}", app.lost),
