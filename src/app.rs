@@ -244,7 +244,7 @@ fn run_console(args: RunArgs) -> Result<(), AppError> {
     if o.signal.is_some() {
         return signal_exit(o.signal);
     }
-    if let Some(e) = o.ui_error.or(o.script_error) {
+    if let Some(e) = o.ui_error.or(o.script_error).or(o.connect_error) {
         let saved = o
             .report
             .log
