@@ -1,6 +1,7 @@
 //! The one backend factory: the console, headless runs and the tests open the profile's
 //! cell here, and `saac emulate` reads the same description of it.
 
+use super::joint_cell::{FirstSample, JointCell};
 use crate::backend::{Backend, Capabilities, Capability};
 use crate::engine::Pace;
 use crate::profile::arm::ArmKind;
@@ -111,6 +112,15 @@ fn open_arcs(p: &Profile) -> Result<Box<dyn Backend>, String> {
         .arcs
         .as_ref()
         .ok_or("cell.arm = \"arcs\" needs an [arcs] table")?;
-    let _ = a;
-    Err("the ARCS client is not built yet".into())
+    let c = crate::arcs::client::connect(a, p.control.period_s, p.realtime.cpu).map_err(|e| e.to_string())?;
+    let first = FirstSample {
+        q_rad: c.initial.q_rad,
+        wrench: c.initial.wrench,
+    };
+    let mut cell = JointCell::new("arcs", Box::new(c.arm), Box::new(c.force), first, p)?;
+    if a.tare_periods > 0 {
+        cell.tare(a.tare_periods, p.control.period_s)
+            .map_err(|e| format!("ARCS: {e} (arcs.tare_periods)"))?;
+    }
+    Ok(Box::new(cell))
 }

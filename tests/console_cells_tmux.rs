@@ -1,0 +1,209 @@
+//! The console on a real cell's link, end to end through a terminal: `saac emulate` plays
+//! the cell (the CAN joints and sensor on socketcand; the AUBO cabinet's ARCS interface),
+//! the console runs in tmux on the profile that names it, and the operator's keys drive
+//! it: the status bar names the link, the cell reaches TRACKING, AAC ↔ SAAC switch, and
+//! killing the emulator mid-run shows the lost link and holds, with a complete log. A
+//! console whose cell refuses the connection says why, and exits 1 after the quit.
+//! Without tmux: fails on CI (CI set), skips with a message elsewhere.
+
+mod common_console;
+mod common_tmux;
+
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+use common_console::*;
+use common_tmux::*;
+use saac_console::cycle::Mode;
+
+fn free_port() -> u16 {
+    std::net::TcpListener::bind("127.0.0.1:0")
+        .unwrap()
+        .local_addr()
+        .unwrap()
+        .port()
+}
+
+/// A copy of a shipped profile with its cell's address moved to `port`.
+fn profile_on_port(dir: &Path, shipped: &str, old_addr: &str, port: u16) -> PathBuf {
+    let src = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("profiles")
+        .join(shipped);
+    let text = std::fs::read_to_string(&src).unwrap();
+    assert!(text.contains(old_addr), "{shipped} has no {old_addr}");
+    let text = text.replace(old_addr, &format!("127.0.0.1:{port}"));
+    let path = dir.join(shipped);
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+/// `saac emulate` on the profile, killed on drop.
+struct Emulator(Child);
+
+impl Emulator {
+    fn start(profile: &Path, port: u16) -> Emulator {
+        let child = Command::new(BIN)
+            .args(["emulate", "--profile"])
+            .arg(profile)
+            .arg("--listen")
+            .arg(format!("127.0.0.1:{port}"))
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .spawn()
+            .unwrap();
+        // Listening once a connection goes through.
+        let t0 = Instant::now();
+        while std::net::TcpStream::connect(("127.0.0.1", port)).is_err() {
+            assert!(
+                t0.elapsed() < Duration::from_secs(20),
+                "the emulator never listened"
+            );
+            std::thread::sleep(Duration::from_millis(50));
+        }
+        // That probe was a client: let the emulator see it go before the console comes.
+        std::thread::sleep(Duration::from_millis(300));
+        Emulator(child)
+    }
+
+    fn kill(&mut self) {
+        let _ = self.0.kill();
+        let _ = self.0.wait();
+    }
+}
+
+impl Drop for Emulator {
+    fn drop(&mut self) {
+        self.kill();
+    }
+}
+
+fn end_to_end(name: &str, shipped: &str, old_addr: &str, label: &str) {
+    let dir = tempfile::tempdir().unwrap();
+    let port = free_port();
+    let profile = profile_on_port(dir.path(), shipped, old_addr, port);
+    let mut emu = Emulator::start(&profile, port);
+    let log = dir.path().join("run.mcap");
+    let status = dir.path().join("status");
+    let command = format!(
+        "{BIN} --profile {} --log {}; echo $? > {}",
+        profile.display(),
+        log.display(),
+        status.display()
+    );
+    let Some(tmux) = Tmux::start(name, &command, dir.path()) else {
+        return;
+    };
+    // The status bar names the cell and its link.
+    let screen = tmux.wait_for(&format!("{label} 127.0.0.1:{port}"), 20);
+    assert!(screen.contains("connect"), "{screen}");
+    tmux.wait_for("connected: s starts the force loop", 20);
+    tmux.keys("s");
+    tmux.wait_for("TRACKING", 40);
+    tmux.wait_for(&format!("{label} 127.0.0.1:{port} servo on"), 10);
+    tmux.keys("2");
+    tmux.wait_for("│ AAC │", 10);
+    std::thread::sleep(Duration::from_millis(700));
+    tmux.keys("3");
+    tmux.wait_for("│ SAAC │", 10);
+    std::thread::sleep(Duration::from_millis(700));
+    // The cell goes away mid-run: the console shows it and holds.
+    emu.kill();
+    let screen = tmux.wait_for(&format!("{label} 127.0.0.1:{port} lost"), 10);
+    assert!(screen.contains("FAULT"), "{screen}");
+    tmux.wait_for("the link to the cell is lost: the loop holds", 10);
+    tmux.keys("q");
+    std::thread::sleep(Duration::from_millis(300));
+    if tmux.screen().contains("Retract to the safe height and quit?") {
+        tmux.keys("y");
+        std::thread::sleep(Duration::from_millis(300));
+    }
+    // Nothing answers a retract now: the second q stops where it is.
+    tmux.keys("q");
+    let code = wait_file(&status, 60);
+    assert_eq!(code.trim(), "0", "exit status");
+
+    let back = complete_log(&log);
+    assert_events_in_order(
+        &back,
+        &[
+            "run started",
+            "command start",
+            "phase contact -> tracking",
+            "controller saac -> aac",
+            "controller aac -> saac",
+            "link lost",
+            "run ended",
+        ],
+    );
+    assert!(
+        back.events.iter().any(|e| e.message.starts_with("fault")),
+        "no fault event"
+    );
+    // From the period that latched the fault on, the command stays where it is.
+    let first = back
+        .cycles
+        .iter()
+        .position(|c| !c.faults.is_empty())
+        .unwrap_or_else(|| panic!("no period with a fault"));
+    let held: Vec<_> = back.cycles[first + 1..].iter().collect();
+    assert!(!held.is_empty());
+    assert!(
+        held.iter().all(|c| c.mode != Mode::Run),
+        "still running after the fault"
+    );
+    let x0 = held[0].x_c_m;
+    for c in held.iter().take_while(|c| c.mode == Mode::Hold) {
+        assert_eq!(c.x_c_m, x0, "x_c moved while held at period {}", c.n);
+    }
+    assert_no_jump(&back.cycles);
+}
+
+#[test]
+fn the_console_drives_the_can_cell_and_holds_when_it_goes() {
+    end_to_end("can", "aubo-i5-emulated.toml", "127.0.0.1:29536", "can");
+}
+
+#[test]
+fn the_console_drives_the_arcs_cabinet_and_holds_when_it_goes() {
+    end_to_end("arcs", "aubo-i5-arcs-emulated.toml", "127.0.0.1:30004", "arcs");
+}
+
+#[test]
+fn a_refused_connection_is_on_screen_in_the_log_and_exits_1() {
+    let dir = tempfile::tempdir().unwrap();
+    let port = free_port();
+    let profile = profile_on_port(dir.path(), "aubo-i5-arcs-emulated.toml", "127.0.0.1:30004", port);
+    let log = dir.path().join("run.mcap");
+    let status = dir.path().join("status");
+    let command = format!(
+        "{BIN} --profile {} --log {}; echo $? > {}",
+        profile.display(),
+        log.display(),
+        status.display()
+    );
+    let Some(tmux) = Tmux::start("refused", &command, dir.path()) else {
+        return;
+    };
+    let screen = tmux.wait_for("cannot connect", 20);
+    assert!(
+        screen.contains(&format!("arcs 127.0.0.1:{port} lost")),
+        "{screen}"
+    );
+    assert!(screen.to_lowercase().contains("refused"), "{screen}");
+    // s tries again (still nobody there), and the console stays up.
+    tmux.keys("s");
+    std::thread::sleep(Duration::from_millis(500));
+    tmux.wait_for("cannot connect", 20);
+    tmux.keys("q");
+    let code = wait_file(&status, 30);
+    assert_eq!(code.trim(), "1", "exit status");
+    let back = complete_log(&log);
+    assert!(back.cycles.is_empty());
+    let msgs: Vec<_> = back.events.iter().map(|e| e.message.as_str()).collect();
+    let n = msgs.iter().filter(|m| m.starts_with("cannot connect")).count();
+    assert_eq!(n, 2, "one line per attempt: {msgs:#?}");
+    assert!(msgs
+        .iter()
+        .all(|m| !m.starts_with("cannot connect") || m.to_lowercase().contains("refused")));
+}
