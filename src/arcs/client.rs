@@ -30,6 +30,7 @@ pub use error::ConnectError;
 pub use handshake::{CabinetInfo, InitialState};
 pub use shared::{ArcsStats, LostReason};
 
+use crate::cell::device::LinkStatus;
 use crate::io::doorbell::{self, Bell};
 use crate::io::latest;
 use crate::io::runtime::IoRuntime;
@@ -72,6 +73,8 @@ pub fn connect(p: &ArcsParams, period_s: f64, avoid_cpu: Option<usize>) -> Resul
         .map_err(|e| ConnectError::Runtime(e.to_string()))??;
 
     let shared = Arc::new(Shared::default());
+    // Logged in and answering: ready before the task first runs.
+    shared.set_status(LinkStatus::Ready);
     let (joints_w, joints_r) = latest::cell(Sample {
         round: 0,
         value: hs.initial.q_rad,

@@ -98,7 +98,7 @@ impl ArmDevice for ArcsArm {
             Verdict::TooLate => {
                 bump(&shared.counters.late_periods);
                 shared.raise(Part::Arm, Faults::LATE);
-                shared.hold.store(true, Ordering::Release);
+                shared.request_hold(self.round + 1);
                 self.conn.bell.ring();
             }
             Verdict::Nothing | Verdict::InTime => {}
@@ -174,6 +174,11 @@ impl ArcsForce {
     pub fn stats(&self) -> ArcsStats {
         self.conn.shared.stats()
     }
+
+    /// Whether the wrench answering the arm's newest command is in.
+    pub fn answered(&mut self) -> bool {
+        self.force.newest().value.round >= self.conn.shared.round.load(Ordering::Acquire)
+    }
 }
 
 impl ForceDevice for ArcsForce {
@@ -190,7 +195,7 @@ impl ForceDevice for ArcsForce {
             Verdict::TooLate => {
                 bump(&shared.counters.late_force_periods);
                 shared.raise(Part::Force, Faults::LATE);
-                shared.hold.store(true, Ordering::Release);
+                shared.request_hold(round + 1);
                 self.conn.bell.ring();
             }
             Verdict::Nothing | Verdict::InTime => {}

@@ -132,8 +132,10 @@ pub(crate) struct Shared {
     force_faults: AtomicU32,
     /// The newest round the control thread started (the force reads which to expect).
     pub round: AtomicU64,
-    /// A fault hold was asked (servo mode off, targets ignored until `rearm`).
-    pub hold: AtomicBool,
+    /// A fault hold was asked (servo mode off, targets dropped until `rearm`), to come
+    /// before the command of this round (0: none). The round keeps the hold in its place
+    /// among commands the task pops later in one batch.
+    hold_from: AtomicU64,
     pub close: AtomicBool,
     /// The I/O task has ended (closed or lost).
     pub done: AtomicBool,
@@ -183,6 +185,22 @@ impl Shared {
         self.set_status(LinkStatus::Lost);
     }
 
+    /// Ask for a fault hold before the command of round `from` (> 0).
+    pub fn request_hold(&self, from: u64) {
+        self.hold_from.store(from.max(1), Ordering::Release);
+    }
+
+    /// Whether a hold is asked before `round`'s command (any round: `u64::MAX`); taken.
+    pub fn take_hold(&self, round: u64) -> bool {
+        let from = self.hold_from.load(Ordering::Acquire);
+        from != 0
+            && round >= from
+            && self
+                .hold_from
+                .compare_exchange(from, 0, Ordering::AcqRel, Ordering::Acquire)
+                .is_ok()
+    }
+
     pub fn lost(&self) -> Option<LostReason> {
         LostReason::from_u8(self.lost.load(Ordering::Acquire))
     }
@@ -227,5 +245,20 @@ mod tests {
             assert_eq!(LostReason::from_u8(r.to_u8()), Some(r));
         }
         assert_eq!(LostReason::from_u8(0), None);
+    }
+
+    #[test]
+    fn a_hold_applies_from_its_round_on_and_is_taken_once() {
+        let s = Shared::default();
+        assert!(!s.take_hold(u64::MAX));
+        s.request_hold(5);
+        assert!(
+            !s.take_hold(4),
+            "the command of round 4 was pushed before the hold"
+        );
+        assert!(s.take_hold(5));
+        assert!(!s.take_hold(6));
+        s.request_hold(9);
+        assert!(s.take_hold(u64::MAX));
     }
 }

@@ -118,7 +118,6 @@ impl Task {
 
     /// Serve until closed or lost; the end is in the shared state.
     pub async fn run(mut self, mut bell: Listener) {
-        self.shared.set_status(LinkStatus::Ready);
         match self.serve(&mut bell).await {
             Ok(()) => self.shared.set_status(LinkStatus::Lost),
             Err(why) => self.shared.lose(why),
@@ -166,6 +165,10 @@ impl Task {
                 }
                 Cmd::ServoJoint { q_rad, round } => {
                     self.newest_round = round;
+                    // A hold asked before this command comes before its target.
+                    if self.shared.take_hold(round) {
+                        self.hold();
+                    }
                     if self.servo == Servo::On {
                         let p = ServoJoint {
                             q: q_rad,
@@ -182,8 +185,8 @@ impl Task {
                 }
             }
         }
-        // After the ring: a hold asked this period wins over its target.
-        if self.shared.hold.swap(false, Ordering::AcqRel) {
+        // A hold asked without a command after it (the force's, or the last period's).
+        if self.shared.take_hold(u64::MAX) {
             self.hold();
         }
         Flow::Go
