@@ -1,0 +1,186 @@
+//! The paper's case S1 through the whole ARCS path: the console's ARCS client (JSON-RPC
+//! over TCP on loopback, servo mode, one servoJoint a period, the newest state) against
+//! `saac emulate`'s cabinet, whose time runs by servoJoint, next to the same profile on
+//! the in-process simulator. The phases must change in the same periods and every figure
+//! must be within 5 %; the emulator must have taken one servoJoint a period.
+
+use std::net::TcpListener;
+use std::path::Path;
+use std::sync::atomic::AtomicBool;
+use std::sync::Arc;
+
+use saac_console::arcs::emulator::server::{CellSetup, Emulator};
+use saac_console::cycle::{ControllerKind, Phase};
+use saac_console::engine::Pace;
+use saac_console::headless::{self, LogChoice, Options};
+use saac_console::log::{read_log, LogContents};
+use saac_console::metrics::Metrics;
+use saac_console::profile::{self, Profile};
+
+const S1: &str = "profiles/paper-s1.toml";
+
+/// The S1 cell behind an emulated cabinet on `port`; the work origin is raised so that
+/// the start pose (x = 0, 0.2 m above the plate of S1) is inside the arm's reach.
+fn arcs_tables(port: u16) -> String {
+    format!(
+        "\n[cell]\narm = \"arcs\"\nsensor = \"arcs\"\n\n[arm]\nwork_origin_m = [-0.40, -0.12, 0.60]\n\n\
+         [arcs]\naddress = \"127.0.0.1:{port}\"\nemulated = true\n"
+    )
+}
+
+struct Run {
+    metrics: Metrics,
+    log: LogContents,
+}
+
+fn run(text: &str, controller: ControllerKind, dir: &Path, name: &str, pace: Pace) -> Run {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(S1);
+    let mut p: Profile = profile::parse(text, &path).unwrap_or_else(|e| panic!("{e}"));
+    p.control.controller = controller;
+    let log = dir.join(format!("{name}.mcap"));
+    let opts = Options {
+        profile_path: path,
+        controller: Some(controller),
+        duration_s: None,
+        pace,
+        log: LogChoice::File(log.clone()),
+        script: vec![],
+        window_s: None,
+        task_path: None,
+    };
+    let r = headless::run(&opts, p, text).unwrap_or_else(|e| panic!("{name}: {e:#}"));
+    let back = read_log(&log, false).unwrap();
+    assert!(back.complete, "{name}: log complete");
+    Run {
+        metrics: r.report.metrics,
+        log: back,
+    }
+}
+
+fn phases(log: &LogContents) -> Vec<(Phase, u64)> {
+    let mut v: Vec<(Phase, u64)> = Vec::new();
+    for c in &log.cycles {
+        if v.last().is_none_or(|(p, _)| *p != c.phase) {
+            v.push((c.phase, c.n));
+        }
+    }
+    v
+}
+
+fn within(name: &str, got: f64, want: f64, rel: f64) {
+    let err = (got - want).abs() / want.abs().max(1e-300);
+    assert!(
+        err <= rel,
+        "{name}: ARCS {got} vs simulator {want} ({:.2} %)",
+        err * 100.0
+    );
+}
+
+fn compare(controller: ControllerKind, pace: Pace) -> (Run, Run, u64) {
+    let dir = tempfile::tempdir().unwrap();
+    let base = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join(S1)).unwrap();
+    let sim = run(&base, controller, dir.path(), "sim", Pace::Fast);
+
+    let listener = TcpListener::bind("127.0.0.1:0").unwrap();
+    let port = listener.local_addr().unwrap().port();
+    let text = base + &arcs_tables(port);
+    let p = profile::parse(&text, Path::new(S1)).unwrap();
+    let cell = CellSetup::new(&p, p.arcs.as_ref().unwrap(), &p.arm);
+    let emu = Emulator::start(listener, cell, true, Arc::new(AtomicBool::new(false))).unwrap();
+    let arcs = run(&text, controller, dir.path(), "arcs", pace);
+    let end = emu.wait().unwrap().expect("the console was served");
+    let servo_periods = end.servo_periods;
+
+    let (s, c) = (&sim.metrics, &arcs.metrics);
+    eprintln!(
+        "S1 {controller} at {pace:?} pace: contact {:?} / {:?} s, settle {:?} / {:?} s, overshoot {:.4e} / {:.4e} N, \
+         MSE {:.4e} / {:.4e} N², mean |e| {:.4e} / {:.4e} N, max |e| {:.4e} / {:.4e} N, k̂ {:.3} / {:.3}, \
+         x̂ {:.6} / {:.6} (simulator / ARCS); {servo_periods} servoJoints",
+        s.t_contact_s,
+        c.t_contact_s,
+        s.t_settle_s,
+        c.t_settle_s,
+        s.overshoot_n,
+        c.overshoot_n,
+        s.mse_n2.unwrap_or(f64::NAN),
+        c.mse_n2.unwrap_or(f64::NAN),
+        s.mean_abs_error_n.unwrap_or(f64::NAN),
+        c.mean_abs_error_n.unwrap_or(f64::NAN),
+        s.max_abs_error_n.unwrap_or(f64::NAN),
+        c.max_abs_error_n.unwrap_or(f64::NAN),
+        s.k_hat_final,
+        c.k_hat_final,
+        s.x_hat_final,
+        c.x_hat_final,
+    );
+    (sim, arcs, servo_periods)
+}
+
+fn assert_same_run(sim: &Run, arcs: &Run) {
+    let (s, c) = (&sim.metrics, &arcs.metrics);
+    assert!(c.faults.is_empty(), "ARCS run faults: {:?}", c.faults);
+    assert_eq!(c.cycles, s.cycles);
+    let (ps, pc) = (phases(&sim.log), phases(&arcs.log));
+    assert_eq!(
+        ps.iter().map(|(p, _)| *p).collect::<Vec<_>>(),
+        pc.iter().map(|(p, _)| *p).collect::<Vec<_>>(),
+        "phase sequence"
+    );
+    for ((_, a), (_, b)) in ps.iter().zip(&pc) {
+        assert!(
+            a.abs_diff(*b) <= 1,
+            "phase change at period {a} (simulator) vs {b} (ARCS)"
+        );
+    }
+    within(
+        "t_contact_s",
+        c.t_contact_s.unwrap(),
+        s.t_contact_s.unwrap(),
+        0.05,
+    );
+    within("t_settle_s", c.t_settle_s.unwrap(), s.t_settle_s.unwrap(), 0.05);
+    within("mse_n2", c.mse_n2.unwrap(), s.mse_n2.unwrap(), 0.05);
+    within(
+        "mean_abs_error_n",
+        c.mean_abs_error_n.unwrap(),
+        s.mean_abs_error_n.unwrap(),
+        0.05,
+    );
+    within(
+        "max_abs_error_n",
+        c.max_abs_error_n.unwrap(),
+        s.max_abs_error_n.unwrap(),
+        0.05,
+    );
+    within("k_hat_final", c.k_hat_final, s.k_hat_final, 0.05);
+    within("x_hat_final", c.x_hat_final, s.x_hat_final, 0.05);
+    if s.overshoot_n > 1e-3 {
+        within("overshoot_n", c.overshoot_n, s.overshoot_n, 0.05);
+    }
+    let msgs: Vec<_> = arcs.log.events.iter().map(|e| e.message.as_str()).collect();
+    assert!(msgs.contains(&"link servo on"), "{msgs:#?}");
+}
+
+#[test]
+fn s1_saac_through_the_arcs_path_matches_the_simulator() {
+    let (sim, arcs, servo) = compare(ControllerKind::Saac, Pace::Fast);
+    assert_same_run(&sim, &arcs);
+    // One a period; the last period's target may still be on its way when the run
+    // closes the connection.
+    assert!(
+        (3999..=4000).contains(&servo),
+        "{servo} servoJoints for 4000 periods"
+    );
+}
+
+#[test]
+fn s1_aac_through_the_arcs_path_matches_the_simulator() {
+    let (sim, arcs, servo) = compare(ControllerKind::Aac, Pace::Fast);
+    assert_same_run(&sim, &arcs);
+    // One a period; the last period's target may still be on its way when the run
+    // closes the connection.
+    assert!(
+        (3999..=4000).contains(&servo),
+        "{servo} servoJoints for 4000 periods"
+    );
+}
