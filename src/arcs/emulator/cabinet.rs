@@ -1,0 +1,240 @@
+//! The cabinet the emulator plays: servo mode, joint targets and the state the ARCS
+//! interface reports, driven by the built-in simulator. Pure: calls in, values out.
+//!
+//! The cabinet's time runs by `servoJoint`, as the CAN cell's runs by SYNC: each one in
+//! servo mode is one control period. The target's forward kinematics gives the tool-axis
+//! coordinate that drives `Simulator::advance`; the state is then sampled once (the
+//! simulator's report is once a period) and every getter returns that sample until the
+//! next servoJoint. The state before the first servoJoint is the start pose's, so state
+//! read after n servoJoints is the state after n commands, the in-process order.
+
+use nalgebra::Vector3;
+use serde::Serialize;
+
+use super::faults::Faults;
+use crate::arcs::codec::servo_code;
+use crate::can::kinematics::{Arm, Joints, WorkFrame};
+use crate::can::wrench::{reading, ToolLoad, Wrench};
+use crate::profile::arcs::ArcsParams;
+use crate::profile::arm::ArmParams;
+use crate::profile::Profile;
+use crate::sim::Simulator;
+
+/// What the cabinet holds now, in the ARCS interface's units.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+pub struct Snapshot {
+    /// servoJoints that advanced the cabinet (its time is `servo_periods · T`).
+    pub servo_periods: u64,
+    pub t_s: f64,
+    pub servo_mode: bool,
+    /// servoJoints answered −5 (limit) or −13 (not in servo mode).
+    pub refused: u64,
+    pub joints_rad: Joints,
+    pub joint_targets_rad: Joints,
+    /// `[Fx, Fy, Fz, Tx, Ty, Tz]` in the sensor (flange) frame, the tool's weight in it.
+    pub wrench: [f64; 6],
+    /// The simulator's tool position and contact force behind them.
+    pub x_m: f64,
+    pub f_n: f64,
+}
+
+pub struct Cabinet {
+    arm: Arm,
+    work: WorkFrame,
+    load: ToolLoad,
+    tip_m: Vector3<f64>,
+    sim: Simulator,
+    period_s: f64,
+    joint_limit_rad: f64,
+    /// The largest joint step between two targets: the joint speed limit over a period.
+    max_step_rad: f64,
+    faults: Faults,
+    /// The joints one period before the current sample (for the joint speeds).
+    joints_before_rad: Joints,
+    snapshot: Snapshot,
+}
+
+/// A target step may exceed the speed limit by this rounding margin.
+const STEP_TOLERANCE: f64 = 1e-9;
+
+impl Cabinet {
+    /// The cabinet of profile `p` with its ARCS and arm tables, at the start pose, servo
+    /// mode off.
+    pub fn new(p: &Profile, arcs: &ArcsParams, arm: &ArmParams) -> Result<Cabinet, String> {
+        let kin = Arm::aubo_i5(arm.tool.tcp_m, arm.joint_limit_rad, 0.0);
+        let work = WorkFrame::new(arm.work_origin_m);
+        let q0 = kin
+            .ik(&work.pose(p.start.x_m), &arm.q_seed_rad)
+            .map_err(|e| format!("the emulated arm cannot reach the start pose: {e}"))?;
+        let period_s = p.control.period_s;
+        let mut c = Cabinet {
+            arm: kin,
+            work,
+            load: ToolLoad {
+                mass_kg: arm.tool.mass_kg,
+                com_m: Vector3::from(arm.tool.com_m),
+            },
+            tip_m: Vector3::from(arm.tool.tcp_m),
+            sim: Simulator::new(p),
+            period_s,
+            joint_limit_rad: arm.joint_limit_rad,
+            max_step_rad: arm.max_joint_speed_rad_per_s * period_s,
+            faults: Faults::new(&arcs.fault, period_s),
+            joints_before_rad: q0,
+            snapshot: Snapshot {
+                joints_rad: q0,
+                joint_targets_rad: q0,
+                ..Snapshot::default()
+            },
+        };
+        c.sample();
+        Ok(c)
+    }
+
+    /// Servo periods done: the index of the period now.
+    pub fn periods(&self) -> u64 {
+        self.snapshot.servo_periods
+    }
+
+    /// The cabinet's time, s.
+    pub fn t_s(&self) -> f64 {
+        self.snapshot.t_s
+    }
+
+    /// The simulator's own time (equal to `t_s`: one period a servoJoint).
+    pub fn sim_t_s(&self) -> f64 {
+        self.sim.t_s()
+    }
+
+    pub fn period_s(&self) -> f64 {
+        self.period_s
+    }
+
+    pub fn faults_mut(&mut self) -> &mut Faults {
+        &mut self.faults
+    }
+
+    pub fn snapshot(&self) -> Snapshot {
+        self.snapshot
+    }
+
+    pub fn servo_mode(&self) -> bool {
+        self.snapshot.servo_mode
+    }
+
+    /// `setServoMode`: 0. Turning it on takes the joints where they are as the target, so
+    /// the first target's step is checked from there.
+    pub fn set_servo_mode(&mut self, enable: bool) -> i64 {
+        if enable && !self.snapshot.servo_mode {
+            self.snapshot.joint_targets_rad = self.snapshot.joints_rad;
+        }
+        self.snapshot.servo_mode = enable;
+        servo_code::OK
+    }
+
+    /// `servoJoint`: 0 taken, −5 beyond the joint range or the joint speed, −13 not in
+    /// servo mode. In servo mode every call is a period, refused or not: a refused target
+    /// leaves the arm on its last target, as the cabinet's clock goes on.
+    pub fn servo_joint(&mut self, q_rad: &Joints) -> i64 {
+        if !self.snapshot.servo_mode {
+            self.snapshot.refused += 1;
+            return servo_code::NOT_SERVO_MODE;
+        }
+        let code = if self.faults.not_servo(self.periods()) {
+            servo_code::NOT_SERVO_MODE
+        } else if !self.target_ok(q_rad) {
+            servo_code::LIMIT
+        } else {
+            self.snapshot.joint_targets_rad = *q_rad;
+            servo_code::OK
+        };
+        if code != servo_code::OK {
+            self.snapshot.refused += 1;
+        }
+        let x_m = self.work.x_m(&self.arm.tcp(&self.snapshot.joint_targets_rad));
+        self.sim.advance(x_m);
+        self.snapshot.servo_periods += 1;
+        self.snapshot.t_s = self.snapshot.servo_periods as f64 * self.period_s;
+        self.sample();
+        code
+    }
+
+    fn target_ok(&self, q_rad: &Joints) -> bool {
+        let limit = self.max_step_rad * (1.0 + STEP_TOLERANCE) + STEP_TOLERANCE;
+        q_rad
+            .iter()
+            .zip(self.snapshot.joint_targets_rad.iter())
+            .all(|(q, before)| {
+                q.is_finite() && q.abs() <= self.joint_limit_rad && (q - before).abs() <= limit
+            })
+    }
+
+    /// The state after the period: where the simulator's tool is, along the tool axis
+    /// with the target's orientation (IK from the previous joints), and what the sensor
+    /// reads there. A simulator dropout ([[sim.fault]]) keeps the previous sample, as a
+    /// cabinet answers with what it last had.
+    fn sample(&mut self) {
+        let Some(fb) = self.sim.report() else {
+            return;
+        };
+        let q_target = self.snapshot.joint_targets_rad;
+        let commanded = self.arm.tcp(&q_target);
+        let dx_m = fb.x_m - self.work.x_m(&commanded);
+        let q = if dx_m.abs() < 1e-12 {
+            q_target
+        } else {
+            let mut pose = commanded;
+            pose.translation.vector += self.work.axis() * dx_m;
+            self.arm.ik(&pose, &self.snapshot.joints_rad).unwrap_or(q_target)
+        };
+        let r = self.arm.flange(&q).rotation;
+        let w = reading(
+            &self.load,
+            &r,
+            &(self.work.axis() * fb.f_n),
+            &self.tip_m,
+            &Wrench::ZERO,
+        );
+        self.joints_before_rad = self.snapshot.joints_rad;
+        self.snapshot.joints_rad = q;
+        self.snapshot.wrench = w.to_array();
+        self.snapshot.x_m = fb.x_m;
+        self.snapshot.f_n = fb.f_n;
+    }
+
+    /// `getJointPositions`, rad.
+    pub fn joint_positions(&self) -> Joints {
+        self.snapshot.joints_rad
+    }
+
+    /// `getJointTargetPositions`: the last target taken, rad.
+    pub fn joint_targets(&self) -> Joints {
+        self.snapshot.joint_targets_rad
+    }
+
+    /// `getJointSpeeds`: over the last period, rad/s.
+    pub fn joint_speeds(&self) -> Joints {
+        let mut v = [0.0; 6];
+        for (i, vi) in v.iter_mut().enumerate() {
+            *vi = (self.snapshot.joints_rad[i] - self.joints_before_rad[i]) / self.period_s;
+        }
+        v
+    }
+
+    /// `getTcpPose`: the tool tip in the base frame, `[x, y, z, rx, ry, rz]` (m; roll,
+    /// pitch, yaw in rad).
+    pub fn tcp_pose(&self) -> [f64; 6] {
+        let t = self.arm.tcp(&self.snapshot.joints_rad);
+        let p = t.translation.vector;
+        let (roll, pitch, yaw) = t.rotation.euler_angles();
+        [p.x, p.y, p.z, roll, pitch, yaw]
+    }
+
+    /// `getTcpForce`: what the sensor measures, `[Fx, Fy, Fz, Tx, Ty, Tz]` in its frame.
+    pub fn tcp_force(&self) -> [f64; 6] {
+        self.snapshot.wrench
+    }
+}
+
+#[cfg(test)]
+mod tests;

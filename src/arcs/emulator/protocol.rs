@@ -1,0 +1,218 @@
+//! One client's conversation with the emulated cabinet: a body in, what to send back
+//! (a reply, random bytes, nothing, or a close), through the cabinet's link faults. Pure.
+//!
+//! What AUBO's Python SDK (`pyaubo-sdk` 0.24.1, PyPI wheel, CPython 3.11 x86_64) was seen
+//! to do against a hand-answering listener (observations, not its code):
+//! - Every message, both ways: `SOF`, 0x01, u32 big-endian body length, the body. Method
+//!   calls are JSON-RPC 2.0 with a random string id (`"I6upmn2Q-63SD-lTJq"`), named params
+//!   in alphabetical key order, and no `params` key for a call without arguments.
+//! - `connect(host, port)`: `SystemInfo.getInterfaceVersionCode`. The SDK logs the integer
+//!   as a version (24 → "0.0.24", 2400 → "0.2.400", 24000 → "0.24.0", its own being
+//!   "0.24.0") and accepted every integer tried (0, 1, 24, 2400, 9999); a string made
+//!   `connect` return −7.
+//! - `login(user, password)`: the non-JSON body `__login__\n<user>\n<76 hex chars>\n0.24.0\n`.
+//!   Every non-empty reply body tried (`__login__\n0\n`, `__login__\n1\n`, JSON-RPC results
+//!   and errors with and without an id, `0`, `{}`, `null`) made `login` return 0 with the
+//!   warning "JsonRPC reply parse error"; no reply without that warning was found, so the
+//!   warning seems to come from the non-JSON request itself. An empty body is ignored
+//!   (the login times out). Without a login the SDK answers `getRobotNames` with `[]`
+//!   itself. Then `getRobotNames`, `getAxisNames`.
+//! - `servoJoint(q, a, v, t, lookahead_time, gain)` sends
+//!   `{"a","gain","lookahead_time","q":[6],"t","v"}`; `setServoMode(b)` sends
+//!   `{"enable":b}`. An integer result is returned as it is (−13 came back as −13).
+//! - An error reply `{"code":-32601,"message":"Method not found"}` raises `AuboException`
+//!   "rob1.RobotState.getJointPositions--32601: Method not found".
+//! - One request at a time; each waits 10 ms by default (`setRequestTimeout(ms)` changes
+//!   it), then raises "RPC request timeout." A reply with another id is dropped (a debug
+//!   line "id unmatch"), so a late reply is dropped by the next request, which still gets
+//!   its own.
+//! - Bytes that are no frame (garbage, a wrong magic, a length longer than what follows)
+//!   cost the pending request a timeout; the next replies are read again. A closed
+//!   connection fails the pending request by timeout, then every call with "RPC client has
+//!   not connected".
+
+use serde::Serialize;
+use serde_json::Value;
+
+use super::cabinet::Cabinet;
+use crate::arcs::codec::{self, method, parse_incoming, rpc::code, Incoming, Request};
+use crate::sim::rng::Rng;
+
+/// The robot's name on the emulated cabinet.
+pub const ROBOT: &str = "rob1";
+
+/// The interface version the emulator reports: the SDK shows it as 0.24.0, its own.
+pub const INTERFACE_VERSION_CODE: i64 = 24000;
+
+/// What to send for one body.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Send {
+    /// A notification, or an empty body: no reply.
+    Nothing,
+    /// A reply body, to be framed.
+    Body(Vec<u8>),
+    /// Random bytes, sent as they are (a garbage fault).
+    Raw(Vec<u8>),
+    /// Close the connection (a drop fault).
+    Close,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct Answer {
+    pub send: Send,
+    /// Hold it back this long first (a stall fault), s of wall time.
+    pub stall_s: f64,
+    /// Something to report on stderr (a body that was no request, a fault that acted).
+    pub note: Option<String>,
+}
+
+pub struct Session {
+    cabinet: Cabinet,
+    rng: Rng,
+}
+
+/// `servoJoint`, `setServoMode` and the like: what a method does.
+enum Outcome {
+    Result(Value),
+    Error(i64, String),
+}
+
+fn result<T: Serialize>(v: T) -> Outcome {
+    match serde_json::to_value(v) {
+        Ok(v) => Outcome::Result(v),
+        Err(e) => Outcome::Error(code::INVALID_REQUEST, e.to_string()),
+    }
+}
+
+/// A named param, or the positional one at `index`.
+fn param<'a>(params: &'a Value, name: &str, index: usize) -> Option<&'a Value> {
+    match params {
+        Value::Object(m) => m.get(name),
+        Value::Array(a) => a.get(index),
+        _ => None,
+    }
+}
+
+fn bad_params(method: &str, what: &str) -> Outcome {
+    Outcome::Error(code::INVALID_PARAMS, format!("{method}: {what}"))
+}
+
+impl Session {
+    /// `seed`: of a garbage fault's bytes.
+    pub fn new(cabinet: Cabinet, seed: u64) -> Session {
+        Session {
+            cabinet,
+            rng: Rng::new(seed),
+        }
+    }
+
+    pub fn cabinet(&self) -> &Cabinet {
+        &self.cabinet
+    }
+
+    /// Answer one body of the client.
+    pub fn handle(&mut self, body: &[u8]) -> Answer {
+        let (reply, mut note) = match parse_incoming(body) {
+            // Any login is accepted (the emulator has no users).
+            Ok(Incoming::Login(_)) => (Some(codec::LOGIN_ACCEPTED.to_vec()), None),
+            Ok(Incoming::Request(r)) => (self.request(&r), None),
+            Err(e) => {
+                let c = match e {
+                    codec::RpcDecodeError::NotJson(_) => code::PARSE_ERROR,
+                    codec::RpcDecodeError::NotRpc(_) => code::INVALID_REQUEST,
+                };
+                let msg = e.to_string();
+                (
+                    Some(codec::encode_error(None, c, &msg)),
+                    Some(format!("a body that is no request: {msg}")),
+                )
+            }
+        };
+        let Some(reply) = reply else {
+            return Answer {
+                send: Send::Nothing,
+                stall_s: 0.0,
+                note,
+            };
+        };
+        let n = self.cabinet.periods();
+        let effect = self.cabinet.faults_mut().link(n);
+        let t_s = self.cabinet.t_s();
+        let send = if effect.drop {
+            note = Some(format!("drop fault at t = {t_s:.3} s: closing the connection"));
+            Send::Close
+        } else if effect.garbage {
+            note = Some(format!(
+                "garbage fault at t = {t_s:.3} s: random bytes for a reply"
+            ));
+            Send::Raw(self.garbage())
+        } else {
+            Send::Body(reply)
+        };
+        if effect.stall_s > 0.0 && note.is_none() {
+            note = Some(format!(
+                "stall fault at t = {t_s:.3} s: the reply waits {} s",
+                effect.stall_s
+            ));
+        }
+        Answer {
+            send,
+            stall_s: effect.stall_s,
+            note,
+        }
+    }
+
+    /// 8 to 63 random bytes, none of them `S`: a client that looks for the next frame's
+    /// magic finds the next real reply, not one made up of garbage.
+    fn garbage(&mut self) -> Vec<u8> {
+        let n = 8 + (self.rng.next_u64() % 56) as usize;
+        (0..n)
+            .map(|_| match (self.rng.next_u64() & 0xff) as u8 {
+                b'S' => 0,
+                b => b,
+            })
+            .collect()
+    }
+
+    /// The reply body to a request; `None` for a notification (no id).
+    fn request(&mut self, r: &Request) -> Option<Vec<u8>> {
+        let outcome = self.call(&r.method, &r.params);
+        let id = r.id.as_deref()?;
+        Some(match outcome {
+            Outcome::Result(v) => codec::encode_result(Some(id), &v),
+            Outcome::Error(c, msg) => codec::encode_error(Some(id), c, &msg),
+        })
+    }
+
+    fn call(&mut self, name: &str, params: &Value) -> Outcome {
+        let not_found = || Outcome::Error(code::METHOD_NOT_FOUND, "Method not found".into());
+        let c = &mut self.cabinet;
+        match method::split_robot(name) {
+            (None, method::INTERFACE_VERSION) => result(INTERFACE_VERSION_CODE),
+            (None, method::ROBOT_NAMES) => result([ROBOT]),
+            (None, method::AXIS_NAMES) => result(Vec::<String>::new()),
+            (Some(ROBOT), m) => match m {
+                method::SET_SERVO_MODE => match param(params, "enable", 0).and_then(Value::as_bool) {
+                    Some(on) => result(c.set_servo_mode(on)),
+                    None => bad_params(name, "needs \"enable\": a boolean"),
+                },
+                "MotionControl.isServoModeEnabled" => result(c.servo_mode()),
+                method::SERVO_JOINT => match param(params, "q", 0).map(codec::f64_6) {
+                    Some(Ok(q)) => result(c.servo_joint(&q)),
+                    Some(Err(e)) => bad_params(name, &format!("\"q\": {e}")),
+                    None => bad_params(name, "needs \"q\": 6 joint positions, rad"),
+                },
+                method::JOINT_POSITIONS => result(c.joint_positions()),
+                "RobotState.getJointSpeeds" => result(c.joint_speeds()),
+                "RobotState.getJointTargetPositions" => result(c.joint_targets()),
+                "RobotState.getTcpPose" => result(c.tcp_pose()),
+                method::TCP_FORCE => result(c.tcp_force()),
+                _ => not_found(),
+            },
+            _ => not_found(),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests;

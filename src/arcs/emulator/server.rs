@@ -1,0 +1,290 @@
+//! The emulated cabinet on TCP: a tokio listener on its own runtime ("saac-arcs-emu") and
+//! one task per client, each with a fresh cabinet.
+//!
+//! One client at a time, as one console drives the arm: a second one that comes while
+//! one is served waits up to `BUSY_GRACE` for it to leave (a console reconnecting after a
+//! drop races the old connection's close), and is otherwise refused: closed at once, with
+//! a line on stderr. A client that breaks the framing, sends more than
+//! `max_message_bytes` in one message, or does not read its replies is reported on stderr
+//! and closed; the next one is served.
+
+use std::net::SocketAddr;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc;
+use std::sync::Arc;
+use std::time::Duration;
+
+use tokio::io::{AsyncReadExt, AsyncWriteExt};
+use tokio::net::{TcpListener, TcpStream};
+use tokio::task::JoinHandle;
+
+use super::cabinet::{Cabinet, Snapshot};
+use super::protocol::{Send, Session};
+use crate::arcs::codec::{frame, Decoder};
+use crate::io::runtime::IoRuntime;
+use crate::profile::arcs::ArcsParams;
+use crate::profile::arm::ArmParams;
+use crate::profile::Profile;
+
+/// How often waiting tasks look at the stop flag.
+const STOP_POLL: Duration = Duration::from_millis(50);
+/// How long a second client waits for the one being served to leave.
+const BUSY_GRACE: Duration = Duration::from_millis(500);
+/// A reply the client does not take within this is the client's failure.
+const WRITE_TIMEOUT: Duration = Duration::from_secs(2);
+/// The seed of a garbage fault's bytes (the profile has no seed of its own for it).
+const GARBAGE_SEED: u64 = 0x4152_4353;
+
+/// What a served client's cabinet was at the end.
+pub type ClientEnd = Snapshot;
+
+/// A running emulator. Dropping it stops it.
+pub struct Emulator {
+    /// Owns the tasks: dropping it ends them.
+    _rt: IoRuntime,
+    addr: SocketAddr,
+    stop: Arc<AtomicBool>,
+    done: mpsc::Receiver<Result<Option<ClientEnd>, String>>,
+}
+
+impl Emulator {
+    /// Serve the cabinet of `p` (`[sim]` for the physics, `[control]` for the period) with
+    /// its ARCS and arm tables on `listener`. With `once`, stop after the first client,
+    /// whose end is then `wait`'s result. `stop` stops it from outside too.
+    pub fn start(
+        listener: std::net::TcpListener,
+        cell: CellSetup,
+        once: bool,
+        stop: Arc<AtomicBool>,
+    ) -> Result<Emulator, String> {
+        // A cabinet the profile cannot make is refused now, not at the first client.
+        cell.cabinet()?;
+        let addr = listener
+            .local_addr()
+            .map_err(|e| format!("cannot read the listening address: {e}"))?;
+        listener
+            .set_nonblocking(true)
+            .map_err(|e| format!("cannot make the listener non-blocking: {e}"))?;
+        let rt = IoRuntime::new("saac-arcs-emu", 1, None)
+            .map_err(|e| format!("cannot start the emulator's runtime: {e}"))?;
+        let listener = {
+            let _guard = rt.handle().enter();
+            TcpListener::from_std(listener).map_err(|e| format!("cannot serve {addr}: {e}"))?
+        };
+        let (tx, done) = mpsc::channel();
+        let flag = stop.clone();
+        rt.handle().spawn(async move {
+            let r = accept_loop(listener, cell, once, flag).await;
+            let _ = tx.send(r);
+        });
+        Ok(Emulator {
+            _rt: rt,
+            addr,
+            stop,
+            done,
+        })
+    }
+
+    pub fn local_addr(&self) -> SocketAddr {
+        self.addr
+    }
+
+    /// Whether it has ended (with `once`, after its client); `wait` then returns at once.
+    pub fn try_result(&self) -> Option<Result<Option<ClientEnd>, String>> {
+        self.done.try_recv().ok()
+    }
+
+    /// Wait until it ends: with `once`, after the first client; else after a stop.
+    pub fn wait(self) -> Result<Option<ClientEnd>, String> {
+        let r = self
+            .done
+            .recv()
+            .unwrap_or_else(|_| Err("the emulator's task ended without a result".into()));
+        // `self` drops here: the runtime ends its remaining tasks.
+        r
+    }
+
+    /// Stop it and wait for its tasks.
+    pub fn stop(self) -> Result<Option<ClientEnd>, String> {
+        self.stop.store(true, Ordering::Relaxed);
+        self.wait()
+    }
+}
+
+impl Drop for Emulator {
+    fn drop(&mut self) {
+        self.stop.store(true, Ordering::Relaxed);
+    }
+}
+
+/// What the emulator plays: the profile (its `[sim]` physics, `[start]` pose and control
+/// period) with the cabinet's `[arcs]` and the arm's `[arm]` tables.
+#[derive(Debug, Clone)]
+pub struct CellSetup {
+    pub profile: Profile,
+    pub arcs: ArcsParams,
+    pub arm: ArmParams,
+}
+
+impl CellSetup {
+    pub fn new(p: &Profile, arcs: &ArcsParams, arm: &ArmParams) -> CellSetup {
+        CellSetup {
+            profile: p.clone(),
+            arcs: arcs.clone(),
+            arm: *arm,
+        }
+    }
+
+    /// A fresh cabinet, for a new client.
+    pub fn cabinet(&self) -> Result<Cabinet, String> {
+        Cabinet::new(&self.profile, &self.arcs, &self.arm)
+    }
+}
+
+/// Serve until `stop` (blocking): `saac emulate`'s loop.
+pub fn serve(listener: std::net::TcpListener, cell: CellSetup, stop: Arc<AtomicBool>) -> Result<(), String> {
+    Emulator::start(listener, cell, false, stop)?.wait().map(|_| ())
+}
+
+async fn accept_loop(
+    listener: TcpListener,
+    cell: CellSetup,
+    once: bool,
+    stop: Arc<AtomicBool>,
+) -> Result<Option<ClientEnd>, String> {
+    let max_bytes = cell.arcs.max_message_bytes;
+    let mut active: Option<JoinHandle<ClientEnd>> = None;
+    loop {
+        if stop.load(Ordering::Relaxed) {
+            return Ok(None);
+        }
+        tokio::select! {
+            accepted = listener.accept() => {
+                let (stream, peer) = match accepted {
+                    Ok(a) => a,
+                    Err(e) => {
+                        eprintln!("saac emulate: ARCS: accept failed: {e}");
+                        tokio::time::sleep(STOP_POLL).await;
+                        continue;
+                    }
+                };
+                if let Some(h) = active.as_mut() {
+                    if let Ok(end) = tokio::time::timeout(BUSY_GRACE, h).await {
+                        active = None;
+                        if once {
+                            drop(stream);
+                            return Ok(end.ok());
+                        }
+                    }
+                }
+                if active.is_some() {
+                    eprintln!("saac emulate: ARCS: {peer} refused: another client is being served");
+                    drop(stream);
+                    continue;
+                }
+                let cabinet = cell.cabinet()?;
+                let session = Session::new(cabinet, GARBAGE_SEED);
+                active = Some(tokio::spawn(client(stream, peer, session, max_bytes, stop.clone())));
+            }
+            end = async {
+                match active.as_mut() {
+                    Some(h) => h.await.ok(),
+                    None => None,
+                }
+            }, if active.is_some() => {
+                active = None;
+                if once {
+                    return Ok(end);
+                }
+            }
+            _ = tokio::time::sleep(STOP_POLL) => {}
+        }
+    }
+}
+
+/// Serve one client until it leaves, fails, a drop fault closes it, or `stop`.
+async fn client(
+    mut stream: TcpStream,
+    peer: SocketAddr,
+    mut session: Session,
+    max_bytes: u32,
+    stop: Arc<AtomicBool>,
+) -> ClientEnd {
+    let _ = stream.set_nodelay(true);
+    let mut decoder = Decoder::new(max_bytes);
+    let mut buf = vec![0u8; 16 * 1024];
+    let end = |s: &Session| s.cabinet().snapshot();
+    loop {
+        loop {
+            let body = match decoder.next_body() {
+                Ok(Some(b)) => b,
+                Ok(None) => break,
+                Err(e) => {
+                    eprintln!("saac emulate: ARCS: {peer}: {e}; closing");
+                    return end(&session);
+                }
+            };
+            let answer = session.handle(&body);
+            if let Some(n) = &answer.note {
+                eprintln!("saac emulate: ARCS: {peer}: {n}");
+            }
+            if answer.stall_s > 0.0 && !pause(answer.stall_s, &stop).await {
+                return end(&session);
+            }
+            let bytes = match answer.send {
+                Send::Nothing => continue,
+                Send::Body(b) => frame(&b),
+                Send::Raw(b) => b,
+                Send::Close => {
+                    let _ = stream.shutdown().await;
+                    return end(&session);
+                }
+            };
+            match tokio::time::timeout(WRITE_TIMEOUT, stream.write_all(&bytes)).await {
+                Ok(Ok(())) => {}
+                Ok(Err(e)) => {
+                    eprintln!("saac emulate: ARCS: {peer}: cannot send: {e}; closing");
+                    return end(&session);
+                }
+                Err(_) => {
+                    eprintln!("saac emulate: ARCS: {peer} does not read its replies; closing");
+                    return end(&session);
+                }
+            }
+        }
+        if stop.load(Ordering::Relaxed) {
+            return end(&session);
+        }
+        tokio::select! {
+            read = stream.read(&mut buf) => match read {
+                Ok(0) => {
+                    if decoder.buffered() > 0 {
+                        eprintln!(
+                            "saac emulate: ARCS: {peer} closed in the middle of a message ({} bytes)",
+                            decoder.buffered()
+                        );
+                    }
+                    return end(&session);
+                }
+                Ok(n) => decoder.push(&buf[..n]),
+                Err(e) => {
+                    eprintln!("saac emulate: ARCS: {peer}: {e}");
+                    return end(&session);
+                }
+            },
+            _ = tokio::time::sleep(STOP_POLL) => {}
+        }
+    }
+}
+
+/// Sleep `s` seconds unless stopped first; false if stopped.
+async fn pause(s: f64, stop: &AtomicBool) -> bool {
+    let until = tokio::time::Instant::now() + Duration::from_secs_f64(s.clamp(0.0, 3600.0));
+    while tokio::time::Instant::now() < until {
+        if stop.load(Ordering::Relaxed) {
+            return false;
+        }
+        tokio::time::sleep_until(until.min(tokio::time::Instant::now() + STOP_POLL)).await;
+    }
+    true
+}
