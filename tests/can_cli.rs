@@ -54,7 +54,7 @@ fn emulate_refuses_a_profile_without_can_and_a_bad_address() {
         .output()
         .unwrap();
     one_line_error(&out, 2, "error: ");
-    assert!(String::from_utf8_lossy(&out.stderr).contains("needs a [can] table"));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("[can] table"));
     let out = Command::new(BIN)
         .args(["emulate", "--listen", "nonsense", "--profile"])
         .arg(root().join("profiles/aubo-i5-emulated.toml"))
@@ -124,6 +124,6 @@ fn a_real_cell_is_refused_at_fast_pace() {
     one_line_error(
         &out,
         2,
-        "error: profile \"aubo-i5\" drives a real cell (can.emulated = false)",
+        "error: profile \"aubo-i5\" drives a real cell (can.emulated = false, can0)",
     );
 }

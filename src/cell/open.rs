@@ -72,10 +72,11 @@ pub fn check_pace(p: &Profile, pace: Pace) -> Result<(), String> {
     let i = info(p);
     if pace == Pace::Fast && !i.emulated {
         return Err(format!(
-            "profile {:?} drives a real cell ({}): run it with --pace realtime; at fast pace the \
-             arm would get its periods faster than every {} s",
+            "profile {:?} drives a real cell ({}.emulated = false, {}): run it with --pace realtime; at \
+             fast pace the arm would get its periods faster than every {} s",
             p.name,
-            i.label(),
+            i.kind,
+            i.address.as_deref().unwrap_or("-"),
             p.control.period_s
         ));
     }
