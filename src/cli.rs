@@ -55,8 +55,8 @@ pub enum Cmd {
     Report(ReportArgs),
     /// Browse logged runs: the list of logs, a run's charts with a cursor, compares.
     Review(ReviewArgs),
-    /// Play the AUBO-i5 cell (joints and F/T sensor, driven by the simulator) on a
-    /// socketcand server, for the console or any CAN tool to connect to.
+    /// Play the profile's AUBO-i5 cell, driven by the simulator, at the addresses it names:
+    /// the cabinet's ARCS interface, or the CAN joints and F/T sensor on socketcand.
     Emulate(EmulateArgs),
     /// Validate a profile and print the resolved parameters.
     CheckProfile {
@@ -133,14 +133,16 @@ pub struct RunArgs {
 
 #[derive(Debug, Args)]
 pub struct EmulateArgs {
-    /// Address to listen on, e.g. 127.0.0.1:29536 (port 0: any free port; the address is
-    /// printed on the first line of stdout).
-    #[arg(long, default_value = "127.0.0.1:29536")]
-    pub listen: String,
-    /// The profile: its [can] mapping, [sim] physics and faults, [emulator] bus faults.
+    /// Listen here instead of at the profile's address (`arcs.address`, `can.address`),
+    /// for a cell of one device, e.g. 127.0.0.1:0 (any free port; the address is on the
+    /// device's line of stdout).
+    #[arg(long)]
+    pub listen: Option<String>,
+    /// The profile: its cell's devices ([arcs] with [arm]; [can] with [emulator] bus
+    /// faults), [sim] physics and faults.
     #[arg(long)]
     pub profile: PathBuf,
-    /// Serve one client, then print what the cell last sent as JSON and exit.
+    /// Serve one client on each device, then print what each last held as JSON and exit.
     #[arg(long)]
     pub once: bool,
 }
