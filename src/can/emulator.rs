@@ -13,7 +13,7 @@ pub use cell::{Cell, Outgoing, Snapshot};
 
 use super::frame::CanFrame;
 use super::transport::inproc::{self, InprocEnd};
-use super::transport::socketcand::Socketcand;
+use super::transport::socketcand::{AcceptError, Server};
 use super::transport::{BusEvent, Transport, TransportError};
 use crate::profile::Profile;
 
@@ -94,29 +94,35 @@ pub fn spawn_inproc(p: &Profile) -> Result<InprocEnd, String> {
     Ok(console)
 }
 
+/// How long the server's thread waits for a client before it looks at `stop` again.
+const ACCEPT_POLL: Duration = Duration::from_millis(200);
+
 /// Serve socketcand clients on `listener`, one at a time, each with a fresh cell. A client
 /// that fails the handshake or whose connection fails is reported on stderr and the next
 /// one served. With `once`, return after the first client with what the cell last sent.
+/// The sockets live on tokio tasks (`socketcand::Server`); the cell runs on this thread.
 pub fn run_server(
     listener: &TcpListener,
     p: &Profile,
     once: bool,
     stop: &dyn Fn() -> bool,
 ) -> Result<Option<Snapshot>, String> {
+    let server = Server::start(listener).map_err(|e| format!("cannot serve socketcand: {e}"))?;
     loop {
         if stop() {
             return Ok(None);
         }
-        let mut conn = match Socketcand::accept(listener, Instant::now() + Duration::from_millis(200)) {
+        let mut conn = match server.next(ACCEPT_POLL) {
             Ok(Some(c)) => c,
             Ok(None) => continue,
-            Err(e) => {
+            Err(AcceptError::Refused(e)) => {
                 eprintln!("saac emulate: a client was refused: {e}");
                 if once {
                     return Err(format!("the client was refused: {e}"));
                 }
                 continue;
             }
+            Err(e @ AcceptError::Down) => return Err(e.to_string()),
         };
         let mut cell = Cell::new(p)?;
         if let Err(e) = serve(&mut conn, &mut cell, stop) {
@@ -131,6 +137,7 @@ pub fn run_server(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::can::transport::socketcand::Socketcand;
     use std::io::{Read, Write};
 
     #[test]
