@@ -2,6 +2,9 @@
 //! one clear error line (no panic, no hang), and a scripted good one drives the servo
 //! loop through late periods, an error code and a dropped connection.
 
+#[path = "common_alloc/mod.rs"]
+mod common_alloc;
+
 use std::collections::VecDeque;
 use std::io::{Read, Write};
 use std::net::{TcpListener, TcpStream};
@@ -361,6 +364,9 @@ fn scripted(script: Script) -> (String, Arc<Mutex<Seen>>, JoinHandle<()>) {
     let seen = Arc::new(Mutex::new(Seen::default()));
     let seen2 = seen.clone();
     let (addr, h) = serve_once(move |mut s| {
+        // Replies go out one write each: without this, Nagle holds the second of a round
+        // for the client's delayed ACK (40 ms a round).
+        s.set_nodelay(true).unwrap();
         let mut d = Decoder::new(1 << 20);
         let mut q = Q0;
         // getJointPositions seen: the connect's is round 0.
@@ -696,5 +702,38 @@ fn a_value_that_is_no_error_object_at_login_is_accepted() {
         ),
         "{e:?}"
     );
+    h.join().unwrap();
+}
+
+#[test]
+fn the_control_thread_does_not_allocate_per_period() {
+    // Late periods up to a fault hold, an error code and its hold, a rearm: all of it
+    // pops, pushes and atomics on this thread.
+    let (addr, _seen, h) = scripted(Script {
+        withhold: vec![20, 21, 22],
+        not_servo_at: Some(40),
+        ..Script::default()
+    });
+    let Connected {
+        mut arm, mut force, ..
+    } = connected(&addr, false);
+    period(&mut arm, &mut force, 1, false);
+    let (n, faults) = common_alloc::allocations(|| {
+        let mut faults = Faults::NONE;
+        for k in 2..=60 {
+            let _ = arm.joints();
+            let _ = force.wrench();
+            faults.insert(arm.take_faults().union(force.take_faults()));
+            if k == 30 {
+                arm.rearm();
+            }
+            let _ = arm.link();
+            period(&mut arm, &mut force, k, (20..=22).contains(&k));
+        }
+        faults
+    });
+    assert_eq!(n, 0, "allocations on the control thread");
+    assert_eq!(faults, Faults::LATE.union(Faults::DEVICE_ERROR));
+    drop((arm, force));
     h.join().unwrap();
 }

@@ -2,6 +2,7 @@
 //! whole bodies. `fill` is cancel-safe (one `read`), so the loop can select on it.
 
 use std::io;
+use std::os::fd::AsRawFd;
 
 use tokio::io::{AsyncReadExt, AsyncWriteExt};
 use tokio::net::TcpStream;
@@ -37,11 +38,31 @@ impl Wire {
         match self.stream.read(&mut self.chunk).await {
             Ok(0) => Err(WireError::Closed),
             Ok(n) => {
+                self.quick_ack();
                 self.decoder.push(&self.chunk[..n]);
                 Ok(())
             }
             Err(e) => Err(WireError::Io(e)),
         }
+    }
+
+    /// Acknowledge at once rather than after Linux's delayed-ACK timer (~40 ms): a
+    /// cabinet that writes a period's replies one by one with Nagle on would otherwise
+    /// hold the second one back until our ACK, every period. The kernel leaves quick-ACK
+    /// mode by itself, so it is asked again after each read.
+    fn quick_ack(&self) {
+        let one: libc::c_int = 1;
+        // SAFETY: setsockopt reads one c_int from a live local for the descriptor the
+        // stream owns; a failure only leaves delayed ACKs on.
+        let _ = unsafe {
+            libc::setsockopt(
+                self.stream.as_raw_fd(),
+                libc::IPPROTO_TCP,
+                libc::TCP_QUICKACK,
+                (&one as *const libc::c_int).cast(),
+                std::mem::size_of::<libc::c_int>() as libc::socklen_t,
+            )
+        };
     }
 
     /// A whole body already received, if any.
