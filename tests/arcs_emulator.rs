@@ -263,3 +263,76 @@ fn not_servo_answers_minus_13_over_the_wire() {
     drop(c);
     assert_eq!(e.wait().unwrap().unwrap().refused, 2);
 }
+
+/// `saac emulate` on a profile whose cell is the simulator but that carries both an
+/// [arcs] and a [can] table: both devices are served, each at its own address, one line
+/// each; `--listen` is refused there (which device would it be for?).
+#[test]
+fn saac_emulate_serves_every_device_of_the_profile_at_its_address() {
+    use std::io::BufRead;
+    use std::process::{Command, Stdio};
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let base = std::fs::read_to_string(root.join("profiles/spring-plate.toml")).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("both.toml");
+    let text = format!(
+        "{base}\n[arcs]\naddress = \"127.0.0.1:0\"\nemulated = true\n\n[can]\ntransport = \"socketcand\"\n\
+         address = \"127.0.0.1:0\"\nemulated = true\n"
+    );
+    std::fs::write(&path, text).unwrap();
+    let bin = env!("CARGO_BIN_EXE_saac");
+
+    let refused = Command::new(bin)
+        .args(["emulate", "--listen", "127.0.0.1:0", "--profile"])
+        .arg(&path)
+        .output()
+        .unwrap();
+    assert_eq!(refused.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&refused.stderr).contains("--listen"));
+
+    let mut emu = Command::new(bin)
+        .args(["emulate", "--profile"])
+        .arg(&path)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let mut out = std::io::BufReader::new(emu.stdout.take().unwrap());
+    let mut lines = Vec::new();
+    for _ in 0..2 {
+        let mut l = String::new();
+        out.read_line(&mut l).unwrap();
+        lines.push(l);
+    }
+    assert!(
+        lines[0].starts_with("saac emulate: ARCS on 127.0.0.1:"),
+        "{lines:?}"
+    );
+    assert!(
+        lines[1].starts_with("saac emulate: CAN on 127.0.0.1:"),
+        "{lines:?}"
+    );
+    // The ARCS one answers.
+    let addr = lines[0].split_whitespace().nth(4).unwrap();
+    let mut s = TcpStream::connect(addr).unwrap();
+    s.set_read_timeout(Some(Duration::from_secs(5))).unwrap();
+    s.write_all(&codec::frame(&codec::encode_request::<Value>(
+        "1",
+        "getRobotNames",
+        None,
+    )))
+    .unwrap();
+    let mut d = Decoder::new(1 << 16);
+    let mut buf = [0u8; 512];
+    let body = loop {
+        if let Some(b) = d.next_body().unwrap() {
+            break b;
+        }
+        let n = s.read(&mut buf).unwrap();
+        assert!(n > 0, "closed");
+        d.push(&buf[..n]);
+    };
+    assert_eq!(codec::parse_reply(&body).unwrap().outcome, Ok(json!(["rob1"])));
+    let _ = emu.kill();
+    let _ = emu.wait();
+}
