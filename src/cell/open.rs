@@ -104,16 +104,21 @@ pub fn open(p: &Profile, pace: Pace) -> Result<Box<dyn Backend>, String> {
     match p.cell.arm {
         ArmKind::Sim => Ok(Box::new(Simulator::new(p))),
         ArmKind::Can => Ok(Box::new(crate::can::open::backend(p, pace)?)),
-        ArmKind::Arcs => open_arcs(p),
+        ArmKind::Arcs => open_arcs(p, pace),
     }
 }
 
-fn open_arcs(p: &Profile) -> Result<Box<dyn Backend>, String> {
+fn open_arcs(p: &Profile, pace: Pace) -> Result<Box<dyn Backend>, String> {
     let a = p
         .arcs
         .as_ref()
         .ok_or("cell.arm = \"arcs\" needs an [arcs] table")?;
-    let c = crate::arcs::client::connect(a, p.control.period_s, p.realtime.cpu).map_err(|e| e.to_string())?;
+    // Lockstep with the emulator only at fast pace: in real time the loop never waits for
+    // a reply, even from an emulated cabinet (it would spin at SCHED_FIFO for it).
+    let mut link = a.clone();
+    link.emulated = a.emulated && pace == Pace::Fast;
+    let c =
+        crate::arcs::client::connect(&link, p.control.period_s, p.realtime.cpu).map_err(|e| e.to_string())?;
     let first = FirstSample {
         q_rad: c.initial.q_rad,
         wrench: c.initial.wrench,
