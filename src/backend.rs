@@ -77,6 +77,9 @@ pub trait Backend: Send {
     fn link(&self) -> Option<LinkStatus> {
         None
     }
+    /// The operator cleared the faults: a part that stopped on a fault of its own may take
+    /// targets again (ARCS: servo mode on at the next command).
+    fn rearm(&mut self) {}
     /// Leave the cell safe at the end of a run (a real cell: stop the drives holding).
     /// Implementors also make `Drop` safe, for a control thread that panicked.
     fn shutdown(&mut self) {}

@@ -34,6 +34,17 @@ struct Run {
 }
 
 fn run(text: &str, controller: ControllerKind, dir: &Path, name: &str, pace: Pace) -> Run {
+    run_script(text, controller, dir, name, pace, vec![])
+}
+
+fn run_script(
+    text: &str,
+    controller: ControllerKind,
+    dir: &Path,
+    name: &str,
+    pace: Pace,
+    script: Vec<saac_console::engine::Scheduled>,
+) -> Run {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(S1);
     let mut p: Profile = profile::parse(text, &path).unwrap_or_else(|e| panic!("{e}"));
     p.control.controller = controller;
@@ -44,7 +55,7 @@ fn run(text: &str, controller: ControllerKind, dir: &Path, name: &str, pace: Pac
         duration_s: None,
         pace,
         log: LogChoice::File(log.clone()),
-        script: vec![],
+        script,
         window_s: None,
         task_path: None,
     };
@@ -183,4 +194,57 @@ fn s1_aac_through_the_arcs_path_matches_the_simulator() {
         (3999..=4000).contains(&servo),
         "{servo} servoJoints for 4000 periods"
     );
+}
+
+/// The cabinet refuses a servoJoint (−13, as after a protective stop) at 3 s: the loop
+/// holds on `device_error` and the client turns servo mode off. Once the operator clears
+/// the fault and starts again, servo mode goes back on and the run tracks to its end.
+#[test]
+fn a_cleared_device_error_puts_servo_mode_back_on() {
+    use saac_console::engine::command::parse_command;
+    let dir = tempfile::tempdir().unwrap();
+    let base = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join(S1)).unwrap();
+    let listener = TcpListener::bind("127.0.0.1:0").unwrap();
+    let port = listener.local_addr().unwrap().port();
+    let text =
+        base + &arcs_tables(port) + "\n[[arcs.fault]]\nkind = \"not_servo\"\nat = 3.0\nduration = 0.005\n";
+    let p = profile::parse(&text, Path::new(S1)).unwrap();
+    let cell = CellSetup::new(&p, p.arcs.as_ref().unwrap(), &p.arm);
+    let emu = Emulator::start(listener, cell, true, Arc::new(AtomicBool::new(false))).unwrap();
+    let script = vec![
+        parse_command("5:clear").unwrap(),
+        parse_command("5.5:start").unwrap(),
+    ];
+    let r = run_script(
+        &text,
+        ControllerKind::Saac,
+        dir.path(),
+        "rearm",
+        Pace::Fast,
+        script,
+    );
+    let end = emu.wait().unwrap().expect("the console was served");
+    let msgs: Vec<_> = r.log.events.iter().map(|e| e.message.as_str()).collect();
+    let pos = |m: &str| {
+        msgs.iter()
+            .position(|x| x.starts_with(m))
+            .unwrap_or_else(|| panic!("{m:?} not in {msgs:#?}"))
+    };
+    assert!(pos("fault device_error") < pos("faults cleared"), "{msgs:#?}");
+    assert!(end.refused >= 1, "the cabinet refused no servoJoint");
+    // The emulator's time runs by accepted servoJoints: off from the fault (3 s) to the
+    // restart (5.5 s) and on again after it, about 4000 − 500 of 4000 periods.
+    assert!(
+        (3300..=3700).contains(&end.servo_periods),
+        "{} servoJoints advanced the cabinet",
+        end.servo_periods
+    );
+    // Held from the fault to the restart, then tracking again to the end, fault-free.
+    let c = &r.log.cycles;
+    let at = |t: f64| &c[(t / 0.005) as usize];
+    assert!(at(4.0).mode != saac_console::cycle::Mode::Run);
+    let last = c.last().unwrap();
+    assert!(last.faults.is_empty(), "{:?}", last.faults);
+    assert_eq!(last.phase, Phase::Tracking);
+    assert!((last.f_e_n - last.f_d_n).abs() < 0.05 * last.f_d_n);
 }

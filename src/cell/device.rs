@@ -74,6 +74,9 @@ pub trait ArmDevice: Send {
     fn link(&self) -> LinkStatus;
     /// Stop taking targets (servo mode off) and leave the arm holding. Also done on drop.
     fn shutdown(&mut self);
+    /// The operator cleared the faults: an arm that stopped taking targets on one of its
+    /// own (servo mode off) may take them again from the next command.
+    fn rearm(&mut self) {}
 }
 
 /// A force/torque sensor.

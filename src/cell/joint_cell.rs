@@ -228,6 +228,10 @@ impl Backend for JointCell {
         Ok(())
     }
 
+    fn rearm(&mut self) {
+        self.arm_dev.rearm();
+    }
+
     fn shutdown(&mut self) {
         if self.stopped {
             return;

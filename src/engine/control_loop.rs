@@ -162,6 +162,7 @@ pub fn run(spec: RunSpec, log: rtrb::Producer<Record>) -> LoopStats {
     };
     let mut missed_window = 0u64;
     let deadline_critical = backend.deadline_critical();
+    let mut had_faults = false;
     let mut link = backend.link();
     if let Some(l) = link {
         out.event(0.0, EventKind::Link(l), log_time(0, pacer.start_ns()));
@@ -233,6 +234,12 @@ pub fn run(spec: RunSpec, log: rtrb::Producer<Record>) -> LoopStats {
             // The safe state: the arm stays where it is; this last period commands it.
             let _ = core.command(CoreCommand::Hold);
         }
+        // Cleared by the operator: a cell that stopped on its own fault may go on.
+        let faulted = !core.faults().is_empty();
+        if had_faults && !faulted {
+            backend.rearm();
+        }
+        had_faults = faulted;
 
         let fb = match backend.read() {
             Ok(Some(fb)) => {

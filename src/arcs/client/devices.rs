@@ -90,6 +90,10 @@ impl ArmDevice for ArcsArm {
         "arcs"
     }
 
+    fn rearm(&mut self) {
+        ArcsArm::rearm(self);
+    }
+
     fn joints(&mut self) -> Option<Joints> {
         let shared = &self.conn.shared;
         let s = newest(&mut self.joints, self.round, self.lockstep, shared);
