@@ -248,3 +248,17 @@ fn a_cleared_device_error_puts_servo_mode_back_on() {
     assert_eq!(last.phase, Phase::Tracking);
     assert!((last.f_e_n - last.f_d_n).abs() < 0.05 * last.f_d_n);
 }
+
+/// A polishing task is refused on the ARCS arm before the run: the arm starts over the
+/// work origin, and the path's first lateral set-point would be a jump.
+#[test]
+fn a_task_on_the_arcs_arm_is_refused_before_the_run() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let (mut p, _) = profile::load(&root.join("profiles/aubo-i5-arcs-emulated.toml")).unwrap();
+    let t = saac_console::task::load(&root.join("profiles/tasks/line-soft-patch.toml")).unwrap();
+    let Err(err) = headless::prepare_task(&mut p, &t) else {
+        panic!("a task on the ARCS arm was not refused");
+    };
+    let err = err.to_string();
+    assert!(err.contains("the arcs arm has no lateral motion"), "{err}");
+}

@@ -1,12 +1,12 @@
 //! A real cell as the loop's backend: an arm device and a force device joined by the
-//! AUBO-i5 kinematics and the wrench compensation. The tool-axis command (and a task's
-//! lateral set-point) becomes six joint targets through the IK; the joint positions
+//! AUBO-i5 kinematics and the wrench compensation. The tool-axis command becomes six
+//! joint targets through the IK; the joint positions
 //! become the tool position through the FK; the wrench becomes the contact force along
 //! the tool axis. Nothing here allocates after `new`, and nothing waits on a socket.
 
 use std::time::{Duration, Instant};
 
-use nalgebra::{Isometry3, Vector3};
+use nalgebra::Vector3;
 
 use super::device::{ArmDevice, ForceDevice, LinkStatus};
 use crate::backend::{Backend, BackendError, Capabilities};
@@ -37,7 +37,6 @@ pub struct JointCell {
     joint_limit_rad: f64,
     /// Largest joint step in one period, for feedback and for targets.
     max_step_rad: f64,
-    lateral_m: [f64; 2],
     q_cmd: Joints,
     q_fb: Joints,
     /// Periods since the last trusted joint reading.
@@ -82,7 +81,6 @@ impl JointCell {
             comp: Compensator::new(load),
             joint_limit_rad: a.joint_limit_rad,
             max_step_rad: a.max_joint_speed_rad_per_s * p.control.period_s,
-            lateral_m: [0.0; 2],
             q_cmd: first.q_rad,
             q_fb: first.q_rad,
             fb_age: 0,
@@ -147,18 +145,10 @@ impl JointCell {
         Feedback { x_m, f_n }
     }
 
-    /// The tool tip pose for a tool-axis command at the current lateral set-point.
-    fn pose(&self, x_c_m: f64) -> Isometry3<f64> {
-        let mut pose = self.work.pose(x_c_m);
-        pose.translation.vector.x += self.lateral_m[0];
-        pose.translation.vector.y += self.lateral_m[1];
-        pose
-    }
-
     /// Joint targets for a command, or `None` if the IK refuses it or it would move a
     /// joint faster than it can.
     fn targets(&self, x_c_m: f64) -> Option<Joints> {
-        let q = self.arm.ik(&self.pose(x_c_m), &self.q_cmd).ok()?;
+        let q = self.arm.ik(&self.work.pose(x_c_m), &self.q_cmd).ok()?;
         let ok = q
             .iter()
             .zip(self.q_cmd)
@@ -193,7 +183,8 @@ impl Backend for JointCell {
     }
 
     fn capabilities(&self) -> Capabilities {
-        Capabilities { lateral: true }
+        // See `cell::open::info`: the arm starts over the work origin, not a path's start.
+        Capabilities { lateral: false }
     }
 
     fn read(&mut self) -> Result<Option<Feedback>, BackendError> {
@@ -220,11 +211,6 @@ impl Backend for JointCell {
             None => self.faults.insert(Faults::KINEMATICS),
         }
         self.arm_dev.command(&self.q_cmd);
-        Ok(())
-    }
-
-    fn set_lateral(&mut self, xy_m: [f64; 2]) -> Result<(), BackendError> {
-        self.lateral_m = xy_m;
         Ok(())
     }
 

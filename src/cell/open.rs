@@ -59,7 +59,10 @@ pub fn info(p: &Profile) -> CellInfo {
             CellInfo {
                 kind: "arcs",
                 address: Some(a.address.clone()),
-                capabilities: Capabilities { lateral: true },
+                // The arm starts over the work origin, not over a path's start: a task's
+                // first lateral set-point would be a jump the IK refuses. Until the task
+                // carries the tool there, tasks run on the simulator.
+                capabilities: Capabilities { lateral: false },
                 emulated: a.emulated,
             }
         }
@@ -90,7 +93,7 @@ pub fn require(p: &Profile, c: Capability, why: &str) -> Result<(), String> {
         Ok(())
     } else {
         Err(format!(
-            "{why}: the {} arm has no {} (it commands the tool axis only); use the simulator or an ARCS arm",
+            "{why}: the {} arm has no {} (it commands the tool axis only); tasks run on the simulator",
             i.kind,
             c.name()
         ))

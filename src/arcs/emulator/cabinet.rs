@@ -151,7 +151,11 @@ impl Cabinet {
         if code != servo_code::OK {
             self.snapshot.refused += 1;
         }
-        let x_m = self.work.x_m(&self.arm.tcp(&self.snapshot.joint_targets_rad));
+        let tcp = self.arm.tcp(&self.snapshot.joint_targets_rad);
+        let x_m = self.work.x_m(&tcp);
+        // Where the tool is over the part: a task's path moves it sideways.
+        let off = tcp.translation.vector - self.work.origin_m;
+        self.sim.set_lateral([off.x, off.y]);
         self.sim.advance(x_m);
         self.snapshot.servo_periods += 1;
         self.snapshot.t_s = self.snapshot.servo_periods as f64 * self.period_s;
