@@ -17,8 +17,14 @@ pub fn backend(p: &Profile, pace: Pace) -> Result<CanBackend<Box<dyn Transport>>
     let bus: Box<dyn Transport> = match c.transport {
         TransportKind::Socketcan => Box::new(SocketCan::open(&c.interface)?),
         TransportKind::Socketcand => Box::new(
-            Socketcand::connect(&c.address, &c.bus, Duration::from_secs_f64(c.startup_timeout_s))
-                .map_err(|e| e.to_string())?,
+            // The socket's I/O thread stays off the control thread's CPU.
+            Socketcand::connect_with(
+                &c.address,
+                &c.bus,
+                Duration::from_secs_f64(c.startup_timeout_s),
+                p.realtime.cpu,
+            )
+            .map_err(|e| e.to_string())?,
         ),
         TransportKind::Inproc => Box::new(emulator::spawn_inproc(p)?),
     };
