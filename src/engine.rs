@@ -58,6 +58,10 @@ pub struct RunSpec {
     pub rt: rt::RtSettings,
     /// Live operator commands (the console).
     pub commands: Option<rtrb::Consumer<Command>>,
+    /// The E-stop ring, fed by the console's key reader without the UI loop: drained
+    /// before `commands` each period, and its Hold applied after them, so that it wins
+    /// its period (see `control_loop`).
+    pub estop: Option<rtrb::Consumer<Command>>,
     /// Rings to viewers (the console): they get every record, or lose some if they lag.
     pub viewers: Vec<rtrb::Producer<Record>>,
     /// Stop on SIGINT/SIGTERM (see `signals::install`).
@@ -80,6 +84,7 @@ impl RunSpec {
             start_epoch_ns: 0,
             rt: rt::RtSettings::default(),
             commands: None,
+            estop: None,
             viewers: Vec::new(),
             watch_signals: false,
             task: None,

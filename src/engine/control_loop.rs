@@ -129,6 +129,7 @@ pub fn run(spec: RunSpec, log: rtrb::Producer<Record>) -> LoopStats {
         start_epoch_ns,
         rt: rt_settings,
         mut commands,
+        mut estop,
         viewers,
         watch_signals,
         mut task,
@@ -138,6 +139,12 @@ pub fn run(spec: RunSpec, log: rtrb::Producer<Record>) -> LoopStats {
     let safety = core.safety();
     let refused = rt::apply(&rt_settings);
     let pacer = Pacer::new(pace, period_s);
+    // Real time logs wall time from the pacer's start, not from the caller's (a console
+    // that took seconds to connect would log every period that much early).
+    let epoch_ns = match pace {
+        Pace::Fast => start_epoch_ns,
+        Pace::Realtime => crate::timefmt::now_epoch_ns(),
+    };
     let mut out = Out {
         log,
         viewers,
@@ -146,8 +153,8 @@ pub fn run(spec: RunSpec, log: rtrb::Producer<Record>) -> LoopStats {
         viewer_dropped: 0,
     };
     let log_time = |n: u64, wake_ns: u64| match pace {
-        Pace::Fast => start_epoch_ns + n * pacer.period_ns(),
-        Pace::Realtime => start_epoch_ns + wake_ns.saturating_sub(pacer.start_ns()),
+        Pace::Fast => epoch_ns + n * pacer.period_ns(),
+        Pace::Realtime => epoch_ns + wake_ns.saturating_sub(pacer.start_ns()),
     };
     out.event(0.0, EventKind::RunStarted, log_time(0, pacer.start_ns()));
     for w in refused {
@@ -196,6 +203,17 @@ pub fn run(spec: RunSpec, log: rtrb::Producer<Record>) -> LoopStats {
             }
         }
 
+        // The E-stop ring first, so that no backlog of other commands delays it; its
+        // Hold is applied after them, so that a command of the same period cannot undo it.
+        let mut estop_cmd = None;
+        if let Some(ring) = estop.as_mut() {
+            for _ in 0..MAX_COMMANDS_PER_PERIOD {
+                match ring.pop() {
+                    Ok(cmd) => estop_cmd = Some(cmd),
+                    Err(_) => break,
+                }
+            }
+        }
         // Commands due by now, applied at this period boundary.
         while next < script.len() && script[next].t_s <= t_s + 0.5 * period_s {
             stop |= apply(
@@ -215,6 +233,9 @@ pub fn run(spec: RunSpec, log: rtrb::Producer<Record>) -> LoopStats {
                     Err(_) => break,
                 }
             }
+        }
+        if let Some(cmd) = estop_cmd {
+            stop |= apply(&mut core, &mut task, cmd, t_s, log_time_ns, &mut out);
         }
         if watch_signals && signal.is_none() {
             if let Some(sig) = signals::requested() {

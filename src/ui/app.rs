@@ -388,6 +388,13 @@ impl App {
         std::mem::take(&mut self.outbox)
     }
 
+    /// The key reader already pushed this key's Hold on the E-stop ring: drop it from the
+    /// queue, so the loop does not log a second one.
+    pub fn unqueue_holds(&mut self) {
+        self.outbox
+            .retain(|c| !matches!(c, Command::Core(crate::control::CoreCommand::Hold)));
+    }
+
     pub fn set_log_size(&mut self, bytes: Option<u64>) {
         self.log_size_bytes = bytes;
     }

@@ -41,6 +41,8 @@ const FRAME: Duration = Duration::from_millis(33);
 /// The viewer ring: 20 s of periods at 200 Hz, so a stalled terminal loses nothing for a while.
 const VIEW_RING: usize = 4096;
 const COMMAND_RING: usize = 256;
+/// The key reader's Holds: one is enough; a few more take key repeat before a period.
+const ESTOP_RING: usize = 16;
 /// How often the status bar's log size is read from the file system.
 const LOG_SIZE_EVERY: Duration = Duration::from_millis(500);
 
@@ -132,6 +134,7 @@ pub fn run(opts: &ConsoleOptions, mut profile: Profile, text: &str) -> anyhow::R
     );
     let (cmd_tx, cmd_rx) = rtrb::RingBuffer::<Command>::new(COMMAND_RING);
     let (view_tx, view_rx) = rtrb::RingBuffer::<Record>::new(VIEW_RING);
+    let (estop_tx, estop_rx) = rtrb::RingBuffer::<Command>::new(ESTOP_RING);
     let is_sim = profile.cell.is_sim();
     let mut session = Session {
         app: {
@@ -142,7 +145,8 @@ pub fn run(opts: &ConsoleOptions, mut profile: Profile, text: &str) -> anyhow::R
         },
         cmd_tx,
         view_rx,
-        engine_ends: Some((cmd_rx, view_tx)),
+        estop_tx: Some(estop_tx),
+        engine_ends: Some((cmd_rx, view_tx, estop_rx)),
         bg: None,
         conn: Conn::Failed,
         pending: Some(Pending {
@@ -198,8 +202,14 @@ struct Session {
     app: App,
     cmd_tx: rtrb::Producer<Command>,
     view_rx: rtrb::Consumer<Record>,
-    /// The engine's ends of the two rings, until it starts.
-    engine_ends: Option<(rtrb::Consumer<Command>, rtrb::Producer<Record>)>,
+    /// The E-stop ring's producer, until the key reader takes it.
+    estop_tx: Option<rtrb::Producer<Command>>,
+    /// The engine's ends of the three rings, until it starts.
+    engine_ends: Option<(
+        rtrb::Consumer<Command>,
+        rtrb::Producer<Record>,
+        rtrb::Consumer<Command>,
+    )>,
     bg: Option<Background<Sink>>,
     conn: Conn,
     pending: Option<Pending>,
@@ -292,7 +302,7 @@ impl Session {
     /// Start the engine on a connected cell.
     fn start_engine(&mut self, backend: Box<dyn crate::backend::Backend>) -> anyhow::Result<()> {
         let pending = self.pending.take().context("the engine was already started")?;
-        let (cmd_rx, view_tx) = self
+        let (cmd_rx, view_tx, estop_rx) = self
             .engine_ends
             .take()
             .context("the engine was already started")?;
@@ -306,6 +316,7 @@ impl Session {
             None,
         );
         spec.commands = Some(cmd_rx);
+        spec.estop = Some(estop_rx);
         spec.viewers = vec![view_tx];
         spec.watch_signals = true;
         spec.rt = profile.realtime;
@@ -322,7 +333,11 @@ impl Session {
     }
 
     fn ui_loop<B: Backend>(&mut self, t: &mut Terminal<B>, input: bool) -> io::Result<()> {
-        let reader = if input { Some(input::spawn()?) } else { None };
+        let reader = if input {
+            Some(input::spawn(self.estop_tx.take())?)
+        } else {
+            None
+        };
         let mut next_frame = Instant::now();
         let mut next_size = Instant::now();
         let mut retract_deadline: Option<Instant> = None;
@@ -335,7 +350,7 @@ impl Session {
                         // Everything queued, so that a burst of keys is not spread over frames.
                         for i in std::iter::once(first).chain(r.rx.try_iter()) {
                             match i {
-                                Input::Key(k) => self.key(k),
+                                Input::Key { key, held } => self.reader_key(key, held),
                                 Input::Gone(why) => return Err(io::Error::other(why)),
                             }
                         }
@@ -402,6 +417,24 @@ impl Session {
     fn key(&mut self, k: KeyEvent) {
         if let Some(a) = keymap::action(self.app.context(), k) {
             self.app.update(a);
+        }
+    }
+
+    /// A key from the reader. When it already pushed the key's Hold (E-stop, Ctrl-C),
+    /// the UI sends no second one (it would only log twice), and the commands of earlier
+    /// keys not yet sent are void: queued behind the hold they could start the arm again.
+    fn reader_key(&mut self, k: KeyEvent, held: bool) {
+        if !held {
+            return self.key(k);
+        }
+        let void = self.app.take_commands().len();
+        self.key(k);
+        self.app.unqueue_holds();
+        if void > 0 {
+            self.app.set_note(
+                Level::Warning,
+                format!("E-STOP: holding; {void} command(s) typed before it dropped"),
+            );
         }
     }
 

@@ -3,17 +3,25 @@
 //! key that comes with a resize. Here a hang-up, an end of file or a read error ends the
 //! thread with `Gone`, and the UI thread goes on to end the run in order. A resize needs
 //! no event: the terminal is measured at every frame.
+//!
+//! The E-stop (Space) and Ctrl-C also push Hold straight to the control thread, on a ring
+//! of their own, before the key goes to the UI: a UI stuck in a write to a terminal that
+//! does not drain (slow ssh, XOFF, a paused pane) cannot delay the hold.
 
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc;
 use std::sync::Arc;
 
-use crossterm::event::KeyEvent;
+use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
 
 use super::key_bytes;
+use crate::control::CoreCommand;
+use crate::engine::Command;
 
 pub enum Input {
-    Key(KeyEvent),
+    /// A key; `held` when this thread already pushed its Hold on the E-stop ring, so the
+    /// UI sends none.
+    Key { key: KeyEvent, held: bool },
     /// The terminal hung up or failed.
     Gone(String),
 }
@@ -70,7 +78,19 @@ fn wait(fd: libc::c_int, timeout_ms: i32) -> Ready {
     }
 }
 
-pub fn spawn() -> std::io::Result<Reader> {
+/// Space, and Ctrl-C (raw mode makes it a key): they hold at once, whatever the UI does.
+pub fn holds(k: &KeyEvent) -> bool {
+    match k.code {
+        // Any modifiers, as in the keymap.
+        KeyCode::Char(' ') => true,
+        KeyCode::Char('c' | 'C') => k.modifiers.contains(KeyModifiers::CONTROL),
+        _ => false,
+    }
+}
+
+/// Starts the reader; `estop` is the E-stop ring to the control thread (none: the UI
+/// sends every Hold itself).
+pub fn spawn(mut estop: Option<rtrb::Producer<Command>>) -> std::io::Result<Reader> {
     let (tx, rx) = mpsc::channel();
     let stop = Arc::new(AtomicBool::new(false));
     let flag = Arc::clone(&stop);
@@ -110,11 +130,32 @@ pub fn spawn() -> std::io::Result<Reader> {
                 keys.clear();
                 key_bytes::parse(&buf[..n as usize], &mut keys);
                 for k in keys.drain(..) {
-                    if tx.send(Input::Key(k)).is_err() {
+                    // A full ring (a loop that does not drain it) leaves the Hold to the UI.
+                    // Before the engine starts the Hold waits there for its first period.
+                    let held = holds(&k)
+                        && estop
+                            .as_mut()
+                            .is_some_and(|r| r.push(Command::Core(CoreCommand::Hold)).is_ok());
+                    if tx.send(Input::Key { key: k, held }).is_err() {
                         return;
                     }
                 }
             }
         })?;
     Ok(Reader { rx, stop })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn space_and_ctrl_c_hold_other_keys_do_not() {
+        let key = |c, m| KeyEvent::new(KeyCode::Char(c), m);
+        assert!(holds(&key(' ', KeyModifiers::NONE)));
+        assert!(holds(&key('c', KeyModifiers::CONTROL)));
+        assert!(!holds(&key('c', KeyModifiers::NONE)));
+        assert!(!holds(&key('h', KeyModifiers::NONE)));
+        assert!(!holds(&KeyEvent::new(KeyCode::Enter, KeyModifiers::NONE)));
+    }
 }
