@@ -1,6 +1,8 @@
 //! What each command does; errors come back as one line and an exit status.
 
-use crate::cli::{Cli, Cmd, ControllerArg, EmulateArgs, PaceArg, ReportArgs, ReportFormat, RunArgs};
+use crate::cli::{
+    Cli, Cmd, ControllerArg, EmulateArgs, PaceArg, ReportArgs, ReportFormat, RunArgs, TimingArgs,
+};
 use crate::cycle::ControllerKind;
 use crate::engine::command::{parse_command, parse_switch};
 use crate::engine::{signals, Pace};
@@ -71,8 +73,36 @@ pub fn dispatch(cli: Cli) -> Result<(), AppError> {
         Some(Cmd::Report(args)) => report_cmd(args),
         Some(Cmd::Review(args)) => crate::ui::review::session::command(&args),
         Some(Cmd::Emulate(args)) => emulate(args),
+        Some(Cmd::Timing(args)) => timing(args),
         Some(Cmd::CheckProfile { profile }) => check_profile(&profile),
     }
+}
+
+fn timing(args: TimingArgs) -> Result<(), AppError> {
+    crate::timing::check_duration(args.duration).map_err(AppError::usage)?;
+    let opts = crate::timing::TimingOptions {
+        profile_path: args.profile.unwrap_or_else(|| DEFAULT_PROFILE.into()),
+        duration_s: args.duration,
+        load: args.load,
+    };
+    let (profile, text) = profile::load(&opts.profile_path)?;
+    // SIGINT/SIGTERM stop the measurement at a period boundary.
+    if let Err(e) = signals::install(false) {
+        eprintln!("warning: cannot catch SIGINT/SIGTERM: {e}");
+    }
+    let r = crate::timing::run(&opts, &profile, &text).map_err(AppError::runtime)?;
+    if let Some(sig) = signals::requested() {
+        return Err(AppError {
+            message: format!("stopped by {}: no verdict", signals::name(sig)),
+            status: (128 + sig) as u8,
+        });
+    }
+    if args.json {
+        out(&format!("{}\n", crate::timing::output::json(&r)));
+    } else {
+        out(&crate::timing::output::text(&r));
+    }
+    Ok(())
 }
 
 fn controller(c: ControllerArg) -> ControllerKind {

@@ -58,6 +58,8 @@ pub enum Cmd {
     /// Play the profile's AUBO-i5 cell, driven by the simulator, at the addresses it names:
     /// the cabinet's ARCS interface, or the CAN joints and F/T sensor on socketcand.
     Emulate(EmulateArgs),
+    /// Can this PC hold the profile's period? The engine against a bare loop, like cyclictest.
+    Timing(TimingArgs),
     /// Validate a profile and print the resolved parameters.
     CheckProfile {
         /// The profile file.
@@ -145,6 +147,22 @@ pub struct EmulateArgs {
     /// Serve one client on each device, then print what each last held as JSON and exit.
     #[arg(long)]
     pub once: bool,
+}
+
+#[derive(Debug, Args)]
+pub struct TimingArgs {
+    /// The profile (default: the console's, profiles/spring-plate.toml).
+    #[arg(long)]
+    pub profile: Option<PathBuf>,
+    /// Seconds of measurement, split between the two loops (1 to 3600).
+    #[arg(long, default_value_t = 30.0)]
+    pub duration: f64,
+    /// Keep the other cores busy with spinning threads meanwhile.
+    #[arg(long)]
+    pub load: bool,
+    /// Print one JSON object instead of the table.
+    #[arg(long)]
+    pub json: bool,
 }
 
 #[derive(Debug, Args)]

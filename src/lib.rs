@@ -23,4 +23,5 @@ pub mod review;
 pub mod sim;
 pub mod task;
 pub mod timefmt;
+pub mod timing;
 pub mod ui;

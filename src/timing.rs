@@ -1,0 +1,173 @@
+//! `saac timing`: can this PC hold the profile's period? Like cyclictest, but against the
+//! engine itself. Alternating slices (A: a bare absolute-deadline loop, the floor; B: the
+//! engine on the profile's simulator with its log on) so that the machine's noise hits
+//! both alike; the verdict compares the two (issue 12).
+
+pub mod engine_slice;
+pub mod floor;
+pub mod load;
+pub mod output;
+pub mod stats;
+pub mod verdict;
+
+use std::path::{Path, PathBuf};
+
+use serde::Serialize;
+
+use crate::engine::rt::RtSettings;
+use crate::profile::Profile;
+use stats::{LoopTiming, Summary};
+
+/// Accepted `--duration` range in seconds: long enough for a p99, short enough to finish.
+pub const DURATION_RANGE_S: [f64; 2] = [1.0, 3600.0];
+/// Target length of one slice; the run is cut into pairs of slices near this length.
+pub const SLICE_TARGET_S: f64 = 1.0;
+
+pub struct TimingOptions {
+    pub profile_path: PathBuf,
+    pub duration_s: f64,
+    pub load: bool,
+}
+
+/// A setting the OS refused, with the one-line fix.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct Refusal {
+    pub what: String,
+    pub fix: String,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct TimingResult {
+    pub profile: String,
+    pub profile_path: String,
+    pub period_us: f64,
+    pub duration_s: f64,
+    pub slices_per_loop: u64,
+    pub slice_s: f64,
+    pub load: bool,
+    pub load_threads: usize,
+    pub realtime: RtSettings,
+    pub refused: Vec<Refusal>,
+    pub floor: Summary,
+    pub engine: Summary,
+    /// Records the engine's log ring dropped (the log fell behind), over all its slices.
+    pub engine_log_dropped: u64,
+    /// Engine p99 over floor p99 (the floor's taken as at least 1 µs).
+    pub p99_ratio: f64,
+    pub verdict: verdict::Verdict,
+}
+
+/// Whether `--duration` is acceptable; the message names the range.
+pub fn check_duration(d_s: f64) -> Result<(), String> {
+    let [lo, hi] = DURATION_RANGE_S;
+    if d_s.is_finite() && (lo..=hi).contains(&d_s) {
+        Ok(())
+    } else {
+        Err(format!("--duration {d_s}: must be {lo} to {hi} seconds"))
+    }
+}
+
+/// Pairs of slices for a duration, and each slice's length: `duration_s` split evenly.
+pub fn slicing(duration_s: f64) -> (u64, f64) {
+    let pairs = ((duration_s / (2.0 * SLICE_TARGET_S)).round() as u64).max(1);
+    (pairs, duration_s / (2 * pairs) as f64)
+}
+
+/// A temporary folder for the engine's logs, removed however the run ends.
+struct TempDir(PathBuf);
+
+impl Drop for TempDir {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+/// Run the measurement. `Err` carries a failure while running (not a usage error).
+pub fn run(opts: &TimingOptions, profile: &Profile, text: &str) -> anyhow::Result<TimingResult> {
+    let period_s = profile.control.period_s;
+    let period_ns = (period_s * 1e9).round() as u64;
+    let (pairs, slice_s) = slicing(opts.duration_s);
+    let periods_per_slice = ((slice_s / period_s).round() as u64).max(1);
+    let dir = TempDir(std::env::temp_dir().join(format!("saac-timing-{}", std::process::id())));
+    std::fs::create_dir_all(&dir.0).map_err(|e| anyhow::anyhow!("cannot create {}: {e}", dir.0.display()))?;
+
+    let spinners = opts.load.then(load::Load::start);
+    let mut floor = LoopTiming::new(period_s);
+    let mut engine = LoopTiming::new(period_s);
+    let mut refused_raw: Vec<String> = Vec::new();
+    let mut dropped = 0;
+    let mut note = |w: &str| {
+        if !refused_raw.iter().any(|r| r == w) {
+            refused_raw.push(w.to_string());
+        }
+    };
+    for i in 0..pairs {
+        let a = floor::slice(profile.realtime, period_ns, periods_per_slice)?;
+        a.refused.iter().for_each(|w| note(w));
+        floor.add_slice(&a.errors_us, periods_per_slice);
+        if crate::engine::signals::requested().is_some() {
+            break;
+        }
+        let log = dir.0.join(format!("slice-{i}.mcap"));
+        let b = engine_slice::slice(profile, &opts.profile_path, text, periods_per_slice, &log)?;
+        let _ = std::fs::remove_file(&log);
+        b.warnings
+            .iter()
+            .filter(|w| verdict::is_refusal(w))
+            .for_each(|w| note(w));
+        engine.add_slice(&b.errors_us, periods_per_slice);
+        dropped += b.dropped;
+        if crate::engine::signals::requested().is_some() {
+            break;
+        }
+    }
+    let load_threads = spinners.map_or(0, load::Load::stop);
+    let (floor, engine) = (floor.summary(), engine.summary());
+    let p99_ratio = engine.p99_us / floor.p99_us.max(1.0);
+    Ok(TimingResult {
+        profile: profile.name.clone(),
+        profile_path: display(&opts.profile_path),
+        period_us: period_s * 1e6,
+        duration_s: opts.duration_s,
+        slices_per_loop: pairs,
+        slice_s,
+        load: opts.load,
+        load_threads,
+        realtime: profile.realtime,
+        refused: refused_raw.iter().map(|w| verdict::refusal(w)).collect(),
+        verdict: verdict::judge(&floor, &engine, dropped),
+        floor,
+        engine,
+        engine_log_dropped: dropped,
+        p99_ratio,
+    })
+}
+
+fn display(p: &Path) -> String {
+    p.display().to_string()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn durations() {
+        for ok in [1.0, 2.0, 30.0, 3600.0] {
+            assert!(check_duration(ok).is_ok(), "{ok}");
+        }
+        for bad in [0.0, 0.5, -1.0, 3601.0, f64::NAN, f64::INFINITY] {
+            assert!(check_duration(bad).is_err(), "{bad}");
+        }
+    }
+
+    #[test]
+    fn slices_split_the_duration_evenly() {
+        assert_eq!(slicing(2.0), (1, 1.0));
+        assert_eq!(slicing(10.0), (5, 1.0));
+        assert_eq!(slicing(1.0), (1, 0.5));
+        let (pairs, s) = slicing(3.0);
+        assert_eq!(pairs, 2);
+        assert!((2.0 * pairs as f64 * s - 3.0).abs() < 1e-9);
+    }
+}

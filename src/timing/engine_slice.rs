@@ -1,0 +1,94 @@
+//! Slice B: the engine on the profile's simulator at realtime pace, logging to an MCAP
+//! file as a run does, at the profile's real-time settings. A tap on the sink keeps each
+//! period's error (the Cycle's `period_error_us`) for the statistics over all slices.
+
+use std::path::Path;
+
+use anyhow::Context;
+
+use crate::backend::Backend;
+use crate::control::ControlCore;
+use crate::cycle::Mode;
+use crate::engine::sink::{RunSink, Sink};
+use crate::engine::{self, Pace, Record, RunSpec};
+use crate::headless::{self, LogChoice};
+use crate::log::LogWriter;
+use crate::metrics::MetricsAccumulator;
+use crate::profile::Profile;
+use crate::sim::Simulator;
+
+pub struct EngineSlice {
+    pub errors_us: Vec<f64>,
+    /// The run's warnings (refused real-time settings among them).
+    pub warnings: Vec<String>,
+    /// Records the log ring dropped.
+    pub dropped: u64,
+}
+
+/// The run's own sink, plus the period errors on the side.
+struct Tap {
+    inner: RunSink<Option<LogWriter>>,
+    errors_us: Vec<f64>,
+}
+
+impl Sink for Tap {
+    fn record(&mut self, r: &Record) -> Result<(), String> {
+        if let Record::Cycle { cycle, .. } = r {
+            self.errors_us.push(cycle.period_error_us);
+        }
+        self.inner.record(r)
+    }
+    fn idle(&mut self) -> Result<(), String> {
+        self.inner.idle()
+    }
+}
+
+pub fn slice(
+    profile: &Profile,
+    profile_path: &Path,
+    text: &str,
+    periods: u64,
+    log_path: &Path,
+) -> anyhow::Result<EngineSlice> {
+    let start_epoch_ns = crate::timefmt::now_epoch_ns();
+    let core = ControlCore::new(profile, Mode::Run);
+    // The simulator whatever the profile's cell: this measures the PC, not a link.
+    let backend: Box<dyn Backend> = Box::new(Simulator::new(profile));
+    let backend_name = backend.name();
+    let mut spec = RunSpec::new(core, backend, Pace::Realtime, Some(periods));
+    spec.start_epoch_ns = start_epoch_ns;
+    spec.watch_signals = true;
+    spec.rt = profile.realtime;
+    let metrics = MetricsAccumulator::new(
+        profile.metrics.window,
+        profile.phase.band_frac,
+        profile.control.period_s,
+    );
+    let meta = headless::run_meta(
+        profile,
+        profile_path,
+        text,
+        backend_name,
+        Pace::Realtime,
+        start_epoch_ns,
+        None,
+    );
+    let (path, writer) = headless::open_log(&LogChoice::File(log_path.to_path_buf()), profile, &meta)?;
+    let tap = Tap {
+        inner: RunSink::new(metrics, writer),
+        errors_us: Vec::with_capacity(periods as usize),
+    };
+    let out = engine::run(spec, tap).context("the engine's slice")?;
+    let failure = out.failure();
+    let dropped = out.stats.map_or(0, |s| s.dropped);
+    let Tap { inner, errors_us } = out.sink;
+    let report = headless::finish(&profile.name, inner, path.as_deref())?;
+    if let Some(f) = failure {
+        anyhow::bail!("the engine's slice: {f}");
+    }
+    Ok(EngineSlice {
+        errors_us,
+        warnings: report.warnings,
+        dropped,
+    })
+}
