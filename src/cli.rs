@@ -155,7 +155,7 @@ pub struct TimingArgs {
     #[arg(long)]
     pub profile: Option<PathBuf>,
     /// Seconds of measurement, split between the two loops (1 to 3600).
-    #[arg(long, default_value_t = 30.0)]
+    #[arg(long, default_value_t = 30.0, allow_negative_numbers = true)]
     pub duration: f64,
     /// Keep the other cores busy with spinning threads meanwhile.
     #[arg(long)]

@@ -24,7 +24,7 @@ const MAX_PERIODS: u64 = 20;
 fn openpty() -> (OwnedFd, OwnedFd) {
     let mut master = -1;
     let mut slave = -1;
-    let mut ws = libc::winsize {
+    let ws = libc::winsize {
         ws_row: 24,
         ws_col: 80,
         ws_xpixel: 0,
@@ -38,7 +38,7 @@ fn openpty() -> (OwnedFd, OwnedFd) {
             &mut slave,
             std::ptr::null_mut(),
             std::ptr::null(),
-            &mut ws,
+            &ws,
         )
     };
     assert_eq!(rc, 0, "openpty: {}", std::io::Error::last_os_error());
