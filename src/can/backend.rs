@@ -22,8 +22,8 @@ use crate::cycle::Faults;
 use crate::profile::can::CanParams;
 use crate::profile::Profile;
 
-/// How far the arm may be from the start pose when the run begins (per joint).
-pub const START_TOLERANCE_RAD: f64 = 0.005;
+/// How far the arm may be from the start pose when the run begins: one rule for every arm.
+pub use crate::cell::joint_cell::START_TOLERANCE_RAD;
 
 /// In lockstep with an emulated cell, the longest wait for its end-of-answers frame: only
 /// a cell that has hung takes this long.
@@ -195,17 +195,7 @@ impl<T: Transport> CanBackend<T> {
         let q = self
             .joints_of(&a)
             .ok_or("CAN: the first joint reading is out of range or marked invalid")?;
-        for j in 0..JOINTS {
-            if (q[j] - q_start[j]).abs() > START_TOLERANCE_RAD {
-                return Err(format!(
-                    "the arm is not at the start pose: joint {} is at {:.4} rad, start.x_m = {x_m} m needs {:.4} rad; \
-                     move it there first",
-                    j + 1,
-                    q[j],
-                    q_start[j]
-                ));
-            }
-        }
+        crate::cell::joint_cell::check_start_pose(&q, &q_start, x_m)?;
         self.q_fb = q;
         self.link.start_periods();
         self.pending = Some(self.evaluate(&a));

@@ -162,7 +162,8 @@ impl JointCell {
     }
 }
 
-fn check_start_pose(q: &Joints, q_start: &Joints, x_m: f64) -> Result<(), String> {
+/// The first joint reading must be the start pose: the loop's first command is its x.
+pub fn check_start_pose(q: &Joints, q_start: &Joints, x_m: f64) -> Result<(), String> {
     for j in 0..q.len() {
         if !q[j].is_finite() || (q[j] - q_start[j]).abs() > START_TOLERANCE_RAD {
             return Err(format!(
