@@ -295,6 +295,15 @@ pub struct Cycle {
     /// Time spent computing this period (feedback read to command written).
     #[serde(with = "json_f64")]
     pub compute_us: f64,
+    /// The stages of `compute_us`, so that a slow backend shows as such: the backend's
+    /// read (and its watchdogs), the law's step (with the task), the backend's write
+    /// (with its faults and frames). Absent from logs before they were added: read as 0.
+    #[serde(default, with = "json_f64")]
+    pub read_us: f64,
+    #[serde(default, with = "json_f64")]
+    pub step_us: f64,
+    #[serde(default, with = "json_f64")]
+    pub write_us: f64,
     /// Periods the log ring has dropped since the run's start (realtime only).
     /// Absent from logs of schema 1 before it was added: reads as 0.
     #[serde(default)]

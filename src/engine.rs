@@ -154,6 +154,10 @@ fn drain<S: Sink>(consumer: &mut rtrb::Consumer<Record>, sink: &mut S, error: &m
 
 /// Run to completion: the control loop on its own thread, the sink on this one.
 pub fn run<S: Sink>(spec: RunSpec, mut sink: S) -> Result<RunOutcome<S>, EngineError> {
+    // The log stays off the control thread's CPU (the control thread pins itself there).
+    if let (Pace::Realtime, Some(cpu)) = (spec.pace, spec.rt.cpu) {
+        let _ = crate::io::runtime::keep_off_cpu(cpu);
+    }
     let (producer, mut consumer) = rtrb::RingBuffer::<Record>::new(RING_CAPACITY);
     let handle = thread::Builder::new()
         .name("saac-control".into())

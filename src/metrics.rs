@@ -21,6 +21,14 @@ pub struct Timing {
     pub compute_p50_us: f64,
     pub compute_p99_us: f64,
     pub compute_max_us: f64,
+    /// p99 of each stage of the compute time (see `Cycle::read_us`); 0 in reports
+    /// written before they were added.
+    #[serde(default)]
+    pub read_p99_us: f64,
+    #[serde(default)]
+    pub step_p99_us: f64,
+    #[serde(default)]
+    pub write_p99_us: f64,
     /// Periods that started more than one period after their deadline.
     pub missed_deadlines: u64,
     /// Periods the log ring dropped.
@@ -147,6 +155,8 @@ pub struct MetricsAccumulator {
     switches: Vec<SwitchRecord>,
     period_error: Histogram,
     compute: Histogram,
+    /// read, step, write (see `Cycle::read_us`).
+    stages: [Histogram; 3],
     missed: u64,
     dropped: u64,
     viewer_dropped: u64,
@@ -172,6 +182,7 @@ impl MetricsAccumulator {
             switches: Vec::new(),
             period_error: Histogram::new(),
             compute: Histogram::new(),
+            stages: [Histogram::new(), Histogram::new(), Histogram::new()],
             missed: 0,
             dropped: 0,
             viewer_dropped: 0,
@@ -205,6 +216,9 @@ impl MetricsAccumulator {
         self.cycles += 1;
         self.period_error.push(c.period_error_us);
         self.compute.push(c.compute_us);
+        for (h, v) in self.stages.iter_mut().zip([c.read_us, c.step_us, c.write_us]) {
+            h.push(v);
+        }
         if c.period_error_us > self.period_s * 1e6 {
             self.missed += 1;
         }
@@ -273,6 +287,9 @@ impl MetricsAccumulator {
                 compute_p50_us: self.compute.quantile_us(0.5),
                 compute_p99_us: self.compute.quantile_us(0.99),
                 compute_max_us: self.compute.max_us(),
+                read_p99_us: self.stages[0].quantile_us(0.99),
+                step_p99_us: self.stages[1].quantile_us(0.99),
+                write_p99_us: self.stages[2].quantile_us(0.99),
                 missed_deadlines: self.missed,
                 dropped: self.dropped,
                 viewer_dropped: self.viewer_dropped,
@@ -387,6 +404,9 @@ mod tests {
             let mut c = cyc(i as u64, 0.0, Phase::Free);
             c.period_error_us = *late;
             c.compute_us = *comp;
+            c.read_us = 0.5 * comp;
+            c.step_us = 0.25 * comp;
+            c.write_us = 0.125 * comp;
             c.dropped = *dropped;
             m.push(&c);
         }
@@ -395,6 +415,10 @@ mod tests {
         assert_eq!(t.period_error_max_us, 600_000.0);
         assert_eq!(t.compute_p50_us, 5.0);
         assert_eq!(t.compute_max_us, 5.5);
+        // p99 of three values is the largest, as the histogram resolves it.
+        assert_eq!(t.read_p99_us, 2.75);
+        assert_eq!(t.step_p99_us, 1.375);
+        assert_eq!(t.write_p99_us, 0.6875);
         assert_eq!(t.missed_deadlines, 1);
         assert_eq!(t.dropped, 2);
     }

@@ -79,6 +79,13 @@ impl Report {
                 t.compute_p50_us, t.compute_p99_us, t.compute_max_us
             ),
         );
+        line(
+            "compute stages p99",
+            format!(
+                "read {:.1} µs, step {:.1} µs, write {:.1} µs",
+                t.read_p99_us, t.step_p99_us, t.write_p99_us
+            ),
+        );
         line("missed deadlines", t.missed_deadlines.to_string());
         line(
             "dropped periods",

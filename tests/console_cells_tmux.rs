@@ -33,10 +33,12 @@ fn profile_on_port(dir: &Path, shipped: &str, old_addr: &str, port: u16) -> Path
     let text = std::fs::read_to_string(&src).unwrap();
     assert!(text.contains(old_addr), "{shipped} has no {old_addr}");
     // This test machine's host takes the CPU away at random: the control thread runs at
-    // SCHED_FIFO (root here) and a short burst of late periods is not what is tested.
+    // SCHED_FIFO (the shipped [realtime]; root here) and a short burst of late periods is
+    // not what is tested.
+    assert!(text.contains("[realtime]\n"), "{shipped} asks for no real time");
     let text = text.replace(old_addr, &format!("127.0.0.1:{port}"))
         .replace("missing_periods = 3 ", "missing_periods = 12 ")
-        + "\n[safety]\nmissed_deadline_burst = 12\nstale_periods = 12\n\n[realtime]\nfifo_priority = 60\nlock_memory = true\n";
+        + "\n[safety]\nmissed_deadline_burst = 12\nstale_periods = 12\n";
     let path = dir.join(shipped);
     std::fs::write(&path, text).unwrap();
     path

@@ -197,3 +197,16 @@ fn shipped_profiles_round_trip_through_toml_and_json() {
         assert_eq!(back, p, "{}", path.display());
     }
 }
+
+#[test]
+fn every_shipped_profile_asks_for_real_time() {
+    // Issue 12: a run on a live cell, in the console or of the paper gets the floor's
+    // timing, not the normal scheduler's (see `saac timing`).
+    for path in shipped() {
+        let (p, _) = profile::load(&path).unwrap_or_else(|e| panic!("{e}"));
+        let rt = p.realtime;
+        assert_eq!(rt.fifo_priority, Some(80), "{}", path.display());
+        assert!(rt.lock_memory, "{}", path.display());
+        assert_eq!(rt.cpu, Some(1), "{}", path.display());
+    }
+}

@@ -65,7 +65,7 @@ fn json_has_both_loops_and_a_verdict() {
     );
     assert!(
         j["refused"].as_array().unwrap().is_empty(),
-        "the profile asks for nothing"
+        "this machine (root) grants what the shipped profile asks"
     );
 }
 
@@ -73,9 +73,10 @@ fn json_has_both_loops_and_a_verdict() {
 fn text_names_both_loops_a_verdict_and_the_refused_pinning() {
     let dir = tempfile::tempdir().unwrap();
     let shipped = Path::new(env!("CARGO_MANIFEST_DIR")).join("profiles/spring-plate.toml");
-    let mut text = std::fs::read_to_string(shipped).unwrap();
+    let text = std::fs::read_to_string(shipped).unwrap();
     // A CPU no machine has: the OS refuses the pinning, the run goes on without it.
-    text.push_str("\n[realtime]\ncpu = 100000\n");
+    assert!(text.contains("\ncpu = 1 "), "the shipped profile pins CPU 1");
+    let text = text.replace("\ncpu = 1 ", "\ncpu = 100000 ");
     let profile = dir.path().join("pinned.toml");
     std::fs::write(&profile, text).unwrap();
     let o = saac(&[

@@ -172,3 +172,33 @@ fn a_task_before_start_and_paused_by_the_operator() {
     assert!(plain.take_commands().is_empty());
     assert!(format!("{}", screen(&plain, 160, 48)).contains("no task loaded"));
 }
+
+#[test]
+fn refused_real_time_shows_in_the_status_bar_with_its_fix() {
+    use saac_console::engine::{rt, Record};
+    use saac_console::event::{Event, EventKind};
+    // The OS here grants real time, so the refusal is simulated: the loop's own warnings.
+    let mut a = app(Story::Track, 12.0);
+    for w in [rt::FIFO_REFUSED, rt::LOCK_REFUSED] {
+        a.ingest(&Record::Event {
+            event: Event {
+                t_s: 0.0,
+                kind: EventKind::Warning(w),
+            },
+            log_time_ns: 0,
+        });
+    }
+    for (w, h) in [(80, 24), (160, 48)] {
+        let shot = screen(&a, w, h);
+        let text = format!("{shot}");
+        assert!(text.contains("real-time refused: SCHED_FIFO, mlockall"), "{w}x{h}");
+        assert!(
+            text.contains("fix: setcap cap_sys_nice,cap_ipc_lock+ep saac, or rtprio/memlock in limits.conf"),
+            "{text}"
+        );
+        insta::assert_snapshot!(format!("rt_refused_{w}x{h}"), shot);
+    }
+    // Without a refusal the bar keeps its two lines.
+    let plain = format!("{}", screen(&app(Story::Track, 12.0), 160, 48));
+    assert!(!plain.contains("real-time refused"));
+}

@@ -137,7 +137,12 @@ pub fn run(spec: RunSpec, log: rtrb::Producer<Record>) -> LoopStats {
     } = spec;
     let period_s = core.period_s();
     let safety = core.safety();
-    let refused = rt::apply(&rt_settings);
+    // Simulated time has no deadline: a fast run under SCHED_FIFO would only starve the
+    // machine (and its own log thread, on a pinned CPU).
+    let refused = match pace {
+        Pace::Realtime => rt::apply(&rt_settings),
+        Pace::Fast => Vec::new(),
+    };
     let pacer = Pacer::new(pace, period_s);
     // Real time logs wall time from the pacer's start, not from the caller's (a console
     // that took seconds to connect would log every period that much early).
@@ -262,6 +267,7 @@ pub fn run(spec: RunSpec, log: rtrb::Producer<Record>) -> LoopStats {
         }
         had_faults = faulted;
 
+        let read_start_ns = monotonic_ns();
         let fb = match backend.read() {
             Ok(Some(fb)) => {
                 stale = 0;
@@ -289,6 +295,7 @@ pub fn run(spec: RunSpec, log: rtrb::Producer<Record>) -> LoopStats {
             core.raise(found);
             let _ = core.command(CoreCommand::Hold);
         }
+        let step_start_ns = monotonic_ns();
         // The task moves the tool across the part before the force loop's step.
         let task_out = task.as_mut().map(|r| r.step(&mut core, period_s));
         if let Some(o) = &task_out {
@@ -307,6 +314,7 @@ pub fn run(spec: RunSpec, log: rtrb::Producer<Record>) -> LoopStats {
             cycle.task_done_m = o.done_m;
             cycle.task_left_s = o.left_s;
         }
+        let write_start_ns = monotonic_ns();
         if backend.write(cycle.x_c_m).is_err() {
             core.raise(Faults::BACKEND);
             let _ = core.command(CoreCommand::Hold);
@@ -326,9 +334,13 @@ pub fn run(spec: RunSpec, log: rtrb::Producer<Record>) -> LoopStats {
                 out.event(t_s, EventKind::Link(l), log_time_ns);
             }
         }
+        let write_end_ns = monotonic_ns();
         if pace == Pace::Realtime {
             cycle.period_error_us = late_ns as f64 / 1e3;
         }
+        cycle.read_us = step_start_ns.saturating_sub(read_start_ns) as f64 / 1e3;
+        cycle.step_us = write_start_ns.saturating_sub(step_start_ns) as f64 / 1e3;
+        cycle.write_us = write_end_ns.saturating_sub(write_start_ns) as f64 / 1e3;
         cycle.compute_us = monotonic_ns().saturating_sub(wake_ns) as f64 / 1e3;
         cycle.dropped = out.dropped;
         cycle.viewer_dropped = out.viewer_dropped;

@@ -17,6 +17,11 @@ pub struct RtSettings {
     pub cpu: Option<usize>,
 }
 
+/// The warnings `apply` gives, one per refused setting.
+pub const FIFO_REFUSED: &str = "SCHED_FIFO refused by the OS (needs CAP_SYS_NICE or an rtprio limit)";
+pub const LOCK_REFUSED: &str = "mlockall refused by the OS (needs CAP_IPC_LOCK or a memlock limit)";
+pub const CPU_REFUSED: &str = "CPU pinning refused by the OS (no such CPU, or not allowed)";
+
 /// Apply to the calling thread; returns what was refused.
 pub fn apply(s: &RtSettings) -> Vec<&'static str> {
     let mut refused = Vec::new();
@@ -25,14 +30,14 @@ pub fn apply(s: &RtSettings) -> Vec<&'static str> {
         // SAFETY: plain syscall on the calling thread with a valid sched_param.
         let rc = unsafe { libc::pthread_setschedparam(libc::pthread_self(), libc::SCHED_FIFO, &param) };
         if rc != 0 {
-            refused.push("SCHED_FIFO refused by the OS (needs CAP_SYS_NICE or an rtprio limit)");
+            refused.push(FIFO_REFUSED);
         }
     }
     if s.lock_memory {
         // SAFETY: plain syscall with valid flags.
         let rc = unsafe { libc::mlockall(libc::MCL_CURRENT | libc::MCL_FUTURE) };
         if rc != 0 {
-            refused.push("mlockall refused by the OS (needs CAP_IPC_LOCK or a memlock limit)");
+            refused.push(LOCK_REFUSED);
         }
     }
     if let Some(cpu) = s.cpu {
@@ -47,10 +52,56 @@ pub fn apply(s: &RtSettings) -> Vec<&'static str> {
             }
         };
         if rc != 0 {
-            refused.push("CPU pinning refused by the OS (no such CPU, or not allowed)");
+            refused.push(CPU_REFUSED);
         }
     }
     refused
+}
+
+/// Whether a run warning is a refused real-time setting (one of `apply`'s).
+pub fn is_refusal(w: &str) -> bool {
+    w.contains("refused by the OS")
+}
+
+/// The fix for one of `apply`'s refusals, in full.
+pub fn fix(w: &str) -> &'static str {
+    if w.starts_with("SCHED_FIFO") {
+        "allow real-time priority: `@realtime - rtprio 99` in /etc/security/limits.conf \
+         (and the user in group realtime), or `sudo setcap cap_sys_nice+ep $(command -v saac)`"
+    } else if w.starts_with("mlockall") {
+        "allow locked memory: `@realtime - memlock unlimited` in /etc/security/limits.conf, \
+         or `sudo setcap cap_ipc_lock+ep $(command -v saac)`"
+    } else if w.starts_with("CPU pinning") {
+        "set [realtime] cpu to a CPU this process may use (see `nproc` and `taskset -p $$`)"
+    } else {
+        "see the profile's [realtime] table"
+    }
+}
+
+/// Two lines for the console's status bar, each within 80 columns: what was refused,
+/// and one fix for all of it.
+pub fn status_lines(refused: &[&str]) -> [String; 2] {
+    let fifo = refused.iter().any(|w| w.starts_with("SCHED_FIFO"));
+    let lock = refused.iter().any(|w| w.starts_with("mlockall"));
+    let cpu = refused.iter().any(|w| w.starts_with("CPU pinning"));
+    let what: Vec<&str> = [(fifo, "SCHED_FIFO"), (lock, "mlockall"), (cpu, "CPU pinning")]
+        .iter()
+        .filter_map(|(on, name)| on.then_some(*name))
+        .collect();
+    let mut fixes = Vec::new();
+    match (fifo, lock) {
+        (true, true) => fixes.push("setcap cap_sys_nice,cap_ipc_lock+ep saac, or rtprio/memlock in limits.conf"),
+        (true, false) => fixes.push("setcap cap_sys_nice+ep saac, or an rtprio 99 limit in limits.conf"),
+        (false, true) => fixes.push("setcap cap_ipc_lock+ep saac, or memlock unlimited in limits.conf"),
+        (false, false) => {}
+    }
+    if cpu {
+        fixes.push("set [realtime] cpu to one of `taskset -p $$`");
+    }
+    [
+        format!("real-time refused: {}; the loop runs with more jitter", what.join(", ")),
+        format!("fix: {}", fixes.join("; ")),
+    ]
 }
 
 #[cfg(test)]
@@ -74,5 +125,25 @@ mod tests {
         .unwrap();
         assert_eq!(w.len(), 1);
         assert!(w[0].contains("CPU pinning"));
+    }
+
+    #[test]
+    fn the_status_lines_name_what_and_one_fix_for_all() {
+        let both = status_lines(&[FIFO_REFUSED, LOCK_REFUSED]);
+        assert_eq!(
+            both,
+            [
+                "real-time refused: SCHED_FIFO, mlockall; the loop runs with more jitter",
+                "fix: setcap cap_sys_nice,cap_ipc_lock+ep saac, or rtprio/memlock in limits.conf",
+            ]
+        );
+        // Each fits an 80-column terminal beside its leading space.
+        for set in [&[FIFO_REFUSED][..], &[LOCK_REFUSED], &[CPU_REFUSED], &[FIFO_REFUSED, LOCK_REFUSED]] {
+            for line in status_lines(set) {
+                assert!(line.chars().count() <= 79, "{line}");
+            }
+        }
+        assert!(status_lines(&[CPU_REFUSED])[1].contains("taskset"));
+        assert!(is_refusal(FIFO_REFUSED) && is_refusal(LOCK_REFUSED) && !is_refusal("missed-deadline burst"));
     }
 }

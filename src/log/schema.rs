@@ -161,7 +161,7 @@ const fn field(name: &'static str, kind: Kind, description: &'static str) -> Fie
 }
 
 /// Every `Cycle` field; a unit test checks this list against serde's output.
-const FIELDS: [Field; 30] = [
+const FIELDS: [Field; 33] = [
     field(
         "n",
         Kind::Count,
@@ -223,6 +223,21 @@ const FIELDS: [Field; 30] = [
         "compute_us",
         Kind::Real,
         "Time spent computing this period, microseconds",
+    ),
+    field(
+        "read_us",
+        Kind::Real,
+        "Of compute_us: reading the backend's feedback, microseconds",
+    ),
+    field(
+        "step_us",
+        Kind::Real,
+        "Of compute_us: the control law's step (and the task's), microseconds",
+    ),
+    field(
+        "write_us",
+        Kind::Real,
+        "Of compute_us: writing the command to the backend, microseconds",
     ),
     field(
         "dropped",

@@ -132,6 +132,12 @@ impl Profile {
             ));
         }
         check_gains(&c.gains)?;
+        if let Some(prio) = self.realtime.fifo_priority {
+            // What SCHED_FIFO accepts on Linux (sched_get_priority_min/max).
+            if !(1..=99).contains(&prio) {
+                return Err(Invalid::new("realtime.fifo_priority", prio, "must be 1 to 99"));
+            }
+        }
         range("control.k_hat_range_n_per_m", c.k_hat_range_n_per_m)?;
         if c.k_hat_range_n_per_m[0] <= 0.0 {
             return Err(Invalid::new(

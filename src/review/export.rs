@@ -7,7 +7,7 @@ use crate::report::Report;
 use crate::review::segments::Segment;
 
 /// The CSV columns, in the order of the log schema's fields.
-pub const CSV_COLUMNS: [&str; 30] = [
+pub const CSV_COLUMNS: [&str; 33] = [
     "n",
     "t_s",
     "f_d_n",
@@ -38,6 +38,9 @@ pub const CSV_COLUMNS: [&str; 30] = [
     "pass",
     "task_done_m",
     "task_left_s",
+    "read_us",
+    "step_us",
+    "write_us",
 ];
 
 /// Shortest text that reads back to the same f64 (Rust's `Display`); NaN and ±inf as
@@ -55,7 +58,7 @@ pub fn write_csv(out: &mut impl Write, cycles: &[Cycle]) -> std::io::Result<()> 
     for c in cycles {
         writeln!(
             out,
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
             c.n,
             real(c.t_s),
             real(c.f_d_n),
@@ -86,6 +89,9 @@ pub fn write_csv(out: &mut impl Write, cycles: &[Cycle]) -> std::io::Result<()> 
             c.pass,
             real(c.task_done_m),
             real(c.task_left_s),
+            real(c.read_us),
+            real(c.step_us),
+            real(c.write_us),
         )?;
     }
     Ok(())

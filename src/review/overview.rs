@@ -33,7 +33,10 @@ macro_rules! each_signal {
             x_hat_m,
             eps_n,
             period_error_us,
-            compute_us
+            compute_us,
+            read_us,
+            step_us,
+            write_us
         )
     };
 }

@@ -48,27 +48,11 @@ pub fn judge(floor: &Summary, engine: &Summary, log_dropped: u64) -> Verdict {
     }
 }
 
-/// Whether a run warning is a refused real-time setting (see `engine::rt::apply`).
-pub fn is_refusal(w: &str) -> bool {
-    w.contains("refused by the OS")
-}
-
 /// A refusal with its one-line fix.
 pub fn refusal(w: &str) -> Refusal {
-    let fix = if w.starts_with("SCHED_FIFO") {
-        "allow real-time priority: `@realtime - rtprio 99` in /etc/security/limits.conf \
-         (and the user in group realtime), or `sudo setcap cap_sys_nice+ep $(command -v saac)`"
-    } else if w.starts_with("mlockall") {
-        "allow locked memory: `@realtime - memlock unlimited` in /etc/security/limits.conf, \
-         or `sudo setcap cap_ipc_lock+ep $(command -v saac)`"
-    } else if w.starts_with("CPU pinning") {
-        "set [realtime] cpu to a CPU this process may use (see `nproc` and `taskset -p $$`)"
-    } else {
-        "see the profile's [realtime] table"
-    };
     Refusal {
         what: w.to_string(),
-        fix: fix.to_string(),
+        fix: crate::engine::rt::fix(w).to_string(),
     }
 }
 
@@ -105,7 +89,7 @@ mod tests {
             cpu: Some(100_000),
             ..Default::default()
         });
-        assert!(is_refusal(w[0]));
+        assert!(crate::engine::rt::is_refusal(w[0]));
         assert!(refusal(w[0]).fix.contains("nproc"));
         assert!(refusal("SCHED_FIFO refused by the OS (x)").fix.contains("rtprio"));
         assert!(refusal("mlockall refused by the OS (x)").fix.contains("memlock"));

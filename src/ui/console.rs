@@ -98,6 +98,11 @@ struct Pending {
 
 /// Run the console on the profile's cell until the operator quits or a signal stops it.
 pub fn run(opts: &ConsoleOptions, mut profile: Profile, text: &str) -> anyhow::Result<ConsoleOutcome> {
+    // The UI, and every thread it starts (key reader, connector, log), stay off the
+    // control thread's CPU; the control thread pins itself there.
+    if let Some(cpu) = profile.realtime.cpu {
+        let _ = crate::io::runtime::keep_off_cpu(cpu);
+    }
     let info = cell_open::info(&profile);
     let backend_name = info.kind;
     let start_epoch_ns = timefmt::now_epoch_ns();

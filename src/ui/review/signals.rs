@@ -50,6 +50,9 @@ fn rows(c: &Cycle) -> Vec<(&'static str, String, &'static str)> {
         ("limit", faults(c.limited), ""),
         ("late", fmt::micros(c.period_error_us), ""),
         ("cpu", fmt::micros(c.compute_us), ""),
+        ("read", fmt::micros(c.read_us), ""),
+        ("step", fmt::micros(c.step_us), ""),
+        ("write", fmt::micros(c.write_us), ""),
         ("drop", format!("{}/{}", c.dropped, c.viewer_dropped), ""),
     ];
     // A task's fields, in a run that has one.

@@ -1,5 +1,5 @@
 //! Two lines at the bottom: what runs (profile, backend, law, f_d), how the loop keeps
-//! time, where the log goes, and what is wrong.
+//! time, where the log goes, and what is wrong; two more while the OS refuses real time.
 
 use ratatui::buffer::Buffer;
 use ratatui::layout::Rect;
@@ -10,6 +10,7 @@ use ratatui::widgets::{Paragraph, Widget};
 use super::events_panel::level_colour;
 use super::fmt;
 use crate::cell::device::LinkStatus;
+use crate::engine::rt;
 use crate::event::Level;
 use crate::ui::app::App;
 
@@ -68,6 +69,11 @@ impl StatusBar<'_> {
             Span::raw(format!("late p99 {}", fmt::micros(t.period_error_p99_us))),
             Span::styled(format!(" miss {}", t.missed_deadlines), late),
             Span::raw(format!(" drop {}", t.dropped)),
+            // Where a period's time goes (p99s): a slow backend shows in read or write.
+            Span::raw(format!(
+                " r/s/w {:.0}/{:.0}/{:.0} µs",
+                t.read_p99_us, t.step_p99_us, t.write_p99_us
+            )),
         ]);
         if app.lost > 0 {
             spans.push(Span::styled(
@@ -110,20 +116,62 @@ impl StatusBar<'_> {
         if let Some((level, text)) = &app.note {
             spans.push(sep());
             spans.push(Span::styled(text.clone(), Style::new().fg(level_colour(*level))));
-        } else if !app.warnings.is_empty() {
-            spans.push(sep());
-            spans.push(Span::styled(
-                format!("warning: {}", app.warnings.join("; ")),
-                Style::new().fg(level_colour(Level::Warning)),
-            ));
+        } else {
+            // Refused real-time settings have a line of their own (see `refused_lines`).
+            let other: Vec<&str> = app
+                .warnings
+                .iter()
+                .map(String::as_str)
+                .filter(|w| !rt::is_refusal(w))
+                .collect();
+            if !other.is_empty() {
+                spans.push(sep());
+                spans.push(Span::styled(
+                    format!("warning: {}", other.join("; ")),
+                    Style::new().fg(level_colour(Level::Warning)),
+                ));
+            }
         }
         Line::from(spans)
     }
+
+    /// Real-time settings the OS refused, with the fix, for as long as the run lasts:
+    /// a loop without them still runs, with more jitter, and the operator should know.
+    fn refused_lines(&self) -> Vec<Line<'static>> {
+        let refused = refusals(self.app);
+        if refused.is_empty() {
+            return Vec::new();
+        }
+        let style = Style::new().fg(Color::Black).bg(Color::Yellow);
+        rt::status_lines(&refused)
+            .into_iter()
+            .map(|l| Line::from(Span::styled(format!(" {l}"), style)))
+            .collect()
+    }
+
+    /// Lines the bar takes: two, and two more while real-time settings are refused.
+    pub fn height(app: &App) -> u16 {
+        if refusals(app).is_empty() {
+            2
+        } else {
+            4
+        }
+    }
+}
+
+fn refusals(app: &App) -> Vec<&str> {
+    app.warnings
+        .iter()
+        .map(String::as_str)
+        .filter(|w| rt::is_refusal(w))
+        .collect()
 }
 
 impl Widget for StatusBar<'_> {
     fn render(self, area: Rect, buf: &mut Buffer) {
-        Paragraph::new(vec![self.first(), self.second()])
+        let mut lines = vec![self.first(), self.second()];
+        lines.extend(self.refused_lines());
+        Paragraph::new(lines)
             .style(Style::new().bg(Color::Black))
             .render(area, buf);
     }
