@@ -373,7 +373,7 @@ mod tests {
             .map(|v| v.as_str().unwrap().to_string())
             .collect();
         assert_eq!(required, keys(&serialized));
-        assert_eq!(keys(&serialized).len(), 30);
+        assert_eq!(keys(&serialized).len(), 33);
     }
 
     #[test]

@@ -192,9 +192,9 @@ mod tests {
         let text = String::from_utf8(buf).unwrap();
         let lines: Vec<_> = text.lines().collect();
         assert_eq!(lines.len(), 3);
-        assert_eq!(lines[0].split(',').count(), 30);
+        assert_eq!(lines[0].split(',').count(), 33);
         let row: Vec<_> = lines[1].split(',').collect();
-        assert_eq!(row.len(), 30);
+        assert_eq!(row.len(), 33);
         assert_eq!((row[26], row[27]), ("none", "0"));
         assert_eq!(
             (row[0], row[1], row[2], row[3], row[7]),

@@ -78,7 +78,7 @@ fn rows(c: &Cycle) -> Vec<(&'static str, String, &'static str)> {
 
 /// Two signals a line on a narrow screen; the faults have a line of their own. The last
 /// three lines are a task's, shown only in a run with one.
-const NARROW: [(&str, Option<&str>); 15] = [
+const NARROW: [(&str, Option<&str>); 17] = [
     ("t", Some("n")),
     ("f_d", Some("f_e")),
     ("f̂_e", Some("e_f")),
@@ -89,6 +89,8 @@ const NARROW: [(&str, Option<&str>); 15] = [
     ("k̂_e", Some("ctrl")),
     ("phase", Some("mode")),
     ("late", Some("cpu")),
+    ("read", Some("step")),
+    ("write", None),
     ("faults", None),
     ("limit", Some("drop")),
     ("task", Some("pass")),
@@ -170,16 +172,16 @@ mod tests {
 
     #[test]
     fn every_field_has_a_row() {
-        // 30 fields in the log schema: t_s .. viewer_dropped, then the task's six;
-        // dropped and viewer_dropped share a row, and so do the lateral x and y: 23 rows
-        // without a task, 28 with one.
-        assert_eq!(rows(&Cycle::default()).len(), 23);
+        // 33 fields in the log schema: t_s .. viewer_dropped with the three compute
+        // stages, then the task's six; dropped and viewer_dropped share a row, and so do
+        // the lateral x and y: 26 rows without a task, 31 with one.
+        assert_eq!(rows(&Cycle::default()).len(), 26);
         let in_task = Cycle {
             task: TaskState::Running,
             ..Cycle::default()
         };
-        assert_eq!(rows(&in_task).len(), 28);
-        assert_eq!(crate::review::export::CSV_COLUMNS.len(), 30);
+        assert_eq!(rows(&in_task).len(), 31);
+        assert_eq!(crate::review::export::CSV_COLUMNS.len(), 33);
         let c = Cycle {
             x_m: -0.0123456,
             f_e_n: f64::NAN,
