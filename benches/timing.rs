@@ -1,140 +1,134 @@
-//! Realtime pacing, three ways in one run: the engine (spring-plate profile, logging on),
-//! a bare clock_nanosleep loop on absolute deadlines, and a naive `thread::sleep(5 ms)`
-//! loop, which drifts. `cargo bench --bench timing` (TIMING_SECONDS=30 by default;
-//! TIMING_BUSY=1 keeps the other core busy with a spinning thread meanwhile).
+//! Real-time pacing of the shipped default profile, as issue 12 asks it shown: under a
+//! load on the other core, in alternating rounds, the bare absolute-deadline loop (the
+//! floor), `saac run --headless --pace realtime` and the console (`saac --keys …
+//! --offscreen`), each with the profile's [realtime] settings and its log on; then
+//! `saac timing --load` on the same profile. The figures come from each run's own log.
+//!
+//! `cargo bench --bench timing` (TIMING_ROUNDS=3, ROUND_SECONDS=10, TIMING_SECONDS=30).
 
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::Arc;
-use std::time::{Duration, Instant};
+use std::path::{Path, PathBuf};
+use std::process::Command;
 
-use saac_console::engine::pacer::{monotonic_ns, sleep_until_ns, Pace};
-use saac_console::headless::{self, LogChoice, Options};
-use saac_console::metrics::histogram::Histogram;
+use saac_console::log::read_log;
+use saac_console::profile;
+use saac_console::timing::stats::{LoopTiming, Summary};
+use saac_console::timing::{self, floor, load, verdict, TimingOptions};
 
-const PERIOD_NS: u64 = 5_000_000;
+const BIN: &str = env!("CARGO_BIN_EXE_saac");
+const PROFILE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/profiles/spring-plate.toml");
 
-struct Row {
-    name: &'static str,
-    p50: f64,
-    p99: f64,
-    max: f64,
-    missed: u64,
-    drift_ms: f64,
+fn env_or(name: &str, default: f64) -> f64 {
+    std::env::var(name).ok().and_then(|s| s.parse().ok()).unwrap_or(default)
 }
 
-fn bare_loop(periods: u64) -> Row {
-    let mut h = Histogram::new();
-    let mut missed = 0;
-    let start = monotonic_ns();
-    for n in 1..=periods {
-        let deadline = start + n * PERIOD_NS;
-        sleep_until_ns(deadline);
-        let late = monotonic_ns().saturating_sub(deadline);
-        if late > PERIOD_NS {
-            missed += 1;
+/// The period errors a run logged, as one slice.
+fn logged(log: &Path, into: &mut LoopTiming) -> u64 {
+    let contents = read_log(log, false).unwrap_or_else(|e| panic!("{}: {e}", log.display()));
+    let errors: Vec<f64> = contents.cycles.iter().map(|c| c.period_error_us).collect();
+    into.add_slice(&errors, errors.len() as u64);
+    contents.cycles.last().map_or(0, |c| c.dropped)
+}
+
+fn run(cmd: &mut Command, what: &str) {
+    let out = cmd.output().unwrap_or_else(|e| panic!("{what}: {e}"));
+    assert!(
+        out.status.success(),
+        "{what}: {}\n{}",
+        out.status,
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+fn headless(seconds: f64, log: &Path) {
+    run(
+        Command::new(BIN).args(["run", "--headless", "--pace", "realtime", "--profile", PROFILE]).args([
+            "--duration",
+            &seconds.to_string(),
+            "--log",
+            &log.display().to_string(),
+        ]),
+        "headless",
+    );
+}
+
+fn console(seconds: f64, keys: &Path, log: &Path) {
+    std::fs::write(keys, format!("s\nwait={seconds}\n")).expect("key script");
+    run(
+        Command::new(BIN).args(["--profile", PROFILE, "--offscreen", "100x30"]).args([
+            "--keys",
+            &keys.display().to_string(),
+            "--log",
+            &log.display().to_string(),
+        ]),
+        "console",
+    );
+}
+
+fn row(name: &str, s: &Summary, floor: &Summary) {
+    println!(
+        "| {name} | {:.0} | {:.0} | {:.0} | {} | {:.2} | {} |",
+        s.p50_us,
+        s.p99_us,
+        s.max_us,
+        s.misses,
+        s.p99_us / floor.p99_us.max(1.0),
+        if s.p99_us <= verdict::P99_FACTOR * floor.p99_us + verdict::P99_SLACK_US && s.misses <= floor.misses {
+            "yes"
+        } else {
+            "no"
         }
-        h.push(late as f64 / 1e3);
-    }
-    let drift = monotonic_ns() as f64 - (start + periods * PERIOD_NS) as f64;
-    Row {
-        name: "bare clock_nanosleep",
-        p50: h.quantile_us(0.5),
-        p99: h.quantile_us(0.99),
-        max: h.max_us(),
-        missed,
-        drift_ms: drift / 1e6,
-    }
-}
-
-fn naive_loop(periods: u64) -> Row {
-    // The error of each wake-up against the deadline it should have met.
-    let mut h = Histogram::new();
-    let mut missed = 0;
-    let start = Instant::now();
-    for n in 1..=periods {
-        std::thread::sleep(Duration::from_nanos(PERIOD_NS));
-        let late = start.elapsed().as_nanos() as f64 - (n * PERIOD_NS) as f64;
-        if late > PERIOD_NS as f64 {
-            missed += 1;
-        }
-        h.push(late / 1e3);
-    }
-    let drift = start.elapsed().as_nanos() as f64 - (periods * PERIOD_NS) as f64;
-    Row {
-        name: "naive thread::sleep(5 ms)",
-        p50: h.quantile_us(0.5),
-        p99: h.quantile_us(0.99),
-        max: h.max_us(),
-        missed,
-        drift_ms: drift / 1e6,
-    }
-}
-
-fn engine_run(seconds: f64) -> Row {
-    let dir = std::env::temp_dir().join(format!("saac-timing-{}", std::process::id()));
-    let log = dir.join("timing.mcap");
-    let opts = Options {
-        profile_path: concat!(env!("CARGO_MANIFEST_DIR"), "/profiles/spring-plate.toml").into(),
-        controller: None,
-        duration_s: Some(seconds),
-        pace: Pace::Realtime,
-        log: LogChoice::File(log),
-        script: vec![],
-        window_s: Some([0.0, seconds]),
-        task_path: None,
-    };
-    let (p, text) = match headless::resolve_profile(&opts) {
-        Ok(v) => v,
-        Err(e) => panic!("{e}"),
-    };
-    let r = match headless::run(&opts, p, &text) {
-        Ok(r) => r,
-        Err(e) => panic!("{e:#}"),
-    };
-    let _ = std::fs::remove_dir_all(&dir);
-    let t = r.report.metrics.timing;
-    Row {
-        name: "saac engine (log on)",
-        p50: t.period_error_p50_us,
-        p99: t.period_error_p99_us,
-        max: t.period_error_max_us,
-        missed: t.missed_deadlines,
-        drift_ms: f64::NAN,
-    }
+    );
 }
 
 fn main() {
-    // `cargo bench` passes `--bench`; nothing else to parse.
-    let seconds: f64 = std::env::var("TIMING_SECONDS")
-        .ok()
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(30.0);
-    let busy = std::env::var("TIMING_BUSY").is_ok_and(|v| v == "1");
-    let periods = (seconds * 1e9 / PERIOD_NS as f64) as u64;
-    let stop = Arc::new(AtomicBool::new(false));
-    let spinner = busy.then(|| {
-        let stop = stop.clone();
-        std::thread::spawn(move || {
-            let mut x = 0u64;
-            while !stop.load(Ordering::Relaxed) {
-                x = std::hint::black_box(x.wrapping_mul(6364136223846793005).wrapping_add(1));
-            }
-        })
-    });
-    println!("realtime pacing, {seconds} s each, period 5 ms, other core busy: {busy}");
-    let rows = [engine_run(seconds), bare_loop(periods), naive_loop(periods)];
-    stop.store(true, Ordering::Relaxed);
-    if let Some(h) = spinner {
-        let _ = h.join();
-    }
-    println!(
-        "{:<28} {:>10} {:>10} {:>10} {:>8} {:>12}",
-        "loop", "p50 µs", "p99 µs", "max µs", "missed", "drift ms"
+    let rounds = env_or("TIMING_ROUNDS", 3.0) as usize;
+    let round_s = env_or("ROUND_SECONDS", 10.0);
+    let timing_s = env_or("TIMING_SECONDS", 30.0);
+    let (p, text) = profile::load(Path::new(PROFILE)).unwrap_or_else(|e| panic!("{e}"));
+    let period_ns = (p.control.period_s * 1e9).round() as u64;
+    let dir = tempfile::tempdir().expect("temp dir");
+    let path = |name: String| -> PathBuf { dir.path().join(name) };
+
+    let spinners = load::Load::start();
+    let (mut bare, mut head, mut cons) = (
+        LoopTiming::new(p.control.period_s),
+        LoopTiming::new(p.control.period_s),
+        LoopTiming::new(p.control.period_s),
     );
-    for r in rows {
-        println!(
-            "{:<28} {:>10.1} {:>10.1} {:>10.1} {:>8} {:>12.3}",
-            r.name, r.p50, r.p99, r.max, r.missed, r.drift_ms
-        );
+    let mut dropped = 0;
+    for i in 0..rounds {
+        let f = floor::slice(p.realtime, period_ns, (round_s * 1e9 / period_ns as f64) as u64)
+            .unwrap_or_else(|e| panic!("floor: {e}"));
+        assert!(f.refused.is_empty(), "the OS refused {:?}: run as root or fix the limits", f.refused);
+        bare.add_slice(&f.errors_us, f.errors_us.len() as u64);
+        let log = path(format!("headless-{i}.mcap"));
+        headless(round_s, &log);
+        dropped += logged(&log, &mut head);
+        let log = path(format!("console-{i}.mcap"));
+        console(round_s, &path(format!("console-{i}.keys")), &log);
+        dropped += logged(&log, &mut cons);
+    }
+    let threads = spinners.stop();
+    let floor = bare.summary();
+    println!(
+        "{rounds} alternating rounds of {round_s} s, profile spring-plate ([realtime] {:?}), \
+         {threads} spinning load thread(s), log ring drops {dropped}",
+        p.realtime
+    );
+    println!("| loop | p50 µs | p99 µs | max µs | misses | p99 / floor p99 | within 1.5 × floor + 30 µs |");
+    println!("|---|---|---|---|---|---|---|");
+    row("bare clock_nanosleep (floor)", &floor, &floor);
+    row("saac run --headless --pace realtime", &head.summary(), &floor);
+    row("saac console (--keys, off-screen)", &cons.summary(), &floor);
+
+    println!("\nsaac timing --load --duration {timing_s}:");
+    let opts = TimingOptions {
+        profile_path: PROFILE.into(),
+        duration_s: timing_s,
+        load: true,
+    };
+    match timing::run(&opts, &p, &text) {
+        Ok(r) => print!("{}", timing::output::text(&r)),
+        Err(e) => panic!("saac timing: {e:#}"),
     }
 }
