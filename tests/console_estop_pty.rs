@@ -17,9 +17,12 @@ use common_console::{complete_log, profile, BIN, T_S};
 use saac_console::cycle::Mode;
 use saac_console::timefmt::now_epoch_ns;
 
-/// Generous for this shared 2-core VM, whose host steals tens of ms at times; the
-/// design figure is one or two periods.
+/// The issue's figure: the Hold applies within 2 periods of the key byte. The median of
+/// the rounds must meet it.
+const DESIGN_PERIODS: u64 = 2;
+/// Every round, generous for this shared 2-core VM, whose host steals tens of ms at times.
 const MAX_PERIODS: u64 = 20;
+const ROUNDS: usize = 5;
 
 fn openpty() -> (OwnedFd, OwnedFd) {
     let mut master = -1;
@@ -107,22 +110,25 @@ fn space_holds_while_the_terminal_is_blocked() {
         assert!(t0.elapsed() < Duration::from_secs(20), "the console never drew");
         std::thread::sleep(Duration::from_millis(20));
     }
-    // Start, so the hold stops a moving arm, then let it approach for a while.
-    keys.write_all(b"s").unwrap();
-    std::thread::sleep(Duration::from_millis(1500));
-
-    flow(&slave, libc::TCOOFF);
-    let stalled = wait_stalled(&count);
-    let written_ns = now_epoch_ns();
-    keys.write_all(b" ").unwrap();
-    std::thread::sleep(Duration::from_secs(1));
-    assert_eq!(
-        count.load(Ordering::SeqCst),
-        stalled,
-        "the UI wrote while the pty was stopped: the test did not block it"
-    );
-    flow(&slave, libc::TCOON);
-    std::thread::sleep(Duration::from_millis(300));
+    // Each round: start (or resume) with the terminal flowing, so the hold stops a
+    // moving arm; stop the terminal until the UI is blocked in a write; then Space.
+    let mut written_ns = Vec::new();
+    for _ in 0..ROUNDS {
+        keys.write_all(b"s").unwrap();
+        std::thread::sleep(Duration::from_millis(1200));
+        flow(&slave, libc::TCOOFF);
+        let stalled = wait_stalled(&count);
+        written_ns.push(now_epoch_ns());
+        keys.write_all(b" ").unwrap();
+        std::thread::sleep(Duration::from_millis(500));
+        assert_eq!(
+            count.load(Ordering::SeqCst),
+            stalled,
+            "the UI wrote while the pty was stopped: the test did not block it"
+        );
+        flow(&slave, libc::TCOON);
+        std::thread::sleep(Duration::from_millis(300));
+    }
     // SAFETY: plain syscall on our own child's pid.
     assert_eq!(unsafe { libc::kill(child.id() as libc::pid_t, libc::SIGTERM) }, 0);
     let t1 = Instant::now();
@@ -141,34 +147,40 @@ fn space_holds_while_the_terminal_is_blocked() {
     assert_eq!(status.code(), Some(128 + libc::SIGTERM), "stderr: {err}");
 
     let log = complete_log(&log_path);
-    let holds: Vec<_> = log
+    let holds: Vec<u64> = log
         .events
         .iter()
         .filter(|e| e.message == "command hold")
+        .map(|e| e.log_time_ns)
         .collect();
-    // The reader pushed the Hold; the UI sent no second one.
-    assert_eq!(holds.len(), 1, "{:#?}", log.events);
-    let hold_ns = holds[0].log_time_ns;
+    // The reader pushed each Hold; the UI sent no second one.
+    assert_eq!(holds.len(), ROUNDS, "{:#?}", log.events);
     let times = &log.cycle_log_times_ns;
-    let hold_at = times
-        .iter()
-        .position(|t| *t == hold_ns)
-        .expect("the hold event's period");
-    let written_at = times
-        .iter()
-        .position(|t| *t >= written_ns)
-        .expect("a period after the write");
-    assert!(hold_ns >= written_ns, "held before the key was written");
-    let periods = (hold_at - written_at) as u64 + 1;
-    let latency_ms = (hold_ns - written_ns) as f64 / 1e6;
-    println!(
-        "E-stop with a blocked terminal: {latency_ms:.2} ms from the byte to the hold, \
-         {periods} period(s) of {} ms",
-        T_S * 1e3
-    );
-    assert_eq!(log.cycles[hold_at].mode, Mode::Hold);
-    assert!(
-        periods <= MAX_PERIODS,
-        "the hold took {periods} periods ({latency_ms:.2} ms)"
-    );
+    let mut periods = Vec::new();
+    for (hold_ns, written_ns) in holds.iter().zip(&written_ns) {
+        let hold_at = times
+            .iter()
+            .position(|t| t == hold_ns)
+            .expect("the hold event's period");
+        // The first period that began after the byte was written.
+        let written_at = times
+            .iter()
+            .position(|t| t >= written_ns)
+            .expect("a period after the write");
+        assert!(hold_ns >= written_ns, "held before the key was written");
+        assert_eq!(log.cycles[hold_at].mode, Mode::Hold);
+        let n = (hold_at - written_at) as u64 + 1;
+        println!(
+            "E-stop with a blocked terminal: {:.2} ms from the byte to the hold, in period {n} \
+             after it ({} ms each)",
+            (hold_ns - written_ns) as f64 / 1e6,
+            T_S * 1e3
+        );
+        periods.push(n);
+    }
+    periods.sort_unstable();
+    let median = periods[periods.len() / 2];
+    assert!(median <= DESIGN_PERIODS, "median {median} periods: {periods:?}");
+    let worst = periods[periods.len() - 1];
+    assert!(worst <= MAX_PERIODS, "worst {worst} periods: {periods:?}");
 }
