@@ -93,6 +93,10 @@ pub trait Backend: Send {
     fn take_faults(&mut self) -> Faults {
         Faults::NONE
     }
+    /// The force sensor's stream, for one that streams on its own (RDT over UDP).
+    fn sensor(&self) -> Option<crate::cell::device::SensorHealth> {
+        None
+    }
     /// Hand over the frames of this period for the log (only when the profile asks for it).
     fn take_frames(&mut self, _out: &mut dyn FnMut(LoggedFrame)) {}
 }

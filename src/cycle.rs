@@ -304,6 +304,14 @@ pub struct Cycle {
     pub step_us: f64,
     #[serde(default, with = "json_f64")]
     pub write_us: f64,
+    /// A streaming force sensor's health (RDT): the age of the sample this period used
+    /// (µs), its rate (Hz) and the samples lost so far; 0 for a sensor asked each period.
+    #[serde(default, with = "json_f64")]
+    pub sensor_age_us: f64,
+    #[serde(default, with = "json_f64")]
+    pub sensor_rate_hz: f64,
+    #[serde(default)]
+    pub sensor_lost: u64,
     /// Periods the log ring has dropped since the run's start (realtime only).
     /// Absent from logs of schema 1 before it was added: reads as 0.
     #[serde(default)]

@@ -17,6 +17,7 @@ pub mod json_f64;
 pub mod log;
 pub mod log_store;
 pub mod metrics;
+pub mod netft;
 pub mod profile;
 pub mod report;
 pub mod review;

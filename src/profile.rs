@@ -5,6 +5,7 @@ pub mod arcs;
 pub mod arm;
 pub mod can;
 pub mod error;
+pub mod netft;
 mod load;
 mod tagged;
 mod validate;
@@ -56,6 +57,9 @@ pub struct Profile {
     /// The AUBO cabinet's ARCS interface; required when the cell's arm or sensor is "arcs".
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub arcs: Option<arcs::ArcsParams>,
+    /// The Ethernet F/T sensor (RDT over UDP); required when the cell's sensor is "netft".
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub netft: Option<netft::NetftParams>,
     /// The CAN link; required when the cell's arm or sensor is "can".
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub can: Option<can::CanParams>,

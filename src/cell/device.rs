@@ -79,6 +79,17 @@ pub trait ArmDevice: Send {
     fn rearm(&mut self) {}
 }
 
+/// A networked sensor's stream, as each period's record carries it.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct SensorHealth {
+    /// Age of the newest sample at the period's read, µs.
+    pub age_us: f64,
+    /// Samples a second, over the last half second or so.
+    pub rate_hz: f64,
+    /// Samples lost (sequence gaps) since the start.
+    pub lost: u64,
+}
+
 /// A force/torque sensor.
 pub trait ForceDevice: Send {
     fn name(&self) -> &'static str;
@@ -89,4 +100,9 @@ pub trait ForceDevice: Send {
     fn take_faults(&mut self) -> Faults;
     fn link(&self) -> LinkStatus;
     fn shutdown(&mut self) {}
+    /// The stream's health, for a sensor that streams on its own (RDT); `None` for one
+    /// asked once a period.
+    fn health(&self) -> Option<SensorHealth> {
+        None
+    }
 }

@@ -8,7 +8,7 @@ use std::time::{Duration, Instant};
 
 use nalgebra::Vector3;
 
-use super::device::{ArmDevice, ForceDevice, LinkStatus};
+use super::device::{ArmDevice, ForceDevice, LinkStatus, SensorHealth};
 use crate::backend::{Backend, BackendError, Capabilities};
 use crate::can::kinematics::{Arm, Joints, WorkFrame};
 use crate::can::wrench::{Compensator, Tare, ToolLoad, Wrench};
@@ -231,6 +231,10 @@ impl Backend for JointCell {
     fn take_faults(&mut self) -> Faults {
         self.collect_faults();
         std::mem::take(&mut self.faults)
+    }
+
+    fn sensor(&self) -> Option<SensorHealth> {
+        self.force_dev.health()
     }
 
     fn link(&self) -> Option<LinkStatus> {

@@ -4,7 +4,9 @@
 use super::joint_cell::{FirstSample, JointCell};
 use crate::backend::{Backend, Capabilities, Capability};
 use crate::engine::Pace;
-use crate::profile::arm::ArmKind;
+use crate::netft::device::NetftForce;
+use crate::profile::arm::{ArmKind, SensorKind};
+use crate::profile::netft::NetftTare;
 use crate::profile::can::TransportKind;
 use crate::profile::Profile;
 use crate::sim::Simulator;
@@ -32,6 +34,24 @@ impl CellInfo {
 }
 
 pub fn info(p: &Profile) -> CellInfo {
+    let mut i = arm_info(p);
+    if p.cell.sensor == SensorKind::Netft {
+        let n = p.netft.clone().unwrap_or_default();
+        i.kind = match p.cell.arm {
+            ArmKind::Arcs => "arcs+netft",
+            _ => "sim+netft",
+        };
+        i.address = Some(match i.address {
+            Some(a) => format!("{a} + {}", n.address),
+            None => n.address.clone(),
+        });
+        // A sensor that streams in wall time has no lockstep with a fast loop.
+        i.emulated = false;
+    }
+    i
+}
+
+fn arm_info(p: &Profile) -> CellInfo {
     match p.cell.arm {
         ArmKind::Sim => CellInfo {
             kind: "sim",
@@ -73,6 +93,13 @@ pub fn info(p: &Profile) -> CellInfo {
 /// faster than the profile's would move it faster than its limits allow.
 pub fn check_pace(p: &Profile, pace: Pace) -> Result<(), String> {
     let i = info(p);
+    if pace == Pace::Fast && p.cell.sensor == SensorKind::Netft {
+        return Err(format!(
+            "profile {:?} reads its force from an RDT sensor (cell.sensor = \"netft\"), which streams in wall \
+             time: run it with --pace realtime",
+            p.name
+        ));
+    }
     if pace == Pace::Fast && !i.emulated {
         return Err(format!(
             "profile {:?} drives a real cell ({}.emulated = false, {}): run it with --pace realtime; at \
@@ -104,6 +131,10 @@ pub fn require(p: &Profile, c: Capability, why: &str) -> Result<(), String> {
 /// failure (refused, timed out, wrong protocol, not at the start pose).
 pub fn open(p: &Profile, pace: Pace) -> Result<Box<dyn Backend>, String> {
     check_pace(p, pace)?;
+    if let (ArmKind::Sim, SensorKind::Netft) = (p.cell.arm, p.cell.sensor) {
+        let n = p.netft.as_ref().ok_or("cell.sensor = \"netft\" needs a [netft] table")?;
+        return Ok(Box::new(crate::netft::sim_cell::SimNetftCell::open(p, n)?));
+    }
     match p.cell.arm {
         ArmKind::Sim => Ok(Box::new(Simulator::new(p))),
         ArmKind::Can => Ok(Box::new(crate::can::open::backend(p, pace)?)),
@@ -122,6 +153,20 @@ fn open_arcs(p: &Profile, pace: Pace) -> Result<Box<dyn Backend>, String> {
     link.emulated = a.emulated && pace == Pace::Fast;
     let c =
         crate::arcs::client::connect(&link, p.control.period_s, p.realtime.cpu).map_err(|e| e.to_string())?;
+    if p.cell.sensor == SensorKind::Netft {
+        let n = p.netft.as_ref().ok_or("cell.sensor = \"netft\" needs a [netft] table")?;
+        let (force, wrench) = NetftForce::start(n, p.realtime.cpu).map_err(|e| format!("RDT sensor: {e}"))?;
+        let first = FirstSample {
+            q_rad: c.initial.q_rad,
+            wrench,
+        };
+        let mut cell = JointCell::new("arcs+netft", Box::new(c.arm), Box::new(force), first, p)?;
+        if n.tare == NetftTare::Console && n.tare_periods > 0 {
+            cell.tare(n.tare_periods, p.control.period_s)
+                .map_err(|e| format!("RDT sensor: {e} (netft.tare_periods)"))?;
+        }
+        return Ok(Box::new(cell));
+    }
     let first = FirstSample {
         q_rad: c.initial.q_rad,
         wrench: c.initial.wrench,

@@ -306,6 +306,11 @@ pub fn run(spec: RunSpec, log: rtrb::Producer<Record>) -> LoopStats {
             }
         }
         let mut cycle = core.step(t_s, fb);
+        if let Some(h) = backend.sensor() {
+            cycle.sensor_age_us = h.age_us;
+            cycle.sensor_rate_hz = h.rate_hz;
+            cycle.sensor_lost = h.lost;
+        }
         if let Some(o) = task_out {
             cycle.lateral_x_m = o.lateral_m[0];
             cycle.lateral_y_m = o.lateral_m[1];

@@ -161,7 +161,7 @@ const fn field(name: &'static str, kind: Kind, description: &'static str) -> Fie
 }
 
 /// Every `Cycle` field; a unit test checks this list against serde's output.
-const FIELDS: [Field; 33] = [
+const FIELDS: [Field; 36] = [
     field(
         "n",
         Kind::Count,
@@ -238,6 +238,21 @@ const FIELDS: [Field; 33] = [
         "write_us",
         Kind::Real,
         "Of compute_us: writing the command to the backend, microseconds",
+    ),
+    field(
+        "sensor_age_us",
+        Kind::Real,
+        "Age of the force sample this period used, microseconds (a streaming sensor; else 0)",
+    ),
+    field(
+        "sensor_rate_hz",
+        Kind::Real,
+        "The streaming force sensor's rate, Hz (else 0)",
+    ),
+    field(
+        "sensor_lost",
+        Kind::Count,
+        "Force samples lost in the stream since the start (sequence gaps)",
     ),
     field(
         "dropped",
@@ -373,7 +388,7 @@ mod tests {
             .map(|v| v.as_str().unwrap().to_string())
             .collect();
         assert_eq!(required, keys(&serialized));
-        assert_eq!(keys(&serialized).len(), 33);
+        assert_eq!(keys(&serialized).len(), 36);
     }
 
     #[test]

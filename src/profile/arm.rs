@@ -27,6 +27,9 @@ pub enum SensorKind {
     Can,
     /// The sensor the ARCS cabinet reads (`RobotState.getTcpForce`); only with `arm = "arcs"`.
     Arcs,
+    /// An Ethernet F/T sensor streaming RDT over UDP (`[netft]`), with the simulated or
+    /// the ARCS arm.
+    Netft,
 }
 
 impl ArmKind {
@@ -45,6 +48,7 @@ impl SensorKind {
             SensorKind::Sim => "sim",
             SensorKind::Can => "can",
             SensorKind::Arcs => "arcs",
+            SensorKind::Netft => "netft",
         }
     }
 }

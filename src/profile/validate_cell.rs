@@ -2,6 +2,7 @@
 //! (the real arm's kinematics and tool) and `[arcs]` (the cabinet interface).
 
 use super::arcs::{ArcsFaultKind, ArcsParams, MAX_ARCS_FAULTS};
+use super::netft::{NetftParams, MAX_NETFT_FAULTS, RATE_RANGE_HZ};
 use super::arm::{ArmKind, SensorKind};
 use super::error::Invalid;
 use super::validate::{non_negative, positive, Check, Num};
@@ -18,13 +19,21 @@ pub(super) fn host_port_ok(address: &str) -> bool {
 impl Profile {
     pub(super) fn validate_cell(&self) -> Check {
         let (arm, sensor) = (self.cell.arm, self.cell.sensor);
-        // Each real sensor sits on its arm's link for now; a networked sensor of its own
-        // (an Ethernet F/T) will combine with any arm.
+        // A sensor on the arm's own link goes with that arm; the Ethernet F/T sensor is a
+        // device of its own and joins the simulated or the ARCS arm.
+        if (arm, sensor) == (ArmKind::Can, SensorKind::Netft) {
+            return Err(Invalid::new(
+                "cell.sensor",
+                "\"netft\"",
+                "cannot go with cell.arm = \"can\" yet: the CAN joints take their force from the bus's F/T node (cell.sensor = \"can\")",
+            ));
+        }
         let paired = matches!(
             (arm, sensor),
             (ArmKind::Sim, SensorKind::Sim)
                 | (ArmKind::Can, SensorKind::Can)
                 | (ArmKind::Arcs, SensorKind::Arcs)
+                | (ArmKind::Sim | ArmKind::Arcs, SensorKind::Netft)
         );
         if !paired {
             return Err(Invalid::new(
@@ -51,9 +60,19 @@ impl Profile {
                 "needs an [arcs] table (the cabinet's address and the servo settings)",
             ));
         }
+        if sensor == SensorKind::Netft && self.netft.is_none() {
+            return Err(Invalid::new(
+                "cell.sensor",
+                "\"netft\"",
+                "needs a [netft] table (the sensor's address and calibration)",
+            ));
+        }
         self.check_arm()?;
         if let Some(a) = &self.arcs {
             self.check_arcs(a)?;
+        }
+        if let Some(n) = &self.netft {
+            check_netft(n)?;
         }
         Ok(())
     }
@@ -188,4 +207,66 @@ impl Profile {
         }
         Ok(())
     }
+}
+
+fn check_netft(n: &NetftParams) -> Check {
+    if !host_port_ok(&n.address) {
+        return Err(Invalid::new(
+            "netft.address",
+            format!("{:?}", n.address),
+            "needs HOST:PORT, e.g. \"192.168.1.1:49152\"",
+        ));
+    }
+    for (key, v) in [("netft.counts_per_n", n.counts_per_n), ("netft.counts_per_nm", n.counts_per_nm)] {
+        positive(key, v)?;
+    }
+    for (key, v) in [("netft.sensor_rpy_rad", n.sensor_rpy_rad), ("netft.sensor_xyz_m", n.sensor_xyz_m)] {
+        if !v.iter().all(|x| x.is_finite()) {
+            return Err(Invalid::new(key, triple(v), "must be finite numbers"));
+        }
+    }
+    if !(n.stale_s.is_finite() && n.stale_s > 0.0 && n.stale_s <= 1.0) {
+        return Err(Invalid::new("netft.stale_s", Num(n.stale_s), "must be > 0 and <= 1 s"));
+    }
+    if !(n.connect_timeout_s.is_finite() && n.connect_timeout_s > 0.0 && n.connect_timeout_s <= 60.0) {
+        return Err(Invalid::new(
+            "netft.connect_timeout_s",
+            Num(n.connect_timeout_s),
+            "must be > 0 and <= 60 s",
+        ));
+    }
+    if n.tare_periods > 10_000 {
+        return Err(Invalid::new(
+            "netft.tare_periods",
+            n.tare_periods,
+            "must be at most 10000 periods",
+        ));
+    }
+    if !(n.rate_hz.is_finite() && (RATE_RANGE_HZ[0]..=RATE_RANGE_HZ[1]).contains(&n.rate_hz)) {
+        return Err(Invalid::new(
+            "netft.rate_hz",
+            Num(n.rate_hz),
+            format!("must be {} to {} Hz (ATI Net F/T streams up to 7 kHz)", RATE_RANGE_HZ[0], RATE_RANGE_HZ[1]),
+        ));
+    }
+    if n.fault.len() > MAX_NETFT_FAULTS {
+        return Err(Invalid::new(
+            "netft.fault",
+            format!("{} entries", n.fault.len()),
+            format!("at most {MAX_NETFT_FAULTS}"),
+        ));
+    }
+    for (i, f) in n.fault.iter().enumerate() {
+        let key = |k: &str| format!("netft.fault[{i}].{k}");
+        if !(f.at.is_finite() && f.at >= 0.0) {
+            return Err(Invalid::new(key("at"), Num(f.at), "must be >= 0 s"));
+        }
+        if !(f.duration.is_finite() && f.duration > 0.0 && f.duration <= 3600.0) {
+            return Err(Invalid::new(key("duration"), Num(f.duration), "must be > 0 and <= 3600 s"));
+        }
+        if !(f.rate.is_finite() && f.rate > 0.0 && f.rate <= 1.0) {
+            return Err(Invalid::new(key("rate"), Num(f.rate), "must be > 0 and <= 1"));
+        }
+    }
+    Ok(())
 }

@@ -103,6 +103,9 @@ pub fn synthetic_cycles(count: usize) -> Vec<Cycle> {
                 read_us: real(&mut rng),
                 step_us: real(&mut rng),
                 write_us: real(&mut rng),
+                sensor_age_us: real(&mut rng),
+                sensor_rate_hz: real(&mut rng),
+                sensor_lost: rng.next_u64() % 1000,
                 dropped: rng.next_u64() % 1000,
                 viewer_dropped: rng.next_u64() % 1000,
                 lateral_x_m: real(&mut rng),
@@ -218,6 +221,9 @@ pub fn assert_same_cycle(got: &Cycle, want: &Cycle) {
         read_us,
         step_us,
         write_us,
+        sensor_age_us,
+        sensor_rate_hz,
+        sensor_lost,
         dropped,
         viewer_dropped,
         lateral_x_m,
@@ -247,6 +253,8 @@ pub fn assert_same_cycle(got: &Cycle, want: &Cycle) {
         ("read_us", got.read_us, read_us),
         ("step_us", got.step_us, step_us),
         ("write_us", got.write_us, write_us),
+        ("sensor_age_us", got.sensor_age_us, sensor_age_us),
+        ("sensor_rate_hz", got.sensor_rate_hz, sensor_rate_hz),
         ("lateral_x_m", got.lateral_x_m, lateral_x_m),
         ("lateral_y_m", got.lateral_y_m, lateral_y_m),
         ("task_done_m", got.task_done_m, task_done_m),
@@ -257,6 +265,7 @@ pub fn assert_same_cycle(got: &Cycle, want: &Cycle) {
     }
     assert_eq!(got.n, n);
     assert_eq!(got.dropped, dropped, "period {n}");
+    assert_eq!(got.sensor_lost, sensor_lost, "period {n}");
     assert_eq!(got.viewer_dropped, viewer_dropped, "period {n}");
     assert_eq!((got.task, got.pass), (task, pass), "period {n}");
     assert_eq!(got.phase, phase, "period {n}");

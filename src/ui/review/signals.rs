@@ -55,6 +55,14 @@ fn rows(c: &Cycle) -> Vec<(&'static str, String, &'static str)> {
         ("write", fmt::micros(c.write_us), ""),
         ("drop", format!("{}/{}", c.dropped, c.viewer_dropped), ""),
     ];
+    // A streaming sensor's fields, in a run that has one.
+    if c.sensor_rate_hz > 0.0 {
+        rows.extend([
+            ("ft age", fmt::micros(c.sensor_age_us), ""),
+            ("ft rate", fmt::num(c.sensor_rate_hz, 0), "Hz"),
+            ("ft lost", c.sensor_lost.to_string(), ""),
+        ]);
+    }
     // A task's fields, in a run that has one.
     if c.task != TaskState::None {
         rows.extend([
@@ -78,7 +86,7 @@ fn rows(c: &Cycle) -> Vec<(&'static str, String, &'static str)> {
 
 /// Two signals a line on a narrow screen; the faults have a line of their own. The last
 /// three lines are a task's, shown only in a run with one.
-const NARROW: [(&str, Option<&str>); 17] = [
+const NARROW: [(&str, Option<&str>); 19] = [
     ("t", Some("n")),
     ("f_d", Some("f_e")),
     ("f̂_e", Some("e_f")),
@@ -91,6 +99,8 @@ const NARROW: [(&str, Option<&str>); 17] = [
     ("late", Some("cpu")),
     ("read", Some("step")),
     ("write", None),
+    ("ft age", Some("ft rate")),
+    ("ft lost", None),
     ("faults", None),
     ("limit", Some("drop")),
     ("task", Some("pass")),
@@ -172,16 +182,18 @@ mod tests {
 
     #[test]
     fn every_field_has_a_row() {
-        // 33 fields in the log schema: t_s .. viewer_dropped with the three compute
-        // stages, then the task's six; dropped and viewer_dropped share a row, and so do
-        // the lateral x and y: 26 rows without a task, 31 with one.
+        // 36 fields in the log schema: t_s .. viewer_dropped with the three compute
+        // stages, the streaming sensor's three, then the task's six; dropped and
+        // viewer_dropped share a row, and so do the lateral x and y: 26 rows without a
+        // task or a streaming sensor, 29 with the sensor, 34 with both.
         assert_eq!(rows(&Cycle::default()).len(), 26);
         let in_task = Cycle {
             task: TaskState::Running,
+            sensor_rate_hz: 1000.0,
             ..Cycle::default()
         };
-        assert_eq!(rows(&in_task).len(), 31);
-        assert_eq!(crate::review::export::CSV_COLUMNS.len(), 33);
+        assert_eq!(rows(&in_task).len(), 34);
+        assert_eq!(crate::review::export::CSV_COLUMNS.len(), 36);
         let c = Cycle {
             x_m: -0.0123456,
             f_e_n: f64::NAN,

@@ -55,6 +55,23 @@ impl StatusBar<'_> {
             spans.push(Span::raw(" "));
             spans.push(Span::styled(l.name(), style));
         }
+        // A streaming F/T sensor: its rate, the age of the newest sample, lost samples.
+        if let Some(c) = latest.filter(|c| c.sensor_rate_hz > 0.0) {
+            let lost = if c.sensor_lost > 0 {
+                Style::new().fg(Color::Yellow)
+            } else {
+                Style::new()
+            };
+            spans.extend([
+                sep(),
+                Span::raw(format!(
+                    "F/T {:.1} kHz age {}",
+                    c.sensor_rate_hz / 1e3,
+                    fmt::micros(c.sensor_age_us)
+                )),
+                Span::styled(format!(" lost {}", c.sensor_lost), lost),
+            ]);
+        }
         spans.extend([
             sep(),
             Span::styled(ctrl.name().to_ascii_uppercase(), bold),

@@ -1,0 +1,117 @@
+//! The simulated arm with the force from an RDT sensor: the simulator moves the tool and
+//! the loop's force comes over UDP. With `netft.emulated` the run plays the sensor itself,
+//! on loopback, from the simulator's sensor model (so the whole RDT path runs, with the
+//! same numbers as the in-process cell to a count); otherwise a real sensor is read
+//! beside a simulated arm (a bench check of the sensor and its link).
+//!
+//! With the simulated arm the sensor's z axis (after `netft.sensor_rpy_rad`) is the tool
+//! axis, pressing positive.
+
+use std::net::UdpSocket;
+
+use super::client::NetftError;
+use super::device::NetftForce;
+use super::emulator::{EmulatorSetup, RdtEmulator};
+use crate::backend::{Backend, BackendError, Capabilities};
+use crate::cell::device::{ForceDevice, LinkStatus, SensorHealth};
+use crate::control::Feedback;
+use crate::cycle::Faults;
+use crate::io::latest;
+use crate::profile::netft::NetftParams;
+use crate::profile::Profile;
+use crate::sim::Simulator;
+
+pub struct SimNetftCell {
+    sim: Simulator,
+    /// The simulator's measurement after the last advance: its x is this period's.
+    next: Feedback,
+    feed: Option<latest::Writer<[f64; 6]>>,
+    force: NetftForce,
+    /// Dropped after `force`, so the stop request finds it.
+    _emulator: Option<RdtEmulator>,
+}
+
+fn wrench_of_force(f_n: f64) -> [f64; 6] {
+    [0.0, 0.0, f_n, 0.0, 0.0, 0.0]
+}
+
+impl SimNetftCell {
+    pub fn open(p: &Profile, n: &NetftParams) -> Result<SimNetftCell, String> {
+        let mut sim = Simulator::new(p);
+        let next = sim.measure();
+        let (feed, emulator, address) = if n.emulated {
+            let socket = UdpSocket::bind(&n.address)
+                .map_err(|e| format!("cannot play the RDT sensor at netft.address {:?}: {e}", n.address))?;
+            let (w, r) = latest::cell(wrench_of_force(next.f_n));
+            let e = RdtEmulator::start(socket, r, EmulatorSetup::of(n, p.sim.seed))
+                .map_err(|e| format!("cannot play the RDT sensor: {e}"))?;
+            let addr = e.addr().to_string();
+            (Some(w), Some(e), addr)
+        } else {
+            (None, None, n.address.clone())
+        };
+        let link = NetftParams {
+            address,
+            ..n.clone()
+        };
+        let (force, _first) = NetftForce::start(&link, p.realtime.cpu).map_err(|e: NetftError| e.to_string())?;
+        Ok(SimNetftCell {
+            sim,
+            next,
+            feed,
+            force,
+            _emulator: emulator,
+        })
+    }
+}
+
+impl Backend for SimNetftCell {
+    fn name(&self) -> &'static str {
+        "sim+netft"
+    }
+
+    fn deadline_critical(&self) -> bool {
+        false
+    }
+
+    fn capabilities(&self) -> Capabilities {
+        Capabilities { lateral: true }
+    }
+
+    fn set_lateral(&mut self, xy_m: [f64; 2]) -> Result<(), BackendError> {
+        self.sim.set_lateral(xy_m);
+        Ok(())
+    }
+
+    fn read(&mut self) -> Result<Option<Feedback>, BackendError> {
+        Ok(self.force.wrench().map(|w| Feedback {
+            x_m: self.next.x_m,
+            f_n: w[2],
+        }))
+    }
+
+    fn write(&mut self, x_c_m: f64) -> Result<(), BackendError> {
+        self.sim.advance(x_c_m);
+        self.next = self.sim.measure();
+        if let Some(f) = self.feed.as_mut() {
+            f.publish(wrench_of_force(self.next.f_n));
+        }
+        Ok(())
+    }
+
+    fn take_faults(&mut self) -> Faults {
+        self.force.take_faults()
+    }
+
+    fn link(&self) -> Option<LinkStatus> {
+        Some(self.force.link())
+    }
+
+    fn sensor(&self) -> Option<SensorHealth> {
+        self.force.health()
+    }
+
+    fn shutdown(&mut self) {
+        self.force.shutdown();
+    }
+}
