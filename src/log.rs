@@ -5,6 +5,7 @@
 
 mod bounds;
 mod decode;
+pub mod encode;
 pub mod meta;
 pub mod reader;
 pub mod schema;

@@ -10,6 +10,7 @@ use std::time::{Duration, Instant};
 use mcap::records::{MessageHeader, Metadata};
 use mcap::{Attachment, Compression, McapError, WriteOptions, Writer};
 
+use super::encode::CycleEncoder;
 use super::meta::{
     RunMeta, PROFILE_MEDIA_TYPE, PROFILE_METADATA, REPORT_METADATA, SAAC_METADATA, TASK_METADATA,
 };
@@ -29,6 +30,9 @@ pub const FLUSH_INTERVAL: Duration = Duration::from_secs(1);
 /// second is about 200 periods); at fast pace this keeps them bounded.
 pub const CHUNK_SIZE_BYTES: u64 = 512 * 1024;
 const BUFFER_BYTES: usize = 64 * 1024;
+/// zstd level 1 (strategy "fast"): mcap's default, 3, spends most of the log's CPU in
+/// zstd's doubleFast search, for a file only slightly smaller. Any zstd reader reads it.
+pub const ZSTD_LEVEL: u32 = 1;
 
 fn io_error(path: &Path, source: std::io::Error) -> LogError {
     LogError::Io {
@@ -49,6 +53,7 @@ pub struct LogWriter {
     can_sequence: [u32; 2],
     /// Reused so that a period's JSON costs no allocation.
     json: Vec<u8>,
+    cycles: CycleEncoder,
     last_flush: Instant,
     bytes_on_disk: u64,
 }
@@ -71,6 +76,7 @@ impl LogWriter {
         };
         let mcap = WriteOptions::new()
             .compression(Some(Compression::Zstd))
+            .compression_level(ZSTD_LEVEL)
             .chunk_size(Some(CHUNK_SIZE_BYTES))
             // Compress on the writer's own thread: no worker threads competing with control.
             .compression_threads(0)
@@ -87,6 +93,7 @@ impl LogWriter {
             can_channels: None,
             can_sequence: [0; 2],
             json: Vec::with_capacity(1024),
+            cycles: CycleEncoder::new(),
             last_flush: Instant::now(),
             bytes_on_disk: 0,
         };
@@ -185,7 +192,7 @@ impl LogWriter {
     /// One period; `log_time_ns` is ns since the Unix epoch.
     pub fn write_cycle(&mut self, c: &Cycle, log_time_ns: u64) -> Result<(), LogError> {
         self.json.clear();
-        serde_json::to_writer(&mut self.json, c).map_err(LogError::Encode)?;
+        self.cycles.encode(c, &mut self.json);
         let header = MessageHeader {
             channel_id: self.cycle_channel,
             sequence: self.cycle_sequence,

@@ -1,0 +1,383 @@
+//! The `/saac/cycle` JSON of one period, written by hand: byte for byte what
+//! `serde_json::to_writer(&cycle)` writes (tests check it), at a fraction of the cost.
+//!
+//! serde_json formats floats with `zmij` and integers with `itoa`, so using them directly
+//! gives the same text. What serde adds on top (a `Serializer` call per field, `fmt`
+//! machinery for the enum names) is what this saves, and a field that did not change
+//! since the last period reuses its text instead of being formatted again.
+
+use crate::cycle::{ControllerKind, Cycle, Faults, Mode, Phase, TaskState};
+
+/// Longest JSON text of one `f64`: zmij's buffer (24 bytes) or `"-inf"` with its quotes.
+const REAL_MAX: usize = 24;
+
+/// The last text of one real field, reused while its bits stay the same.
+#[derive(Clone, Copy)]
+struct CachedReal {
+    bits: u64,
+    len: u8,
+    text: [u8; REAL_MAX],
+}
+
+impl CachedReal {
+    fn new(v: f64) -> Self {
+        let mut c = CachedReal {
+            bits: v.to_bits(),
+            len: 0,
+            text: [0; REAL_MAX],
+        };
+        c.set(v);
+        c
+    }
+
+    fn set(&mut self, v: f64) {
+        let mut buf = zmij::Buffer::new();
+        // The strings of `json_f64`: serde_json would write `null` and lose the value.
+        let s: &str = if v.is_finite() {
+            buf.format_finite(v)
+        } else if v.is_nan() {
+            "\"NaN\""
+        } else if v > 0.0 {
+            "\"inf\""
+        } else {
+            "\"-inf\""
+        };
+        self.bits = v.to_bits();
+        self.len = s.len() as u8;
+        self.text[..s.len()].copy_from_slice(s.as_bytes());
+    }
+
+    fn text(&self) -> &[u8] {
+        &self.text[..usize::from(self.len)]
+    }
+}
+
+/// The names serde writes for the string fields (`rename_all = "lowercase"`).
+pub trait LogName: Copy {
+    fn log_name(self) -> &'static str;
+}
+
+impl LogName for Phase {
+    fn log_name(self) -> &'static str {
+        self.name()
+    }
+}
+
+impl LogName for Mode {
+    fn log_name(self) -> &'static str {
+        self.name()
+    }
+}
+
+impl LogName for ControllerKind {
+    fn log_name(self) -> &'static str {
+        self.name()
+    }
+}
+
+impl LogName for TaskState {
+    fn log_name(self) -> &'static str {
+        self.name()
+    }
+}
+
+/// Writes one field at a time; `key` already holds the separator, quotes and colon.
+struct Fields<'a> {
+    out: &'a mut Vec<u8>,
+    reals: &'a mut Vec<CachedReal>,
+    /// Index of the next real field in `reals` (its place in the field order).
+    real: usize,
+}
+
+impl Fields<'_> {
+    fn real(&mut self, key: &str, v: f64) {
+        self.out.extend_from_slice(key.as_bytes());
+        match self.reals.get_mut(self.real) {
+            Some(c) => {
+                if c.bits != v.to_bits() {
+                    c.set(v);
+                }
+                self.out.extend_from_slice(c.text());
+            }
+            // First period: the cache grows to the number of real fields, once.
+            None => {
+                let c = CachedReal::new(v);
+                self.out.extend_from_slice(c.text());
+                self.reals.push(c);
+            }
+        }
+        self.real += 1;
+    }
+
+    fn count<I: itoa::Integer>(&mut self, key: &str, v: I) {
+        self.out.extend_from_slice(key.as_bytes());
+        self.out
+            .extend_from_slice(itoa::Buffer::new().format(v).as_bytes());
+    }
+
+    fn bits(&mut self, key: &str, v: Faults) {
+        self.count(key, v.0);
+    }
+
+    fn name(&mut self, key: &str, v: impl LogName) {
+        // Names are lowercase ASCII letters and `_`: nothing to escape.
+        self.out.extend_from_slice(key.as_bytes());
+        self.out.push(b'"');
+        self.out.extend_from_slice(v.log_name().as_bytes());
+        self.out.push(b'"');
+    }
+}
+
+/// One line per field, in `Cycle`'s declaration order (serde's order): `name: how`.
+macro_rules! cycle_fields {
+    ($c:expr, $f:expr; $first:ident: $first_how:ident, $($name:ident: $how:ident,)*) => {{
+        $f.$first_how(concat!("{\"", stringify!($first), "\":"), $c.$first);
+        $($f.$how(concat!(",\"", stringify!($name), "\":"), $c.$name);)*
+        $f.out.push(b'}');
+    }};
+}
+
+/// Encodes cycles; keeps the text of the last one's reals. One per log writer.
+#[derive(Default)]
+pub struct CycleEncoder {
+    reals: Vec<CachedReal>,
+}
+
+impl CycleEncoder {
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Appends the JSON of `c` to `out`.
+    pub fn encode(&mut self, c: &Cycle, out: &mut Vec<u8>) {
+        let mut f = Fields {
+            out,
+            reals: &mut self.reals,
+            real: 0,
+        };
+        cycle_fields!(c, f;
+            n: count,
+            t_s: real,
+            f_d_n: real,
+            f_e_n: real,
+            f_hat_n: real,
+            e_f_n: real,
+            de_f_n_per_s: real,
+            x_m: real,
+            x_c_m: real,
+            x_d_m: real,
+            e_m: real,
+            de_m_per_s: real,
+            k_hat_n_per_m: real,
+            x_hat_m: real,
+            eps_n: real,
+            phase: name,
+            mode: name,
+            controller: name,
+            faults: bits,
+            limited: bits,
+            period_error_us: real,
+            compute_us: real,
+            dropped: count,
+            viewer_dropped: count,
+            lateral_x_m: real,
+            lateral_y_m: real,
+            task: name,
+            pass: count,
+            task_done_m: real,
+            task_left_s: real,
+        );
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::log::schema::cycle_schema;
+    use proptest::prelude::*;
+    use serde_json::{Map, Value};
+
+    fn serde_bytes(c: &Cycle) -> Vec<u8> {
+        serde_json::to_vec(c).unwrap()
+    }
+
+    fn fast_bytes(enc: &mut CycleEncoder, c: &Cycle) -> Vec<u8> {
+        let mut out = Vec::new();
+        enc.encode(c, &mut out);
+        out
+    }
+
+    const SPECIAL: [f64; 16] = [
+        f64::NAN,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        0.0,
+        -0.0,
+        f64::MIN_POSITIVE,
+        5e-324,
+        -2.2250738585072e-310,
+        f64::MAX,
+        f64::MIN,
+        1e16,
+        9007199254740993.0,
+        1e-7,
+        0.1,
+        -123456.789,
+        1.0,
+    ];
+
+    /// A real from a random word: a special value, any bit pattern (NaN payloads and
+    /// subnormals included) or a plant-like decimal.
+    fn real_from(w: u64) -> f64 {
+        match w % 4 {
+            0 => SPECIAL[(w >> 2) as usize % SPECIAL.len()],
+            1 => f64::from_bits(w.rotate_left(17) ^ 0x9e37_79b9_7f4a_7c15),
+            _ => ((w >> 2) % 2_000_000_000) as f64 / 1e6 - 1000.0,
+        }
+    }
+
+    /// The `Cycle` whose serde form is `cycle_value(Cycle::default())` with each field
+    /// replaced from `words` by the field's JSON kind. Generic over the fields: a field
+    /// added to `Cycle` gets values here without this test changing, so a fast encoder
+    /// that misses it fails.
+    fn cycle_from(prev: &Value, words: &[u64], schema: &Value) -> Value {
+        let mut map = Map::new();
+        let prev = prev.as_object().unwrap();
+        assert!(words.len() >= prev.len(), "more fields than random words");
+        for ((key, old), &w) in prev.iter().zip(words) {
+            // One in four keeps its value, so that the encoder's cache is exercised.
+            let new = if w >> 62 == 0 {
+                old.clone()
+            } else if let Some(names) = schema["properties"][key]["enum"].as_array() {
+                names[(w % names.len() as u64) as usize].clone()
+            } else if schema["properties"][key]["type"] == "integer" {
+                // Every integer field holds a u32; the u64 ones get their edges below.
+                Value::from(w as u32)
+            } else {
+                real_value(real_from(w))
+            };
+            map.insert(key.clone(), new);
+        }
+        Value::Object(map)
+    }
+
+    fn real_value(v: f64) -> Value {
+        if v.is_nan() {
+            Value::from("NaN")
+        } else if v.is_infinite() {
+            Value::from(if v > 0.0 { "inf" } else { "-inf" })
+        } else {
+            Value::from(v)
+        }
+    }
+
+    fn to_cycle(v: &Value) -> Cycle {
+        serde_json::from_value(v.clone()).unwrap()
+    }
+
+    #[test]
+    fn the_default_cycle_is_what_serde_writes() {
+        let c = Cycle::default();
+        assert_eq!(
+            String::from_utf8(fast_bytes(&mut CycleEncoder::new(), &c)).unwrap(),
+            String::from_utf8(serde_bytes(&c)).unwrap()
+        );
+    }
+
+    /// Every field set to a value no other field has: a field written under another's
+    /// name, or left out, shows.
+    #[test]
+    fn distinct_values_in_every_field() {
+        let schema = cycle_schema();
+        let mut v = serde_json::to_value(Cycle::default()).unwrap();
+        let fields = v.as_object_mut().unwrap();
+        for (i, (key, val)) in fields.iter_mut().enumerate() {
+            let p = &schema["properties"][key];
+            *val = if let Some(names) = p["enum"].as_array() {
+                names[(i + 1) % names.len()].clone()
+            } else if p["type"] == "integer" {
+                Value::from(1000 + i as u64)
+            } else {
+                Value::from(i as f64 + 0.25)
+            };
+        }
+        let c = to_cycle(&v);
+        // The values went in: no field kept its default.
+        let back = serde_json::to_value(c).unwrap();
+        assert_eq!(back, v);
+        assert_eq!(fast_bytes(&mut CycleEncoder::new(), &c), serde_bytes(&c));
+    }
+
+    #[test]
+    fn u64_edges() {
+        let c = Cycle {
+            n: u64::MAX,
+            dropped: u64::MAX - 1,
+            viewer_dropped: 1 << 53,
+            faults: Faults(u32::MAX),
+            pass: u32::MAX,
+            ..Cycle::default()
+        };
+        assert_eq!(fast_bytes(&mut CycleEncoder::new(), &c), serde_bytes(&c));
+    }
+
+    #[test]
+    fn nan_payloads_and_signs_are_plain_nan() {
+        let c = Cycle {
+            f_e_n: f64::from_bits(0x7ff8_dead_beef_0001),
+            x_m: -f64::NAN,
+            f_hat_n: f64::from_bits(0xfff0_0000_0000_0001),
+            ..Cycle::default()
+        };
+        assert_eq!(fast_bytes(&mut CycleEncoder::new(), &c), serde_bytes(&c));
+    }
+
+    #[test]
+    fn every_special_real_in_every_real_field() {
+        let mut enc = CycleEncoder::new();
+        let schema = cycle_schema();
+        let base = serde_json::to_value(Cycle::default()).unwrap();
+        for (k, &s) in SPECIAL.iter().enumerate() {
+            let mut v = base.clone();
+            for (i, (key, val)) in v.as_object_mut().unwrap().iter_mut().enumerate() {
+                if schema["properties"][key]["type"].is_array() {
+                    // Half the fields hold `s`, the others the rest of the list in turn.
+                    let r = if i % 2 == 0 {
+                        s
+                    } else {
+                        SPECIAL[(k + i) % SPECIAL.len()]
+                    };
+                    *val = real_value(r);
+                }
+            }
+            let c = to_cycle(&v);
+            assert_eq!(
+                String::from_utf8(fast_bytes(&mut enc, &c)).unwrap(),
+                String::from_utf8(serde_bytes(&c)).unwrap()
+            );
+        }
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(256))]
+
+        /// A run of cycles through one encoder (its cache carried over), each field
+        /// changing or not from one to the next.
+        #[test]
+        fn byte_identical_to_serde_json(runs in prop::collection::vec(prop::array::uniform32(any::<u64>()), 1..40),
+                                        extra in prop::collection::vec(prop::array::uniform32(any::<u64>()), 1..40)) {
+            let schema = cycle_schema();
+            let mut enc = CycleEncoder::new();
+            let mut prev = serde_json::to_value(Cycle::default()).unwrap();
+            for (a, b) in runs.iter().zip(extra.iter().cycle()) {
+                let words: Vec<u64> = a.iter().chain(b.iter()).copied().collect();
+                let v = cycle_from(&prev, &words, &schema);
+                let c = to_cycle(&v);
+                let fast = fast_bytes(&mut enc, &c);
+                let slow = serde_bytes(&c);
+                prop_assert_eq!(String::from_utf8(fast).unwrap(), String::from_utf8(slow).unwrap());
+                prev = v;
+            }
+        }
+    }
+}
