@@ -9,6 +9,9 @@
 //!   reference, 1.6 µs; zstd may use worker threads: process CPU counts them);
 //! - `fast_l3` / `serde_l1`: one change at a time (our encoder at the old level; zstd
 //!   level 1 with serde_json);
+//! - `fast_l-1`, `fast_l-4`, `fast_none`: our encoder with zstd's fast levels -1 and -4 (mcap
+//!   takes a u32 level and casts it to zstd's i32: u32::MAX is -1) and uncompressed, for
+//!   comparison;
 //! - `writer`: `LogWriter` as it is, at fast pace (chunks close on size);
 //! - `writer_rt`: `LogWriter` flushed every 200 periods, as a real-time run does each second;
 //! - `encode_serde` / `encode_fast`: the JSON of a period alone, serde_json and ours;
@@ -162,6 +165,26 @@ fn main() {
             "serde_l1",
             Box::new(|p| write_bare(&p, old_options().compression_level(1), cycles, times, false)),
         ),
+        (
+            "fast_l-1",
+            Box::new(|p| write_bare(&p, old_options().compression_level(u32::MAX), cycles, times, true)),
+        ),
+        (
+            "fast_l-4",
+            Box::new(|p| {
+                write_bare(
+                    &p,
+                    old_options().compression_level(u32::MAX - 3),
+                    cycles,
+                    times,
+                    true,
+                )
+            }),
+        ),
+        (
+            "fast_none",
+            Box::new(|p| write_bare(&p, old_options().compression(None), cycles, times, true)),
+        ),
         ("writer", Box::new(|p| write_writer(&p, meta, cycles, times, 0))),
         (
             "writer_rt",
@@ -195,6 +218,7 @@ fn main() {
     }
     let mut us: Vec<Vec<f64>> = vec![Vec::new(); variants.len()];
     let mut ratio: Vec<Vec<f64>> = vec![Vec::new(); variants.len()];
+    let mut kib = vec![0u64; variants.len()];
     for _ in 0..rounds {
         let mut bare_us = f64::NAN;
         for (k, (_, f)) in variants.iter_mut().enumerate() {
@@ -202,6 +226,7 @@ fn main() {
             let t0 = cpu_s();
             f(path.clone());
             let per = (cpu_s() - t0) * 1e6 / n as f64;
+            kib[k] = std::fs::metadata(&path).map_or(0, |m| m.len()) / 1024;
             let _ = std::fs::remove_file(&path);
             if k == 0 {
                 bare_us = per;
@@ -219,11 +244,12 @@ fn main() {
     for (k, name) in names.iter().enumerate() {
         let min = us[k].iter().copied().fold(f64::INFINITY, f64::min);
         println!(
-            "{:14} {:>10.3} {:>10.3} {:>12.3}",
+            "{:14} {:>10.3} {:>10.3} {:>12.3} {:>9}",
             name,
             median(&us[k]),
             min,
-            median(&ratio[k])
+            median(&ratio[k]),
+            kib[k]
         );
     }
     if names.len() < 3 {

@@ -8,123 +8,137 @@
 
 use crate::cycle::{ControllerKind, Cycle, Faults, Mode, Phase, TaskState};
 
-/// Longest JSON text of one `f64`: zmij's buffer (24 bytes) or `"-inf"` with its quotes.
-const REAL_MAX: usize = 24;
+/// Room for one value's text: zmij's buffer (24 bytes) holds the longest `f64`; a `u64`
+/// takes 20, `"-inf"` 6, the longest name with its quotes 10.
+const TEXT_MAX: usize = 24;
 
-/// The last text of one real field, reused while its bits stay the same.
+/// The last text of one field, reused while the field's value (`code`) stays the same.
 #[derive(Clone, Copy)]
-struct CachedReal {
-    bits: u64,
+struct Text {
+    code: u64,
     len: u8,
-    text: [u8; REAL_MAX],
+    bytes: [u8; TEXT_MAX],
 }
 
-impl CachedReal {
-    fn new(v: f64) -> Self {
-        let mut c = CachedReal {
-            bits: v.to_bits(),
+impl Text {
+    fn new(code: u64, write: impl FnOnce(&mut Text)) -> Text {
+        let mut t = Text {
+            code,
             len: 0,
-            text: [0; REAL_MAX],
+            bytes: [0; TEXT_MAX],
         };
-        c.set(v);
-        c
+        write(&mut t);
+        t
     }
 
-    fn set(&mut self, v: f64) {
-        let mut buf = zmij::Buffer::new();
-        // The strings of `json_f64`: serde_json would write `null` and lose the value.
-        let s: &str = if v.is_finite() {
-            buf.format_finite(v)
-        } else if v.is_nan() {
-            "\"NaN\""
-        } else if v > 0.0 {
-            "\"inf\""
-        } else {
-            "\"-inf\""
-        };
-        self.bits = v.to_bits();
-        self.len = s.len() as u8;
-        self.text[..s.len()].copy_from_slice(s.as_bytes());
+    fn set(&mut self, s: &[u8]) {
+        // Every value fits (see TEXT_MAX); a longer one would show in the tests as a
+        // difference from serde_json, not as a panic on the log thread.
+        let n = s.len().min(TEXT_MAX);
+        self.bytes[..n].copy_from_slice(&s[..n]);
+        self.len = n as u8;
     }
+}
 
-    fn text(&self) -> &[u8] {
-        &self.text[..usize::from(self.len)]
-    }
+fn write_real(v: f64, t: &mut Text) {
+    let mut buf = zmij::Buffer::new();
+    // The strings of `json_f64`: serde_json would write `null` and lose the value.
+    let s: &str = if v.is_finite() {
+        buf.format_finite(v)
+    } else if v.is_nan() {
+        "\"NaN\""
+    } else if v > 0.0 {
+        "\"inf\""
+    } else {
+        "\"-inf\""
+    };
+    t.set(s.as_bytes());
 }
 
 /// The names serde writes for the string fields (`rename_all = "lowercase"`).
 pub trait LogName: Copy {
     fn log_name(self) -> &'static str;
+    /// Tells variants apart, for the cache.
+    fn code(self) -> u64;
 }
 
-impl LogName for Phase {
-    fn log_name(self) -> &'static str {
-        self.name()
-    }
+macro_rules! log_names {
+    ($($t:ty),*) => {$(
+        impl LogName for $t {
+            fn log_name(self) -> &'static str {
+                self.name()
+            }
+            fn code(self) -> u64 {
+                self as u64
+            }
+        }
+    )*};
 }
 
-impl LogName for Mode {
-    fn log_name(self) -> &'static str {
-        self.name()
-    }
-}
-
-impl LogName for ControllerKind {
-    fn log_name(self) -> &'static str {
-        self.name()
-    }
-}
-
-impl LogName for TaskState {
-    fn log_name(self) -> &'static str {
-        self.name()
-    }
-}
+log_names!(Phase, Mode, ControllerKind, TaskState);
 
 /// Writes one field at a time; `key` already holds the separator, quotes and colon.
 struct Fields<'a> {
     out: &'a mut Vec<u8>,
-    reals: &'a mut Vec<CachedReal>,
-    /// Index of the next real field in `reals` (its place in the field order).
-    real: usize,
+    cache: &'a mut Vec<Text>,
+    /// The next field's place in the field order, its slot in `cache`.
+    next: usize,
 }
 
 impl Fields<'_> {
-    fn real(&mut self, key: &str, v: f64) {
+    // Inlined so that the key's length is a constant and its copy a few moves, not a
+    // call to memcpy (some 30 a period).
+    #[inline(always)]
+    fn field(&mut self, key: &'static str, code: u64, write: impl FnOnce(&mut Text)) {
         self.out.extend_from_slice(key.as_bytes());
-        match self.reals.get_mut(self.real) {
-            Some(c) => {
-                if c.bits != v.to_bits() {
-                    c.set(v);
+        let t = match self.cache.get_mut(self.next) {
+            Some(t) => {
+                if t.code != code {
+                    t.code = code;
+                    write(t);
                 }
-                self.out.extend_from_slice(c.text());
+                *t
             }
-            // First period: the cache grows to the number of real fields, once.
+            // First period: the cache grows to the number of fields, once.
             None => {
-                let c = CachedReal::new(v);
-                self.out.extend_from_slice(c.text());
-                self.reals.push(c);
+                let t = Text::new(code, write);
+                self.cache.push(t);
+                t
             }
-        }
-        self.real += 1;
+        };
+        self.next += 1;
+        // A fixed-size copy and a cut, cheaper than a copy of the exact length.
+        let start = self.out.len();
+        self.out.extend_from_slice(&t.bytes);
+        self.out.truncate(start + usize::from(t.len));
     }
 
-    fn count<I: itoa::Integer>(&mut self, key: &str, v: I) {
-        self.out.extend_from_slice(key.as_bytes());
-        self.out
-            .extend_from_slice(itoa::Buffer::new().format(v).as_bytes());
+    #[inline(always)]
+    fn real(&mut self, key: &'static str, v: f64) {
+        self.field(key, v.to_bits(), |t| write_real(v, t));
     }
 
-    fn bits(&mut self, key: &str, v: Faults) {
+    #[inline(always)]
+    fn count(&mut self, key: &'static str, v: impl Into<u64>) {
+        let v = v.into();
+        self.field(key, v, |t| t.set(itoa::Buffer::new().format(v).as_bytes()));
+    }
+
+    #[inline(always)]
+    fn bits(&mut self, key: &'static str, v: Faults) {
         self.count(key, v.0);
     }
 
-    fn name(&mut self, key: &str, v: impl LogName) {
+    #[inline(always)]
+    fn name(&mut self, key: &'static str, v: impl LogName) {
         // Names are lowercase ASCII letters and `_`: nothing to escape.
-        self.out.extend_from_slice(key.as_bytes());
-        self.out.push(b'"');
-        self.out.extend_from_slice(v.log_name().as_bytes());
-        self.out.push(b'"');
+        self.field(key, v.code(), |t| {
+            let mut q = [b'"'; TEXT_MAX];
+            let name = v.log_name().as_bytes();
+            let n = name.len().min(TEXT_MAX - 2);
+            q[1..=n].copy_from_slice(&name[..n]);
+            t.set(&q[..n + 2]);
+        });
     }
 }
 
@@ -137,10 +151,10 @@ macro_rules! cycle_fields {
     }};
 }
 
-/// Encodes cycles; keeps the text of the last one's reals. One per log writer.
+/// Encodes cycles; keeps the text of the last one's fields. One per log writer.
 #[derive(Default)]
 pub struct CycleEncoder {
-    reals: Vec<CachedReal>,
+    cache: Vec<Text>,
 }
 
 impl CycleEncoder {
@@ -150,10 +164,12 @@ impl CycleEncoder {
 
     /// Appends the JSON of `c` to `out`.
     pub fn encode(&mut self, c: &Cycle, out: &mut Vec<u8>) {
+        // One reservation for the whole message, not one per field.
+        out.reserve(1024);
         let mut f = Fields {
             out,
-            reals: &mut self.reals,
-            real: 0,
+            cache: &mut self.cache,
+            next: 0,
         };
         cycle_fields!(c, f;
             n: count,
