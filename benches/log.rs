@@ -237,8 +237,8 @@ fn main() {
     }
     println!("log writer, CPU per period, {rounds} alternating rounds of {n} periods (a 20 s S1 run)");
     println!(
-        "{:14} {:>10} {:>10} {:>12}",
-        "variant", "µs median", "µs min", "× bare (med)"
+        "{:14} {:>10} {:>10} {:>12} {:>9}",
+        "variant", "µs median", "µs min", "× bare (med)", "file KiB"
     );
     let names: Vec<&str> = variants.iter().map(|v| v.0).collect();
     for (k, name) in names.iter().enumerate() {
@@ -263,5 +263,10 @@ fn main() {
         "old / writer (paired by round): {:.2}×;  writer / bare_mcap: {:.2}× (goal ≤ 2)",
         median(&speedup),
         median(&vs_bare)
+    );
+    // The ratio is what holds still on a busy machine; in µs at the median bare loop:
+    println!(
+        "writer: {:.2} µs a period at the median bare loop's speed (the issue's goal: ≤ 3.2 µs)",
+        median(&writer) * median(&us[0])
     );
 }
