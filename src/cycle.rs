@@ -235,6 +235,8 @@ impl Faults {
 }
 
 /// Everything about one control period. Plain `Copy` data, no heap.
+/// A new field also goes in `log/schema.rs` (`FIELDS`) and `log/encode.rs` (one line each):
+/// their tests fail until it does.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct Cycle {
     /// Period index from the run's start.
