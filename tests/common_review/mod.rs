@@ -38,6 +38,9 @@ impl Store for Steady {
     fn cycle(&mut self, c: &Cycle, log_time_ns: u64) -> Result<(), String> {
         let c = Cycle {
             compute_us: 0.0,
+            read_us: 0.0,
+            step_us: 0.0,
+            write_us: 0.0,
             period_error_us: 0.0,
             ..*c
         };
