@@ -297,7 +297,7 @@ fn report_cmd(args: ReportArgs) -> Result<(), AppError> {
         .map(crate::cli::parse_window)
         .transpose()
         .map_err(AppError::usage)?;
-    let (r, contents, profile) = report::from_log_full(&args.log, window_s).map_err(AppError::runtime)?;
+    let (r, contents, _) = report::from_log_full(&args.log, window_s).map_err(AppError::runtime)?;
     if let Some(out) = &args.csv {
         let write = || -> std::io::Result<()> {
             let mut w = std::io::BufWriter::new(std::fs::File::create(out)?);
@@ -309,12 +309,7 @@ fn report_cmd(args: ReportArgs) -> Result<(), AppError> {
     if args.json {
         println!("{}", r.to_json());
     } else if args.markdown {
-        let segs = crate::review::segments::segments(
-            &contents.cycles,
-            profile.phase.band_frac,
-            profile.control.period_s,
-        );
-        print!("{}", crate::review::export::markdown(&r, &segs));
+        print!("{}", crate::review::export::markdown(&r, &r.segments));
     } else {
         print!("{}", r.to_text());
     }

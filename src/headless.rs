@@ -11,6 +11,7 @@ use crate::engine::sink::RunSink;
 use crate::engine::task_runner::TaskRunner;
 use crate::engine::{self, Pace, RunSpec, Scheduled};
 use crate::log::{LogWriter, RunMeta};
+use crate::metrics::segments::Segmenter;
 use crate::metrics::MetricsAccumulator;
 use crate::profile::{self, Profile};
 use crate::report::Report;
@@ -243,7 +244,10 @@ pub fn run(opts: &Options, mut profile: Profile, text: &str) -> anyhow::Result<R
         w.add_can_channels()
             .with_context(|| format!("cannot add the CAN channels to {}", path.display()))?;
     }
-    let out = engine::run(spec, RunSink::new(metrics, writer))?;
+    let out = engine::run(
+        spec,
+        RunSink::new(metrics, writer).with_segments(segmenter(&profile)),
+    )?;
     // Finish the log before reporting any failure: a failed run keeps its record.
     let failure = out.failure();
     let signal = out.stats.and_then(|s| s.signal);
@@ -255,6 +259,11 @@ pub fn run(opts: &Options, mut profile: Profile, text: &str) -> anyhow::Result<R
         anyhow::bail!("{f}{saved}");
     }
     Ok(RunResult { report, signal })
+}
+
+/// The report's segmenter for a run of the profile.
+pub fn segmenter(p: &Profile) -> Segmenter {
+    Segmenter::new(p.phase.band_frac, p.control.period_s, p.set_point.f_d_n)
 }
 
 /// Whether the run logs the CAN frames (`can.log_frames` on a CAN cell).
@@ -271,6 +280,7 @@ pub fn finish(
 ) -> anyhow::Result<Report> {
     let RunSink {
         metrics,
+        segments,
         downstream,
         warnings,
         ..
@@ -280,6 +290,7 @@ pub fn finish(
         metrics: metrics.finish(),
         warnings,
         log: log_path.map(|p| p.display().to_string()),
+        segments: segments.map_or_else(Vec::new, |s| s.finish()),
     };
     if let (Some(mut w), Some(path)) = (downstream, log_path) {
         let context = || format!("cannot finish the log {}", path.display());

@@ -3,10 +3,13 @@
 
 pub mod histogram;
 pub mod passes;
+pub mod segments;
+pub mod settling;
+pub mod steady;
 
 use serde::{Deserialize, Serialize};
 
-use crate::cycle::{ControllerKind, Cycle, Faults, Phase, TaskState};
+use crate::cycle::{ControllerKind, Cycle, Faults, Mode, TaskState};
 use crate::task::error_map::on_path;
 use histogram::Histogram;
 
@@ -59,6 +62,11 @@ pub struct Metrics {
     /// Largest `f_e − f_d` after contact (0 if the force never exceeded the set-point).
     pub overshoot_n: f64,
     pub window_s: [f64; 2],
+    /// The run's first period was not the force loop's (the console waits for Start): a
+    /// window fixed from t = 0 would catch the wait, so the run has no window figures;
+    /// its segments (`metrics::segments`) are its figures.
+    #[serde(default)]
+    pub waited_for_start: bool,
     /// A polishing task's run: the window is its path (the periods the tool pressed on
     /// it), not `window_s`, which would catch the approach or the lift-off.
     #[serde(default)]
@@ -130,15 +138,11 @@ impl ErrorSums {
 #[derive(Debug, Clone)]
 pub struct MetricsAccumulator {
     window_s: [f64; 2],
-    band_frac: f64,
     period_s: f64,
     first: Option<Cycle>,
     last: Option<Cycle>,
     cycles: u64,
-    t_contact_s: Option<f64>,
-    /// Time of the first sample after the last out-of-band sample since contact.
-    settled_since_s: Option<f64>,
-    overshoot_n: f64,
+    settling: settling::Settling,
     /// |e_f| in the time window, and on a task's path.
     win: ErrorSums,
     path: ErrorSums,
@@ -157,14 +161,11 @@ impl MetricsAccumulator {
     pub fn new(window_s: [f64; 2], band_frac: f64, period_s: f64) -> Self {
         MetricsAccumulator {
             window_s,
-            band_frac,
             period_s,
             first: None,
             last: None,
             cycles: 0,
-            t_contact_s: None,
-            settled_since_s: None,
-            overshoot_n: 0.0,
+            settling: settling::Settling::new(band_frac),
             win: ErrorSums::default(),
             path: ErrorSums::default(),
             task_seen: false,
@@ -212,27 +213,11 @@ impl MetricsAccumulator {
         self.viewer_dropped = self.viewer_dropped.max(c.viewer_dropped);
         self.passes.push(c, self.period_s);
 
-        // e_f as measured (the raw force, not the last good one the law used).
+        self.settling.push(c);
         let err_n = c.f_d_n - c.f_e_n;
-        if self.t_contact_s.is_none() && c.phase != Phase::Free {
-            self.t_contact_s = Some(c.t_s);
-        }
-        // A task's lift-off leaves the set-point on purpose: it is not a loss of settling.
-        let lifting = matches!(c.task, TaskState::Lift | TaskState::Done | TaskState::Aborted);
-        if self.t_contact_s.is_some() && !lifting {
-            let in_band = err_n.abs() <= self.band_frac * c.f_d_n.abs();
-            if !in_band {
-                self.settled_since_s = None;
-            } else if self.settled_since_s.is_none() {
-                self.settled_since_s = Some(c.t_s);
-            }
-            if -err_n > self.overshoot_n {
-                self.overshoot_n = -err_n;
-            }
-        }
         // Half a period of slack so that [10, 20] holds both ends of a 5 ms grid.
         let tol = 0.5 * self.period_s;
-        if c.t_s >= self.window_s[0] - tol && c.t_s <= self.window_s[1] + tol {
+        if !self.waited_for_start() && c.t_s >= self.window_s[0] - tol && c.t_s <= self.window_s[1] + tol {
             self.win.push(err_n);
         }
         self.task_seen |= c.task != TaskState::None;
@@ -241,22 +226,24 @@ impl MetricsAccumulator {
         }
     }
 
+    fn waited_for_start(&self) -> bool {
+        self.first.is_some_and(|c| c.mode == Mode::Idle)
+    }
+
     pub fn finish(&self) -> Metrics {
-        let settle_abs = self.settled_since_s;
+        let st = &self.settling;
         let w = if self.task_seen { &self.path } else { &self.win };
         let win = |v: f64| (w.n > 0).then_some(v);
         Metrics {
             controller: self.first.map_or(ControllerKind::default(), |c| c.controller),
             duration_s: self.cycles as f64 * self.period_s,
             cycles: self.cycles,
-            t_contact_s: self.t_contact_s,
-            t_settle_s: match (settle_abs, self.t_contact_s) {
-                (Some(s), Some(c)) => Some(s - c),
-                _ => None,
-            },
-            t_settle_from_start_s: settle_abs,
-            overshoot_n: self.overshoot_n,
+            t_contact_s: st.t_contact_s,
+            t_settle_s: st.t_settle_s(),
+            t_settle_from_start_s: st.settled_since_s,
+            overshoot_n: st.overshoot_n,
             window_s: self.window_s,
+            waited_for_start: self.waited_for_start(),
             window_on_path: self.task_seen,
             window_cycles: w.n,
             mse_n2: win(w.sum_sq / w.n.max(1) as f64),
@@ -286,6 +273,7 @@ impl MetricsAccumulator {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::cycle::Phase;
 
     fn cyc(n: u64, f_e: f64, phase: Phase) -> Cycle {
         Cycle {

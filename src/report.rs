@@ -1,8 +1,12 @@
 //! The end-of-run report: the metrics plus where the run came from, as text or JSON.
 
+mod segments_text;
+
 use serde::{Deserialize, Serialize};
 
+use crate::metrics::segments::Segment;
 use crate::metrics::Metrics;
+pub use segments_text::cause_text;
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Report {
@@ -13,6 +17,10 @@ pub struct Report {
     pub warnings: Vec<String>,
     /// The log file, or null with `--no-log`.
     pub log: Option<String>,
+    /// The run cut at Start, switches and f_d commands (`metrics::segments`), each with
+    /// its figures from its own start. Absent from reports written before it was added.
+    #[serde(default)]
+    pub segments: Vec<Segment>,
 }
 
 fn opt(v: Option<f64>, unit: &str) -> String {
@@ -35,24 +43,32 @@ impl Report {
             "duration",
             format!("{:.3} s ({} periods)", m.duration_s, m.cycles),
         );
-        line("contact at", opt(m.t_contact_s, "s"));
-        line("settled after contact", opt(m.t_settle_s, "s"));
-        line("settled from start", opt(m.t_settle_from_start_s, "s"));
-        line("overshoot", format!("{:.4} N", m.overshoot_n));
-        line(
-            "window",
-            if m.window_on_path {
-                format!("the path, {} periods", m.window_cycles)
-            } else {
-                format!(
-                    "[{}, {}] s, {} periods",
-                    m.window_s[0], m.window_s[1], m.window_cycles
-                )
-            },
-        );
-        line("MSE", opt(m.mse_n2, "N²"));
-        line("mean |e_f|", opt(m.mean_abs_error_n, "N"));
-        line("max |e_f|", opt(m.max_abs_error_n, "N"));
+        if m.waited_for_start && !m.window_on_path {
+            // From t = 0 these would time the wait for Start: the segments below have them.
+            line(
+                "window",
+                "none: the run waited for Start; figures by segment below".into(),
+            );
+        } else {
+            line("contact at", opt(m.t_contact_s, "s"));
+            line("settled after contact", opt(m.t_settle_s, "s"));
+            line("settled from start", opt(m.t_settle_from_start_s, "s"));
+            line("overshoot", format!("{:.4} N", m.overshoot_n));
+            line(
+                "window",
+                if m.window_on_path {
+                    format!("the path, {} periods", m.window_cycles)
+                } else {
+                    format!(
+                        "[{}, {}] s, {} periods",
+                        m.window_s[0], m.window_s[1], m.window_cycles
+                    )
+                },
+            );
+            line("MSE", opt(m.mse_n2, "N²"));
+            line("mean |e_f|", opt(m.mean_abs_error_n, "N"));
+            line("max |e_f|", opt(m.max_abs_error_n, "N"));
+        }
         line("k̂_e final", format!("{:.3} N/m", m.k_hat_final));
         line("x̂_e final", format!("{:.6} m", m.x_hat_final));
         line("faults", m.faults_text());
@@ -96,6 +112,7 @@ impl Report {
             };
             s.push_str(&format!("{:<22} {how}\n", "task"));
         }
+        s.push_str(&segments_text::table(&self.segments));
         if !m.passes.is_empty() {
             s.push_str("pass   start s   time s   mean |e_f| N   max |e_f| N   contact losses\n");
             for p in &m.passes {
@@ -136,6 +153,12 @@ pub fn from_log_full(
         .with_context(|| format!("{}: the log has no profile metadata", path.display()))?;
     let profile = crate::profile::parse(&toml_text, std::path::Path::new("(logged profile)"))?;
     let window = window_s.unwrap_or(profile.metrics.window);
+    let segments = crate::metrics::segments::of_log(
+        &contents,
+        profile.phase.band_frac,
+        profile.control.period_s,
+        profile.set_point.f_d_n,
+    );
     let mut acc =
         crate::metrics::MetricsAccumulator::new(window, profile.phase.band_frac, profile.control.period_s);
     for c in &contents.cycles {
@@ -152,6 +175,7 @@ pub fn from_log_full(
         metrics: acc.finish(),
         warnings,
         log: Some(path.display().to_string()),
+        segments,
     };
     Ok((report, contents, profile))
 }

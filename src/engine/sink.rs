@@ -2,7 +2,8 @@
 
 use super::Record;
 use crate::cycle::Cycle;
-use crate::event::{self, Event};
+use crate::event::{self, Event, EventKind};
+use crate::metrics::segments::Segmenter;
 use crate::metrics::MetricsAccumulator;
 
 /// A consumer of the control thread's records. Runs off the control thread.
@@ -18,6 +19,8 @@ pub trait Sink {
 /// downstream that receives the cycles and all events (the log writer).
 pub struct RunSink<D> {
     pub metrics: MetricsAccumulator,
+    /// The run's segments, for the report (`None`: the report lists none).
+    pub segments: Option<Segmenter>,
     pub downstream: D,
     prev: Option<Cycle>,
     pub events: u64,
@@ -54,11 +57,18 @@ impl<D: Store> RunSink<D> {
     pub fn new(metrics: MetricsAccumulator, downstream: D) -> Self {
         RunSink {
             metrics,
+            segments: None,
             downstream,
             prev: None,
             events: 0,
             warnings: Vec::new(),
         }
+    }
+
+    /// Cut the run into segments as it goes (on this, the log thread).
+    pub fn with_segments(mut self, s: Segmenter) -> Self {
+        self.segments = Some(s);
+        self
     }
 }
 
@@ -67,6 +77,9 @@ impl<D: Store> Sink for RunSink<D> {
         match r {
             Record::Cycle { cycle, log_time_ns } => {
                 self.metrics.push(cycle);
+                if let Some(s) = self.segments.as_mut() {
+                    s.push(cycle);
+                }
                 let mut result = Ok(());
                 if let Some(prev) = self.prev {
                     let down = &mut self.downstream;
@@ -84,8 +97,18 @@ impl<D: Store> Sink for RunSink<D> {
             }
             Record::Event { event, log_time_ns } => {
                 self.events += 1;
-                if let crate::event::EventKind::Warning(w) = event.kind {
-                    self.warnings.push(w.to_string());
+                match event.kind {
+                    EventKind::Warning(w) => self.warnings.push(w.to_string()),
+                    // The loop sends it before the period that applies it: the cut is there.
+                    EventKind::Command {
+                        name: "fd",
+                        value: Some(f),
+                    } => {
+                        if let Some(s) = self.segments.as_mut() {
+                            s.set_point(f);
+                        }
+                    }
+                    _ => {}
                 }
                 self.downstream.event(event, *log_time_ns)
             }

@@ -126,6 +126,18 @@ fn from_summary(bytes: &[u8], e: &mut Entry) -> Result<bool, String> {
         e.t_settle_s = m.t_settle_s;
         e.mse_n2 = m.mse_n2;
         e.max_abs_error_n = m.max_abs_error_n;
+        // A console run has no window from t = 0 (it waited for Start): its longest
+        // segment stands for it, with figures from that segment's start.
+        let longest = r
+            .segments
+            .iter()
+            .max_by(|a, b| (a.t1_s - a.t0_s).total_cmp(&(b.t1_s - b.t0_s)));
+        if let Some(g) = longest.filter(|_| m.waited_for_start && !m.window_on_path) {
+            e.t_contact_s = g.t_contact_s;
+            e.t_settle_s = g.t_settle_s;
+            e.mse_n2 = g.mse_n2;
+            e.max_abs_error_n = g.max_abs_error_n;
+        }
     } else if let Some(st) = summary.stats {
         e.duration_s = Some(st.message_end_time.saturating_sub(st.message_start_time) as f64 / 1e9);
     }

@@ -8,7 +8,7 @@ use crate::log::{LogContents, LoggedEvent, RunMeta};
 use crate::metrics::{Metrics, MetricsAccumulator};
 use crate::profile::{MetricsParams, PhaseParams};
 use crate::review::overview::Overview;
-use crate::review::segments::{segments, Segment};
+use crate::review::segments::{of_log, Segment};
 use crate::review::task::TaskReview;
 
 /// What the figures are computed with: from the logged profile, or defaults when the
@@ -19,6 +19,9 @@ pub struct Settings {
     pub band_frac: f64,
     pub period_s: f64,
     pub window_s: [f64; 2],
+    /// The profile's force target, where the operator's `fd` commands start from (NaN
+    /// when unknown: then every command cuts a segment).
+    pub f_d_n: f64,
     /// Why the defaults are used, if they are.
     pub note: Option<String>,
 }
@@ -36,6 +39,7 @@ impl Settings {
                 .filter(|p| p.is_finite() && *p > 0.0)
                 .unwrap_or(FALLBACK_PERIOD_S),
             window_s: MetricsParams::default().window,
+            f_d_n: f64::NAN,
             note: Some(note),
         };
         let Some(m) = meta else {
@@ -47,6 +51,7 @@ impl Settings {
                 band_frac: p.phase.band_frac,
                 period_s: p.control.period_s,
                 window_s: p.metrics.window,
+                f_d_n: p.set_point.f_d_n,
                 note: None,
             },
             Err(_) => fallback("the logged profile does not parse: band ±5 %, window 10–20 s".into()),
@@ -109,7 +114,7 @@ impl Finished {
         Finished {
             meta: c.meta.clone(),
             events: place_events(&c.events, &c.cycles, &c.cycle_log_times_ns),
-            segments: segments(&c.cycles, settings.band_frac, settings.period_s),
+            segments: of_log(c, settings.band_frac, settings.period_s, settings.f_d_n),
             task: TaskReview::of(task_toml, &c.cycles, &metrics.passes, settings.band_frac),
             metrics,
             settings,

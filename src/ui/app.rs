@@ -7,7 +7,7 @@ use std::collections::VecDeque;
 use super::forms::{ForceEntry, GainForm};
 use super::history::History;
 use super::phase::ShownPhase;
-use super::segment::{Cause, Figures, Segment};
+use super::segment::{Figures, LiveSegments};
 use crate::cell::device::LinkStatus;
 use crate::cycle::{ControllerKind, Cycle, Mode, Phase, TaskState};
 use crate::engine::command::{Command, Gain};
@@ -117,7 +117,8 @@ pub struct App {
     pub(crate) shown: Option<(ShownPhase, f64)>,
     /// The whole run so far, for the loop-health figures.
     pub(crate) run: MetricsAccumulator,
-    pub(crate) segment: Segment,
+    /// The run cut into segments as the report and the review cut it.
+    pub(crate) segments: LiveSegments,
     /// Gains and f_d as last asked for (the loop's events confirm or revert them).
     pub(crate) gains: Gains,
     pub(crate) f_d_target_n: f64,
@@ -159,7 +160,7 @@ impl App {
             zoom: DEFAULT_ZOOM,
             shown: None,
             run: MetricsAccumulator::new([0.0, 0.0], cfg.band_frac, cfg.period_s),
-            segment: Segment::new(0.0, Cause::Open, cfg.band_frac, cfg.period_s),
+            segments: LiveSegments::new(cfg.band_frac, cfg.period_s, cfg.f_d_n),
             gains: cfg.gains,
             gains_confirmed: cfg.gains,
             f_d_target_n: cfg.f_d_n,
@@ -226,19 +227,12 @@ impl App {
             }
             // The same derivation as the log's, so both list the same changes.
             event::changes(&prev, c, &mut |e| self.push_event(&e));
-            if prev.controller != c.controller {
-                self.new_segment(c.t_s, Cause::Switch(c.controller));
-            } else if prev.mode != Mode::Run && c.mode == Mode::Run {
-                self.new_segment(c.t_s, Cause::Start);
-            }
-        } else {
-            self.segment = Segment::new(c.t_s, Cause::Open, self.cfg.band_frac, self.cfg.period_s);
         }
         let phase = ShownPhase::of(c);
         if self.shown.is_none_or(|(p, _)| p != phase) {
             self.shown = Some((phase, c.t_s));
         }
-        self.segment.push(c);
+        self.segments.push(c);
         self.run.push(c);
         if let Some(m) = self.error_map.as_mut() {
             m.push_cycle(c);
@@ -264,7 +258,7 @@ impl App {
             } => {
                 self.f_d_confirmed_n = v;
                 self.f_d_target_n = v;
-                self.new_segment(e.t_s, Cause::Force(v));
+                self.segments.set_point(v);
             }
             EventKind::Command { name, value: Some(v) } => {
                 if let Some((g, _)) = Gain::ALL.iter().find(|(_, n)| *n == name) {
@@ -327,10 +321,6 @@ impl App {
         });
     }
 
-    fn new_segment(&mut self, t_s: f64, cause: Cause) {
-        self.segment = Segment::new(t_s, cause, self.cfg.band_frac, self.cfg.period_s);
-    }
-
     pub(crate) fn at_safe_height(&self, c: &Cycle) -> bool {
         // The retract stops exactly at the safe height; a micrometre of slack for rounding.
         c.x_c_m >= self.cfg.safe_x_m - 1e-6
@@ -371,8 +361,9 @@ impl App {
         ZOOM_S[self.zoom.min(ZOOM_S.len() - 1)]
     }
 
-    pub fn segment_figures(&self) -> Figures {
-        self.segment.figures(self.history.as_slice(), RMS_WINDOW_S)
+    /// The segment under way, else the last one; `None` before the first Start.
+    pub fn segment_figures(&self) -> Option<Figures> {
+        self.segments.figures(self.history.as_slice(), RMS_WINDOW_S)
     }
 
     pub fn timing(&self) -> Timing {

@@ -323,7 +323,8 @@ impl Session {
         spec.start_epoch_ns = pending.start_epoch_ns;
         // The console outlives the task: the operator reads the figures, then quits.
         spec.task = pending.runner;
-        self.bg = Some(Background::spawn(spec, RunSink::new(metrics, pending.writer))?);
+        let sink = RunSink::new(metrics, pending.writer).with_segments(headless::segmenter(profile));
+        self.bg = Some(Background::spawn(spec, sink)?);
         if self.connect_error.take().is_some() || matches!(self.conn, Conn::Connecting(_)) {
             self.app
                 .set_note(Level::Info, "connected: s starts the force loop");

@@ -342,6 +342,7 @@ mod tests {
                 Command::Core(CoreCommand::SetForce(12.0))
             ]
         );
+        cycle(&mut app, 0, Mode::Run, Phase::Tracking, 0.0);
         event(
             &mut app,
             EventKind::Command {
@@ -352,8 +353,12 @@ mod tests {
         event(&mut app, EventKind::Refused { name: "fd" });
         // The refusal goes back to what the loop last took.
         assert_eq!(app.f_d_target_n, 11.0);
-        // A new segment started at the f_d change.
-        assert_eq!(app.segment.cause, crate::ui::segment::Cause::Force(11.0));
+        // A new segment starts at the next period of the loop.
+        cycle(&mut app, 1, Mode::Run, Phase::Tracking, 0.0);
+        assert_eq!(
+            app.segments.shown_cause(),
+            Some((crate::metrics::segments::Cause::SetPoint(11.0), 0.005))
+        );
         // Down to the limit of > 0: 11 steps down would reach 0, which is refused.
         for _ in 0..11 {
             app.update(Action::ForceStep(-1));
@@ -424,8 +429,11 @@ mod tests {
             log_time_ns: 0,
         });
         assert_eq!(
-            app.segment.cause,
-            crate::ui::segment::Cause::Switch(ControllerKind::Aac)
+            app.segments.shown_cause(),
+            Some((
+                crate::metrics::segments::Cause::Switch(ControllerKind::Aac),
+                0.025
+            ))
         );
         assert_eq!(app.lost, 4);
         assert!(app.events.iter().any(|e| e.text == "controller saac -> aac"));

@@ -155,8 +155,6 @@ impl App {
         if seg_h > 0 {
             MetricsPanel {
                 figures: self.segment_figures(),
-                cause: self.segment.cause,
-                start_t_s: self.segment.start_t_s,
                 f_d_n: self.latest().map(|c| c.f_d_n),
             }
             .render(seg, buf);

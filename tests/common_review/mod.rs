@@ -133,6 +133,7 @@ pub fn logged_task_run(
         metrics: metrics.finish(),
         warnings,
         log: Some(file.to_string()),
+        segments: Vec::new(),
     };
     let mut w = downstream.0;
     w.write_report(&report.to_json()).unwrap();

@@ -1,5 +1,5 @@
-//! Live figures of the current segment: time to contact, settling time, recent RMS of
-//! the force error, overshoot.
+//! Live figures of the current segment (or the last, outside the loop): time to contact,
+//! settling time, recent RMS of the force error, overshoot.
 
 use ratatui::buffer::Buffer;
 use ratatui::layout::Rect;
@@ -8,12 +8,12 @@ use ratatui::text::{Line, Span};
 use ratatui::widgets::{Block, Paragraph, Widget};
 
 use super::fmt;
-use crate::ui::segment::{Cause, Figures};
+use crate::metrics::segments::Cause;
+use crate::ui::segment::Figures;
 
 pub struct MetricsPanel {
-    pub figures: Figures,
-    pub cause: Cause,
-    pub start_t_s: f64,
+    /// `None` before the loop first ran.
+    pub figures: Option<Figures>,
     pub f_d_n: Option<f64>,
 }
 
@@ -26,13 +26,23 @@ fn row(name: &str, value: String) -> Line<'static> {
 
 impl Widget for MetricsPanel {
     fn render(self, area: Rect, buf: &mut Buffer) {
-        let what = match self.cause {
-            Cause::Open | Cause::Start => "start".to_string(),
-            Cause::Switch(k) => k.name().to_ascii_uppercase(),
-            Cause::Force(f) => format!("f_d {} N", fmt::num(f, 1)),
+        let Some(f) = self.figures else {
+            let lines = vec![
+                row("t_contact", "– s".into()),
+                row("t_settle", "– s".into()),
+                row("overshoot", "– N".into()),
+            ];
+            Paragraph::new(lines)
+                .block(Block::bordered().title(" segment: from Start "))
+                .render(area, buf);
+            return;
         };
-        let title = format!(" segment: {what} at {} s ", fmt::num(self.start_t_s, 1));
-        let f = self.figures;
+        let what = match f.cause {
+            Cause::Start => "start".to_string(),
+            Cause::Switch(k) => k.name().to_ascii_uppercase(),
+            Cause::SetPoint(f) => format!("f_d {} N", fmt::num(f, 1)),
+        };
+        let title = format!(" segment: {what} at {} s ", fmt::num(f.start_t_s, 1));
         let over = match self.f_d_n {
             Some(fd) if fd > 0.0 => format!(
                 "{} N ({} %)",
