@@ -129,6 +129,20 @@ fn saac_report_on_the_log_equals_the_runs_report() {
     );
     let report = run_json(&["report", log.to_str().unwrap(), "--json"], dir.path());
     assert_eq!(run, report);
+    // The segments too: the run cut them as it went, the report from the log's events.
+    let segs = run["segments"].as_array().expect("segments");
+    let cuts: Vec<_> = segs
+        .iter()
+        .map(|g| (g["cause"].clone(), g["t0_s"].clone()))
+        .collect();
+    assert_eq!(
+        cuts,
+        vec![
+            (serde_json::json!("start"), serde_json::json!(0.0)),
+            (serde_json::json!({"switch": "saac"}), serde_json::json!(8.0)),
+            (serde_json::json!({"set_point": 12.0}), serde_json::json!(12.0)),
+        ]
+    );
     for key in [
         "controller",
         "duration_s",

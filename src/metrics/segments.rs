@@ -73,6 +73,11 @@ struct Open {
     path_max: f64,
 }
 
+/// The steady window takes a period this close to its start, in periods: just under
+/// half, so that a period lying on the window's start counts and one half a period before
+/// it does not, whatever the rounding.
+const SLACK_PERIODS: f64 = 0.499;
+
 #[derive(Debug, Clone)]
 pub struct Segmenter {
     band_frac: f64,
@@ -139,7 +144,7 @@ impl Segmenter {
                 path_max: 0.0,
             });
         }
-        let slack_s = 0.5 * self.period_s;
+        let slack_s = SLACK_PERIODS * self.period_s;
         if let Some(o) = self.open.as_mut() {
             o.push(c, slack_s);
         }
@@ -147,14 +152,15 @@ impl Segmenter {
 
     fn close(&mut self) {
         if let Some(o) = self.open.take() {
-            self.done.push(o.segment(self.fed - 1, 0.5 * self.period_s));
+            self.done
+                .push(o.segment(self.fed - 1, SLACK_PERIODS * self.period_s));
         }
     }
 
     /// The segment under way, with its figures so far (`None` outside the loop).
     pub fn current(&self) -> Option<Segment> {
         let o = self.open.as_ref()?;
-        Some(o.segment(self.fed, 0.5 * self.period_s))
+        Some(o.segment(self.fed, SLACK_PERIODS * self.period_s))
     }
 
     /// Contact, settling and overshoot of the segment under way, without the steady

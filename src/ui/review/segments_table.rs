@@ -1,5 +1,6 @@
-//! The run cut at its controller switches, one row per segment with its own figures;
-//! Enter shows a segment, `c` marks it for a compare (A, B in the first column).
+//! The run cut into segments (at Start, switches and f_d commands: `metrics::segments`),
+//! one row per segment with its own figures; Enter shows a segment, `c` marks it for a
+//! compare (A, B in the first column).
 
 use ratatui::buffer::Buffer;
 use ratatui::layout::Rect;
