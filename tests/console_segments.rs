@@ -93,10 +93,13 @@ fn a_console_run_reports_its_segment_as_a_headless_run_does() {
     let (sc, sh) = (c.t_settle_s.unwrap(), h.t_settle_s.unwrap());
     assert!((sc - sh).abs() <= 10.0 * T_S, "settle {sc} vs {sh}");
     assert!((c.overshoot_n - h.overshoot_n).abs() <= 0.1, "overshoot");
-    // In the steady window the error is the filtered noise: the MSE is a mean of ~500
-    // samples of it, so two draws agree to well within a factor of 2.
+    // In the steady window (~3.5 s, ~700 periods) the error is the filtered noise, whose
+    // correlation time (30 Hz low-pass: 5 ms) is about a period: the MSE is a mean of
+    // some 350 independent squares, which scatters by sqrt(2/350) = 8 % from one draw to
+    // another. Within 1.5× either way is over 5 of those: a different draw passes, a
+    // window that caught the approach (35 N², 10⁴× more) does not. Seen: 7.4e-4 vs 7.8e-4.
     let (mc, mh) = (c.mse_n2.unwrap(), h.mse_n2.unwrap());
-    assert!(mc / mh > 0.5 && mc / mh < 2.0, "MSE {mc} vs {mh}");
+    assert!(mc / mh > 1.0 / 1.5 && mc / mh < 1.5, "MSE {mc} vs {mh}");
     let (xc, xh) = (c.max_abs_error_n.unwrap(), h.max_abs_error_n.unwrap());
     assert!(xc < 0.5 && xh < 0.5, "both stay in the band: {xc}, {xh}");
 }

@@ -165,7 +165,7 @@ impl Segmenter {
 
     /// Contact, settling and overshoot of the segment under way, without the steady
     /// window's pass over its periods (for a live view, many times a second).
-    pub fn current_start(&self) -> Option<(Cause, f64, Settling)> {
+    pub fn open_settling(&self) -> Option<(Cause, f64, Settling)> {
         let o = self.open.as_ref()?;
         Some((o.cause, o.t0_s, o.settling))
     }

@@ -42,20 +42,20 @@ impl SteadyErrors {
                 .push_back(((t_s - self.settled_s) as f32, err_n.abs() as f32));
         }
         // What lies before the window's start now will lie before it for good.
-        let from = self.from_s(t_s) - slack_s;
+        let from = self.window_start_s(t_s) - slack_s;
         while self.kept.front().is_some_and(|(dt, _)| f64::from(*dt) < from) {
             self.kept.pop_front();
         }
     }
 
     /// Start of the window, relative to the settling instant, when the segment ends at `t_s`.
-    fn from_s(&self, t_s: f64) -> f64 {
+    fn window_start_s(&self, t_s: f64) -> f64 {
         0.5 * (t_s - self.settled_s)
     }
 
     /// The window `[½(settled + end), end]` and the error over it, the segment ending at `end_s`.
     pub fn figures(&self, end_s: f64, slack_s: f64) -> Steady {
-        let from = self.from_s(end_s) - slack_s;
+        let from = self.window_start_s(end_s) - slack_s;
         let (mut n, mut sum_sq, mut max) = (0u64, 0.0f64, 0.0f64);
         for (dt, e) in &self.kept {
             if f64::from(*dt) >= from {

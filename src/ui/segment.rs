@@ -46,7 +46,7 @@ impl LiveSegments {
 
     /// The segment shown (under way, else the last one) and what started it.
     pub fn shown_cause(&self) -> Option<(Cause, f64)> {
-        match self.seg.current_start() {
+        match self.seg.open_settling() {
             Some((cause, t0, _)) => Some((cause, t0)),
             None => self.seg.closed().last().map(|g| (g.cause, g.t0_s)),
         }
@@ -56,7 +56,7 @@ impl LiveSegments {
     /// before the loop has first run.
     pub fn figures(&self, recent: &[Cycle], rms_window_s: f64) -> Option<Figures> {
         // The open segment's figures without a pass over its steady window: 30 times a second.
-        let (cause, t0, t_contact_s, t_settle_s, overshoot_n, t1) = match self.seg.current_start() {
+        let (cause, t0, t_contact_s, t_settle_s, overshoot_n, t1) = match self.seg.open_settling() {
             Some((cause, t0, st)) => (
                 cause,
                 t0,
