@@ -91,10 +91,12 @@ pub struct Metrics {
 }
 
 impl Metrics {
-    /// `10–20 s`, or `the path` for a task's run.
+    /// `10–20 s`, `the path` for a task's run, `none` for a run that waited for Start.
     pub fn window_text(&self) -> String {
         if self.window_on_path {
             "the path".into()
+        } else if self.waited_for_start {
+            "none (the run waited for Start: see its segments)".into()
         } else {
             format!("{}–{} s", self.window_s[0], self.window_s[1])
         }

@@ -132,11 +132,12 @@ pub fn markdown(r: &Report, segments: &[Segment]) -> String {
         s.push_str(&format!("| {k} | {v} |\n"));
     }
     if !segments.is_empty() {
-        s.push_str("\n## Segments\n\n| # | controller | from (s) | to (s) | contact (s) | settle (s) | overshoot (N) | steady MSE (N²) | steady max abs e_f (N) |\n| --- | --- | --- | --- | --- | --- | --- | --- | --- |\n");
+        s.push_str("\n## Segments\n\n| # | cause | controller | from (s) | to (s) | contact (s) | settle (s) | overshoot (N) | steady MSE (N²) | steady max abs e_f (N) |\n| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n");
         for (i, g) in segments.iter().enumerate() {
             s.push_str(&format!(
-                "| {} | {} | {:.3} | {:.3} | {} | {} | {:.4} | {} | {} |\n",
+                "| {} | {} | {} | {:.3} | {:.3} | {} | {} | {:.4} | {} | {} |\n",
                 i + 1,
+                crate::report::cause_text(g.cause),
                 g.controller,
                 g.t0_s,
                 g.t1_s,
