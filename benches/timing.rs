@@ -18,7 +18,10 @@ const BIN: &str = env!("CARGO_BIN_EXE_saac");
 const PROFILE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/profiles/spring-plate.toml");
 
 fn env_or(name: &str, default: f64) -> f64 {
-    std::env::var(name).ok().and_then(|s| s.parse().ok()).unwrap_or(default)
+    std::env::var(name)
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(default)
 }
 
 /// The period errors a run logged, as one slice.
@@ -41,12 +44,14 @@ fn run(cmd: &mut Command, what: &str) {
 
 fn headless(seconds: f64, log: &Path) {
     run(
-        Command::new(BIN).args(["run", "--headless", "--pace", "realtime", "--profile", PROFILE]).args([
-            "--duration",
-            &seconds.to_string(),
-            "--log",
-            &log.display().to_string(),
-        ]),
+        Command::new(BIN)
+            .args(["run", "--headless", "--pace", "realtime", "--profile", PROFILE])
+            .args([
+                "--duration",
+                &seconds.to_string(),
+                "--log",
+                &log.display().to_string(),
+            ]),
         "headless",
     );
 }
@@ -54,12 +59,14 @@ fn headless(seconds: f64, log: &Path) {
 fn console(seconds: f64, keys: &Path, log: &Path) {
     std::fs::write(keys, format!("s\nwait={seconds}\n")).expect("key script");
     run(
-        Command::new(BIN).args(["--profile", PROFILE, "--offscreen", "100x30"]).args([
-            "--keys",
-            &keys.display().to_string(),
-            "--log",
-            &log.display().to_string(),
-        ]),
+        Command::new(BIN)
+            .args(["--profile", PROFILE, "--offscreen", "100x30"])
+            .args([
+                "--keys",
+                &keys.display().to_string(),
+                "--log",
+                &log.display().to_string(),
+            ]),
         "console",
     );
 }
@@ -72,7 +79,8 @@ fn row(name: &str, s: &Summary, floor: &Summary) {
         s.max_us,
         s.misses,
         s.p99_us / floor.p99_us.max(1.0),
-        if s.p99_us <= verdict::P99_FACTOR * floor.p99_us + verdict::P99_SLACK_US && s.misses <= floor.misses {
+        if s.p99_us <= verdict::P99_FACTOR * floor.p99_us + verdict::P99_SLACK_US && s.misses <= floor.misses
+        {
             "yes"
         } else {
             "no"
@@ -99,7 +107,11 @@ fn main() {
     for i in 0..rounds {
         let f = floor::slice(p.realtime, period_ns, (round_s * 1e9 / period_ns as f64) as u64)
             .unwrap_or_else(|e| panic!("floor: {e}"));
-        assert!(f.refused.is_empty(), "the OS refused {:?}: run as root or fix the limits", f.refused);
+        assert!(
+            f.refused.is_empty(),
+            "the OS refused {:?}: run as root or fix the limits",
+            f.refused
+        );
         bare.add_slice(&f.errors_us, f.errors_us.len() as u64);
         let log = path(format!("headless-{i}.mcap"));
         headless(round_s, &log);

@@ -36,7 +36,8 @@ fn profile_on_port(dir: &Path, shipped: &str, old_addr: &str, port: u16) -> Path
     // SCHED_FIFO (the shipped [realtime]; root here) and a short burst of late periods is
     // not what is tested.
     assert!(text.contains("[realtime]\n"), "{shipped} asks for no real time");
-    let text = text.replace(old_addr, &format!("127.0.0.1:{port}"))
+    let text = text
+        .replace(old_addr, &format!("127.0.0.1:{port}"))
         .replace("missing_periods = 3 ", "missing_periods = 12 ")
         + "\n[safety]\nmissed_deadline_burst = 12\nstale_periods = 12\n";
     let path = dir.join(shipped);

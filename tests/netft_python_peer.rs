@@ -60,7 +60,12 @@ fn pypi_netft_reads_the_wrench_the_emulator_holds_to_one_count() {
     // Counts by hand: 1.25 N × 10,000 = 12,500; 0.125 N·m × 100,000 = 12,500; …
     let want = [12_500.0, -25_000.0, 123_456.0, 12_500.0, -6_250.0, 3_125.0];
     for key in ["one", "stream_last"] {
-        let got: Vec<f64> = v[key].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
+        let got: Vec<f64> = v[key]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap())
+            .collect();
         for (i, (g, e)) in got.iter().zip(want).enumerate() {
             assert!((g - e).abs() <= 1.0, "{key}[{i}]: {g} counts, want {e}");
             let scale = if i < 3 { cpf } else { cpt };
@@ -73,5 +78,8 @@ fn pypi_netft_reads_the_wrench_the_emulator_holds_to_one_count() {
     assert!(emu.counters().stops.load(std::sync::atomic::Ordering::Relaxed) >= 1);
     let sent = emu.counters().sent.load(std::sync::atomic::Ordering::Relaxed);
     std::thread::sleep(Duration::from_millis(100));
-    assert_eq!(emu.counters().sent.load(std::sync::atomic::Ordering::Relaxed), sent);
+    assert_eq!(
+        emu.counters().sent.load(std::sync::atomic::Ordering::Relaxed),
+        sent
+    );
 }

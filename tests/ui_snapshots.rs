@@ -191,7 +191,10 @@ fn refused_real_time_shows_in_the_status_bar_with_its_fix() {
     for (w, h) in [(80, 24), (160, 48)] {
         let shot = screen(&a, w, h);
         let text = format!("{shot}");
-        assert!(text.contains("real-time refused: SCHED_FIFO, mlockall"), "{w}x{h}");
+        assert!(
+            text.contains("real-time refused: SCHED_FIFO, mlockall"),
+            "{w}x{h}"
+        );
         assert!(
             text.contains("fix: setcap cap_sys_nice,cap_ipc_lock+ep saac, or rtprio/memlock in limits.conf"),
             "{text}"

@@ -6,8 +6,8 @@ use crate::backend::{Backend, Capabilities, Capability};
 use crate::engine::Pace;
 use crate::netft::device::NetftForce;
 use crate::profile::arm::{ArmKind, SensorKind};
-use crate::profile::netft::NetftTare;
 use crate::profile::can::TransportKind;
+use crate::profile::netft::NetftTare;
 use crate::profile::Profile;
 use crate::sim::Simulator;
 
@@ -132,7 +132,10 @@ pub fn require(p: &Profile, c: Capability, why: &str) -> Result<(), String> {
 pub fn open(p: &Profile, pace: Pace) -> Result<Box<dyn Backend>, String> {
     check_pace(p, pace)?;
     if let (ArmKind::Sim, SensorKind::Netft) = (p.cell.arm, p.cell.sensor) {
-        let n = p.netft.as_ref().ok_or("cell.sensor = \"netft\" needs a [netft] table")?;
+        let n = p
+            .netft
+            .as_ref()
+            .ok_or("cell.sensor = \"netft\" needs a [netft] table")?;
         return Ok(Box::new(crate::netft::sim_cell::SimNetftCell::open(p, n)?));
     }
     match p.cell.arm {
@@ -154,7 +157,10 @@ fn open_arcs(p: &Profile, pace: Pace) -> Result<Box<dyn Backend>, String> {
     let c =
         crate::arcs::client::connect(&link, p.control.period_s, p.realtime.cpu).map_err(|e| e.to_string())?;
     if p.cell.sensor == SensorKind::Netft {
-        let n = p.netft.as_ref().ok_or("cell.sensor = \"netft\" needs a [netft] table")?;
+        let n = p
+            .netft
+            .as_ref()
+            .ok_or("cell.sensor = \"netft\" needs a [netft] table")?;
         let (force, wrench) = NetftForce::start(n, p.realtime.cpu).map_err(|e| format!("RDT sensor: {e}"))?;
         let first = FirstSample {
             q_rad: c.initial.q_rad,

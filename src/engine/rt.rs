@@ -90,7 +90,9 @@ pub fn status_lines(refused: &[&str]) -> [String; 2] {
         .collect();
     let mut fixes = Vec::new();
     match (fifo, lock) {
-        (true, true) => fixes.push("setcap cap_sys_nice,cap_ipc_lock+ep saac, or rtprio/memlock in limits.conf"),
+        (true, true) => {
+            fixes.push("setcap cap_sys_nice,cap_ipc_lock+ep saac, or rtprio/memlock in limits.conf")
+        }
         (true, false) => fixes.push("setcap cap_sys_nice+ep saac, or an rtprio 99 limit in limits.conf"),
         (false, true) => fixes.push("setcap cap_ipc_lock+ep saac, or memlock unlimited in limits.conf"),
         (false, false) => {}
@@ -99,7 +101,10 @@ pub fn status_lines(refused: &[&str]) -> [String; 2] {
         fixes.push("set [realtime] cpu to one of `taskset -p $$`");
     }
     [
-        format!("real-time refused: {}; the loop runs with more jitter", what.join(", ")),
+        format!(
+            "real-time refused: {}; the loop runs with more jitter",
+            what.join(", ")
+        ),
         format!("fix: {}", fixes.join("; ")),
     ]
 }
@@ -138,7 +143,12 @@ mod tests {
             ]
         );
         // Each fits an 80-column terminal beside its leading space.
-        for set in [&[FIFO_REFUSED][..], &[LOCK_REFUSED], &[CPU_REFUSED], &[FIFO_REFUSED, LOCK_REFUSED]] {
+        for set in [
+            &[FIFO_REFUSED][..],
+            &[LOCK_REFUSED],
+            &[CPU_REFUSED],
+            &[FIFO_REFUSED, LOCK_REFUSED],
+        ] {
             for line in status_lines(set) {
                 assert!(line.chars().count() <= 79, "{line}");
             }

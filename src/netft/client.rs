@@ -11,7 +11,7 @@ use std::sync::atomic::{AtomicBool, AtomicU32, AtomicU64, Ordering};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-use super::codec::{Record, RdtCommand, Request, RECORD_BYTES};
+use super::codec::{RdtCommand, Record, Request, RECORD_BYTES};
 use crate::engine::pacer::monotonic_ns;
 use crate::io::latest::{self, Writer};
 use crate::io::runtime::IoRuntime;
@@ -79,7 +79,10 @@ pub enum NetftError {
     #[error("cannot open a UDP socket for the sensor: {0}")]
     Socket(std::io::Error),
     #[error("cannot send to the sensor at {addr}: {source}")]
-    Send { addr: SocketAddr, source: std::io::Error },
+    Send {
+        addr: SocketAddr,
+        source: std::io::Error,
+    },
     #[error("no RDT record from {addr} within {timeout_s} s of the start request: is the sensor on, at that address, and not streaming to another host? (netft.connect_timeout_s)")]
     NoRecord { addr: SocketAddr, timeout_s: f64 },
     #[error("the sensor at {addr} reports status {status:#010x} at start")]
@@ -128,7 +131,12 @@ fn first_record(socket: &UdpSocket, addr: SocketAddr, deadline: Instant) -> Opti
                 }
             }
             Ok(_) => {}
-            Err(e) if matches!(e.kind(), std::io::ErrorKind::WouldBlock | std::io::ErrorKind::TimedOut) => {
+            Err(e)
+                if matches!(
+                    e.kind(),
+                    std::io::ErrorKind::WouldBlock | std::io::ErrorKind::TimedOut
+                ) =>
+            {
                 return None
             }
             Err(_) => return None,
@@ -139,12 +147,21 @@ fn first_record(socket: &UdpSocket, addr: SocketAddr, deadline: Instant) -> Opti
 /// Ask the sensor to stream (unlimited) and wait for its first record; then hand the
 /// socket to the receive task. `bias`: send the software bias first and take the first
 /// record that follows it. `avoid_cpu`: the control thread's CPU.
-pub fn start(address: &str, timeout_s: f64, bias: bool, avoid_cpu: Option<usize>) -> Result<Stream, NetftError> {
+pub fn start(
+    address: &str,
+    timeout_s: f64,
+    bias: bool,
+    avoid_cpu: Option<usize>,
+) -> Result<Stream, NetftError> {
     let addr = resolve(address)?;
     let local: SocketAddr = if addr.is_ipv4() {
-        "0.0.0.0:0".parse().map_err(|_| NetftError::Address(address.into()))?
+        "0.0.0.0:0"
+            .parse()
+            .map_err(|_| NetftError::Address(address.into()))?
     } else {
-        "[::]:0".parse().map_err(|_| NetftError::Address(address.into()))?
+        "[::]:0"
+            .parse()
+            .map_err(|_| NetftError::Address(address.into()))?
     };
     let socket = UdpSocket::bind(local).map_err(NetftError::Socket)?;
     let deadline = Instant::now() + Duration::from_secs_f64(timeout_s);

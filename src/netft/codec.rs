@@ -227,7 +227,10 @@ mod tests {
         // OnRobot HEX: 10,000 counts/N and 100,000 counts/N·m.
         let w = wrench_of(&[10_000, -25_000, 123_456, 100_000, 0, -50_000], 1e4, 1e5);
         assert_eq!(w, [1.0, -2.5, 12.3456, 1.0, 0.0, -0.5]);
-        assert_eq!(counts_of(&w, 1e4, 1e5), [10_000, -25_000, 123_456, 100_000, 0, -50_000]);
+        assert_eq!(
+            counts_of(&w, 1e4, 1e5),
+            [10_000, -25_000, 123_456, 100_000, 0, -50_000]
+        );
         // Clipped, never wrapped; NaN is no count.
         let c = counts_of(&[1e12, -1e12, f64::NAN, 0.0, 0.0, 0.0], 1e4, 1e5);
         assert_eq!(&c[..3], &[i32::MAX, i32::MIN, 0]);

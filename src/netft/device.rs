@@ -5,6 +5,7 @@
 //! - a status word that is not 0 → NODE_FAULT;
 //! - a datagram from the sensor that is not a record → BAD_FRAME;
 //! - the socket failed → LINK_LOST.
+//!
 //! Lost (sequence gaps), out-of-order and foreign datagrams are counted only: the
 //! staleness limit catches a stream that is really gone.
 
@@ -39,7 +40,7 @@ impl Mount {
     }
 
     /// The same wrench about the flange's origin, in its axes.
-    fn to_flange(&self, w: [f64; 6]) -> [f64; 6] {
+    fn into_flange(self, w: [f64; 6]) -> [f64; 6] {
         let f = self.r * Vector3::new(w[0], w[1], w[2]);
         let t = self.r * Vector3::new(w[3], w[4], w[5]) + self.p_m.cross(&f);
         [f.x, f.y, f.z, t.x, t.y, t.z]
@@ -113,7 +114,7 @@ impl NetftForce {
 
     fn scaled(&self, r: &Received) -> [f64; 6] {
         self.mount
-            .to_flange(wrench_of(&r.record.counts, self.counts_per_n, self.counts_per_nm))
+            .into_flange(wrench_of(&r.record.counts, self.counts_per_n, self.counts_per_nm))
     }
 
     pub fn stats(&self) -> NetftStats {
@@ -212,10 +213,10 @@ mod tests {
     #[test]
     fn a_square_mount_is_the_identity_and_a_turned_one_rotates_and_moves_the_torque() {
         let w = [1.0, 2.0, 3.0, 0.1, 0.2, 0.3];
-        assert_eq!(Mount::new([0.0; 3], [0.0; 3]).to_flange(w), w);
+        assert_eq!(Mount::new([0.0; 3], [0.0; 3]).into_flange(w), w);
         // Yaw 90°: x → y, y → −x. Origin 0.1 m along z: τ += p × f.
         let m = Mount::new([0.0, 0.0, std::f64::consts::FRAC_PI_2], [0.0, 0.0, 0.1]);
-        let g = m.to_flange(w);
+        let g = m.into_flange(w);
         let f = [-2.0, 1.0, 3.0];
         // p × f = (0, 0, 0.1) × (−2, 1, 3) = (−0.1, −0.2, 0)
         let t = [-0.2 - 0.1, 0.1 - 0.2, 0.3];

@@ -70,7 +70,10 @@ impl RdtEmulator {
         if !(RATE_RANGE_HZ[0]..=RATE_RANGE_HZ[1]).contains(&setup.rate_hz) {
             return Err(std::io::Error::new(
                 std::io::ErrorKind::InvalidInput,
-                format!("netft.rate_hz must be {} to {}", RATE_RANGE_HZ[0], RATE_RANGE_HZ[1]),
+                format!(
+                    "netft.rate_hz must be {} to {}",
+                    RATE_RANGE_HZ[0], RATE_RANGE_HZ[1]
+                ),
             ));
         }
         let addr = socket.local_addr()?;
@@ -125,7 +128,12 @@ struct Stream {
 }
 
 impl Stream {
-    fn new(socket: UdpSocket, source: latest::Reader<[f64; 6]>, setup: EmulatorSetup, c: Arc<EmulatorCounters>) -> Stream {
+    fn new(
+        socket: UdpSocket,
+        source: latest::Reader<[f64; 6]>,
+        setup: EmulatorSetup,
+        c: Arc<EmulatorCounters>,
+    ) -> Stream {
         Stream {
             socket,
             source,
@@ -215,7 +223,11 @@ impl Stream {
         let record = Record {
             rdt_sequence: self.rdt_sequence,
             ft_sequence: self.ft_sequence,
-            status: if self.hit(NetftFaultKind::Status, t_s) { FAULT_STATUS } else { 0 },
+            status: if self.hit(NetftFaultKind::Status, t_s) {
+                FAULT_STATUS
+            } else {
+                0
+            },
             counts: self.counts(),
         };
         if let Some(left) = self.left.as_mut() {

@@ -50,11 +50,9 @@ impl SimNetftCell {
         } else {
             (None, None, n.address.clone())
         };
-        let link = NetftParams {
-            address,
-            ..n.clone()
-        };
-        let (force, _first) = NetftForce::start(&link, p.realtime.cpu).map_err(|e: NetftError| e.to_string())?;
+        let link = NetftParams { address, ..n.clone() };
+        let (force, _first) =
+            NetftForce::start(&link, p.realtime.cpu).map_err(|e: NetftError| e.to_string())?;
         Ok(SimNetftCell {
             sim,
             next,

@@ -161,7 +161,10 @@ mod tests {
     fn an_empty_table_gives_the_defaults() {
         let a: NetftParams = toml::from_str("").unwrap();
         assert_eq!(a, NetftParams::default());
-        let t: NetftParams = toml::from_str("tare = \"sensor\"\n[[fault]]\nkind = \"drop\"\nat = 1.0\nduration = 2.0\nrate = 0.01\n").unwrap();
+        let t: NetftParams = toml::from_str(
+            "tare = \"sensor\"\n[[fault]]\nkind = \"drop\"\nat = 1.0\nduration = 2.0\nrate = 0.01\n",
+        )
+        .unwrap();
         assert_eq!(t.tare, NetftTare::Sensor);
         assert_eq!(t.fault[0].kind, NetftFaultKind::Drop);
     }

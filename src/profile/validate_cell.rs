@@ -2,9 +2,9 @@
 //! (the real arm's kinematics and tool) and `[arcs]` (the cabinet interface).
 
 use super::arcs::{ArcsFaultKind, ArcsParams, MAX_ARCS_FAULTS};
-use super::netft::{NetftParams, MAX_NETFT_FAULTS, RATE_RANGE_HZ};
 use super::arm::{ArmKind, SensorKind};
 use super::error::Invalid;
+use super::netft::{NetftParams, MAX_NETFT_FAULTS, RATE_RANGE_HZ};
 use super::validate::{non_negative, positive, Check, Num};
 use super::validate_can::triple;
 use super::Profile;
@@ -217,16 +217,26 @@ fn check_netft(n: &NetftParams) -> Check {
             "needs HOST:PORT, e.g. \"192.168.1.1:49152\"",
         ));
     }
-    for (key, v) in [("netft.counts_per_n", n.counts_per_n), ("netft.counts_per_nm", n.counts_per_nm)] {
+    for (key, v) in [
+        ("netft.counts_per_n", n.counts_per_n),
+        ("netft.counts_per_nm", n.counts_per_nm),
+    ] {
         positive(key, v)?;
     }
-    for (key, v) in [("netft.sensor_rpy_rad", n.sensor_rpy_rad), ("netft.sensor_xyz_m", n.sensor_xyz_m)] {
+    for (key, v) in [
+        ("netft.sensor_rpy_rad", n.sensor_rpy_rad),
+        ("netft.sensor_xyz_m", n.sensor_xyz_m),
+    ] {
         if !v.iter().all(|x| x.is_finite()) {
             return Err(Invalid::new(key, triple(v), "must be finite numbers"));
         }
     }
     if !(n.stale_s.is_finite() && n.stale_s > 0.0 && n.stale_s <= 1.0) {
-        return Err(Invalid::new("netft.stale_s", Num(n.stale_s), "must be > 0 and <= 1 s"));
+        return Err(Invalid::new(
+            "netft.stale_s",
+            Num(n.stale_s),
+            "must be > 0 and <= 1 s",
+        ));
     }
     if !(n.connect_timeout_s.is_finite() && n.connect_timeout_s > 0.0 && n.connect_timeout_s <= 60.0) {
         return Err(Invalid::new(
@@ -246,7 +256,10 @@ fn check_netft(n: &NetftParams) -> Check {
         return Err(Invalid::new(
             "netft.rate_hz",
             Num(n.rate_hz),
-            format!("must be {} to {} Hz (ATI Net F/T streams up to 7 kHz)", RATE_RANGE_HZ[0], RATE_RANGE_HZ[1]),
+            format!(
+                "must be {} to {} Hz (ATI Net F/T streams up to 7 kHz)",
+                RATE_RANGE_HZ[0], RATE_RANGE_HZ[1]
+            ),
         ));
     }
     if n.fault.len() > MAX_NETFT_FAULTS {
@@ -262,7 +275,11 @@ fn check_netft(n: &NetftParams) -> Check {
             return Err(Invalid::new(key("at"), Num(f.at), "must be >= 0 s"));
         }
         if !(f.duration.is_finite() && f.duration > 0.0 && f.duration <= 3600.0) {
-            return Err(Invalid::new(key("duration"), Num(f.duration), "must be > 0 and <= 3600 s"));
+            return Err(Invalid::new(
+                key("duration"),
+                Num(f.duration),
+                "must be > 0 and <= 3600 s",
+            ));
         }
         if !(f.rate.is_finite() && f.rate > 0.0 && f.rate <= 1.0) {
             return Err(Invalid::new(key("rate"), Num(f.rate), "must be > 0 and <= 1"));

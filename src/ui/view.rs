@@ -57,9 +57,12 @@ const WIDE: u16 = 120;
 
 impl Widget for &App {
     fn render(self, area: Rect, buf: &mut Buffer) {
-        let [main, status, keys] =
-            Layout::vertical([Constraint::Min(0), Constraint::Length(StatusBar::height(self)), Constraint::Length(1)])
-                .areas(area);
+        let [main, status, keys] = Layout::vertical([
+            Constraint::Min(0),
+            Constraint::Length(StatusBar::height(self)),
+            Constraint::Length(1),
+        ])
+        .areas(area);
         if area.width < MIN_FULL.0 || area.height < MIN_FULL.1 {
             self.badge().render(main, buf);
         } else {
