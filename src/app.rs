@@ -165,13 +165,13 @@ fn run_headless(args: RunArgs) -> Result<(), AppError> {
             return Err(AppError::usage(format!("--duration {d}: must be > 0")));
         }
     }
-    let opts = Options {
+    let mut opts = Options {
         profile_path: args.profile.clone(),
         controller: args.controller.map(controller),
         duration_s: args.duration,
-        pace: match args.pace.unwrap_or(PaceArg::Fast) {
-            PaceArg::Fast => Pace::Fast,
-            PaceArg::Realtime => Pace::Realtime,
+        pace: match args.pace {
+            Some(PaceArg::Realtime) => Pace::Realtime,
+            _ => Pace::Fast,
         },
         log: log_choice(&args),
         script,
@@ -179,6 +179,10 @@ fn run_headless(args: RunArgs) -> Result<(), AppError> {
         task_path: args.task.clone(),
     };
     let (profile, text) = headless::resolve_profile(&opts)?;
+    // A cell in wall time (a real one, or a streaming sensor) runs at its period unasked.
+    if args.pace.is_none() && !crate::cell::open::info(&profile).emulated {
+        opts.pace = Pace::Realtime;
+    }
     headless::check_task(&opts, &profile).map_err(|e| AppError::usage(format!("{e:#}")))?;
     crate::cell::open::check_pace(&profile, opts.pace).map_err(AppError::usage)?;
     // SIGINT/SIGTERM stop the loop at a period boundary; the log is then finished.
@@ -316,159 +320,13 @@ fn report_cmd(args: ReportArgs) -> Result<(), AppError> {
     Ok(())
 }
 
-/// A device `saac emulate` plays for the profile's cell, and where.
-enum EmulatedDevice {
-    Arcs(crate::profile::arcs::ArcsParams),
-    Can,
-}
-
-impl EmulatedDevice {
-    fn name(&self) -> &'static str {
-        match self {
-            EmulatedDevice::Arcs(_) => "ARCS",
-            EmulatedDevice::Can => "CAN",
-        }
-    }
-}
-
-/// Every device of the profile's cell that has a table: the ARCS cabinet, the CAN bus. A
-/// profile whose `[cell]` names the simulator may carry either table for `saac emulate`.
-fn emulated_devices(p: &profile::Profile) -> Vec<(EmulatedDevice, String)> {
-    use crate::profile::arm::{ArmKind, SensorKind};
-    let c = &p.cell;
-    let mut v = Vec::new();
-    if let Some(a) = &p.arcs {
-        if c.is_sim() || c.arm == ArmKind::Arcs || c.sensor == SensorKind::Arcs {
-            v.push((EmulatedDevice::Arcs(a.clone()), a.address.clone()));
-        }
-    }
-    if let Some(can) = &p.can {
-        if c.is_sim() || c.arm == ArmKind::Can || c.sensor == SensorKind::Can {
-            v.push((EmulatedDevice::Can, can.address.clone()));
-        }
-    }
-    v
-}
-
-/// What a served device hands back: with `--once`, its last state as JSON.
-type DeviceEnd = Result<Option<String>, String>;
-
 fn emulate(args: EmulateArgs) -> Result<(), AppError> {
-    use std::io::Write;
-    use std::sync::atomic::{AtomicBool, Ordering};
-    use std::sync::{mpsc, Arc};
-    let (p, _) = profile::load(&args.profile)?;
-    let devices = emulated_devices(&p);
-    if devices.is_empty() {
-        return Err(AppError::usage(format!(
-            "{}: saac emulate needs an [arcs] or a [can] table for the cell it plays",
-            args.profile.display()
-        )));
-    }
-    if args.listen.is_some() && devices.len() > 1 {
-        return Err(AppError::usage(format!(
-            "--listen: {} plays {} devices; each listens at the profile's address",
-            args.profile.display(),
-            devices.len()
-        )));
-    }
-    // Every address first: one that cannot be had stops the command before any serving.
-    let mut bound = Vec::new();
-    for (d, addr) in devices {
-        let addr = args.listen.clone().unwrap_or(addr);
-        let what = if args.listen.is_some() {
-            "--listen".to_owned()
-        } else {
-            format!("{}'s address", d.name())
-        };
-        let l = std::net::TcpListener::bind(&addr)
-            .map_err(|e| AppError::usage(format!("{what} {addr}: cannot listen: {e}")))?;
-        let local = l
-            .local_addr()
-            .map_err(|e| AppError::runtime(anyhow::anyhow!("cannot read the listening address: {e}")))?;
-        bound.push((d, l, local));
-    }
-    if let Err(e) = signals::install(false) {
-        eprintln!("warning: cannot catch SIGINT/SIGTERM: {e}");
-    }
-    let stop = Arc::new(AtomicBool::new(false));
-    let (tx, ends) = mpsc::channel::<(&'static str, DeviceEnd)>();
-    // Written, not printed: a reader that has gone away is no reason to panic.
-    let mut out = std::io::stdout();
-    let shown = args.profile.display();
-    let mut arcs = Vec::new();
-    for (d, listener, local) in bound {
-        match d {
-            EmulatedDevice::Arcs(a) => {
-                let cell = crate::arcs::emulator::CellSetup::new(&p, &a, &p.arm);
-                let e = crate::arcs::emulator::Emulator::start(listener, cell, args.once, stop.clone())
-                    .map_err(|e| AppError::runtime(anyhow::anyhow!(e)))?;
-                let _ = writeln!(out, "saac emulate: ARCS on {local} (profile {shown})");
-                arcs.push(e);
-            }
-            EmulatedDevice::Can => {
-                let bus = p.can.as_ref().map_or("can0", |c| c.bus.as_str()).to_owned();
-                let _ = writeln!(
-                    out,
-                    "saac emulate: CAN on {local} (socketcand, bus {bus}; profile {shown})"
-                );
-                let (p, once, flag, tx) = (p.clone(), args.once, stop.clone(), tx.clone());
-                std::thread::Builder::new()
-                    .name("saac-can-emu".into())
-                    .spawn(move || {
-                        let stopped = || flag.load(Ordering::Relaxed);
-                        let r =
-                            crate::can::emulator::run_server(&listener, &p, once, &stopped).and_then(|s| {
-                                s.map(|s| serde_json::to_string(&s).map_err(|e| e.to_string()))
-                                    .transpose()
-                            });
-                        let _ = tx.send(("CAN", r));
-                    })
-                    .map_err(|e| AppError::runtime(anyhow::anyhow!("cannot start the CAN emulator: {e}")))?;
-            }
-        }
-    }
-    let _ = out.flush();
-    // The ARCS servers end on their own runtime; one thread waits for each.
-    for e in arcs {
-        let tx = tx.clone();
-        std::thread::Builder::new()
-            .name("saac-arcs-wait".into())
-            .spawn(move || {
-                let r = e.wait().and_then(|s| {
-                    s.map(|s| serde_json::to_string(&s).map_err(|e| e.to_string()))
-                        .transpose()
-                });
-                let _ = tx.send(("ARCS", r));
-            })
-            .map_err(|e| AppError::runtime(anyhow::anyhow!("cannot start a thread: {e}")))?;
-    }
-    drop(tx);
-    // Until a signal, or with --once until every device has served its client.
-    let mut failure = None;
-    loop {
-        if signals::requested().is_some() {
-            stop.store(true, Ordering::Relaxed);
-        }
-        match ends.recv_timeout(std::time::Duration::from_millis(50)) {
-            Ok((_, Ok(json))) => {
-                if let Some(j) = json {
-                    let _ = writeln!(out, "{j}");
-                    let _ = out.flush();
-                }
-            }
-            Ok((name, Err(e))) => {
-                failure.get_or_insert(format!("{name}: {e}"));
-                stop.store(true, Ordering::Relaxed);
-            }
-            Err(mpsc::RecvTimeoutError::Timeout) => {}
-            Err(mpsc::RecvTimeoutError::Disconnected) => break,
-        }
-    }
-    match failure {
-        Some(e) => Err(AppError::runtime(anyhow::anyhow!(e))),
-        None => Ok(()),
-    }
+    use crate::emulate::EmulateError;
+    crate::emulate::run(args).map_err(|e| match e {
+        EmulateError::Profile(e) => e.into(),
+        EmulateError::Usage(m) => AppError::usage(m),
+        EmulateError::Runtime(m) => AppError::runtime(anyhow::anyhow!(m)),
+    })
 }
 
 fn check_profile(path: &std::path::Path) -> Result<(), AppError> {

@@ -100,8 +100,10 @@ pub struct RunArgs {
     /// Run length in seconds of control time (default: the profile's).
     #[arg(long)]
     pub duration: Option<f64>,
-    /// Headless: fast (default) runs as fast as the CPU allows (simulated time); realtime
-    /// at the profile's period. The console always runs realtime.
+    /// Headless: fast runs as fast as the CPU allows (simulated time); realtime at the
+    /// profile's period. The default is fast for a cell whose time runs by the loop (the
+    /// simulator, an emulated cabinet or bus), realtime for any other. The console always
+    /// runs realtime.
     #[arg(long, value_enum)]
     pub pace: Option<PaceArg>,
     /// Log file (default: logs/<UTC time>-<profile>-<controller>.mcap).
@@ -147,6 +149,10 @@ pub struct EmulateArgs {
     /// Serve one client on each device, then print what each last held as JSON and exit.
     #[arg(long)]
     pub once: bool,
+    /// The RDT sensor's stream rate, Hz (1000 to 7000), instead of the profile's
+    /// `netft.rate_hz`.
+    #[arg(long)]
+    pub rdt_rate_hz: Option<f64>,
 }
 
 #[derive(Debug, Args)]

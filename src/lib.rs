@@ -9,6 +9,7 @@ pub mod cell;
 pub mod cli;
 pub mod control;
 pub mod cycle;
+pub mod emulate;
 pub mod engine;
 pub mod event;
 pub mod headless;

@@ -1,9 +1,12 @@
 //! The Ethernet force/torque sensor: RDT over UDP (ATI Net F/T and Axia, OnRobot HEX).
 //! `codec` is the wire format, `client` the receive task, `device` the control thread's
-//! side (a `ForceDevice`), `emulator` a sensor for tests and `saac emulate`.
+//! side (a `ForceDevice`), `mount` the sensor's frame on the flange, `emulator` a sensor
+//! for tests and `saac emulate`, fed through `feed`; `sim_cell` the simulated arm with it.
 
 pub mod client;
 pub mod codec;
 pub mod device;
 pub mod emulator;
+pub mod feed;
+pub mod mount;
 pub mod sim_cell;

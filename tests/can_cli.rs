@@ -115,9 +115,9 @@ fn the_console_runs_against_saac_emulate() {
 
 #[test]
 fn a_real_cell_is_refused_at_fast_pace() {
-    // Fast pace is the default; a real arm would get its periods faster than 200 Hz.
+    // A real arm would get its periods faster than 200 Hz.
     let out = Command::new(BIN)
-        .args(["run", "--headless", "--no-log", "--profile"])
+        .args(["run", "--headless", "--no-log", "--pace", "fast", "--profile"])
         .arg(root().join("profiles/aubo-i5.toml"))
         .output()
         .unwrap();
@@ -126,4 +126,13 @@ fn a_real_cell_is_refused_at_fast_pace() {
         2,
         "error: profile \"aubo-i5\" drives a real cell (can.emulated = false, can0)",
     );
+    // Without --pace a real cell runs at its period: the pace is not what stops it (this
+    // machine has no can0; the open is).
+    let out = Command::new(BIN)
+        .args(["run", "--headless", "--no-log", "--duration", "0.1", "--profile"])
+        .arg(root().join("profiles/aubo-i5.toml"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!err.contains("--pace"), "{err}");
 }

@@ -12,40 +12,15 @@
 use std::sync::atomic::Ordering;
 use std::sync::Arc;
 
-use nalgebra::{Rotation3, Vector3};
-
 use super::client::{self, Counters, NetftError, NetftStats, Received, Stream};
 use super::codec::{wrench_of, RdtCommand};
+use super::mount::Mount;
 use crate::cell::device::{ForceDevice, LinkStatus, SensorHealth};
 use crate::cycle::Faults;
 use crate::engine::pacer::monotonic_ns;
 use crate::io::latest;
 use crate::io::runtime::IoRuntime;
 use crate::profile::netft::{NetftParams, NetftTare};
-
-/// Sensor frame → flange frame: rotation and origin.
-#[derive(Debug, Clone, Copy)]
-struct Mount {
-    r: Rotation3<f64>,
-    p_m: Vector3<f64>,
-}
-
-impl Mount {
-    fn new(rpy_rad: [f64; 3], xyz_m: [f64; 3]) -> Mount {
-        Mount {
-            // nalgebra's from_euler_angles is Rz(yaw)·Ry(pitch)·Rx(roll).
-            r: Rotation3::from_euler_angles(rpy_rad[0], rpy_rad[1], rpy_rad[2]),
-            p_m: Vector3::from(xyz_m),
-        }
-    }
-
-    /// The same wrench about the flange's origin, in its axes.
-    fn into_flange(self, w: [f64; 6]) -> [f64; 6] {
-        let f = self.r * Vector3::new(w[0], w[1], w[2]);
-        let t = self.r * Vector3::new(w[3], w[4], w[5]) + self.p_m.cross(&f);
-        [f.x, f.y, f.z, t.x, t.y, t.z]
-    }
-}
 
 /// The rate is counted over windows of this length.
 const RATE_WINDOW_NS: u64 = 500_000_000;
@@ -203,25 +178,5 @@ impl ForceDevice for NetftForce {
 impl Drop for NetftForce {
     fn drop(&mut self) {
         self.shutdown();
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn a_square_mount_is_the_identity_and_a_turned_one_rotates_and_moves_the_torque() {
-        let w = [1.0, 2.0, 3.0, 0.1, 0.2, 0.3];
-        assert_eq!(Mount::new([0.0; 3], [0.0; 3]).into_flange(w), w);
-        // Yaw 90°: x → y, y → −x. Origin 0.1 m along z: τ += p × f.
-        let m = Mount::new([0.0, 0.0, std::f64::consts::FRAC_PI_2], [0.0, 0.0, 0.1]);
-        let g = m.into_flange(w);
-        let f = [-2.0, 1.0, 3.0];
-        // p × f = (0, 0, 0.1) × (−2, 1, 3) = (−0.1, −0.2, 0)
-        let t = [-0.2 - 0.1, 0.1 - 0.2, 0.3];
-        for (a, b) in g.iter().zip(f.iter().chain(&t)) {
-            assert!((a - b).abs() < 1e-12, "{g:?}");
-        }
     }
 }

@@ -4,8 +4,8 @@
 //! same numbers as the in-process cell to a count); otherwise a real sensor is read
 //! beside a simulated arm (a bench check of the sensor and its link).
 //!
-//! With the simulated arm the sensor's z axis (after `netft.sensor_rpy_rad`) is the tool
-//! axis, pressing positive.
+//! With the simulated arm the flange's z axis is the tool axis, pressing positive; the
+//! emulated sensor reads that through the profile's mount, and the client turns it back.
 
 use std::net::UdpSocket;
 
@@ -16,7 +16,7 @@ use crate::backend::{Backend, BackendError, Capabilities};
 use crate::cell::device::{ForceDevice, LinkStatus, SensorHealth};
 use crate::control::Feedback;
 use crate::cycle::Faults;
-use crate::io::latest;
+use super::feed::WrenchFeed;
 use crate::profile::netft::NetftParams;
 use crate::profile::Profile;
 use crate::sim::Simulator;
@@ -25,7 +25,7 @@ pub struct SimNetftCell {
     sim: Simulator,
     /// The simulator's measurement after the last advance: its x is this period's.
     next: Feedback,
-    feed: Option<latest::Writer<[f64; 6]>>,
+    feed: Option<WrenchFeed>,
     force: NetftForce,
     /// Dropped after `force`, so the stop request finds it.
     _emulator: Option<RdtEmulator>,
@@ -42,7 +42,7 @@ impl SimNetftCell {
         let (feed, emulator, address) = if n.emulated {
             let socket = UdpSocket::bind(&n.address)
                 .map_err(|e| format!("cannot play the RDT sensor at netft.address {:?}: {e}", n.address))?;
-            let (w, r) = latest::cell(wrench_of_force(next.f_n));
+            let (w, r) = WrenchFeed::new(n, wrench_of_force(next.f_n));
             let e = RdtEmulator::start(socket, r, EmulatorSetup::of(n, p.sim.seed))
                 .map_err(|e| format!("cannot play the RDT sensor: {e}"))?;
             let addr = e.addr().to_string();
@@ -91,8 +91,8 @@ impl Backend for SimNetftCell {
     fn write(&mut self, x_c_m: f64) -> Result<(), BackendError> {
         self.sim.advance(x_c_m);
         self.next = self.sim.measure();
-        if let Some(f) = self.feed.as_mut() {
-            f.publish(wrench_of_force(self.next.f_n));
+        if let Some(f) = &self.feed {
+            f.publish_flange(wrench_of_force(self.next.f_n));
         }
         Ok(())
     }

@@ -15,6 +15,7 @@ use super::faults::Faults;
 use crate::arcs::codec::servo_code;
 use crate::can::kinematics::{Arm, Joints, WorkFrame};
 use crate::can::wrench::{reading, ToolLoad, Wrench};
+use crate::netft::feed::WrenchFeed;
 use crate::profile::arcs::ArcsParams;
 use crate::profile::arm::ArmParams;
 use crate::profile::Profile;
@@ -52,6 +53,9 @@ pub struct Cabinet {
     /// The joints one period before the current sample (for the joint speeds).
     joints_before_rad: Joints,
     snapshot: Snapshot,
+    /// An RDT sensor beside the cabinet (`saac emulate` of an arcs+netft cell) reads the
+    /// same wrench, each sample.
+    rdt: Option<WrenchFeed>,
 }
 
 /// A target step may exceed the speed limit by this rounding margin.
@@ -86,9 +90,17 @@ impl Cabinet {
                 joint_targets_rad: q0,
                 ..Snapshot::default()
             },
+            rdt: None,
         };
         c.sample();
         Ok(c)
+    }
+
+    /// Feed an emulated RDT sensor with this cabinet's wrench, from now on.
+    pub fn with_rdt(mut self, feed: WrenchFeed) -> Cabinet {
+        feed.publish_flange(self.snapshot.wrench);
+        self.rdt = Some(feed);
+        self
     }
 
     /// Servo periods done: the index of the period now.
@@ -204,6 +216,9 @@ impl Cabinet {
         self.snapshot.wrench = w.to_array();
         self.snapshot.x_m = fb.x_m;
         self.snapshot.f_n = fb.f_n;
+        if let Some(feed) = &self.rdt {
+            feed.publish_flange(self.snapshot.wrench);
+        }
     }
 
     /// `getJointPositions`, rad.

@@ -22,6 +22,7 @@ use super::cabinet::{Cabinet, Snapshot};
 use super::protocol::{Send, Session};
 use crate::arcs::codec::{frame, Decoder};
 use crate::io::runtime::IoRuntime;
+use crate::netft::feed::WrenchFeed;
 use crate::profile::arcs::ArcsParams;
 use crate::profile::arm::ArmParams;
 use crate::profile::Profile;
@@ -124,6 +125,8 @@ pub struct CellSetup {
     pub profile: Profile,
     pub arcs: ArcsParams,
     pub arm: ArmParams,
+    /// An emulated RDT sensor that reads each client's cabinet.
+    pub rdt: Option<WrenchFeed>,
 }
 
 impl CellSetup {
@@ -132,12 +135,23 @@ impl CellSetup {
             profile: p.clone(),
             arcs: arcs.clone(),
             arm: *arm,
+            rdt: None,
         }
+    }
+
+    /// Feed an emulated RDT sensor from the cabinet of whichever client is served.
+    pub fn with_rdt(mut self, feed: WrenchFeed) -> CellSetup {
+        self.rdt = Some(feed);
+        self
     }
 
     /// A fresh cabinet, for a new client.
     pub fn cabinet(&self) -> Result<Cabinet, String> {
-        Cabinet::new(&self.profile, &self.arcs, &self.arm)
+        let c = Cabinet::new(&self.profile, &self.arcs, &self.arm)?;
+        Ok(match &self.rdt {
+            Some(feed) => c.with_rdt(feed.clone()),
+            None => c,
+        })
     }
 }
 

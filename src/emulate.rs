@@ -1,0 +1,322 @@
+//! `saac emulate`: every device of a profile's cell, played from the simulator where the
+//! profile says they are: the AUBO cabinet's ARCS server (TCP), the CAN bus (socketcand
+//! over TCP) and the RDT force sensor (UDP). Next to an ARCS cabinet the RDT sensor reads
+//! the wrench of the cabinet's client (one simulator for the whole cell); beside the
+//! simulated arm it reads the simulator held at the start pose.
+
+use std::io::Write;
+use std::net::{SocketAddr, TcpListener, UdpSocket};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{mpsc, Arc};
+use std::time::Duration;
+
+use crate::cli::EmulateArgs;
+use crate::engine::pacer::{monotonic_ns, sleep_until_ns};
+use crate::engine::signals;
+use crate::netft::emulator::{EmulatorSetup, RdtEmulator};
+use crate::netft::feed::WrenchFeed;
+use crate::profile::arcs::ArcsParams;
+use crate::profile::arm::{ArmKind, SensorKind};
+use crate::profile::netft::{NetftParams, RATE_RANGE_HZ};
+use crate::profile::{self, Profile, ProfileError};
+use crate::sim::Simulator;
+
+#[derive(Debug)]
+pub enum EmulateError {
+    Profile(ProfileError),
+    /// The command line or the profile does not make a cell to play.
+    Usage(String),
+    Runtime(String),
+}
+
+/// A device `saac emulate` plays for the profile's cell.
+enum Device {
+    Arcs(ArcsParams),
+    Can,
+    Rdt(NetftParams),
+}
+
+impl Device {
+    fn name(&self) -> &'static str {
+        match self {
+            Device::Arcs(_) => "ARCS",
+            Device::Can => "CAN",
+            Device::Rdt(_) => "RDT",
+        }
+    }
+}
+
+/// Every device of the profile's cell that has a table: the ARCS cabinet, the CAN bus,
+/// the RDT sensor. A profile whose `[cell]` names the simulator may carry an [arcs] or a
+/// [can] table for `saac emulate`; the RDT sensor is played when the cell's sensor is it.
+fn devices(p: &Profile) -> Vec<(Device, String)> {
+    let c = &p.cell;
+    let mut v = Vec::new();
+    if let Some(a) = &p.arcs {
+        if c.is_sim() || c.arm == ArmKind::Arcs || c.sensor == SensorKind::Arcs {
+            v.push((Device::Arcs(a.clone()), a.address.clone()));
+        }
+    }
+    if let Some(can) = &p.can {
+        if c.is_sim() || c.arm == ArmKind::Can || c.sensor == SensorKind::Can {
+            v.push((Device::Can, can.address.clone()));
+        }
+    }
+    if let Some(n) = &p.netft {
+        if c.sensor == SensorKind::Netft {
+            v.push((Device::Rdt(n.clone()), n.address.clone()));
+        }
+    }
+    v
+}
+
+enum Socket {
+    Tcp(TcpListener),
+    Udp(UdpSocket),
+}
+
+/// Every address first: one that cannot be had stops the command before any serving.
+fn bind(d: &Device, addr: &str, what: &str) -> Result<(Socket, SocketAddr), EmulateError> {
+    let cannot = |e: std::io::Error| EmulateError::Usage(format!("{what} {addr}: cannot listen: {e}"));
+    let (s, local) = match d {
+        Device::Rdt(_) => {
+            let s = UdpSocket::bind(addr).map_err(cannot)?;
+            let local = s.local_addr();
+            (Socket::Udp(s), local)
+        }
+        _ => {
+            let l = TcpListener::bind(addr).map_err(cannot)?;
+            let local = l.local_addr();
+            (Socket::Tcp(l), local)
+        }
+    };
+    let local = local.map_err(|e| EmulateError::Runtime(format!("cannot read the listening address: {e}")))?;
+    Ok((s, local))
+}
+
+/// What a served device hands back: with `--once`, its last state as JSON.
+type DeviceEnd = Result<Option<String>, String>;
+
+pub fn run(args: EmulateArgs) -> Result<(), EmulateError> {
+    let (p, _) = profile::load(&args.profile).map_err(EmulateError::Profile)?;
+    let devices = devices(&p);
+    if devices.is_empty() {
+        return Err(EmulateError::Usage(format!(
+            "{}: saac emulate needs an [arcs], a [can] or (with cell.sensor = \"netft\") a [netft] table \
+             for the cell it plays",
+            args.profile.display()
+        )));
+    }
+    if args.listen.is_some() && devices.len() > 1 {
+        return Err(EmulateError::Usage(format!(
+            "--listen: {} plays {} devices; each listens at the profile's address",
+            args.profile.display(),
+            devices.len()
+        )));
+    }
+    if let Some(r) = args.rdt_rate_hz {
+        if !(RATE_RANGE_HZ[0]..=RATE_RANGE_HZ[1]).contains(&r) {
+            return Err(EmulateError::Usage(format!(
+                "--rdt-rate-hz {r}: must be {} to {}",
+                RATE_RANGE_HZ[0], RATE_RANGE_HZ[1]
+            )));
+        }
+    }
+    let mut bound = Vec::new();
+    for (d, addr) in devices {
+        let addr = args.listen.clone().unwrap_or(addr);
+        let what = if args.listen.is_some() {
+            "--listen".to_owned()
+        } else {
+            format!("{}'s address", d.name())
+        };
+        let (s, local) = bind(&d, &addr, &what)?;
+        bound.push((d, s, local));
+    }
+    if let Err(e) = signals::install(false) {
+        eprintln!("warning: cannot catch SIGINT/SIGTERM: {e}");
+    }
+    let stop = Arc::new(AtomicBool::new(false));
+    let (tx, ends) = mpsc::channel::<(&'static str, DeviceEnd)>();
+    // The RDT sensor's wrench, fed by the ARCS cabinet when there is one.
+    let mut rdt = bound.iter().find_map(|(d, _, _)| match d {
+        Device::Rdt(n) => Some(WrenchFeed::new(n, [0.0; 6])),
+        _ => None,
+    });
+    let has_arcs = bound.iter().any(|(d, _, _)| matches!(d, Device::Arcs(_)));
+    // Written, not printed: a reader that has gone away is no reason to panic.
+    let mut out = std::io::stdout();
+    let shown = args.profile.display().to_string();
+    let mut others = 0usize;
+    let runtime = |e: String| EmulateError::Runtime(e);
+    for (d, socket, local) in bound {
+        match (d, socket) {
+            (Device::Arcs(a), Socket::Tcp(listener)) => {
+                let mut cell = crate::arcs::emulator::CellSetup::new(&p, &a, &p.arm);
+                if let Some((feed, _)) = &rdt {
+                    cell = cell.with_rdt(feed.clone());
+                }
+                let e = crate::arcs::emulator::Emulator::start(listener, cell, args.once, stop.clone())
+                    .map_err(runtime)?;
+                let _ = writeln!(out, "saac emulate: ARCS on {local} (profile {shown})");
+                spawn("saac-arcs-wait", tx.clone(), "ARCS", move || e.wait())?;
+                others += 1;
+            }
+            (Device::Can, Socket::Tcp(listener)) => {
+                let bus = p.can.as_ref().map_or("can0", |c| c.bus.as_str()).to_owned();
+                let _ = writeln!(
+                    out,
+                    "saac emulate: CAN on {local} (socketcand, bus {bus}; profile {shown})"
+                );
+                let (p, once, flag) = (p.clone(), args.once, stop.clone());
+                spawn("saac-can-emu", tx.clone(), "CAN", move || {
+                    let stopped = || flag.load(Ordering::Relaxed);
+                    crate::can::emulator::run_server(&listener, &p, once, &stopped)
+                })?;
+                others += 1;
+            }
+            (Device::Rdt(n), Socket::Udp(socket)) => {
+                let Some((feed, reader)) = rdt.take() else {
+                    return Err(runtime("the RDT sensor has no wrench feed".into()));
+                };
+                let mut setup = EmulatorSetup::of(&n, p.sim.seed);
+                if let Some(r) = args.rdt_rate_hz {
+                    setup.rate_hz = r;
+                }
+                let rate_hz = setup.rate_hz;
+                let e = RdtEmulator::start(socket, reader, setup)
+                    .map_err(|e| runtime(format!("cannot play the RDT sensor: {e}")))?;
+                let source = if has_arcs {
+                    "the ARCS cabinet's wrench"
+                } else {
+                    "the simulator at the start pose"
+                };
+                let _ = writeln!(
+                    out,
+                    "saac emulate: RDT on {local} (UDP, {rate_hz} Hz, {} counts/N, {} counts/N·m; {source}; \
+                     profile {shown})",
+                    n.counts_per_n, n.counts_per_nm
+                );
+                if !has_arcs {
+                    let (p, flag) = (p.clone(), stop.clone());
+                    std::thread::Builder::new()
+                        .name("saac-emulate-sim".into())
+                        .spawn(move || hold_at_start(&p, &feed, &flag))
+                        .map_err(|e| runtime(format!("cannot start the simulator's thread: {e}")))?;
+                }
+                let (once, flag) = (args.once, stop.clone());
+                spawn("saac-rdt-wait", tx.clone(), "RDT", move || {
+                    Ok(serve_rdt(e, once, &flag))
+                })?;
+            }
+            (d, _) => return Err(runtime(format!("{}: wrong kind of socket", d.name()))),
+        }
+    }
+    let _ = out.flush();
+    drop(tx);
+    // Until a signal, or with --once until every device has served its client (the RDT
+    // sensor, beside others, until they have).
+    let mut failure = None;
+    loop {
+        if signals::requested().is_some() {
+            stop.store(true, Ordering::Relaxed);
+        }
+        match ends.recv_timeout(Duration::from_millis(50)) {
+            Ok((name, end)) => {
+                match end {
+                    Ok(Some(j)) => {
+                        let _ = writeln!(out, "{j}");
+                        let _ = out.flush();
+                    }
+                    Ok(None) => {}
+                    Err(e) => {
+                        failure.get_or_insert(format!("{name}: {e}"));
+                        stop.store(true, Ordering::Relaxed);
+                    }
+                }
+                if name != "RDT" {
+                    others -= 1;
+                    if others == 0 && args.once {
+                        stop.store(true, Ordering::Relaxed);
+                    }
+                }
+            }
+            Err(mpsc::RecvTimeoutError::Timeout) => {}
+            Err(mpsc::RecvTimeoutError::Disconnected) => break,
+        }
+    }
+    match failure {
+        Some(e) => Err(EmulateError::Runtime(e)),
+        None => Ok(()),
+    }
+}
+
+/// A thread that runs `serve` and hands its end (as JSON) to the main loop.
+fn spawn<S, F>(
+    thread: &str,
+    tx: mpsc::Sender<(&'static str, DeviceEnd)>,
+    name: &'static str,
+    serve: F,
+) -> Result<(), EmulateError>
+where
+    S: serde::Serialize,
+    F: FnOnce() -> Result<Option<S>, String> + Send + 'static,
+{
+    std::thread::Builder::new()
+        .name(thread.into())
+        .spawn(move || {
+            let r = serve().and_then(|s| {
+                s.map(|s| serde_json::to_string(&s).map_err(|e| e.to_string()))
+                    .transpose()
+            });
+            let _ = tx.send((name, r));
+        })
+        .map(|_| ())
+        .map_err(|e| EmulateError::Runtime(format!("cannot start a thread: {e}")))
+}
+
+/// What the RDT sensor did, printed at the end of `--once`.
+#[derive(serde::Serialize)]
+struct RdtEnd {
+    device: &'static str,
+    sent: u64,
+    requests: u64,
+    bad_requests: u64,
+    biases: u64,
+    stops: u64,
+}
+
+/// Serve until `stop`; with `once` alone, until the client has stopped its stream.
+fn serve_rdt(e: RdtEmulator, once: bool, stop: &AtomicBool) -> Option<RdtEnd> {
+    let c = e.counters();
+    let ended = || stop.load(Ordering::Relaxed) || (once && c.stops.load(Ordering::Relaxed) > 0);
+    while !ended() {
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let end = RdtEnd {
+        device: "RDT",
+        sent: c.sent.load(Ordering::Relaxed),
+        requests: c.requests.load(Ordering::Relaxed),
+        bad_requests: c.bad_requests.load(Ordering::Relaxed),
+        biases: c.biases.load(Ordering::Relaxed),
+        stops: c.stops.load(Ordering::Relaxed),
+    };
+    // Dropping the emulator ends its thread.
+    drop(e);
+    once.then_some(end)
+}
+
+/// Beside the simulated arm (no cabinet moves it), the sensor reads the simulator held at
+/// the start height: its contact force there and its noise, a period at a time.
+fn hold_at_start(p: &Profile, feed: &WrenchFeed, stop: &AtomicBool) {
+    let mut sim = Simulator::new(p);
+    let period_ns = (p.control.period_s * 1e9) as u64;
+    let mut deadline_ns = monotonic_ns();
+    while !stop.load(Ordering::Relaxed) {
+        sim.advance(p.start.x_m);
+        let f_n = sim.measure().f_n;
+        feed.publish_flange([0.0, 0.0, f_n, 0.0, 0.0, 0.0]);
+        deadline_ns += period_ns;
+        sleep_until_ns(deadline_ns);
+    }
+}
