@@ -59,6 +59,11 @@ pub fn resolve_profile(opts: &Options) -> Result<(Profile, String), profile::Pro
     }
     if let Some(d) = opts.duration_s {
         p.metrics.duration_s = d;
+        // A run shorter than the profile's window is measured over its second half (the
+        // segments' steady part), so that its log stays a valid profile to report from.
+        if opts.window_s.is_none() && p.metrics.window[1] > d {
+            p.metrics.window = [d / 2.0, d];
+        }
     }
     Ok((p, text))
 }
