@@ -90,7 +90,8 @@ fn bind(d: &Device, addr: &str, what: &str) -> Result<(Socket, SocketAddr), Emul
             (Socket::Tcp(l), local)
         }
     };
-    let local = local.map_err(|e| EmulateError::Runtime(format!("cannot read the listening address: {e}")))?;
+    let local =
+        local.map_err(|e| EmulateError::Runtime(format!("cannot read the listening address: {e}")))?;
     Ok((s, local))
 }
 
@@ -180,6 +181,7 @@ pub fn run(args: EmulateArgs) -> Result<(), EmulateError> {
                     return Err(runtime("the RDT sensor has no wrench feed".into()));
                 };
                 let mut setup = EmulatorSetup::of(&n, p.sim.seed);
+                setup.fifo_priority = crate::netft::client::placement(&p.realtime).fifo_priority;
                 if let Some(r) = args.rdt_rate_hz {
                     setup.rate_hz = r;
                 }

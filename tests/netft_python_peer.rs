@@ -49,6 +49,7 @@ fn pypi_netft_reads_the_wrench_the_emulator_holds_to_one_count() {
             counts_per_nm: cpt,
             faults: vec![],
             seed: 1,
+            fifo_priority: None,
         },
     )
     .unwrap();

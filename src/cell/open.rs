@@ -161,7 +161,8 @@ fn open_arcs(p: &Profile, pace: Pace) -> Result<Box<dyn Backend>, String> {
             .netft
             .as_ref()
             .ok_or("cell.sensor = \"netft\" needs a [netft] table")?;
-        let (force, wrench) = NetftForce::start(n, p.realtime.cpu).map_err(|e| format!("RDT sensor: {e}"))?;
+        let (force, wrench) = NetftForce::start(n, crate::netft::client::placement(&p.realtime))
+            .map_err(|e| format!("RDT sensor: {e}"))?;
         let first = FirstSample {
             q_rad: c.initial.q_rad,
             wrench,

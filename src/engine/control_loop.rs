@@ -140,7 +140,13 @@ pub fn run(spec: RunSpec, log: rtrb::Producer<Record>) -> LoopStats {
     // Simulated time has no deadline: a fast run under SCHED_FIFO would only starve the
     // machine (and its own log thread, on a pinned CPU).
     let refused = match pace {
-        Pace::Realtime => rt::apply(&rt_settings),
+        Pace::Realtime => {
+            let refused = rt::apply(&rt_settings);
+            // mlockall stalls the other threads' page faults while it locks the process:
+            // a period's pause lets the I/O threads bring period 0 a fresh sample.
+            crate::engine::pacer::sleep_until_ns(monotonic_ns() + (period_s * 1e9) as u64);
+            refused
+        }
         Pace::Fast => Vec::new(),
     };
     let pacer = Pacer::new(pace, period_s);

@@ -26,10 +26,7 @@ pub const CPU_REFUSED: &str = "CPU pinning refused by the OS (no such CPU, or no
 pub fn apply(s: &RtSettings) -> Vec<&'static str> {
     let mut refused = Vec::new();
     if let Some(prio) = s.fifo_priority {
-        let param = libc::sched_param { sched_priority: prio };
-        // SAFETY: plain syscall on the calling thread with a valid sched_param.
-        let rc = unsafe { libc::pthread_setschedparam(libc::pthread_self(), libc::SCHED_FIFO, &param) };
-        if rc != 0 {
+        if crate::io::runtime::set_fifo(prio).is_err() {
             refused.push(FIFO_REFUSED);
         }
     }

@@ -1,5 +1,6 @@
-//! The tokio runtime the network I/O of a run lives on: its own worker threads at the
-//! normal priority, kept off the control thread's CPU where the machine has another one.
+//! The tokio runtime the network I/O of a run lives on: its own worker threads, kept off
+//! the control thread's CPU where the machine has another one, at the normal priority
+//! unless a `Placement` says otherwise (a sensor's stream feeds the control law).
 //! The control thread never enters it; it only hands data through `latest` cells and
 //! rings and rings a `doorbell`.
 
@@ -17,19 +18,48 @@ pub struct IoRuntime {
 /// How long a dropped runtime gives its tasks to finish, at most.
 const SHUTDOWN: Duration = Duration::from_millis(100);
 
+/// Where a runtime's threads run: off the control thread's CPU, and at a SCHED_FIFO
+/// priority or the normal scheduler.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Placement {
+    pub avoid_cpu: Option<usize>,
+    pub fifo_priority: Option<i32>,
+}
+
+impl Placement {
+    /// Apply to the calling thread; a refusal leaves it as it was (the run's real-time
+    /// warnings already say what the OS allows).
+    pub fn apply(self) {
+        if let Some(cpu) = self.avoid_cpu {
+            let _ = keep_off_cpu(cpu);
+        }
+        if let Some(prio) = self.fifo_priority {
+            let _ = set_fifo(prio);
+        }
+    }
+}
+
 impl IoRuntime {
     /// `threads` worker threads named `name`; `avoid_cpu`: the control thread's CPU.
     pub fn new(name: &str, threads: usize, avoid_cpu: Option<usize>) -> io::Result<IoRuntime> {
+        Self::placed(
+            name,
+            threads,
+            Placement {
+                avoid_cpu,
+                fifo_priority: None,
+            },
+        )
+    }
+
+    /// The same, with its threads placed as `placement` says.
+    pub fn placed(name: &str, threads: usize, placement: Placement) -> io::Result<IoRuntime> {
         let rt = tokio::runtime::Builder::new_multi_thread()
             .worker_threads(threads.max(1))
             .max_blocking_threads(1)
             .thread_name(name)
             .enable_all()
-            .on_thread_start(move || {
-                if let Some(cpu) = avoid_cpu {
-                    let _ = keep_off_cpu(cpu);
-                }
-            })
+            .on_thread_start(move || placement.apply())
             .build()?;
         Ok(IoRuntime { rt: Some(rt) })
     }
@@ -60,6 +90,20 @@ impl Drop for IoRuntime {
         if let Some(rt) = self.rt.take() {
             rt.shutdown_timeout(SHUTDOWN);
         }
+    }
+}
+
+/// Put the calling thread on SCHED_FIFO at `priority` (1–99).
+pub fn set_fifo(priority: i32) -> io::Result<()> {
+    let param = libc::sched_param {
+        sched_priority: priority,
+    };
+    // SAFETY: plain syscall on the calling thread with a valid sched_param.
+    let rc = unsafe { libc::pthread_setschedparam(libc::pthread_self(), libc::SCHED_FIFO, &param) };
+    if rc == 0 {
+        Ok(())
+    } else {
+        Err(io::Error::from_raw_os_error(rc))
     }
 }
 

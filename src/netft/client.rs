@@ -13,8 +13,9 @@ use std::time::{Duration, Instant};
 
 use super::codec::{RdtCommand, Record, Request, RECORD_BYTES};
 use crate::engine::pacer::monotonic_ns;
+use crate::engine::rt::RtSettings;
 use crate::io::latest::{self, Writer};
-use crate::io::runtime::IoRuntime;
+use crate::io::runtime::{IoRuntime, Placement};
 
 pub const IO_THREAD_NAME: &str = "saac-netft-io";
 
@@ -146,13 +147,8 @@ fn first_record(socket: &UdpSocket, addr: SocketAddr, deadline: Instant) -> Opti
 
 /// Ask the sensor to stream (unlimited) and wait for its first record; then hand the
 /// socket to the receive task. `bias`: send the software bias first and take the first
-/// record that follows it. `avoid_cpu`: the control thread's CPU.
-pub fn start(
-    address: &str,
-    timeout_s: f64,
-    bias: bool,
-    avoid_cpu: Option<usize>,
-) -> Result<Stream, NetftError> {
+/// record that follows it. `placement`: the receive thread's (see `placement`).
+pub fn start(address: &str, timeout_s: f64, bias: bool, placement: Placement) -> Result<Stream, NetftError> {
     let addr = resolve(address)?;
     let local: SocketAddr = if addr.is_ipv4() {
         "0.0.0.0:0"
@@ -189,7 +185,8 @@ pub fn start(
     };
     let (writer, newest) = latest::cell(first);
     let counters = Arc::new(Counters::default());
-    let rt = IoRuntime::new(IO_THREAD_NAME, 1, avoid_cpu).map_err(|e| NetftError::Runtime(e.to_string()))?;
+    let rt =
+        IoRuntime::placed(IO_THREAD_NAME, 1, placement).map_err(|e| NetftError::Runtime(e.to_string()))?;
     let task_socket = socket.try_clone().map_err(NetftError::Socket)?;
     task_socket.set_nonblocking(true).map_err(NetftError::Socket)?;
     let task_counters = counters.clone();
@@ -208,6 +205,19 @@ pub fn start(
         addr,
         rt,
     })
+}
+
+/// The priority of the sensor's threads (the receive task; an emulated sensor's stream)
+/// below the control thread's: the stream is the law's input, so a busy I/O CPU must not
+/// age it, but the control thread comes first. Off the control CPU either way.
+pub const BELOW_CONTROL: i32 = 10;
+
+/// Where the receive thread runs for a run with real-time settings `rt`.
+pub fn placement(rt: &RtSettings) -> Placement {
+    Placement {
+        avoid_cpu: rt.cpu,
+        fifo_priority: rt.fifo_priority.map(|p| (p - BELOW_CONTROL).max(1)),
+    }
 }
 
 /// Where a record stands against the newest taken, by `rdt_sequence` (mod 2^32).

@@ -19,7 +19,7 @@ use crate::cell::device::{ForceDevice, LinkStatus, SensorHealth};
 use crate::cycle::Faults;
 use crate::engine::pacer::monotonic_ns;
 use crate::io::latest;
-use crate::io::runtime::IoRuntime;
+use crate::io::runtime::{IoRuntime, Placement};
 use crate::profile::netft::{NetftParams, NetftTare};
 
 /// The rate is counted over windows of this length.
@@ -51,12 +51,12 @@ pub struct NetftForce {
 impl NetftForce {
     /// Start the stream (and the sensor's own bias, if the profile asks for it); the first
     /// record is the device's first wrench. Before the run: this waits.
-    pub fn start(p: &NetftParams, avoid_cpu: Option<usize>) -> Result<(NetftForce, [f64; 6]), NetftError> {
+    pub fn start(p: &NetftParams, placement: Placement) -> Result<(NetftForce, [f64; 6]), NetftError> {
         let s = client::start(
             &p.address,
             p.connect_timeout_s,
             p.tare == NetftTare::Sensor,
-            avoid_cpu,
+            placement,
         )?;
         Ok(Self::from_stream(s, p))
     }

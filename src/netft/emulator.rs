@@ -46,6 +46,8 @@ pub struct EmulatorSetup {
     pub counts_per_nm: f64,
     pub faults: Vec<NetftFault>,
     pub seed: u64,
+    /// SCHED_FIFO for the streaming thread (a sensor's clock is its own hardware's).
+    pub fifo_priority: Option<i32>,
 }
 
 impl EmulatorSetup {
@@ -56,6 +58,7 @@ impl EmulatorSetup {
             counts_per_nm: p.counts_per_nm,
             faults: p.fault.clone(),
             seed,
+            fifo_priority: None,
         }
     }
 }
@@ -83,7 +86,12 @@ impl RdtEmulator {
         let (s, c) = (stop.clone(), counters.clone());
         let thread = std::thread::Builder::new()
             .name("saac-emulate-rdt".into())
-            .spawn(move || Stream::new(socket, source, setup, c).run(&s))?;
+            .spawn(move || {
+                if let Some(prio) = setup.fifo_priority {
+                    let _ = crate::io::runtime::set_fifo(prio);
+                }
+                Stream::new(socket, source, setup, c).run(&s)
+            })?;
         Ok(RdtEmulator {
             addr,
             stop,

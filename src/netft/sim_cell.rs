@@ -9,14 +9,14 @@
 
 use std::net::UdpSocket;
 
-use super::client::NetftError;
+use super::client::{placement, NetftError};
 use super::device::NetftForce;
 use super::emulator::{EmulatorSetup, RdtEmulator};
+use super::feed::WrenchFeed;
 use crate::backend::{Backend, BackendError, Capabilities};
 use crate::cell::device::{ForceDevice, LinkStatus, SensorHealth};
 use crate::control::Feedback;
 use crate::cycle::Faults;
-use super::feed::WrenchFeed;
 use crate::profile::netft::NetftParams;
 use crate::profile::Profile;
 use crate::sim::Simulator;
@@ -43,7 +43,10 @@ impl SimNetftCell {
             let socket = UdpSocket::bind(&n.address)
                 .map_err(|e| format!("cannot play the RDT sensor at netft.address {:?}: {e}", n.address))?;
             let (w, r) = WrenchFeed::new(n, wrench_of_force(next.f_n));
-            let e = RdtEmulator::start(socket, r, EmulatorSetup::of(n, p.sim.seed))
+            let mut setup = EmulatorSetup::of(n, p.sim.seed);
+            // The emulated sensor keeps its time as the hardware would, beside the client.
+            setup.fifo_priority = placement(&p.realtime).fifo_priority;
+            let e = RdtEmulator::start(socket, r, setup)
                 .map_err(|e| format!("cannot play the RDT sensor: {e}"))?;
             let addr = e.addr().to_string();
             (Some(w), Some(e), addr)
@@ -52,7 +55,7 @@ impl SimNetftCell {
         };
         let link = NetftParams { address, ..n.clone() };
         let (force, _first) =
-            NetftForce::start(&link, p.realtime.cpu).map_err(|e: NetftError| e.to_string())?;
+            NetftForce::start(&link, placement(&p.realtime)).map_err(|e: NetftError| e.to_string())?;
         Ok(SimNetftCell {
             sim,
             next,

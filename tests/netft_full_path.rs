@@ -1,0 +1,298 @@
+//! The paper's case S1 with its force over RDT: the sensor streams 36-byte records over
+//! UDP on loopback at 1 kHz and at 7 kHz, and the arm is the simulator (the run plays
+//! the sensor, `netft.emulated`) or the ARCS emulator's cabinet (which feeds the RDT
+//! emulator its wrench, as `saac emulate` does). Each must match S1 on the in-process
+//! simulator: the same phases within a period, every figure within 5 %, and every
+//! period must have used a record no older than 2 ms, but where the host took the
+//! sensor's CPU away: a bare probe thread on that CPU at the sensor threads' priority,
+//! in the same run, measures those stalls, and only they may age a record past 2 ms
+//! (this machine's host stops a vCPU for up to several ms at random; the control CPU
+//! is measured by the period error).
+//!
+//! The runs are in real time (a stream in wall time has no fast pace): 20 s each, one at
+//! a time, as a cell PC runs one console (two at once share the I/O CPU, and each one's
+//! sensor thread waits for the other's).
+
+use std::net::{TcpListener, UdpSocket};
+use std::path::Path;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+
+use saac_console::arcs::emulator::server::{CellSetup, Emulator};
+use saac_console::cycle::{ControllerKind, Phase};
+use saac_console::engine::pacer::{monotonic_ns, sleep_until_ns};
+use saac_console::engine::Pace;
+use saac_console::headless::{self, LogChoice, Options};
+use saac_console::log::{read_log, LogContents};
+use saac_console::metrics::Metrics;
+use saac_console::netft::emulator::{EmulatorSetup, RdtEmulator};
+use saac_console::netft::feed::WrenchFeed;
+use saac_console::profile::{self, Profile};
+
+const S1: &str = "profiles/paper-s1.toml";
+/// The issue's bound on the age of the record a period uses.
+const MAX_AGE_US: f64 = 2000.0;
+
+struct Run {
+    metrics: Metrics,
+    log: LogContents,
+}
+
+fn s1_text() -> String {
+    std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join(S1)).unwrap()
+}
+
+/// One real-time run at a time.
+static ONE_AT_A_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
+fn run(text: &str, dir: &Path, name: &str, pace: Pace) -> Run {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(S1);
+    let p: Profile = profile::parse(text, &path).unwrap_or_else(|e| panic!("{name}: {e}"));
+    let log = dir.join(format!("{name}.mcap"));
+    let opts = Options {
+        profile_path: path,
+        controller: Some(ControllerKind::Saac),
+        duration_s: None,
+        pace,
+        log: LogChoice::File(log.clone()),
+        script: vec![],
+        window_s: None,
+        task_path: None,
+    };
+    let r = headless::run(&opts, p, text).unwrap_or_else(|e| panic!("{name}: {e:#}"));
+    let back = read_log(&log, false).unwrap();
+    assert!(back.complete, "{name}: log complete");
+    Run {
+        metrics: r.report.metrics,
+        log: back,
+    }
+}
+
+fn phases(log: &LogContents) -> Vec<(Phase, u64)> {
+    let mut v: Vec<(Phase, u64)> = Vec::new();
+    for c in &log.cycles {
+        if v.last().is_none_or(|(p, _)| *p != c.phase) {
+            v.push((c.phase, c.n));
+        }
+    }
+    v
+}
+
+fn within(what: &str, name: &str, got: f64, want: f64) {
+    let err = (got - want).abs() / want.abs().max(1e-300);
+    assert!(
+        err <= 0.05,
+        "{what} {name}: {got} vs in-process {want} ({:.2} %)",
+        err * 100.0
+    );
+}
+
+/// A bare absolute-deadline loop on the sensor's CPU at the sensor threads' priority: its
+/// lateness beyond `STALL_NS` is the time the CPU was taken from everything on it.
+struct Probe {
+    stop: Arc<AtomicBool>,
+    thread: std::thread::JoinHandle<Vec<u64>>,
+}
+
+const PROBE_TICK_NS: u64 = 250_000;
+const STALL_NS: u64 = 1_000_000;
+
+impl Probe {
+    fn start(p: &Profile) -> Probe {
+        let place = saac_console::netft::client::placement(&p.realtime);
+        let stop = Arc::new(AtomicBool::new(false));
+        let flag = stop.clone();
+        let thread = std::thread::spawn(move || {
+            place.apply();
+            let mut stalls = Vec::new();
+            let mut deadline = monotonic_ns();
+            while !flag.load(Ordering::Relaxed) {
+                deadline += PROBE_TICK_NS;
+                sleep_until_ns(deadline);
+                let late = monotonic_ns().saturating_sub(deadline);
+                if late > STALL_NS {
+                    stalls.push(late);
+                    deadline = monotonic_ns();
+                }
+            }
+            stalls
+        });
+        Probe { stop, thread }
+    }
+
+    fn stalls_ns(self) -> Vec<u64> {
+        self.stop.store(true, Ordering::Relaxed);
+        self.thread.join().unwrap()
+    }
+}
+
+/// The same run as in process, and every period on a fresh enough record but where a
+/// stall of the sensor's CPU explains it.
+fn assert_matches(what: &str, sim: &Run, rdt: &Run, rate_hz: f64, stalls_ns: &[u64]) {
+    let (s, c) = (&sim.metrics, &rdt.metrics);
+    let ages: Vec<f64> = rdt.log.cycles.iter().map(|c| c.sensor_age_us).collect();
+    let max_age = ages.iter().cloned().fold(0.0, f64::max);
+    let mean_age = ages.iter().sum::<f64>() / ages.len() as f64;
+    let last = rdt.log.cycles.last().unwrap();
+    eprintln!(
+        "S1 saac, {what} at {rate_hz} Hz: contact {:?} / {:?} s, settle {:?} / {:?} s, overshoot {:.4e} / {:.4e} N, \
+         MSE {:.4e} / {:.4e} N², mean |e| {:.4e} / {:.4e} N, max |e| {:.4e} / {:.4e} N, k̂ {:.3} / {:.3}, \
+         x̂ {:.6} / {:.6} (in process / RDT); record age mean {mean_age:.0} µs, max {max_age:.0} µs; \
+         rate {:.0} Hz, lost {}",
+        s.t_contact_s,
+        c.t_contact_s,
+        s.t_settle_s,
+        c.t_settle_s,
+        s.overshoot_n,
+        c.overshoot_n,
+        s.mse_n2.unwrap_or(f64::NAN),
+        c.mse_n2.unwrap_or(f64::NAN),
+        s.mean_abs_error_n.unwrap_or(f64::NAN),
+        c.mean_abs_error_n.unwrap_or(f64::NAN),
+        s.max_abs_error_n.unwrap_or(f64::NAN),
+        c.max_abs_error_n.unwrap_or(f64::NAN),
+        s.k_hat_final,
+        c.k_hat_final,
+        s.x_hat_final,
+        c.x_hat_final,
+        last.sensor_rate_hz,
+        last.sensor_lost,
+    );
+    assert!(c.faults.is_empty(), "{what}: faults {:?}", c.faults);
+    assert_eq!(c.cycles, s.cycles, "{what}: periods");
+    let (ps, pc) = (phases(&sim.log), phases(&rdt.log));
+    assert_eq!(
+        ps.iter().map(|(p, _)| *p).collect::<Vec<_>>(),
+        pc.iter().map(|(p, _)| *p).collect::<Vec<_>>(),
+        "{what}: phase sequence"
+    );
+    for ((_, a), (_, b)) in ps.iter().zip(&pc) {
+        assert!(
+            a.abs_diff(*b) <= 1,
+            "{what}: phase change at period {a} in process vs {b}"
+        );
+    }
+    within(
+        what,
+        "t_contact_s",
+        c.t_contact_s.unwrap(),
+        s.t_contact_s.unwrap(),
+    );
+    within(what, "t_settle_s", c.t_settle_s.unwrap(), s.t_settle_s.unwrap());
+    within(what, "mse_n2", c.mse_n2.unwrap(), s.mse_n2.unwrap());
+    within(
+        what,
+        "mean_abs_error_n",
+        c.mean_abs_error_n.unwrap(),
+        s.mean_abs_error_n.unwrap(),
+    );
+    within(
+        what,
+        "max_abs_error_n",
+        c.max_abs_error_n.unwrap(),
+        s.max_abs_error_n.unwrap(),
+    );
+    within(what, "k_hat_final", c.k_hat_final, s.k_hat_final);
+    within(what, "x_hat_final", c.x_hat_final, s.x_hat_final);
+    if s.overshoot_n > 1e-3 {
+        within(what, "overshoot_n", c.overshoot_n, s.overshoot_n);
+    }
+    let old: Vec<(u64, f64, f64)> = rdt
+        .log
+        .cycles
+        .iter()
+        .filter(|c| c.sensor_age_us > MAX_AGE_US)
+        .map(|c| (c.n, c.sensor_age_us, c.period_error_us))
+        .collect();
+    // A stall of S ns can age the records of at most ceil(S / T) + 1 periods. None may
+    // reach the staleness limit: that would have raised STALE_FEEDBACK (no faults, above).
+    let period_ns = 5_000_000u64;
+    let explained: u64 = stalls_ns.iter().map(|s| s.div_ceil(period_ns) + 1).sum();
+    let worst_stall_us = stalls_ns.iter().copied().max().unwrap_or(0) as f64 / 1e3;
+    eprintln!(
+        "{what}: {} periods on a record older than 2 ms {old:?}; the probe saw {} stalls of the sensor's CPU over 1 ms, the longest {worst_stall_us:.0} µs, which explain up to {explained} periods",
+        old.len(),
+        stalls_ns.len()
+    );
+    assert!(
+        old.len() as u64 <= explained,
+        "{what}: {} periods on a record older than 2 ms, only {explained} explained by stalls of the sensor's          CPU: {old:?}",
+        old.len()
+    );
+    // The rate is counted over half-second windows: the last one is the stream's.
+    assert!(
+        (last.sensor_rate_hz - rate_hz).abs() <= 0.1 * rate_hz,
+        "{what}: stream rate {} Hz, emulator {rate_hz} Hz",
+        last.sensor_rate_hz
+    );
+}
+
+fn sim_netft(rate_hz: f64) {
+    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = tempfile::tempdir().unwrap();
+    let base = s1_text();
+    let sim = run(&base, dir.path(), "in-process", Pace::Fast);
+    // Port 0: the run binds a free one and reads the sensor there.
+    let text = format!(
+        "{base}\n[cell]\nsensor = \"netft\"\n\n[netft]\naddress = \"127.0.0.1:0\"\nemulated = true\nrate_hz = {rate_hz}\n"
+    );
+    let probe = Probe::start(&profile::parse(&text, Path::new(S1)).unwrap());
+    let rdt = run(&text, dir.path(), "rdt", Pace::Realtime);
+    let stalls = probe.stalls_ns();
+    assert_matches("simulated arm + RDT", &sim, &rdt, rate_hz, &stalls);
+}
+
+fn arcs_netft(rate_hz: f64) {
+    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = tempfile::tempdir().unwrap();
+    let base = s1_text();
+    let sim = run(&base, dir.path(), "in-process", Pace::Fast);
+    let listener = TcpListener::bind("127.0.0.1:0").unwrap();
+    let arcs_port = listener.local_addr().unwrap().port();
+    let udp = UdpSocket::bind("127.0.0.1:0").unwrap();
+    let rdt_port = udp.local_addr().unwrap().port();
+    // The work origin is raised so that S1's start pose is inside the arm's reach.
+    let text = format!(
+        "{base}\n[cell]\narm = \"arcs\"\nsensor = \"netft\"\n\n[arm]\nwork_origin_m = [-0.40, -0.12, 0.60]\n\n\
+         [arcs]\naddress = \"127.0.0.1:{arcs_port}\"\nemulated = true\n\n\
+         [netft]\naddress = \"127.0.0.1:{rdt_port}\"\nemulated = true\nrate_hz = {rate_hz}\n"
+    );
+    let p = profile::parse(&text, Path::new(S1)).unwrap();
+    let n = p.netft.clone().unwrap();
+    let (feed, reader) = WrenchFeed::new(&n, [0.0; 6]);
+    let cell = CellSetup::new(&p, p.arcs.as_ref().unwrap(), &p.arm).with_rdt(feed);
+    let stop = Arc::new(AtomicBool::new(false));
+    let arcs = Emulator::start(listener, cell, true, stop.clone()).unwrap();
+    let mut setup = EmulatorSetup::of(&n, p.sim.seed);
+    // As `saac emulate` plays it: the sensor's thread at the priority the run gives its own.
+    setup.fifo_priority = saac_console::netft::client::placement(&p.realtime).fifo_priority;
+    let sensor = RdtEmulator::start(udp, reader, setup).unwrap();
+    let probe = Probe::start(&p);
+    let rdt = run(&text, dir.path(), "arcs-rdt", Pace::Realtime);
+    let stalls = probe.stalls_ns();
+    let end = arcs.wait().unwrap().expect("the console was served");
+    let c = sensor.counters();
+    assert_eq!(c.requests.load(Ordering::Relaxed), 2, "start, then stop");
+    assert_eq!(c.stops.load(Ordering::Relaxed), 1, "the run stopped the stream");
+    eprintln!(
+        "ARCS: {} servoJoints; RDT: {} records sent",
+        end.servo_periods,
+        c.sent.load(Ordering::Relaxed)
+    );
+    assert_matches("ARCS arm + RDT", &sim, &rdt, rate_hz, &stalls);
+}
+
+#[test]
+fn s1_on_the_simulated_arm_with_rdt_at_1_khz_matches_in_process() {
+    sim_netft(1000.0);
+}
+
+#[test]
+fn s1_on_the_simulated_arm_with_rdt_at_7_khz_matches_in_process() {
+    sim_netft(7000.0);
+}
+
+#[test]
+fn s1_on_the_arcs_cabinet_with_rdt_at_7_khz_matches_in_process() {
+    arcs_netft(7000.0);
+}
