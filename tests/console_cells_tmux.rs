@@ -1,5 +1,6 @@
 //! The console on a real cell's link, end to end through a terminal: `saac emulate` plays
-//! the cell (the CAN joints and sensor on socketcand; the AUBO cabinet's ARCS interface),
+//! the cell (the CAN joints and sensor on socketcand; the AUBO cabinet's ARCS interface,
+//! alone or with an RDT force sensor over UDP),
 //! the console runs in tmux on the profile that names it, and the operator's keys drive
 //! it: the status bar names the link, the cell reaches TRACKING, AAC ↔ SAAC switch, and
 //! killing the emulator mid-run shows the lost link and holds, with a complete log. A
@@ -50,15 +51,21 @@ struct Emulator(Child);
 
 impl Emulator {
     fn start(profile: &Path, port: u16) -> Emulator {
-        let child = Command::new(BIN)
-            .args(["emulate", "--profile"])
-            .arg(profile)
-            .arg("--listen")
-            .arg(format!("127.0.0.1:{port}"))
-            .stdout(Stdio::null())
-            .stderr(Stdio::null())
-            .spawn()
-            .unwrap();
+        Self::spawn(profile, port, true)
+    }
+
+    /// Every device at the profile's addresses; `port` is one that listens on TCP.
+    fn start_cell(profile: &Path, port: u16) -> Emulator {
+        Self::spawn(profile, port, false)
+    }
+
+    fn spawn(profile: &Path, port: u16, listen: bool) -> Emulator {
+        let mut cmd = Command::new(BIN);
+        cmd.args(["emulate", "--profile"]).arg(profile);
+        if listen {
+            cmd.arg("--listen").arg(format!("127.0.0.1:{port}"));
+        }
+        let child = cmd.stdout(Stdio::null()).stderr(Stdio::null()).spawn().unwrap();
         // Listening once a connection goes through.
         let t0 = Instant::now();
         while std::net::TcpStream::connect(("127.0.0.1", port)).is_err() {
@@ -218,4 +225,94 @@ fn a_refused_connection_is_on_screen_in_the_log_and_exits_1() {
     assert!(msgs
         .iter()
         .all(|m| !m.starts_with("cannot connect") || m.to_lowercase().contains("refused")));
+}
+
+/// The whole cell of `aubo-i5-arcs-netft-emulated.toml`: one `saac emulate` plays the
+/// cabinet (TCP) and the RDT sensor (UDP) from one simulator. The console names both,
+/// shows the sensor's stream, tracks, and holds when the cell goes (the sensor's silence
+/// is STALE_FEEDBACK, the cabinet's is a lost link).
+#[test]
+fn the_console_drives_the_arcs_cabinet_with_an_rdt_sensor_and_holds_when_it_goes() {
+    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = tempfile::tempdir().unwrap();
+    let (arcs_port, rdt_port) = (free_port(), free_udp_port());
+    let shipped = "aubo-i5-arcs-netft-emulated.toml";
+    let profile = profile_on_port(dir.path(), shipped, "127.0.0.1:30004", arcs_port);
+    let text = std::fs::read_to_string(&profile).unwrap();
+    assert!(text.contains("127.0.0.1:49152"), "{shipped} has no RDT address");
+    std::fs::write(
+        &profile,
+        text.replace("127.0.0.1:49152", &format!("127.0.0.1:{rdt_port}")),
+    )
+    .unwrap();
+    let mut emu = Emulator::start_cell(&profile, arcs_port);
+    let log = dir.path().join("run.mcap");
+    let status = dir.path().join("status");
+    let command = format!(
+        "{BIN} --profile {} --log {}; echo $? > {}",
+        profile.display(),
+        log.display(),
+        status.display()
+    );
+    let Some(tmux) = Tmux::start("arcs-netft", &command, dir.path()) else {
+        return;
+    };
+    let label = format!("arcs+netft 127.0.0.1:{arcs_port} + 127.0.0.1:{rdt_port}");
+    tmux.wait_for(&label, 20);
+    tmux.wait_for("connected: s starts the force loop", 20);
+    // The profile's 1 kHz stream, on the status bar.
+    tmux.wait_for("F/T 1.0 kHz age", 10);
+    tmux.keys("s");
+    tmux.wait_for("TRACKING", 40);
+    emu.kill();
+    let screen = tmux.wait_for("FAULT", 10);
+    assert!(screen.contains(&label), "{screen}");
+    tmux.keys("q");
+    std::thread::sleep(Duration::from_millis(300));
+    if tmux.screen().contains("Retract to the safe height and quit?") {
+        tmux.keys("y");
+        std::thread::sleep(Duration::from_millis(300));
+    }
+    tmux.keys("q");
+    let code = wait_file(&status, 60);
+    assert_eq!(code.trim(), "0", "exit status");
+
+    let back = complete_log(&log);
+    assert_events_in_order(
+        &back,
+        &[
+            "run started",
+            "command start",
+            "phase contact -> tracking",
+            "run ended",
+        ],
+    );
+    let tracking = back
+        .cycles
+        .iter()
+        .filter(|c| c.phase == saac_console::cycle::Phase::Tracking)
+        .count();
+    assert!(tracking > 100, "{tracking} periods tracking");
+    // Every period that ran on the stream saw it at about the profile's rate.
+    let streaming: Vec<_> = back.cycles.iter().filter(|c| c.sensor_rate_hz > 0.0).collect();
+    assert!(!streaming.is_empty(), "no period carries the sensor's rate");
+    let first = back
+        .cycles
+        .iter()
+        .position(|c| c.faults.contains(saac_console::cycle::Faults::STALE_FEEDBACK))
+        .unwrap_or_else(|| panic!("the sensor's silence raised no STALE_FEEDBACK"));
+    let held: Vec<_> = back.cycles[first + 1..].iter().collect();
+    assert!(
+        held.iter().all(|c| c.mode != Mode::Run),
+        "still running after the fault"
+    );
+    assert_no_jump(&back.cycles);
+}
+
+fn free_udp_port() -> u16 {
+    std::net::UdpSocket::bind("127.0.0.1:0")
+        .unwrap()
+        .local_addr()
+        .unwrap()
+        .port()
 }
