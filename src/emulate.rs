@@ -103,8 +103,8 @@ pub fn run(args: EmulateArgs) -> Result<(), EmulateError> {
     let devices = devices(&p);
     if devices.is_empty() {
         return Err(EmulateError::Usage(format!(
-            "{}: saac emulate needs an [arcs], a [can] or (with cell.sensor = \"netft\") a [netft] table \
-             for the cell it plays",
+            "{}: saac emulate needs an [arcs] table, a [can] table or (with cell.sensor = \"netft\") a \
+             [netft] table for the cell it plays",
             args.profile.display()
         )));
     }
