@@ -251,10 +251,12 @@ fn arcs_netft(rate_hz: f64) {
     let arcs_port = listener.local_addr().unwrap().port();
     let udp = UdpSocket::bind("127.0.0.1:0").unwrap();
     let rdt_port = udp.local_addr().unwrap().port();
-    // The work origin is raised so that S1's start pose is inside the arm's reach.
+    // The work origin is raised so that S1's start pose is inside the arm's reach. The
+    // cabinet's replies come from normal-priority threads; on this VM a few in a row can
+    // be late, which is the ARCS link's test, not this one's.
     let text = format!(
         "{base}\n[cell]\narm = \"arcs\"\nsensor = \"netft\"\n\n[arm]\nwork_origin_m = [-0.40, -0.12, 0.60]\n\n\
-         [arcs]\naddress = \"127.0.0.1:{arcs_port}\"\nemulated = true\n\n\
+         [arcs]\naddress = \"127.0.0.1:{arcs_port}\"\nemulated = true\nlate_periods = 12\n\n\
          [netft]\naddress = \"127.0.0.1:{rdt_port}\"\nemulated = true\nrate_hz = {rate_hz}\n"
     );
     let p = profile::parse(&text, Path::new(S1)).unwrap();

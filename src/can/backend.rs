@@ -12,6 +12,7 @@ use nalgebra::Vector3;
 
 use super::kinematics::{Arm, Joints, WorkFrame};
 use super::link::{Answers, FrameLog, LinkState, FT_INDEX, NODES};
+use crate::cell::device::ForceDevice;
 use super::protocol::{next_sync_counter, CanMap, Message, NmtCommand, JOINTS};
 use super::transport::{Transport, TransportError};
 use super::wrench::{Compensator, Tare, ToolLoad, Wrench};
@@ -62,6 +63,18 @@ pub struct CanBackend<T: Transport> {
     pending: Option<Feedback>,
     stopped: bool,
     dead: bool,
+    /// A force sensor off the bus (RDT over Ethernet), and its newest wrench: the bus's
+    /// F/T node is then not expected.
+    off_bus: Option<Box<dyn ForceDevice>>,
+    off_bus_wrench: Wrench,
+}
+
+/// The force from a sensor off the bus: the device, its first wrench, and the periods of
+/// the console's own tare (0: none).
+pub struct OffBusSensor {
+    pub device: Box<dyn ForceDevice>,
+    pub first_wrench: [f64; 6],
+    pub tare_periods: u32,
 }
 
 fn node_name(i: usize) -> String {
@@ -78,6 +91,16 @@ impl<T: Transport> CanBackend<T> {
     /// `lockstep`: the cell is emulated and the loop runs at fast pace, so every period
     /// waits for the emulator's end-of-answers frame instead of `can.rx_timeout_s`.
     pub fn connect(bus: T, p: &Profile, lockstep: bool) -> Result<CanBackend<T>, String> {
+        Self::connect_with(bus, p, lockstep, None)
+    }
+
+    /// The same, with the force from `sensor` instead of the bus's F/T node.
+    pub fn connect_with(
+        bus: T,
+        p: &Profile,
+        lockstep: bool,
+        sensor: Option<OffBusSensor>,
+    ) -> Result<CanBackend<T>, String> {
         let c: CanParams = p.can.clone().ok_or("the profile has no [can] table")?;
         let map = CanMap::new(&c);
         let arm = Arm::aubo_i5(p.arm.tool.tcp_m, p.arm.joint_limit_rad, p.arm.min_singular_value);
@@ -93,9 +116,19 @@ impl<T: Transport> CanBackend<T> {
             mass_kg: p.arm.tool.mass_kg,
             com_m: Vector3::from(p.arm.tool.com_m),
         };
+        let link = LinkState::new(map.nodes(), now);
+        let (link, off_bus, off_bus_wrench, tare_periods) = match sensor {
+            Some(s) => (
+                link.without_sensor(),
+                Some(s.device),
+                Wrench::from_array(s.first_wrench),
+                s.tare_periods,
+            ),
+            None => (link, None, Wrench::ZERO, c.tare_periods),
+        };
         let mut b = CanBackend {
             bus,
-            link: LinkState::new(map.nodes(), now),
+            link,
             map,
             arm,
             work,
@@ -123,10 +156,12 @@ impl<T: Transport> CanBackend<T> {
             pending: None,
             stopped: false,
             dead: false,
+            off_bus,
+            off_bus_wrench,
         };
         b.start_nodes(Duration::from_secs_f64(c.startup_timeout_s))?;
-        if c.tare_periods > 0 {
-            b.tare(c.tare_periods)?;
+        if tare_periods > 0 {
+            b.tare(tare_periods)?;
         }
         b.probe(q_start, p.start.x_m)?;
         Ok(b)
@@ -145,7 +180,7 @@ impl<T: Transport> CanBackend<T> {
             match self.recv_one(deadline, None, &mut answers) {
                 Ok(true) => {}
                 Ok(false) => {
-                    let silent: Vec<String> = (0..NODES)
+                    let silent: Vec<String> = (0..self.link.used())
                         .filter(|i| self.link.state(*i) != Some(super::protocol::NmtState::Operational))
                         .map(|i| format!("node {} ({})", self.map.nodes()[i], node_name(i)))
                         .collect();
@@ -167,7 +202,8 @@ impl<T: Transport> CanBackend<T> {
             let a = self
                 .sync_and_collect()
                 .map_err(|e| format!("CAN: {e} during the tare"))?;
-            if a.complete() {
+            let fresh = self.refresh_force();
+            if a.complete_for(self.link.used()) && fresh {
                 if let Some(q) = self.joints_of(&a) {
                     let r = self.arm.flange(&q).rotation;
                     tare.add(&self.load, &self.wrench_of(&a), &r);
@@ -185,7 +221,8 @@ impl<T: Transport> CanBackend<T> {
         let a = self
             .sync_and_collect()
             .map_err(|e| format!("CAN: {e} at the first SYNC"))?;
-        if let Some(i) = (0..NODES).find(|i| !a.has_node(*i)) {
+        self.refresh_force();
+        if let Some(i) = (0..self.link.used()).find(|i| !a.has_node(*i)) {
             return Err(format!(
                 "CAN: {} (node {}) did not answer the first SYNC within can.rx_timeout_s",
                 node_name(i),
@@ -249,7 +286,8 @@ impl<T: Transport> CanBackend<T> {
         })?;
         // Until every answer came, or the emulator says it has sent all it will.
         let deadline = Instant::now() + self.set.rx_timeout;
-        while !(a.complete() || a.done) && self.recv_one(deadline, Some(self.counter), &mut a)? {}
+        let used = self.link.used();
+        while !(a.complete_for(used) || a.done) && self.recv_one(deadline, Some(self.counter), &mut a)? {}
         Ok(a)
     }
 
@@ -267,7 +305,24 @@ impl<T: Transport> CanBackend<T> {
         Some(q)
     }
 
+    /// Take the off-bus sensor's newest wrench; whether one came (always, on the bus).
+    fn refresh_force(&mut self) -> bool {
+        match self.off_bus.as_mut() {
+            Some(d) => match d.wrench() {
+                Some(w) => {
+                    self.off_bus_wrench = Wrench::from_array(w);
+                    true
+                }
+                None => false,
+            },
+            None => true,
+        }
+    }
+
     fn wrench_of(&self, a: &Answers) -> Wrench {
+        if self.off_bus.is_some() {
+            return self.off_bus_wrench;
+        }
         let part = |k: usize| a.wrench[k].map_or([i32::MIN; 2], |(c, _)| c);
         let (p0, p1, p2) = (part(0), part(1), part(2));
         Wrench::from_array(
@@ -278,7 +333,7 @@ impl<T: Transport> CanBackend<T> {
 
     /// Watchdogs, then the feedback of a complete answer (NaN where it cannot be trusted).
     fn evaluate(&mut self, a: &Answers) -> Feedback {
-        for i in 0..NODES {
+        for i in 0..self.link.used() {
             if a.has_node(i) {
                 self.missing[i] = 0;
             } else {
@@ -350,7 +405,11 @@ impl<T: Transport> CanBackend<T> {
 
 impl<T: Transport> Backend for CanBackend<T> {
     fn name(&self) -> &'static str {
-        "can"
+        if self.off_bus.is_some() {
+            "can+netft"
+        } else {
+            "can"
+        }
     }
 
     fn read(&mut self) -> Result<Option<Feedback>, BackendError> {
@@ -364,7 +423,8 @@ impl<T: Transport> Backend for CanBackend<T> {
             Ok(a) => a,
             Err(_) => return Err(self.fail()),
         };
-        let complete = a.complete();
+        let fresh = self.refresh_force();
+        let complete = a.complete_for(self.link.used()) && fresh;
         let fb = self.evaluate(&a);
         Ok(complete.then_some(fb))
     }
@@ -395,6 +455,9 @@ impl<T: Transport> Backend for CanBackend<T> {
             return;
         }
         self.stopped = true;
+        if let Some(d) = self.off_bus.as_mut() {
+            d.shutdown();
+        }
         // The drives stop and hold where they are.
         let _ = self.send(&Message::Nmt {
             command: NmtCommand::Stop,
@@ -407,7 +470,15 @@ impl<T: Transport> Backend for CanBackend<T> {
     }
 
     fn take_faults(&mut self) -> Faults {
-        std::mem::take(&mut self.link.faults)
+        let bus = std::mem::take(&mut self.link.faults);
+        match self.off_bus.as_mut() {
+            Some(d) => bus.union(d.take_faults()),
+            None => bus,
+        }
+    }
+
+    fn sensor(&self) -> Option<crate::cell::device::SensorHealth> {
+        self.off_bus.as_ref().and_then(|d| d.health())
     }
 
     fn take_frames(&mut self, out: &mut dyn FnMut(LoggedFrame)) {

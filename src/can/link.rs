@@ -32,7 +32,12 @@ impl Answers {
     }
 
     pub fn complete(&self) -> bool {
-        (0..NODES).all(|i| self.has_node(i))
+        self.complete_for(NODES)
+    }
+
+    /// Whether the first `nodes` nodes answered in full (the joints only: `JOINTS`).
+    pub fn complete_for(&self, nodes: usize) -> bool {
+        (0..nodes).all(|i| self.has_node(i))
     }
 }
 
@@ -52,6 +57,8 @@ pub struct LinkState {
     pub foreign: u64,
     /// TPDOs that answered another SYNC than this period's (late), dropped.
     pub stale: u64,
+    /// The nodes watched: all, or the joints only when the force comes off the bus.
+    used: usize,
 }
 
 impl LinkState {
@@ -65,7 +72,20 @@ impl LinkState {
             faults: Faults::NONE,
             foreign: 0,
             stale: 0,
+            used: NODES,
         }
+    }
+
+    /// The force comes from a sensor off the bus (RDT): the bus's F/T node, if one is
+    /// there, is neither waited for nor watched, and its frames are ignored.
+    pub fn without_sensor(mut self) -> LinkState {
+        self.used = JOINTS;
+        self
+    }
+
+    /// How many nodes are watched, from the first.
+    pub fn used(&self) -> usize {
+        self.used
     }
 
     fn index(&self, node: u8) -> Option<usize> {
@@ -78,14 +98,16 @@ impl LinkState {
 
     /// Every node has said it is operational.
     pub fn all_operational(&self) -> bool {
-        self.state.iter().all(|s| *s == Some(NmtState::Operational))
+        self.state[..self.used]
+            .iter()
+            .all(|s| *s == Some(NmtState::Operational))
     }
 
     /// A node whose last heartbeat is more than `timeout_periods` periods old, if any.
     /// Counted in periods, so that a loop at fast pace against the emulator (whose time
     /// runs by SYNC) sees the same timeouts as one at real time.
     pub fn heartbeat_lost(&self, timeout_periods: u64) -> Option<usize> {
-        self.last_heartbeat_period
+        self.last_heartbeat_period[..self.used]
             .iter()
             .position(|p| self.period.saturating_sub(*p) > timeout_periods)
     }
@@ -149,6 +171,7 @@ impl LinkState {
                     *slot = Some((counts, status));
                 }
             }
+            Message::Wrench { .. } if self.used <= FT_INDEX => {}
             Message::Wrench {
                 part,
                 counts,
@@ -167,7 +190,7 @@ impl LinkState {
                 }
             }
             Message::Heartbeat { node, state } => {
-                if let Some(i) = self.index(node) {
+                if let Some(i) = self.index(node).filter(|i| *i < self.used) {
                     let was = self.state[i];
                     self.last_heartbeat[i] = now;
                     self.last_heartbeat_period[i] = self.period;
@@ -178,8 +201,9 @@ impl LinkState {
                     }
                 }
             }
-            Message::Emcy { code, .. } => {
-                if code != 0 {
+            Message::Emcy { node, code, .. } => {
+                let watched = self.index(node).is_none_or(|i| i < self.used);
+                if code != 0 && watched {
                     self.faults.insert(Faults::NODE_FAULT);
                 }
             }

@@ -84,8 +84,9 @@ fn rows(c: &Cycle) -> Vec<(&'static str, String, &'static str)> {
     rows
 }
 
-/// Two signals a line on a narrow screen; the faults have a line of their own. The last
-/// three lines are a task's, shown only in a run with one.
+/// Two signals a line on a narrow screen, the most used first (an 80×24 screen shows
+/// them down to the faults); the faults and the limits have a line of their own. The
+/// streaming sensor's lines and the task's last three are shown only in a run with one.
 const NARROW: [(&str, Option<&str>); 19] = [
     ("t", Some("n")),
     ("f_d", Some("f_e")),
@@ -98,11 +99,11 @@ const NARROW: [(&str, Option<&str>); 19] = [
     ("phase", Some("mode")),
     ("late", Some("cpu")),
     ("read", Some("step")),
-    ("write", None),
+    ("write", Some("drop")),
+    ("faults", None),
+    ("limit", None),
     ("ft age", Some("ft rate")),
     ("ft lost", None),
-    ("faults", None),
-    ("limit", Some("drop")),
     ("task", Some("pass")),
     ("lat", None),
     ("done", Some("left")),
