@@ -8,7 +8,7 @@
 
 use std::net::{SocketAddr, ToSocketAddrs, UdpSocket};
 use std::sync::atomic::{AtomicBool, AtomicU32, AtomicU64, Ordering};
-use std::sync::Arc;
+use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 use super::codec::{RdtCommand, Record, Request, RECORD_BYTES};
@@ -103,6 +103,37 @@ pub struct Stream {
     pub rt: IoRuntime,
 }
 
+/// A stream as seen from outside the backend that owns it: the sensor's address, the
+/// local address its records come to, and the receive task's counters. The counters are
+/// not in the period records (only `sensor_lost` is), and the backend is boxed inside
+/// the engine, so a test of a whole run finds them here.
+#[derive(Debug, Clone)]
+pub struct StreamProbe {
+    pub sensor: SocketAddr,
+    pub local: SocketAddr,
+    pub counters: Arc<Counters>,
+}
+
+/// Streams started in this process, newest last; a few are kept (a console reconnecting
+/// all day must not grow this).
+static PROBES: Mutex<Vec<StreamProbe>> = Mutex::new(Vec::new());
+const PROBES_KEPT: usize = 16;
+
+fn register(p: StreamProbe) {
+    // A panic elsewhere with the lock held leaves the list as it was: still usable.
+    let mut v = PROBES.lock().unwrap_or_else(|e| e.into_inner());
+    if v.len() >= PROBES_KEPT {
+        v.remove(0);
+    }
+    v.push(p);
+}
+
+/// The newest stream started in this process from the sensor at `sensor`, if any.
+pub fn probe(sensor: SocketAddr) -> Option<StreamProbe> {
+    let v = PROBES.lock().unwrap_or_else(|e| e.into_inner());
+    v.iter().rev().find(|p| p.sensor == sensor).cloned()
+}
+
 pub fn resolve(address: &str) -> Result<SocketAddr, NetftError> {
     address
         .to_socket_addrs()
@@ -194,6 +225,13 @@ pub fn start(
     task_socket.set_nonblocking(true).map_err(NetftError::Socket)?;
     let task_counters = counters.clone();
     let last = first.record.rdt_sequence;
+    if let Ok(local) = socket.local_addr() {
+        register(StreamProbe {
+            sensor: addr,
+            local,
+            counters: counters.clone(),
+        });
+    }
     rt.handle().spawn(async move {
         match tokio::net::UdpSocket::from_std(task_socket) {
             Ok(s) => receive(s, addr, writer, task_counters, last).await,

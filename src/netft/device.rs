@@ -61,10 +61,10 @@ pub struct NetftForce {
     stale_ns: u64,
     last_seq: u64,
     last_recv_ns: u64,
-    /// Latched per episode, so a fault is raised once until the stream is good again.
+    /// Latched per episode, so the fault is raised once until the stream is good again.
     stale_raised: bool,
-    status_raised: bool,
     bad_seen: u64,
+    status_seen: u64,
     faults: Faults,
     health: SensorHealth,
     rate_window: (u64, u64),
@@ -100,8 +100,8 @@ impl NetftForce {
             last_seq: 0,
             last_recv_ns: s.first.recv_ns,
             stale_raised: false,
-            status_raised: false,
             bad_seen: 0,
+            status_seen: 0,
             faults: Faults::NONE,
             health: SensorHealth::default(),
             rate_window: (now, 0),
@@ -145,6 +145,13 @@ impl ForceDevice for NetftForce {
             self.bad_seen = bad;
             self.faults.insert(Faults::BAD_FRAME);
         }
+        // Every record in error counts, not only the newest at this read: at 7 kHz a
+        // period brings 35 records and only one of them is the newest.
+        let status_errors = self.counters.status_errors.load(Ordering::Relaxed);
+        if status_errors != self.status_seen {
+            self.status_seen = status_errors;
+            self.faults.insert(Faults::NODE_FAULT);
+        }
         self.health.lost = self.counters.lost.load(Ordering::Relaxed);
         let s = self.newest.newest();
         if s.seq == self.last_seq {
@@ -161,14 +168,11 @@ impl ForceDevice for NetftForce {
         self.stale_raised = false;
         self.health.age_us = now.saturating_sub(s.value.recv_ns) as f64 / 1e3;
         if s.value.record.status != 0 {
-            if !self.status_raised {
-                self.status_raised = true;
-                self.faults.insert(Faults::NODE_FAULT);
-            }
-            // A sensor in error measures nothing to trust.
+            // Raised above too, unless this record came after the count was read. A
+            // sensor in error measures nothing to trust.
+            self.faults.insert(Faults::NODE_FAULT);
             return Some([f64::NAN; 6]);
         }
-        self.status_raised = false;
         Some(self.scaled(&s.value))
     }
 
