@@ -126,6 +126,25 @@ fn reordered_records_are_dropped_and_counted_and_nothing_holds() {
 }
 
 #[test]
+fn duplicated_records_are_dropped_and_counted_and_nothing_holds() {
+    let address = "127.0.0.27:49152";
+    let (at_s, window_s, rate) = (0.5, 3.0, 0.05);
+    let text = profile_text(address, &fault("duplicate", at_s, window_s, rate));
+    let r = run("duplicate", address, &text, DURATION_S);
+    let n = r.log.cycles.len();
+    assert_tracking(&r, n, n, "duplicate");
+    r.assert_clean_before(n, "duplicate");
+    let s = r.stats;
+    // Of the 3,000 records in the window, 5 % sent twice: 150, binomial, within 5 σ; the
+    // second copy is at the newest taken, so out of order, and nothing is lost.
+    let records = window_s * RATE_HZ;
+    let (mean, sd) = (records * rate, (records * rate * (1.0 - rate)).sqrt());
+    eprintln!("duplicate: {s:?}, expected out of order {mean:.1} ± {sd:.1}");
+    assert!((s.out_of_order as f64 - mean).abs() <= 5.0 * sd, "{s:?}");
+    assert_eq!((s.lost, s.bad, s.foreign, s.status_errors), (0, 0, 0, 0), "{s:?}");
+}
+
+#[test]
 fn a_status_error_is_a_node_fault_and_its_nan_holds_then_retracts() {
     let address = "127.0.0.23:49152";
     let text = profile_text(address, &fault("status", AT_S, 0.05, 1.0));
