@@ -144,11 +144,12 @@ impl Side {
     fn row(&self, what: &str) {
         let wall_s = self.wall_ns as f64 / 1e9;
         println!(
-            "| {what} | {} | {wall_s:.2} | {} | {:.0} | {:.2} | {:.2} |",
+            "| {what} | {} | {wall_s:.2} | {} | {:.0} | {:.2} | {:.2} | {:.2} |",
             self.slices,
             self.records,
             self.records as f64 / wall_s,
             self.cpu_ns as f64 / 1e6,
+            self.cpu_ns as f64 / 1e3 / self.records.max(1) as f64,
             100.0 * self.share(),
         );
     }
@@ -239,8 +240,10 @@ fn main() {
         "RDT receive at {RATE_HZ} Hz over loopback, {SLICE_S} s slices alternating with a bare blocking loop"
     );
     println!();
-    println!("| receiver | slices | wall s | records | records/s | cpu ms | share of a core % |");
-    println!("| --- | ---: | ---: | ---: | ---: | ---: | ---: |");
+    println!(
+        "| receiver | slices | wall s | records | records/s | cpu ms | cpu µs/record | share of a core % |"
+    );
+    println!("| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |");
     a.row("client (saac-netft-io, tokio)");
     b.row("bare (blocking recv_from)");
     println!();
