@@ -16,7 +16,7 @@ mod common_netft;
 use common_netft::{profile_text, run, NetftRun, BAD_DATA_HOLD_PERIODS, RATE_HZ, STALE_S, T_S};
 use saac_console::cycle::{Faults, Mode, Phase};
 
-/// Faults begin here (s of the emulator's stream), after S1 tracks (≈ 2.1 s, below).
+/// Faults begin here (s of the emulator's stream), after S1 tracks (from ≈ 2.4 s).
 const AT_S: f64 = 3.0;
 /// Long enough after AT_S for the bad-data retract (0.5 s) to show.
 const DURATION_S: f64 = 3.8;
@@ -83,7 +83,8 @@ fn one_percent_of_records_dropped_is_counted_and_the_run_keeps_tracking() {
     let text = profile_text(address, &fault("drop", 0.0, 100.0, 0.01));
     let r = run("drop", address, &text, DURATION_S);
     let n = r.log.cycles.len();
-    assert_tracking(&r, n, n, "drop");
+    let t = assert_tracking(&r, n, n, "drop");
+    eprintln!("drop: tracking from period {t}");
     r.assert_clean_before(n, "drop");
     let s = r.stats;
     // Binomial: of the records numbered (taken + lost), 1 % lost, within 5 σ.

@@ -1,8 +1,11 @@
 //! A flood of garbage at the RDT client's port while a sim+netft run of paper case S1
 //! tracks: datagrams of random sizes from another address, a third of them 36 bytes with
-//! headers that would pass for the sensor's next records. The client reads every datagram
-//! (its socket is not connected), so each must be counted as foreign and dropped: the
-//! force trace is the one of the same run without the flood, to the period and the bit.
+//! headers that would pass for the sensor's next records (and say 500 N). The client
+//! reads every datagram (its socket is not connected), so each must be counted as foreign
+//! and dropped. The law must see only the sensor's forces: in every period the force of
+//! S1's spring at the tool's position, worked out here, as in the same run without the
+//! flood; and the two runs' traces are the same to the bit for as long as neither misses
+//! a sample for the scheduler's reasons.
 //!
 //! The client's port and its counters come from `netft::client::probe`, which lists the
 //! streams this process started (the backend is boxed inside the engine).
@@ -19,11 +22,12 @@ use saac_console::cycle::{Cycle, Phase};
 use saac_console::netft::client;
 use saac_console::netft::codec::{Record, RECORD_BYTES};
 
-/// S1 tracks from ≈ 2.1 s; the flood covers that and stops before the end, so that the
+/// S1 tracks from ≈ 2.4 s; the flood covers that and stops before the end, so that the
 /// receive task has drained it when the counters are read.
-const DURATION_S: f64 = 3.6;
-const FLOOD_S: f64 = 3.0;
-/// Datagrams a millisecond: 10,000 a second, ten times the sensor's rate.
+const DURATION_S: f64 = 4.2;
+const FLOOD_S: f64 = 3.5;
+/// Datagrams a millisecond, then a 1 ms sleep: about 8,000 a second here, eight times the
+/// sensor's rate.
 const BURST: usize = 10;
 
 /// xorshift64*: the flood is the same every run.
@@ -149,17 +153,18 @@ fn a_flood_of_foreign_datagrams_is_counted_and_the_law_never_sees_one() {
     // The law saw what it would have seen without the flood: the same force in every
     // period, to the bit (the emulator sends the simulator's force of the last period,
     // which the simulator without noise makes the same in both runs), until one run
-    // misses a sample, by the log's own figures: a period whose sample is more than two
-    // records old (none came since the last period: the loop reuses the last feedback),
-    // one after a wake-up more than 1 ms late (its command went out so late that the
-    // record after it may not have come yet), or one whose force repeats the last one
-    // while the other run's changes. From there the runs part; on loopback that is the
+    // misses a sample, by the log's own figures: one after a wake-up more than 1 ms late
+    // (its command went out so late that no record after it may have come yet); one whose
+    // sample is more than 3 ms old (then it may have left before the last command, which
+    // went out at most 1 ms after its deadline, 5 ms before this read; or none came and
+    // the loop reused the last feedback); or one whose force repeats the last one while
+    // the other run's changes. From there the runs part; on loopback that is the
     // scheduler's doing (the tests run without SCHED_FIFO), and it happens without the
     // flood as often as with it.
     let (a, b) = (&clean.log.cycles, &flooded.log.cycles);
     assert_eq!(a.len(), b.len());
     let repeats = |c: &[Cycle], k: usize| c[k].f_e_n.to_bits() == c[k - 1].f_e_n.to_bits();
-    let missed = |c: &[Cycle], k: usize| c[k].sensor_age_us > 2000.0 || c[k - 1].period_error_us > 1000.0;
+    let missed = |c: &[Cycle], k: usize| c[k].sensor_age_us > 3000.0 || c[k - 1].period_error_us > 1000.0;
     let same_until = (1..a.len())
         .find(|&k| missed(a, k) || missed(b, k) || repeats(a, k) != repeats(b, k))
         .unwrap_or(a.len());
@@ -191,6 +196,30 @@ fn a_flood_of_foreign_datagrams_is_counted_and_the_law_never_sees_one() {
             x.x_c_m
         );
         assert_eq!((x.phase, x.mode), (y.phase, y.mode), "period {}", x.n);
+    }
+    // Period by period, whatever the timing: S1's surface is a massless spring, k_e =
+    // 1000 N/m at x_e = -0.27 m, read without noise, and the emulator sends it in counts
+    // of 1 µN (counts_per_n = 1e6), so every force the law saw is that spring's at the
+    // tool's position of its own period (a fresh sample) or of one a few periods before
+    // (a late one), to the count. A garbage record's 500 N is none of these.
+    let spring = |x_m: f64| {
+        let f_n = if x_m < -0.27 { 1000.0 * (-0.27 - x_m) } else { 0.0 };
+        f64::from((f_n * 1e6).round() as i32) / 1e6
+    };
+    for (name, run) in [("clean", a), ("flooded", b)] {
+        let mut age_periods = [0usize; 4];
+        for k in 0..run.len() {
+            let age = (0..4.min(k + 1))
+                .find(|&j| run[k].f_e_n.to_bits() == spring(run[k - j].x_m).to_bits())
+                .unwrap_or_else(|| {
+                    panic!(
+                        "{name} period {k}: f_e {} N is no spring force of x_m {} m or before",
+                        run[k].f_e_n, run[k].x_m
+                    )
+                });
+            age_periods[age] += 1;
+        }
+        eprintln!("flood: {name} run: periods whose force is 0, 1, 2, 3 periods old: {age_periods:?}");
     }
     // Over the whole run, at least: no force outside the clean run's range, give or take
     // 1 N for runs that parted (the flood's records say 500 N).
