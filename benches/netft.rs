@@ -254,8 +254,9 @@ fn main() {
         100.0 * emu_share
     );
     println!(
-        "receive task under {:.0} % of a core at {RATE_HZ} Hz: {}",
+        "receive task under {:.0} % of a core at {RATE_HZ} Hz ({:.2} µs a record): {}",
         100.0 * BUDGET,
+        BUDGET / RATE_HZ * 1e6,
         if a.share() < BUDGET { "yes" } else { "NO" }
     );
 }
