@@ -17,6 +17,7 @@ use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use saac_console::io::latest;
+use saac_console::io::runtime::Placement;
 use saac_console::netft::client::{self, IO_THREAD_NAME};
 use saac_console::netft::codec::{RdtCommand, Record, Request};
 use saac_console::netft::emulator::{EmulatorSetup, RdtEmulator};
@@ -202,11 +203,12 @@ fn main() {
             counts_per_nm: 1e6,
             faults: vec![],
             seed: 1,
+            fifo_priority: None,
         },
     )
     .expect("emulator");
     let addr = emu.addr();
-    let stream = match client::start(&addr.to_string(), 2.0, false, None) {
+    let stream = match client::start(&addr.to_string(), 2.0, false, Placement::default()) {
         Ok(s) => s,
         Err(e) => {
             eprintln!("{e}");

@@ -12,12 +12,12 @@ use nalgebra::Vector3;
 
 use super::kinematics::{Arm, Joints, WorkFrame};
 use super::link::{Answers, FrameLog, LinkState, FT_INDEX, NODES};
-use crate::cell::device::ForceDevice;
 use super::protocol::{next_sync_counter, CanMap, Message, NmtCommand, JOINTS};
 use super::transport::{Transport, TransportError};
 use super::wrench::{Compensator, Tare, ToolLoad, Wrench};
 use crate::backend::{Backend, BackendError, LoggedFrame};
 use crate::can::frame::CanFrame;
+use crate::cell::device::ForceDevice;
 use crate::control::Feedback;
 use crate::cycle::Faults;
 use crate::profile::can::CanParams;
