@@ -1,8 +1,8 @@
 //! `saac emulate`: every device of a profile's cell, played from the simulator where the
 //! profile says they are: the AUBO cabinet's ARCS server (TCP), the CAN bus (socketcand
-//! over TCP) and the RDT force sensor (UDP). Next to an ARCS cabinet the RDT sensor reads
-//! the wrench of the cabinet's client (one simulator for the whole cell); beside the
-//! simulated arm it reads the simulator held at the start pose.
+//! over TCP) and the RDT force sensor (UDP). Beside the arm's device (an ARCS cabinet, a
+//! CAN cell) the RDT sensor reads the wrench of that device's client (one simulator for
+//! the whole cell); beside the simulated arm it reads the simulator at the start pose.
 
 use std::io::Write;
 use std::net::{SocketAddr, TcpListener, UdpSocket};
@@ -144,7 +144,12 @@ pub fn run(args: EmulateArgs) -> Result<(), EmulateError> {
         Device::Rdt(n) => Some(WrenchFeed::new(n, [0.0; 6])),
         _ => None,
     });
-    let has_arcs = bound.iter().any(|(d, _, _)| matches!(d, Device::Arcs(_)));
+    // The arm's device feeds the sensor; without one the simulator at rest does.
+    let feeder = bound.iter().find_map(|(d, _, _)| match (d, p.cell.arm) {
+        (Device::Arcs(_), ArmKind::Arcs) => Some("the ARCS cabinet's wrench"),
+        (Device::Can, ArmKind::Can) => Some("the CAN cell's wrench"),
+        _ => None,
+    });
     // Written, not printed: a reader that has gone away is no reason to panic.
     let mut out = std::io::stdout();
     let shown = args.profile.display().to_string();
@@ -154,7 +159,7 @@ pub fn run(args: EmulateArgs) -> Result<(), EmulateError> {
         match (d, socket) {
             (Device::Arcs(a), Socket::Tcp(listener)) => {
                 let mut cell = crate::arcs::emulator::CellSetup::new(&p, &a, &p.arm);
-                if let Some((feed, _)) = &rdt {
+                if let (Some((feed, _)), ArmKind::Arcs) = (&rdt, p.cell.arm) {
                     cell = cell.with_rdt(feed.clone());
                 }
                 let e = crate::arcs::emulator::Emulator::start(listener, cell, args.once, stop.clone())
@@ -169,10 +174,14 @@ pub fn run(args: EmulateArgs) -> Result<(), EmulateError> {
                     out,
                     "saac emulate: CAN on {local} (socketcand, bus {bus}; profile {shown})"
                 );
+                let feed = match (&rdt, p.cell.arm) {
+                    (Some((feed, _)), ArmKind::Can) => Some(feed.clone()),
+                    _ => None,
+                };
                 let (p, once, flag) = (p.clone(), args.once, stop.clone());
                 spawn("saac-can-emu", tx.clone(), "CAN", move || {
                     let stopped = || flag.load(Ordering::Relaxed);
-                    crate::can::emulator::run_server(&listener, &p, once, &stopped)
+                    crate::can::emulator::run_server_with(&listener, &p, once, &stopped, feed)
                 })?;
                 others += 1;
             }
@@ -188,18 +197,14 @@ pub fn run(args: EmulateArgs) -> Result<(), EmulateError> {
                 let rate_hz = setup.rate_hz;
                 let e = RdtEmulator::start(socket, reader, setup)
                     .map_err(|e| runtime(format!("cannot play the RDT sensor: {e}")))?;
-                let source = if has_arcs {
-                    "the ARCS cabinet's wrench"
-                } else {
-                    "the simulator at the start pose"
-                };
+                let source = feeder.unwrap_or("the simulator at the start pose");
                 let _ = writeln!(
                     out,
                     "saac emulate: RDT on {local} (UDP, {rate_hz} Hz, {} counts/N, {} counts/N·m; {source}; \
                      profile {shown})",
                     n.counts_per_n, n.counts_per_nm
                 );
-                if !has_arcs {
+                if feeder.is_none() {
                     let (p, flag) = (p.clone(), stop.clone());
                     std::thread::Builder::new()
                         .name("saac-emulate-sim".into())

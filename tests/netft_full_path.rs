@@ -1,7 +1,7 @@
 //! The paper's case S1 with its force over RDT: the sensor streams 36-byte records over
 //! UDP on loopback at 1 kHz and at 7 kHz, and the arm is the simulator (the run plays
-//! the sensor, `netft.emulated`) or the ARCS emulator's cabinet (which feeds the RDT
-//! emulator its wrench, as `saac emulate` does). Each must match S1 on the in-process
+//! the sensor, `netft.emulated`), the ARCS emulator's cabinet (which feeds the RDT
+//! emulator its wrench, as `saac emulate` does) or the CAN joints on an in-process bus. Each must match S1 on the in-process
 //! simulator: the same phases within a period, every figure within 5 %, and every
 //! period must have used a record no older than 2 ms, but where the host took the
 //! sensor's CPU away: a bare probe thread on that CPU at the sensor threads' priority,
@@ -282,6 +282,32 @@ fn arcs_netft(rate_hz: f64) {
         c.sent.load(Ordering::Relaxed)
     );
     assert_matches("ARCS arm + RDT", &sim, &rdt, rate_hz, &stalls);
+}
+
+/// The joints on an in-process CAN bus (the cell emulator behind it), the force from the
+/// RDT sensor the run plays from that cell's wrench; the bus's own F/T node is ignored.
+fn can_netft(rate_hz: f64) {
+    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = tempfile::tempdir().unwrap();
+    let base = s1_text();
+    let sim = run(&base, dir.path(), "in-process", Pace::Fast);
+    // S1's sensor noise is 1e-4 N: the mapping is finer than the shipped one, as in
+    // tests/can_full_path.rs.
+    let text = format!(
+        "{base}\n[cell]\narm = \"can\"\nsensor = \"netft\"\n\n[arm]\nwork_origin_m = [-0.40, -0.12, 0.60]\n\n\
+         [can]\ntransport = \"inproc\"\nemulated = true\nposition_rad_per_count = 1e-8\n\
+         force_n_per_count = 1e-5\ntorque_nm_per_count = 1e-6\n\n\
+         [netft]\naddress = \"127.0.0.1:0\"\nemulated = true\nrate_hz = {rate_hz}\n"
+    );
+    let probe = Probe::start(&profile::parse(&text, Path::new(S1)).unwrap());
+    let rdt = run(&text, dir.path(), "can-rdt", Pace::Realtime);
+    let stalls = probe.stalls_ns();
+    assert_matches("CAN joints + RDT", &sim, &rdt, rate_hz, &stalls);
+}
+
+#[test]
+fn s1_on_can_joints_with_rdt_at_1_khz_matches_in_process() {
+    can_netft(1000.0);
 }
 
 #[test]

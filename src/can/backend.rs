@@ -67,6 +67,9 @@ pub struct CanBackend<T: Transport> {
     /// F/T node is then not expected.
     off_bus: Option<Box<dyn ForceDevice>>,
     off_bus_wrench: Wrench,
+    /// What the off-bus sensor needs alive (an emulator played in process); after it, so
+    /// the device's stop request finds it.
+    _off_bus_keep: Option<Box<dyn Send>>,
 }
 
 /// The force from a sensor off the bus: the device, its first wrench, and the periods of
@@ -75,6 +78,8 @@ pub struct OffBusSensor {
     pub device: Box<dyn ForceDevice>,
     pub first_wrench: [f64; 6],
     pub tare_periods: u32,
+    /// Kept alive as long as the backend: an emulator that plays the sensor.
+    pub keep: Option<Box<dyn Send>>,
 }
 
 fn node_name(i: usize) -> String {
@@ -117,14 +122,15 @@ impl<T: Transport> CanBackend<T> {
             com_m: Vector3::from(p.arm.tool.com_m),
         };
         let link = LinkState::new(map.nodes(), now);
-        let (link, off_bus, off_bus_wrench, tare_periods) = match sensor {
+        let (link, off_bus, off_bus_wrench, tare_periods, keep) = match sensor {
             Some(s) => (
                 link.without_sensor(),
                 Some(s.device),
                 Wrench::from_array(s.first_wrench),
                 s.tare_periods,
+                s.keep,
             ),
-            None => (link, None, Wrench::ZERO, c.tare_periods),
+            None => (link, None, Wrench::ZERO, c.tare_periods, None),
         };
         let mut b = CanBackend {
             bus,
@@ -158,6 +164,7 @@ impl<T: Transport> CanBackend<T> {
             dead: false,
             off_bus,
             off_bus_wrench,
+            _off_bus_keep: keep,
         };
         b.start_nodes(Duration::from_secs_f64(c.startup_timeout_s))?;
         if tare_periods > 0 {

@@ -15,6 +15,7 @@ use super::frame::CanFrame;
 use super::transport::inproc::{self, InprocEnd};
 use super::transport::socketcand::{AcceptError, Server};
 use super::transport::{BusEvent, Transport, TransportError};
+use crate::netft::feed::WrenchFeed;
 use crate::profile::Profile;
 
 /// Longest wait for a frame, so heartbeats and late frames go out on time.
@@ -83,7 +84,12 @@ pub fn serve<T: Transport>(
 /// An emulated cell on its own thread behind an in-process bus; the returned end is the
 /// console's. The thread ends when that end is dropped.
 pub fn spawn_inproc(p: &Profile) -> Result<InprocEnd, String> {
-    let mut cell = Cell::new(p)?;
+    spawn_inproc_with(p, None)
+}
+
+/// The same, feeding an RDT sensor off the bus with the cell's wrench.
+pub fn spawn_inproc_with(p: &Profile, rdt: Option<WrenchFeed>) -> Result<InprocEnd, String> {
+    let mut cell = with_rdt(Cell::new(p)?, &rdt);
     let (console, mut emulator) = inproc::pair();
     std::thread::Builder::new()
         .name("saac-emulator".into())
@@ -107,6 +113,24 @@ pub fn run_server(
     once: bool,
     stop: &dyn Fn() -> bool,
 ) -> Result<Option<Snapshot>, String> {
+    run_server_with(listener, p, once, stop, None)
+}
+
+fn with_rdt(cell: Cell, rdt: &Option<WrenchFeed>) -> Cell {
+    match rdt {
+        Some(feed) => cell.with_rdt(feed.clone()),
+        None => cell,
+    }
+}
+
+/// The same, each client's cell feeding an RDT sensor off the bus with its wrench.
+pub fn run_server_with(
+    listener: &TcpListener,
+    p: &Profile,
+    once: bool,
+    stop: &dyn Fn() -> bool,
+    rdt: Option<WrenchFeed>,
+) -> Result<Option<Snapshot>, String> {
     let server = Server::start(listener).map_err(|e| format!("cannot serve socketcand: {e}"))?;
     loop {
         if stop() {
@@ -124,7 +148,7 @@ pub fn run_server(
             }
             Err(e @ AcceptError::Down) => return Err(e.to_string()),
         };
-        let mut cell = Cell::new(p)?;
+        let mut cell = with_rdt(Cell::new(p)?, &rdt);
         if let Err(e) = serve(&mut conn, &mut cell, stop) {
             eprintln!("saac emulate: the client's connection failed: {e}");
         }

@@ -2,18 +2,35 @@
 
 use std::time::Duration;
 
-use super::backend::CanBackend;
+use super::backend::{CanBackend, OffBusSensor};
 use super::emulator;
 use super::transport::socketcan::SocketCan;
 use super::transport::socketcand::Socketcand;
 use super::transport::Transport;
 use crate::engine::Pace;
+use crate::netft::device::NetftForce;
+use crate::netft::emulator::{EmulatorSetup, RdtEmulator};
+use crate::netft::feed::WrenchFeed;
+use crate::profile::arm::SensorKind;
 use crate::profile::can::TransportKind;
+use crate::profile::netft::{NetftParams, NetftTare};
 use crate::profile::Profile;
 
 /// Connect to the cell as the profile's `[can]` says; one line for the operator on failure.
+/// With `cell.sensor = "netft"` the force comes from the RDT sensor off the bus (played
+/// in process, beside the in-process bus, when `netft.emulated`).
 pub fn backend(p: &Profile, pace: Pace) -> Result<CanBackend<Box<dyn Transport>>, String> {
     let c = p.can.as_ref().ok_or("cell.arm = \"can\" needs a [can] table")?;
+    let rdt = match (p.cell.sensor, &p.netft) {
+        (SensorKind::Netft, Some(n)) => Some(n),
+        (SensorKind::Netft, None) => return Err("cell.sensor = \"netft\" needs a [netft] table".into()),
+        _ => None,
+    };
+    // An emulated sensor beside the in-process bus reads that bus's cell.
+    let played = match rdt {
+        Some(n) if n.emulated && c.transport == TransportKind::Inproc => Some(play_rdt(p, n)?),
+        _ => None,
+    };
     let bus: Box<dyn Transport> = match c.transport {
         TransportKind::Socketcan => Box::new(SocketCan::open(&c.interface)?),
         TransportKind::Socketcand => Box::new(
@@ -26,8 +43,45 @@ pub fn backend(p: &Profile, pace: Pace) -> Result<CanBackend<Box<dyn Transport>>
             )
             .map_err(|e| e.to_string())?,
         ),
-        TransportKind::Inproc => Box::new(emulator::spawn_inproc(p)?),
+        TransportKind::Inproc => Box::new(emulator::spawn_inproc_with(
+            p,
+            played.as_ref().map(|(feed, _)| feed.clone()),
+        )?),
+    };
+    let sensor = match rdt {
+        Some(n) => {
+            let mut link = n.clone();
+            if let Some((_, e)) = &played {
+                link.address = e.addr().to_string();
+            }
+            let (device, first_wrench) =
+                NetftForce::start(&link, crate::netft::client::placement(&p.realtime))
+                    .map_err(|e| format!("RDT sensor: {e}"))?;
+            Some(OffBusSensor {
+                device: Box::new(device),
+                first_wrench,
+                tare_periods: if n.tare == NetftTare::Console {
+                    n.tare_periods
+                } else {
+                    0
+                },
+                keep: played.map(|(_, e)| Box::new(e) as Box<dyn Send>),
+            })
+        }
+        None => None,
     };
     // An emulated cell's time advances by SYNC: at fast pace wait for it, period by period.
-    CanBackend::connect(bus, p, c.emulated && pace == Pace::Fast)
+    CanBackend::connect_with(bus, p, c.emulated && pace == Pace::Fast, sensor)
+}
+
+/// The RDT sensor played on loopback from the in-process cell's wrench.
+fn play_rdt(p: &Profile, n: &NetftParams) -> Result<(WrenchFeed, RdtEmulator), String> {
+    let socket = std::net::UdpSocket::bind(&n.address)
+        .map_err(|e| format!("cannot play the RDT sensor at netft.address {:?}: {e}", n.address))?;
+    let (feed, reader) = WrenchFeed::new(n, [0.0; 6]);
+    let mut setup = EmulatorSetup::of(n, p.sim.seed);
+    setup.fifo_priority = crate::netft::client::placement(&p.realtime).fifo_priority;
+    let e =
+        RdtEmulator::start(socket, reader, setup).map_err(|e| format!("cannot play the RDT sensor: {e}"))?;
+    Ok((feed, e))
 }

@@ -39,7 +39,8 @@ pub fn info(p: &Profile) -> CellInfo {
         let n = p.netft.clone().unwrap_or_default();
         i.kind = match p.cell.arm {
             ArmKind::Arcs => "arcs+netft",
-            _ => "sim+netft",
+            ArmKind::Can => "can+netft",
+            ArmKind::Sim => "sim+netft",
         };
         i.address = Some(match i.address {
             Some(a) => format!("{a} + {}", n.address),

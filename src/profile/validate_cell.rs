@@ -20,20 +20,13 @@ impl Profile {
     pub(super) fn validate_cell(&self) -> Check {
         let (arm, sensor) = (self.cell.arm, self.cell.sensor);
         // A sensor on the arm's own link goes with that arm; the Ethernet F/T sensor is a
-        // device of its own and joins the simulated or the ARCS arm.
-        if (arm, sensor) == (ArmKind::Can, SensorKind::Netft) {
-            return Err(Invalid::new(
-                "cell.sensor",
-                "\"netft\"",
-                "cannot go with cell.arm = \"can\" yet: the CAN joints take their force from the bus's F/T node (cell.sensor = \"can\")",
-            ));
-        }
+        // device of its own and joins any arm.
         let paired = matches!(
             (arm, sensor),
             (ArmKind::Sim, SensorKind::Sim)
                 | (ArmKind::Can, SensorKind::Can)
                 | (ArmKind::Arcs, SensorKind::Arcs)
-                | (ArmKind::Sim | ArmKind::Arcs, SensorKind::Netft)
+                | (_, SensorKind::Netft)
         );
         if !paired {
             return Err(Invalid::new(

@@ -17,6 +17,7 @@ use crate::can::protocol::{
     ft_status, joint_status, CanMap, Message, NmtCommand, NmtState, FT_FRAMES, JOINTS,
 };
 use crate::can::wrench::{reading, ToolLoad, Wrench};
+use crate::netft::feed::WrenchFeed;
 use crate::profile::Profile;
 use crate::sim::rng::Rng;
 use crate::sim::Simulator;
@@ -62,6 +63,8 @@ pub struct Cell {
     heartbeat_every_syncs: u64,
     last_sync_s: Option<f64>,
     pub snapshot: Snapshot,
+    /// An RDT sensor off the bus (a can+netft cell) reads the same wrench, each SYNC.
+    rdt: Option<WrenchFeed>,
 }
 
 impl Cell {
@@ -101,7 +104,18 @@ impl Cell {
                 joints_rad: q_target,
                 ..Snapshot::default()
             },
+            rdt: None,
         })
+    }
+
+    /// Feed an RDT sensor with this cell's wrench: now the tool's weight at the start
+    /// pose (in free space), then each SYNC's.
+    pub fn with_rdt(mut self, feed: WrenchFeed) -> Cell {
+        let r = self.arm.flange(&self.q_target).rotation;
+        let w = reading(&self.load, &r, &Vector3::zeros(), &self.tip_m, &Wrench::ZERO);
+        feed.publish_flange(w.to_array());
+        self.rdt = Some(feed);
+        self
     }
 
     /// The period whose faults apply now.
@@ -223,6 +237,9 @@ impl Cell {
             &self.tip_m,
             &Wrench::ZERO,
         );
+        if let Some(feed) = &self.rdt {
+            feed.publish_flange(w.to_array());
+        }
         let (counts, saturated) = self.map.wrench_counts(w.to_array());
         self.snapshot.syncs = self.syncs;
         self.snapshot.counter = counter;
