@@ -10,3 +10,4 @@ pub mod emulator;
 pub mod feed;
 pub mod mount;
 pub mod sim_cell;
+pub mod stamped;

@@ -1,17 +1,22 @@
 //! The RDT client: one UDP socket, a tokio task that receives the stream and keeps the
-//! newest record (with its receive time) in a lock-free newest-value cell, and counts
-//! what it had to drop. The control thread's side is `NetftForce` (`device.rs`).
+//! newest record (with the kernel's arrival time) in a lock-free newest-value cell, and
+//! counts what it had to drop. The task drains the socket each wake and then rests
+//! `REST`, so that a 7 kHz stream costs a wake per few records, not one each. The control thread's side is `NetftForce` (`device.rs`).
 //!
 //! The socket is not `connect`ed: every datagram is read, so that one from another
 //! address (a flood, a second sensor) is counted as foreign and dropped rather than
 //! silently filtered by the kernel.
 
 use std::net::{SocketAddr, ToSocketAddrs, UdpSocket};
+use std::os::fd::AsRawFd;
 use std::sync::atomic::{AtomicBool, AtomicU32, AtomicU64, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
+use tokio::io::Interest;
+
 use super::codec::{RdtCommand, Record, Request, RECORD_BYTES};
+use super::stamped;
 use crate::engine::pacer::monotonic_ns;
 use crate::engine::rt::RtSettings;
 use crate::io::latest::{self, Writer};
@@ -276,6 +281,13 @@ pub fn order(last: u32, seq: u32) -> Order {
     }
 }
 
+/// After a wake that found more than one datagram (a stream faster than about 2 kHz) the
+/// task rests this long before it looks again: at 7 kHz one wake then takes about seven
+/// records instead of one (a record's CPU is mostly the wake-up), and a record waits at
+/// most this long, its age still counted from the kernel's stamp. A slower stream is read
+/// as each record comes.
+const REST: Duration = Duration::from_micros(1000);
+
 async fn receive(
     socket: tokio::net::UdpSocket,
     sensor: SocketAddr,
@@ -283,49 +295,86 @@ async fn receive(
     c: Arc<Counters>,
     mut last: u32,
 ) {
+    let fd = socket.as_raw_fd();
+    // Without the kernel's stamps, a record's arrival is when the task read it.
+    let stamps = stamped::enable(fd).is_ok();
     let mut buf = [0u8; 2048];
     loop {
-        let (n, from) = match socket.recv_from(&mut buf).await {
-            Ok(v) => v,
-            Err(e) if e.kind() == std::io::ErrorKind::ConnectionRefused => {
+        if socket.readable().await.is_err() {
+            c.failed.store(true, Ordering::Release);
+            return;
+        }
+        let offset_ns = stamped::realtime_minus_monotonic_ns();
+        let mut taken = None;
+        let mut drained = 0u32;
+        loop {
+            let d = match socket.try_io(Interest::READABLE, || stamped::recv(fd, &mut buf)) {
+                Ok(d) => d,
+                Err(e) if e.kind() == std::io::ErrorKind::WouldBlock => break,
                 // ICMP port unreachable from an earlier send: not the stream's end.
-                continue;
-            }
-            Err(_) => {
-                c.failed.store(true, Ordering::Release);
-                return;
-            }
-        };
-        let recv_ns = monotonic_ns();
-        if from != sensor {
-            c.foreign.fetch_add(1, Ordering::Relaxed);
-            continue;
-        }
-        let record = match Record::decode(&buf[..n]) {
-            Ok(r) => r,
-            Err(_) => {
-                c.bad.fetch_add(1, Ordering::Relaxed);
-                continue;
-            }
-        };
-        debug_assert!(n == RECORD_BYTES);
-        match order(last, record.rdt_sequence) {
-            Order::Old => {
-                c.out_of_order.fetch_add(1, Ordering::Relaxed);
-                continue;
-            }
-            Order::Next { lost } => {
-                c.lost.fetch_add(u64::from(lost), Ordering::Relaxed);
-                last = record.rdt_sequence;
+                Err(e) if e.kind() == std::io::ErrorKind::ConnectionRefused => continue,
+                Err(_) => {
+                    c.failed.store(true, Ordering::Release);
+                    return;
+                }
+            };
+            let recv_ns = match d.arrival_realtime_ns.filter(|_| stamps) {
+                Some(t) => u64::try_from(i128::from(t) - offset_ns).unwrap_or(0),
+                None => monotonic_ns(),
+            };
+            drained += 1;
+            let bytes = &buf[..d.len.min(buf.len())];
+            if let Some(r) = take(bytes, d.len, d.from, sensor, &c, &mut last, recv_ns) {
+                taken = Some(r);
             }
         }
-        if record.status != 0 {
-            c.status_errors.fetch_add(1, Ordering::Relaxed);
-            c.last_status.store(record.status, Ordering::Relaxed);
+        if let Some(r) = taken {
+            newest.publish(r);
         }
-        c.records.fetch_add(1, Ordering::Relaxed);
-        newest.publish(Received { record, recv_ns });
+        if drained > 1 {
+            // This runtime holds this task alone: resting its thread delays nothing else.
+            std::thread::sleep(REST);
+        }
     }
+}
+
+/// One datagram: counted, and a record in order if it is one.
+fn take(
+    bytes: &[u8],
+    len: usize,
+    from: Option<SocketAddr>,
+    sensor: SocketAddr,
+    c: &Counters,
+    last: &mut u32,
+    recv_ns: u64,
+) -> Option<Received> {
+    if from != Some(sensor) {
+        c.foreign.fetch_add(1, Ordering::Relaxed);
+        return None;
+    }
+    let record = match Record::decode(bytes) {
+        Ok(r) if len == RECORD_BYTES => r,
+        _ => {
+            c.bad.fetch_add(1, Ordering::Relaxed);
+            return None;
+        }
+    };
+    match order(*last, record.rdt_sequence) {
+        Order::Old => {
+            c.out_of_order.fetch_add(1, Ordering::Relaxed);
+            return None;
+        }
+        Order::Next { lost } => {
+            c.lost.fetch_add(u64::from(lost), Ordering::Relaxed);
+            *last = record.rdt_sequence;
+        }
+    }
+    if record.status != 0 {
+        c.status_errors.fetch_add(1, Ordering::Relaxed);
+        c.last_status.store(record.status, Ordering::Relaxed);
+    }
+    c.records.fetch_add(1, Ordering::Relaxed);
+    Some(Received { record, recv_ns })
 }
 
 #[cfg(test)]
