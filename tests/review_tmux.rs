@@ -43,7 +43,8 @@ fn an_engineer_reviews_and_compares_in_a_terminal() {
     t.wait_for("s1-aac.mcap │ paper-s1", 20);
     t.wait_for("4000 periods", 20);
     t.keys("End");
-    t.wait_for("19.995 s", 20);
+    // The cursor's time, in its panel (two signals a line at this size).
+    t.wait_for("19.995", 20);
     t.keys("q");
     t.wait_for("sorted by start", 20);
     // Mark both, compare.

@@ -362,8 +362,10 @@ fn the_commented_example_in_spring_plate_is_valid() {
     let path = spring_plate_path();
     let text = std::fs::read_to_string(&path).expect("profile readable");
     let at = text.find("# [[sim.fault]]").expect("an example block");
+    // The commented block ends at the first line that is not a comment.
     let example: String = text[at..]
         .lines()
+        .take_while(|l| l.starts_with('#'))
         .map(|l| l.strip_prefix("# ").unwrap_or(l))
         .collect::<Vec<_>>()
         .join("\n");
