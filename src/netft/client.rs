@@ -281,12 +281,13 @@ pub fn order(last: u32, seq: u32) -> Order {
     }
 }
 
-/// After a wake that found more than one datagram (a stream faster than about 2 kHz) the
-/// task rests this long before it looks again: at 7 kHz one wake then takes about seven
-/// records instead of one (a record's CPU is mostly the wake-up), and a record waits at
-/// most this long, its age still counted from the kernel's stamp. A slower stream is read
-/// as each record comes.
+/// On a stream whose records come closer than `FAST_INTERVAL_NS` (faster than 2.5 kHz,
+/// by the kernel's stamps) the task rests this long after each drain before it looks
+/// again: at 7 kHz one wake then takes about seven records instead of one (a record's
+/// CPU is mostly the wake-up), and a record waits at most this long, its age still
+/// counted from its stamp. A slower stream (1 kHz) is read as each record comes.
 const REST: Duration = Duration::from_micros(1000);
+const FAST_INTERVAL_NS: f64 = 400_000.0;
 
 async fn receive(
     socket: tokio::net::UdpSocket,
@@ -299,6 +300,7 @@ async fn receive(
     // Without the kernel's stamps, a record's arrival is when the task read it.
     let stamps = stamped::enable(fd).is_ok();
     let mut buf = [0u8; 2048];
+    let (mut last_arrival_ns, mut interval_ns) = (monotonic_ns(), 1e6);
     loop {
         if socket.readable().await.is_err() {
             c.failed.store(true, Ordering::Release);
@@ -306,7 +308,6 @@ async fn receive(
         }
         let offset_ns = stamped::realtime_minus_monotonic_ns();
         let mut taken = None;
-        let mut drained = 0u32;
         loop {
             let d = match socket.try_io(Interest::READABLE, || stamped::recv(fd, &mut buf)) {
                 Ok(d) => d,
@@ -322,16 +323,19 @@ async fn receive(
                 Some(t) => u64::try_from(i128::from(t) - offset_ns).unwrap_or(0),
                 None => monotonic_ns(),
             };
-            drained += 1;
             let bytes = &buf[..d.len.min(buf.len())];
             if let Some(r) = take(bytes, d.len, d.from, sensor, &c, &mut last, recv_ns) {
+                // The stream's interval, smoothed over about eight records.
+                let dt_ns = recv_ns.saturating_sub(last_arrival_ns) as f64;
+                interval_ns += (dt_ns.min(1e9) - interval_ns) / 8.0;
+                last_arrival_ns = recv_ns;
                 taken = Some(r);
             }
         }
         if let Some(r) = taken {
             newest.publish(r);
         }
-        if drained > 1 {
+        if interval_ns < FAST_INTERVAL_NS {
             // This runtime holds this task alone: resting its thread delays nothing else.
             std::thread::sleep(REST);
         }
