@@ -5,6 +5,7 @@ pub mod app;
 pub mod arcs;
 pub mod backend;
 pub mod can;
+pub mod canopen;
 pub mod cell;
 pub mod cli;
 pub mod control;
