@@ -189,8 +189,7 @@ pub fn run(args: EmulateArgs) -> Result<(), EmulateError> {
                 let Some((feed, reader)) = rdt.take() else {
                     return Err(runtime("the RDT sensor has no wrench feed".into()));
                 };
-                let mut setup = EmulatorSetup::of(&n, p.sim.seed);
-                setup.fifo_priority = crate::netft::client::placement(&p.realtime).fifo_priority;
+                let mut setup = EmulatorSetup::played(&n, &p);
                 if let Some(r) = args.rdt_rate_hz {
                     setup.rate_hz = r;
                 }

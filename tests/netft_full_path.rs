@@ -265,10 +265,8 @@ fn arcs_netft(rate_hz: f64) {
     let cell = CellSetup::new(&p, p.arcs.as_ref().unwrap(), &p.arm).with_rdt(feed);
     let stop = Arc::new(AtomicBool::new(false));
     let arcs = Emulator::start(listener, cell, true, stop.clone()).unwrap();
-    let mut setup = EmulatorSetup::of(&n, p.sim.seed);
     // As `saac emulate` plays it: the sensor's thread at the priority the run gives its own.
-    setup.fifo_priority = saac_console::netft::client::placement(&p.realtime).fifo_priority;
-    let sensor = RdtEmulator::start(udp, reader, setup).unwrap();
+    let sensor = RdtEmulator::start(udp, reader, EmulatorSetup::played(&n, &p)).unwrap();
     let probe = Probe::start(&p);
     let rdt = run(&text, dir.path(), "arcs-rdt", Pace::Realtime);
     let stalls = probe.stalls_ns();

@@ -9,11 +9,8 @@ use super::transport::socketcand::Socketcand;
 use super::transport::Transport;
 use crate::engine::Pace;
 use crate::netft::device::NetftForce;
-use crate::netft::emulator::{EmulatorSetup, RdtEmulator};
-use crate::netft::feed::WrenchFeed;
 use crate::profile::arm::SensorKind;
 use crate::profile::can::TransportKind;
-use crate::profile::netft::{NetftParams, NetftTare};
 use crate::profile::Profile;
 
 /// Connect to the cell as the profile's `[can]` says; one line for the operator on failure.
@@ -28,7 +25,9 @@ pub fn backend(p: &Profile, pace: Pace) -> Result<CanBackend<Box<dyn Transport>>
     };
     // An emulated sensor beside the in-process bus reads that bus's cell.
     let played = match rdt {
-        Some(n) if n.emulated && c.transport == TransportKind::Inproc => Some(play_rdt(p, n)?),
+        Some(n) if n.emulated && c.transport == TransportKind::Inproc => {
+            Some(crate::netft::emulator::play(p, n, [0.0; 6])?)
+        }
         _ => None,
     };
     let bus: Box<dyn Transport> = match c.transport {
@@ -60,11 +59,7 @@ pub fn backend(p: &Profile, pace: Pace) -> Result<CanBackend<Box<dyn Transport>>
             Some(OffBusSensor {
                 device: Box::new(device),
                 first_wrench,
-                tare_periods: if n.tare == NetftTare::Console {
-                    n.tare_periods
-                } else {
-                    0
-                },
+                tare_periods: n.console_tare_periods(),
                 keep: played.map(|(_, e)| Box::new(e) as Box<dyn Send>),
             })
         }
@@ -72,16 +67,4 @@ pub fn backend(p: &Profile, pace: Pace) -> Result<CanBackend<Box<dyn Transport>>
     };
     // An emulated cell's time advances by SYNC: at fast pace wait for it, period by period.
     CanBackend::connect_with(bus, p, c.emulated && pace == Pace::Fast, sensor)
-}
-
-/// The RDT sensor played on loopback from the in-process cell's wrench.
-fn play_rdt(p: &Profile, n: &NetftParams) -> Result<(WrenchFeed, RdtEmulator), String> {
-    let socket = std::net::UdpSocket::bind(&n.address)
-        .map_err(|e| format!("cannot play the RDT sensor at netft.address {:?}: {e}", n.address))?;
-    let (feed, reader) = WrenchFeed::new(n, [0.0; 6]);
-    let mut setup = EmulatorSetup::of(n, p.sim.seed);
-    setup.fifo_priority = crate::netft::client::placement(&p.realtime).fifo_priority;
-    let e =
-        RdtEmulator::start(socket, reader, setup).map_err(|e| format!("cannot play the RDT sensor: {e}"))?;
-    Ok((feed, e))
 }

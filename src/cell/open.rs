@@ -7,7 +7,6 @@ use crate::engine::Pace;
 use crate::netft::device::NetftForce;
 use crate::profile::arm::{ArmKind, SensorKind};
 use crate::profile::can::TransportKind;
-use crate::profile::netft::NetftTare;
 use crate::profile::Profile;
 use crate::sim::Simulator;
 
@@ -169,8 +168,9 @@ fn open_arcs(p: &Profile, pace: Pace) -> Result<Box<dyn Backend>, String> {
             wrench,
         };
         let mut cell = JointCell::new("arcs+netft", Box::new(c.arm), Box::new(force), first, p)?;
-        if n.tare == NetftTare::Console && n.tare_periods > 0 {
-            cell.tare(n.tare_periods, p.control.period_s)
+        let tare_periods = n.console_tare_periods();
+        if tare_periods > 0 {
+            cell.tare(tare_periods, p.control.period_s)
                 .map_err(|e| format!("RDT sensor: {e} (netft.tare_periods)"))?;
         }
         return Ok(Box::new(cell));

@@ -11,10 +11,13 @@ use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::Arc;
 use std::thread::JoinHandle;
 
+use super::client::placement;
 use super::codec::{counts_of, RdtCommand, Record, Request};
+use super::feed::WrenchFeed;
 use crate::engine::pacer::{monotonic_ns, sleep_until_ns};
 use crate::io::latest;
 use crate::profile::netft::{NetftFault, NetftFaultKind, NetftParams, RATE_RANGE_HZ};
+use crate::profile::Profile;
 use crate::sim::rng::Rng;
 
 /// The status word of a record in a `status` fault: bit 31, ATI's "error" summary bit.
@@ -61,6 +64,32 @@ impl EmulatorSetup {
             fifo_priority: None,
         }
     }
+}
+
+impl EmulatorSetup {
+    /// As a cell of profile `p` plays its sensor: `p`'s seed, and the streaming thread at
+    /// the priority the run gives its own sensor threads (the hardware keeps its time).
+    pub fn played(n: &NetftParams, p: &Profile) -> EmulatorSetup {
+        EmulatorSetup {
+            fifo_priority: placement(&p.realtime).fifo_priority,
+            ..Self::of(n, p.sim.seed)
+        }
+    }
+}
+
+/// Play the sensor of `n` at `netft.address` for a run of profile `p`, from a new feed
+/// that holds `flange_wrench` until its first publish.
+pub fn play(
+    p: &Profile,
+    n: &NetftParams,
+    flange_wrench: [f64; 6],
+) -> Result<(WrenchFeed, RdtEmulator), String> {
+    let socket = UdpSocket::bind(&n.address)
+        .map_err(|e| format!("cannot play the RDT sensor at netft.address {:?}: {e}", n.address))?;
+    let (feed, reader) = WrenchFeed::new(n, flange_wrench);
+    let e = RdtEmulator::start(socket, reader, EmulatorSetup::played(n, p))
+        .map_err(|e| format!("cannot play the RDT sensor: {e}"))?;
+    Ok((feed, e))
 }
 
 impl RdtEmulator {

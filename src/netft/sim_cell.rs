@@ -7,11 +7,9 @@
 //! With the simulated arm the flange's z axis is the tool axis, pressing positive; the
 //! emulated sensor reads that through the profile's mount, and the client turns it back.
 
-use std::net::UdpSocket;
-
 use super::client::{placement, NetftError};
 use super::device::NetftForce;
-use super::emulator::{EmulatorSetup, RdtEmulator};
+use super::emulator::RdtEmulator;
 use super::feed::WrenchFeed;
 use crate::backend::{Backend, BackendError, Capabilities};
 use crate::cell::device::{ForceDevice, LinkStatus, SensorHealth};
@@ -40,14 +38,7 @@ impl SimNetftCell {
         let mut sim = Simulator::new(p);
         let next = sim.measure();
         let (feed, emulator, address) = if n.emulated {
-            let socket = UdpSocket::bind(&n.address)
-                .map_err(|e| format!("cannot play the RDT sensor at netft.address {:?}: {e}", n.address))?;
-            let (w, r) = WrenchFeed::new(n, wrench_of_force(next.f_n));
-            let mut setup = EmulatorSetup::of(n, p.sim.seed);
-            // The emulated sensor keeps its time as the hardware would, beside the client.
-            setup.fifo_priority = placement(&p.realtime).fifo_priority;
-            let e = RdtEmulator::start(socket, r, setup)
-                .map_err(|e| format!("cannot play the RDT sensor: {e}"))?;
+            let (w, e) = super::emulator::play(p, n, wrench_of_force(next.f_n))?;
             let addr = e.addr().to_string();
             (Some(w), Some(e), addr)
         } else {

@@ -47,6 +47,15 @@ pub struct NetftParams {
 }
 
 impl NetftParams {
+    /// Periods of the console's own tare at the start (0 unless `tare = "console"`).
+    pub fn console_tare_periods(&self) -> u32 {
+        if self.tare == NetftTare::Console {
+            self.tare_periods
+        } else {
+            0
+        }
+    }
+
     fn default_address() -> String {
         "127.0.0.1:49152".into()
     }
