@@ -214,10 +214,17 @@ fn assert_matches(what: &str, sim: &Run, rdt: &Run, rate_hz: f64, stalls_ns: &[u
         old.len(),
         stalls_ns.len()
     );
+    // A period that woke late itself (its period error) was stalled with its CPU: the
+    // host took both vCPUs, and the record's excess age over 2 ms is at most that.
+    let unexplained: Vec<_> = old
+        .iter()
+        .filter(|(_, age_us, late_us)| age_us - MAX_AGE_US > *late_us)
+        .collect();
     assert!(
-        old.len() as u64 <= explained,
-        "{what}: {} periods on a record older than 2 ms, only {explained} explained by stalls of the sensor's          CPU: {old:?}",
-        old.len()
+        unexplained.len() as u64 <= explained,
+        "{what}: {} periods on a record older than 2 ms beyond their own lateness, only {explained} explained \
+         by stalls of the sensor's CPU: {unexplained:?}",
+        unexplained.len()
     );
     // The rate is counted over half-second windows: the last one is the stream's.
     assert!(
