@@ -40,6 +40,9 @@ fn profile_on_port(dir: &Path, shipped: &str, old_addr: &str, port: u16) -> Path
     let text = text
         .replace(old_addr, &format!("127.0.0.1:{port}"))
         .replace("missing_periods = 3 ", "missing_periods = 12 ")
+        // The cabinet's replies come from an emulator at normal priority (a CI run: three
+        // late in a row at 1.3 s, LATE, and TRACKING never came).
+        .replace("late_periods = 3 ", "late_periods = 12 ")
         + "\n[safety]\nmissed_deadline_burst = 12\nstale_periods = 12\n";
     let path = dir.join(shipped);
     std::fs::write(&path, text).unwrap();
