@@ -18,6 +18,10 @@ pub mod abort {
     pub const TOO_LONG: u32 = 0x0607_0012;
     pub const TOO_SHORT: u32 = 0x0607_0013;
     pub const NO_SUBINDEX: u32 = 0x0609_0011;
+    /// Value range of parameter exceeded (a mode the drive does not have).
+    pub const VALUE_RANGE: u32 = 0x0609_0030;
+    /// Data cannot be transferred because of the present device state.
+    pub const DEVICE_STATE: u32 = 0x0800_0022;
     /// General error.
     pub const GENERAL: u32 = 0x0800_0000;
 }
