@@ -8,7 +8,7 @@
 //! negative count), which decodes to `None` / NaN, so a sensor's own fault stays visible.
 
 use super::frame::CanFrame;
-use crate::profile::can::{ByteOrder, CanParams};
+use crate::profile::can::{ByteOrder, CanParams, JointProtocol};
 
 pub const JOINTS: usize = 6;
 /// The sensor's TPDOs: (Fx, Fy), (Fz, Tx), (Ty, Tz).
@@ -166,10 +166,13 @@ impl CanMap {
         put(u32::from(p.sync_cob_id), Slot::Sync);
         put(u32::from(p.nmt_cob_id), Slot::Nmt);
         put(u32::from(p.emulator_done_cob_id), Slot::Done);
-        for (j, n) in p.joint_nodes.iter().enumerate() {
-            let n32 = u32::from(*n);
-            put(u32::from(p.rpdo_base) + n32, Slot::JointRpdo(j as u8));
-            put(u32::from(p.tpdo_base) + n32, Slot::JointTpdo(j as u8));
+        // CiA 402 joints' PDOs are read by their mapping (can::cia402), not here.
+        if p.protocol == JointProtocol::Saac {
+            for (j, n) in p.joint_nodes.iter().enumerate() {
+                let n32 = u32::from(*n);
+                put(u32::from(p.rpdo_base) + n32, Slot::JointRpdo(j as u8));
+                put(u32::from(p.tpdo_base) + n32, Slot::JointTpdo(j as u8));
+            }
         }
         for (k, b) in p.ft_tpdo_bases.iter().enumerate() {
             put(u32::from(*b) + u32::from(p.ft_node), Slot::FtTpdo(k as u8));

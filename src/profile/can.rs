@@ -17,6 +17,20 @@ pub enum TransportKind {
     Inproc,
 }
 
+/// What the joints speak on the bus.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum JointProtocol {
+    /// CiA 301 / CiA 402 drives in cyclic synchronous position (profiles/cia402-joint.eds):
+    /// SDO set-up, the state machine, RPDO {controlword, target}, TPDO {statusword,
+    /// position} on every SYNC.
+    Cia402,
+    /// This project's first mapping (profiles/aubo-i5.dbc): SYNC with a counter, a target
+    /// RPDO and an actual TPDO that echoes the counter. No drive speaks it.
+    #[default]
+    Saac,
+}
+
 /// Byte order of the multi-byte PDO fields (NMT, heartbeat and EMCY follow CiA 301: little).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "snake_case")]
@@ -33,6 +47,8 @@ pub enum ByteOrder {
 pub struct CanParams {
     #[serde(default)]
     pub transport: TransportKind,
+    #[serde(default)]
+    pub protocol: JointProtocol,
     /// SocketCAN interface.
     #[serde(default = "CanParams::default_interface")]
     pub interface: String,
@@ -178,6 +194,7 @@ impl Default for CanParams {
 fn unreachable_defaults() -> CanParams {
     CanParams {
         transport: TransportKind::default(),
+        protocol: JointProtocol::default(),
         interface: CanParams::default_interface(),
         address: CanParams::default_address(),
         bus: CanParams::default_interface(),

@@ -17,7 +17,10 @@ use crate::can::protocol::{
     ft_status, joint_status, CanMap, Message, NmtCommand, NmtState, FT_FRAMES, JOINTS,
 };
 use crate::can::wrench::{reading, ToolLoad, Wrench};
+use crate::canopen::drive::Drive;
+use crate::canopen::Frame;
 use crate::netft::feed::WrenchFeed;
+use crate::profile::can::JointProtocol;
 use crate::profile::Profile;
 use crate::sim::rng::Rng;
 use crate::sim::Simulator;
@@ -65,6 +68,24 @@ pub struct Cell {
     pub snapshot: Snapshot,
     /// An RDT sensor off the bus (a can+netft cell) reads the same wrench, each SYNC.
     rdt: Option<WrenchFeed>,
+    /// CiA 402 joint drives (`can.protocol = "cia402"`); empty for the project's mapping.
+    drives: Vec<Drive>,
+    /// The drives' boot-up messages, sent with the first heartbeat (a socketcand client
+    /// still reading the handshake wants it alone).
+    boot: Vec<Frame>,
+    period_s: f64,
+    last_counts: [i32; JOINTS],
+}
+
+/// What one SYNC's physics gave: where the joints are and the sensor's counts.
+struct Measured {
+    q_actual: Joints,
+    counts: [i32; 6],
+    saturated: bool,
+}
+
+fn can_frame(f: &Frame) -> Option<CanFrame> {
+    CanFrame::new(f.id, f.data()).ok()
 }
 
 impl Cell {
@@ -80,7 +101,28 @@ impl Cell {
             .ik(&work.pose(p.start.x_m), &p.arm.q_seed_rad)
             .map_err(|err| format!("the emulated arm cannot reach the start pose: {err}"))?;
         let default_node = c.joint_nodes[0];
+        let mut boot = Vec::new();
+        let mut drives = Vec::new();
+        if c.protocol == JointProtocol::Cia402 {
+            let heartbeat_ms = (e.heartbeat_period_s * 1e3)
+                .round()
+                .clamp(1.0, f64::from(u16::MAX)) as u16;
+            // Four periods at the joints' top speed, as a drive's following window.
+            let window = (4.0 * p.arm.max_joint_speed_rad_per_s * p.control.period_s
+                / c.position_rad_per_count)
+                .clamp(1.0, f64::from(u32::MAX)) as u32;
+            for (j, node) in c.joint_nodes.iter().enumerate() {
+                let mut d = Drive::new(*node, heartbeat_ms, window, &mut boot);
+                d.set_position(map.position_counts(q_target[j]).unwrap_or(0));
+                drives.push(d);
+            }
+        }
+        let last_counts = std::array::from_fn(|j| map.position_counts(q_target[j]).unwrap_or(0));
         Ok(Cell {
+            drives,
+            boot,
+            period_s: p.control.period_s,
+            last_counts,
             map,
             arm,
             work,
@@ -133,7 +175,21 @@ impl Cell {
         }
     }
 
+    fn push_frame(&self, f: &Frame, out: &mut Vec<Outgoing>) {
+        if let Some(frame) = can_frame(f) {
+            out.push(Outgoing { frame, delay_s: 0.0 });
+        }
+    }
+
     fn heartbeat(&self, i: usize, out: &mut Vec<Outgoing>) {
+        if let Some(d) = self.drives.get(i) {
+            if !self.effect(i).silent {
+                let mut f = Vec::new();
+                d.heartbeat(&mut f);
+                f.iter().for_each(|f| self.push_frame(f, out));
+            }
+            return;
+        }
         if !self.effect(i).silent {
             let node = self.map.nodes()[i];
             self.push(
@@ -156,6 +212,9 @@ impl Cell {
             return;
         }
         self.next_heartbeat_s = now_s + self.heartbeat_period_s;
+        for f in std::mem::take(&mut self.boot) {
+            self.push_frame(&f, out);
+        }
         for i in 0..NODES {
             self.heartbeat(i, out);
         }
@@ -163,6 +222,9 @@ impl Cell {
 
     /// One frame from the bus at `now_s` on the emulator's wall clock.
     pub fn on_frame(&mut self, f: &CanFrame, now_s: f64, out: &mut Vec<Outgoing>) {
+        if !self.drives.is_empty() && self.on_drive_frame(f, now_s, out) {
+            return;
+        }
         match self.map.decode(f) {
             Ok(Message::Nmt { command, node }) => self.nmt(command, node, out),
             Ok(Message::JointTarget { joint, counts }) => {
@@ -189,8 +251,43 @@ impl Cell {
         }
     }
 
+    /// A frame for the CiA 402 drives; false if it is the F/T node's to take as well (NMT)
+    /// or not the drives' at all.
+    fn on_drive_frame(&mut self, f: &CanFrame, now_s: f64, out: &mut Vec<Outgoing>) -> bool {
+        let (id, data) = (f.id(), f.data());
+        if self.drives.iter().any(|d| d.is_sync(id)) {
+            self.last_sync_s = Some(now_s);
+            // A SYNC without the counter: the F/T frames and the end-of-answers carry the
+            // cell's own count, as the console's master counts.
+            let counter = data
+                .first()
+                .copied()
+                .unwrap_or_else(|| crate::can::protocol::next_sync_counter(self.snapshot.counter));
+            self.sync402(data, counter, out);
+            if self.syncs % self.heartbeat_every_syncs == 0 {
+                for i in 0..NODES {
+                    self.heartbeat(i, out);
+                }
+            }
+            self.push(&Message::EndOfAnswers { counter }, out);
+            return true;
+        }
+        let mut frames = Vec::new();
+        for d in &mut self.drives {
+            d.on_frame(id, data, &mut frames);
+        }
+        for (j, d) in self.drives.iter().enumerate() {
+            self.state[j] = d.nmt();
+        }
+        frames.iter().for_each(|f| self.push_frame(f, out));
+        // NMT reaches the F/T node too; everything else stops here.
+        id != 0
+    }
+
     fn nmt(&mut self, command: NmtCommand, node: u8, out: &mut Vec<Outgoing>) {
-        for i in 0..NODES {
+        // The drives took it themselves (on_drive_frame).
+        let first = self.drives.len();
+        for i in first..NODES {
             if node != 0 && self.map.nodes()[i] != node {
                 continue;
             }
@@ -208,16 +305,16 @@ impl Cell {
         }
     }
 
-    fn sync(&mut self, counter: u8, out: &mut Vec<Outgoing>) {
+    /// The targets held act (from the second SYNC on), and what the nodes measure now;
+    /// `None` while the simulator's dropout silences every node.
+    fn physics(&mut self, counter: u8) -> Option<Measured> {
         self.syncs += 1;
         if self.syncs > 1 {
             let x = self.work.x_m(&self.arm.tcp(&self.q_target));
             self.sim.advance(x);
         }
         // The simulator's own faults ([[sim.fault]]) act here; a dropout silences all.
-        let Some(fb) = self.sim.report() else {
-            return;
-        };
+        let fb = self.sim.report()?;
         let commanded = self.arm.tcp(&self.q_target);
         let dx = fb.x_m - self.work.x_m(&commanded);
         // A servo that lags: the joints are where the simulator's tool is, along the tool
@@ -249,6 +346,25 @@ impl Cell {
         for (j, q) in q_actual.iter().enumerate() {
             let c = self.map.position_counts(*q).unwrap_or(i32::MIN);
             self.snapshot.joints_rad[j] = self.map.position_rad(c).unwrap_or(f64::NAN);
+        }
+        Some(Measured {
+            q_actual,
+            counts,
+            saturated,
+        })
+    }
+
+    fn sync(&mut self, counter: u8, out: &mut Vec<Outgoing>) {
+        let Some(Measured {
+            q_actual,
+            counts,
+            saturated,
+        }) = self.physics(counter)
+        else {
+            return;
+        };
+        for (j, q) in q_actual.iter().enumerate() {
+            let c = self.map.position_counts(*q).unwrap_or(i32::MIN);
             let m = Message::JointActual {
                 joint: j,
                 counts: c,
@@ -257,6 +373,43 @@ impl Cell {
             };
             self.answer(j, &m, out);
         }
+        self.wrench_frames(&counts, saturated, counter, out);
+    }
+
+    /// A SYNC at the CiA 402 drives: each takes its RPDO and says where to go, the
+    /// physics runs, and each reports the position its servo reached.
+    fn sync402(&mut self, data: &[u8], counter: u8, out: &mut Vec<Outgoing>) {
+        let mut frames = Vec::new();
+        for (j, d) in self.drives.iter_mut().enumerate() {
+            let target = d.sync(data, &mut frames).target;
+            if let Some(q) = target.and_then(|t| self.map.position_rad(t)) {
+                self.q_target[j] = q;
+            }
+        }
+        frames.iter().for_each(|f| self.push_frame(f, out));
+        let Some(m) = self.physics(counter) else {
+            return;
+        };
+        for j in 0..self.drives.len().min(JOINTS) {
+            let c = self.map.position_counts(m.q_actual[j]).unwrap_or(i32::MIN);
+            let v = f64::from(c.wrapping_sub(self.last_counts[j])) / self.period_s;
+            self.last_counts[j] = c;
+            let mut tpdo = Vec::new();
+            self.drives[j].report(
+                c,
+                v.clamp(f64::from(i32::MIN), f64::from(i32::MAX)) as i32,
+                &mut tpdo,
+            );
+            for f in &tpdo {
+                if let Some(frame) = can_frame(f) {
+                    self.answer_frame(j, frame, out);
+                }
+            }
+        }
+        self.wrench_frames(&m.counts, m.saturated, counter, out);
+    }
+
+    fn wrench_frames(&mut self, counts: &[i32; 6], saturated: bool, counter: u8, out: &mut Vec<Outgoing>) {
         let status = ft_status::OK | if saturated { ft_status::SATURATED } else { 0 };
         for k in 0..FT_FRAMES {
             let m = Message::Wrench {
@@ -274,13 +427,16 @@ impl Cell {
         if self.state[i] != NmtState::Operational {
             return;
         }
+        if let Ok(frame) = self.map.encode(m) {
+            self.answer_frame(i, frame, out);
+        }
+    }
+
+    fn answer_frame(&mut self, i: usize, mut frame: CanFrame, out: &mut Vec<Outgoing>) {
         let e = self.effect(i);
         if e.lost || e.silent {
             return;
         }
-        let Ok(mut frame) = self.map.encode(m) else {
-            return;
-        };
         let data = frame.data();
         if e.wrong_dlc {
             frame = CanFrame::new(frame.id(), &data[..data.len().saturating_sub(1)]).unwrap_or(frame);
