@@ -80,6 +80,9 @@ pub trait Backend: Send {
     /// The operator cleared the faults: a part that stopped on a fault of its own may take
     /// targets again (ARCS: servo mode on at the next command).
     fn rearm(&mut self) {}
+    /// The run's mode changed (and whether faults are latched): a cell whose drives must
+    /// be enabled (CiA 402) enables them on Run, quick-stops them on a fault hold.
+    fn mode(&mut self, _mode: crate::cycle::Mode, _faulted: bool) {}
     /// Leave the cell safe at the end of a run (a real cell: stop the drives holding).
     /// Implementors also make `Drop` safe, for a control thread that panicked.
     fn shutdown(&mut self) {}

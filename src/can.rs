@@ -3,6 +3,7 @@
 //! them, and a cell emulator to test against (docs/can.md).
 
 pub mod backend;
+pub mod drives;
 pub mod emulator;
 pub mod frame;
 pub mod kinematics;

@@ -20,15 +20,20 @@ use saac_console::profile::{self, Profile};
 
 const S1: &str = "profiles/paper-s1.toml";
 
-fn can_table(port: u16, fine: bool) -> String {
+fn can_table(port: u16, fine: bool, cia402: bool) -> String {
     let scaling = if fine {
         "position_rad_per_count = 1e-8\nforce_n_per_count = 1e-5\ntorque_nm_per_count = 1e-6\n"
     } else {
         ""
     };
+    let protocol = if cia402 {
+        "protocol = \"cia402\"\n"
+    } else {
+        "protocol = \"saac\"\n"
+    };
     format!(
         "\n[cell]\narm = \"can\"\nsensor = \"can\"\n\n[arm]\nwork_origin_m = [-0.40, -0.12, 0.60]\n\n[can]\n\
-         transport = \"socketcand\"\naddress = \"127.0.0.1:{port}\"\nemulated = true\nlog_frames = true\n{scaling}"
+         transport = \"socketcand\"\naddress = \"127.0.0.1:{port}\"\nemulated = true\nlog_frames = true\n{protocol}{scaling}"
     )
 }
 
@@ -83,27 +88,29 @@ fn within(name: &str, got: f64, want: f64, rel: f64) {
 }
 
 /// The S1 run on the emulator, `fine` or shipped scaling, next to the simulator's.
-fn compare(controller: ControllerKind, fine: bool) -> (Run, Run) {
+fn compare(controller: ControllerKind, fine: bool, cia402: bool) -> (Run, Run) {
     let dir = tempfile::tempdir().unwrap();
     let base = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join(S1)).unwrap();
     let sim = run(&base, controller, dir.path(), "sim");
 
     let listener = TcpListener::bind("127.0.0.1:0").unwrap();
     let port = listener.local_addr().unwrap().port();
-    let text = base + &can_table(port, fine);
+    let text = base + &can_table(port, fine, cia402);
     let p = profile::parse(&text, Path::new(S1)).unwrap();
     let server = std::thread::spawn(move || emulator::run_server(&listener, &p, true, &|| false));
     let can = run(&text, controller, dir.path(), "can");
     let snapshot = server.join().unwrap().unwrap().unwrap();
-    assert_eq!(snapshot.syncs, 4000, "one SYNC per period");
+    // CiA 402: one more at the end, which makes the drives' disable take effect.
+    assert_eq!(snapshot.syncs, 4000 + u64::from(cia402), "one SYNC per period");
 
     let m = |r: &Run| r.metrics.clone();
     let (s, c) = (m(&sim), m(&can));
     eprintln!(
-        "S1 {controller} ({} scaling): contact {:?} / {:?} s, settle {:?} / {:?} s, overshoot {:.4e} / {:.4e} N, \
+        "S1 {controller} ({} scaling, {}): contact {:?} / {:?} s, settle {:?} / {:?} s, overshoot {:.4e} / {:.4e} N, \
          MSE {:.4e} / {:.4e} N², mean |e| {:.4e} / {:.4e} N, max |e| {:.4e} / {:.4e} N, k̂ {:.3} / {:.3}, \
          x̂ {:.6} / {:.6} (simulator / CAN)",
         if fine { "fine" } else { "shipped" },
+        if cia402 { "CiA 402" } else { "saac mapping" },
         s.t_contact_s,
         c.t_contact_s,
         s.t_settle_s,
@@ -125,6 +132,52 @@ fn compare(controller: ControllerKind, fine: bool) -> (Run, Run) {
 }
 
 fn assert_same_run(sim: &Run, can: &Run) {
+    assert_same_figures(sim, can, 0);
+    // Every period's frames are in the log: one SYNC and six RPDOs out, nine TPDOs in.
+    let tx = can.log.can_frames.iter().filter(|f| !f.rx).count();
+    let tpdo = can
+        .log
+        .can_frames
+        .iter()
+        .filter(|f| f.rx && ((0x181..=0x186).contains(&f.id) || [0x190, 0x290, 0x390].contains(&f.id)))
+        .count();
+    assert_eq!(tx, 1 + 4000 * 7, "NMT start and 4000 × (SYNC + 6 RPDOs)");
+    assert_eq!(tpdo, 4000 * 9, "nine TPDOs a period");
+}
+
+/// CiA 402: the drives are enabled at the start (shutdown, then enable operation: two
+/// SYNCs), so phases may start up to two periods later; the figures within 5 %.
+fn assert_same_run_402(sim: &Run, can: &Run) {
+    assert_same_figures(sim, can, 2);
+    let count = |rx: bool, ids: &[u16]| {
+        can.log
+            .can_frames
+            .iter()
+            .filter(|f| f.rx == rx && ids.contains(&f.id))
+            .count()
+    };
+    // SYNC without data, every period; RPDO1 {controlword, target} of six drives; TPDO1
+    // {statusword, position} of six and the sensor's three.
+    let syncs = can
+        .log
+        .can_frames
+        .iter()
+        .filter(|f| !f.rx && f.id == 0x080)
+        .collect::<Vec<_>>();
+    assert_eq!(syncs.len(), 4000);
+    assert!(
+        syncs.iter().all(|f| f.data.is_empty()),
+        "SYNC without the counter"
+    );
+    assert_eq!(
+        count(false, &[0x201, 0x202, 0x203, 0x204, 0x205, 0x206]),
+        4000 * 6
+    );
+    assert_eq!(count(true, &[0x181, 0x182, 0x183, 0x184, 0x185, 0x186]), 4000 * 6);
+    assert_eq!(count(true, &[0x190, 0x290, 0x390]), 4000 * 3);
+}
+
+fn assert_same_figures(sim: &Run, can: &Run, lag_periods: u64) {
     let (s, c) = (&sim.metrics, &can.metrics);
     assert!(c.faults.is_empty(), "CAN run faults: {:?}", c.faults);
     assert_eq!(c.cycles, s.cycles);
@@ -136,7 +189,10 @@ fn assert_same_run(sim: &Run, can: &Run) {
         "phase sequence"
     );
     for ((_, a), (_, b)) in ps.iter().zip(&pc) {
-        assert_eq!(a, b, "phase change at period {a} (simulator) vs {b} (CAN)");
+        assert!(
+            *b >= *a && b - a <= lag_periods,
+            "phase change at period {a} (simulator) vs {b} (CAN)"
+        );
     }
     within(
         "t_contact_s",
@@ -163,27 +219,23 @@ fn assert_same_run(sim: &Run, can: &Run) {
     if s.overshoot_n > 1e-3 {
         within("overshoot_n", c.overshoot_n, s.overshoot_n, 0.05);
     }
-    // Every period's frames are in the log: one SYNC and six RPDOs out, nine TPDOs in.
-    let tx = can.log.can_frames.iter().filter(|f| !f.rx).count();
-    let tpdo = can
-        .log
-        .can_frames
-        .iter()
-        .filter(|f| f.rx && ((0x181..=0x186).contains(&f.id) || [0x190, 0x290, 0x390].contains(&f.id)))
-        .count();
-    assert_eq!(tx, 1 + 4000 * 7, "NMT start and 4000 × (SYNC + 6 RPDOs)");
-    assert_eq!(tpdo, 4000 * 9, "nine TPDOs a period");
 }
 
 #[test]
 fn s1_saac_through_the_can_path_matches_the_simulator() {
-    let (sim, can) = compare(ControllerKind::Saac, true);
+    let (sim, can) = compare(ControllerKind::Saac, true, false);
     assert_same_run(&sim, &can);
 }
 
 #[test]
+fn s1_saac_through_cia402_drives_matches_the_simulator() {
+    let (sim, can) = compare(ControllerKind::Saac, true, true);
+    assert_same_run_402(&sim, &can);
+}
+
+#[test]
 fn s1_aac_through_the_can_path_matches_the_simulator() {
-    let (sim, can) = compare(ControllerKind::Aac, true);
+    let (sim, can) = compare(ControllerKind::Aac, true, false);
     assert_same_run(&sim, &can);
 }
 
@@ -191,7 +243,7 @@ fn s1_aac_through_the_can_path_matches_the_simulator() {
 /// quantisation (printed, not asserted).
 #[test]
 fn s1_saac_with_the_shipped_scaling_keeps_the_phases() {
-    let (sim, can) = compare(ControllerKind::Saac, false);
+    let (sim, can) = compare(ControllerKind::Saac, false, false);
     let (s, c) = (&sim.metrics, &can.metrics);
     assert!(c.faults.is_empty(), "{:?}", c.faults);
     within(

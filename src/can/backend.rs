@@ -6,10 +6,14 @@
 //! the IK and sends them; a refused IK keeps the last targets. Nothing here allocates
 //! after `connect`.
 
+mod sdo_client;
+mod setup402;
+
 use std::time::{Duration, Instant};
 
 use nalgebra::Vector3;
 
+use super::drives::{DriveControl, Want};
 use super::kinematics::{Arm, Joints, WorkFrame};
 use super::link::{Answers, FrameLog, LinkState, FT_INDEX, NODES};
 use super::protocol::{next_sync_counter, CanMap, Message, NmtCommand, JOINTS};
@@ -19,8 +23,8 @@ use crate::backend::{Backend, BackendError, LoggedFrame};
 use crate::can::frame::CanFrame;
 use crate::cell::device::ForceDevice;
 use crate::control::Feedback;
-use crate::cycle::Faults;
-use crate::profile::can::CanParams;
+use crate::cycle::{Faults, Mode};
+use crate::profile::can::{CanParams, JointProtocol};
 use crate::profile::Profile;
 
 /// How far the arm may be from the start pose when the run begins: one rule for every arm.
@@ -67,6 +71,8 @@ pub struct CanBackend<T: Transport> {
     /// F/T node is then not expected.
     off_bus: Option<Box<dyn ForceDevice>>,
     off_bus_wrench: Wrench,
+    /// CiA 402 joint drives: their state machines, as the master drives them.
+    drives: Option<DriveControl>,
     /// What the off-bus sensor needs alive (an emulator played in process); after it, so
     /// the device's stop request finds it.
     _off_bus_keep: Option<Box<dyn Send>>,
@@ -164,8 +170,23 @@ impl<T: Transport> CanBackend<T> {
             dead: false,
             off_bus,
             off_bus_wrench,
+            drives: None,
             _off_bus_keep: keep,
         };
+        if c.protocol == JointProtocol::Cia402 {
+            // Pre-operational for SDO, whatever a previous master left them in.
+            b.send(&Message::Nmt {
+                command: NmtCommand::PreOperational,
+                node: 0,
+            })
+            .map_err(|e| format!("CAN: cannot send NMT pre-operational: {e}"))?;
+            b.setup_drives(&c, p.control.period_s)?;
+            b.log.discard();
+            // Enabled at the actual position, a drive may be off the command by a period's
+            // travel at top speed and no more.
+            let tol = (b.set.max_step_rad / c.position_rad_per_count).ceil() as i64;
+            b.drives = Some(DriveControl::new(tol.max(1)));
+        }
         b.start_nodes(Duration::from_secs_f64(c.startup_timeout_s))?;
         if tare_periods > 0 {
             b.tare(tare_periods)?;
@@ -269,6 +290,12 @@ impl<T: Transport> CanBackend<T> {
         let Some(e) = self.bus.recv(deadline)? else {
             return Ok(false);
         };
+        self.take_event(e, counter, a);
+        Ok(true)
+    }
+
+    /// An event's bookkeeping: the log, the link's heartbeats and faults, the answers.
+    fn take_event(&mut self, e: super::transport::BusEvent, counter: Option<u8>, a: &mut Answers) {
         let now = Instant::now();
         let decoded = match e {
             super::transport::BusEvent::Frame(f) => {
@@ -278,7 +305,6 @@ impl<T: Transport> CanBackend<T> {
             _ => None,
         };
         self.link.event(e, decoded, counter, a, now);
-        Ok(true)
     }
 
     /// SYNC, then this period's TPDOs until all came or the timeout. What arrived before
@@ -340,6 +366,13 @@ impl<T: Transport> CanBackend<T> {
 
     /// Watchdogs, then the feedback of a complete answer (NaN where it cannot be trusted).
     fn evaluate(&mut self, a: &Answers) -> Feedback {
+        if let Some(d) = self.drives.as_mut() {
+            for (j, ans) in a.joints.iter().enumerate() {
+                if let Some((counts, statusword)) = ans {
+                    d.observe(j, *statusword, *counts);
+                }
+            }
+        }
         for i in 0..self.link.used() {
             if a.has_node(i) {
                 self.missing[i] = 0;
@@ -440,17 +473,32 @@ impl<T: Transport> Backend for CanBackend<T> {
         if self.dead {
             return Err(BackendError::Failed("CAN transport failed"));
         }
-        match self.targets(x_c_m) {
-            Some(q) => self.q_cmd = q,
-            // Hold: the joints get their last targets again.
-            None => self.link.faults.insert(Faults::KINEMATICS),
+        // CiA 402: the targets move once every drive follows; until then they hold.
+        let follows = self.drives.as_ref().is_none_or(DriveControl::all_enabled);
+        if follows {
+            match self.targets(x_c_m) {
+                Some(q) => self.q_cmd = q,
+                // Hold: the joints get their last targets again.
+                None => self.link.faults.insert(Faults::KINEMATICS),
+            }
         }
         for joint in 0..JOINTS {
             let Some(counts) = self.map.position_counts(self.q_cmd[joint]) else {
                 self.link.faults.insert(Faults::KINEMATICS);
                 continue;
             };
-            if self.send(&Message::JointTarget { joint, counts }).is_err() {
+            let m = match self.drives.as_mut() {
+                Some(d) => {
+                    let r = d.rpdo(joint, counts);
+                    Message::DriveTarget {
+                        joint,
+                        controlword: r.controlword,
+                        counts: r.counts,
+                    }
+                }
+                None => Message::JointTarget { joint, counts },
+            };
+            if self.send(&m).is_err() {
                 return Err(self.fail());
             }
         }
@@ -465,6 +513,23 @@ impl<T: Transport> Backend for CanBackend<T> {
         if let Some(d) = self.off_bus.as_mut() {
             d.shutdown();
         }
+        // CiA 402: disabled (brakes on) at the next SYNC, where they are.
+        if let Some(mut d) = self.drives.take() {
+            d.set_want(Want::Disabled);
+            for joint in 0..JOINTS {
+                let at = d.actual(joint).unwrap_or(0);
+                let r = d.rpdo(joint, at);
+                let _ = self.send(&Message::DriveTarget {
+                    joint,
+                    controlword: r.controlword,
+                    counts: r.counts,
+                });
+            }
+            self.counter = next_sync_counter(self.counter);
+            let _ = self.send(&Message::Sync {
+                counter: self.counter,
+            });
+        }
         // The drives stop and hold where they are.
         let _ = self.send(&Message::Nmt {
             command: NmtCommand::Stop,
@@ -476,8 +541,30 @@ impl<T: Transport> Backend for CanBackend<T> {
         true
     }
 
+    fn rearm(&mut self) {
+        if let Some(d) = self.drives.as_mut() {
+            d.rearm();
+        }
+    }
+
+    fn mode(&mut self, mode: Mode, faulted: bool) {
+        if let Some(d) = self.drives.as_mut() {
+            d.set_want(match (mode, faulted) {
+                (Mode::Run | Mode::Retract, _) => Want::Enabled,
+                (Mode::Hold, true) => Want::QuickStop,
+                // Held by the operator (following, at the same target), or faults cleared
+                // while quick-stopped (until the next Start): as they are.
+                (Mode::Hold, false) => d.want(),
+                (Mode::Idle, _) => Want::Disabled,
+            });
+        }
+    }
+
     fn take_faults(&mut self) -> Faults {
-        let bus = std::mem::take(&mut self.link.faults);
+        let mut bus = std::mem::take(&mut self.link.faults);
+        if let Some(d) = self.drives.as_mut() {
+            bus = bus.union(d.take_faults());
+        }
         match self.off_bus.as_mut() {
             Some(d) => bus.union(d.take_faults()),
             None => bus,
@@ -496,7 +583,7 @@ impl<T: Transport> Backend for CanBackend<T> {
         use crate::cell::device::LinkStatus;
         Some(if self.dead {
             LinkStatus::Lost
-        } else if self.stopped {
+        } else if self.stopped || self.drives.as_ref().is_some_and(|d| !d.all_enabled()) {
             LinkStatus::Ready
         } else {
             // The nodes were started at connect and take targets every SYNC.

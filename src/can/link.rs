@@ -171,6 +171,20 @@ impl LinkState {
                     *slot = Some((counts, status));
                 }
             }
+            Message::DriveActual {
+                joint,
+                statusword,
+                counts,
+            } => {
+                // No counter: what comes after this period's SYNC answers it.
+                if counter.is_none() {
+                    self.stale += 1;
+                    return;
+                }
+                if let Some(slot) = answers.joints.get_mut(joint) {
+                    *slot = Some((counts, statusword));
+                }
+            }
             Message::Wrench { .. } if self.used <= FT_INDEX => {}
             Message::Wrench {
                 part,
@@ -213,7 +227,10 @@ impl LinkState {
                 }
             }
             // Our own traffic, echoed by some transports: nothing to learn.
-            Message::Sync { .. } | Message::JointTarget { .. } | Message::Nmt { .. } => {}
+            Message::Sync { .. }
+            | Message::JointTarget { .. }
+            | Message::DriveTarget { .. }
+            | Message::Nmt { .. } => {}
         }
     }
 }
@@ -262,6 +279,13 @@ impl FrameLog {
             t_us,
         };
         self.len += 1;
+    }
+
+    /// Forget what is held without counting it lost (the SDO set-up's hundreds of
+    /// frames, which the log gives as their outcome).
+    pub fn discard(&mut self) {
+        self.len = 0;
+        self.lost = 0;
     }
 
     pub fn drain(&mut self, out: &mut dyn FnMut(LoggedFrame)) {

@@ -22,6 +22,9 @@ pub const I24_INVALID: i32 = -(1 << 23);
 pub const I24_MAX: i32 = (1 << 23) - 1;
 
 pub const JOINT_RPDO_LEN: usize = 4;
+/// CiA 402 RPDO1 {controlword u16, target position i32} and TPDO1 {statusword u16,
+/// position actual i32}, little-endian as CiA 301 has every PDO.
+pub const DRIVE_PDO_LEN: usize = 6;
 pub const JOINT_TPDO_LEN: usize = 7;
 pub const FT_TPDO_LEN: usize = 8;
 pub const SYNC_LEN: usize = 1;
@@ -68,6 +71,18 @@ pub enum Message {
         counts: i32,
         status: u16,
         counter: u8,
+    },
+    /// CiA 402 RPDO1 of joint `joint`: controlword and target position.
+    DriveTarget {
+        joint: usize,
+        controlword: u16,
+        counts: i32,
+    },
+    /// CiA 402 TPDO1 of joint `joint`: statusword and position actual value.
+    DriveActual {
+        joint: usize,
+        statusword: u16,
+        counts: i32,
     },
     /// TPDO `part` (0–2) of the sensor: two i24 values, its status, the SYNC counter.
     Wrench {
@@ -125,6 +140,8 @@ enum Slot {
     Nmt,
     JointRpdo(u8),
     JointTpdo(u8),
+    DriveRpdo(u8),
+    DriveTpdo(u8),
     FtTpdo(u8),
     Heartbeat(u8),
     Emcy(u8),
@@ -139,6 +156,8 @@ pub struct CanMap {
     joint_nodes: [u8; JOINTS],
     ft_node: u8,
     sync_id: u16,
+    /// SYNC carries the counter (0x1019 > 1); CiA 402 cells default to none.
+    sync_counter: bool,
     nmt_id: u16,
     rpdo_base: u16,
     tpdo_base: u16,
@@ -166,13 +185,16 @@ impl CanMap {
         put(u32::from(p.sync_cob_id), Slot::Sync);
         put(u32::from(p.nmt_cob_id), Slot::Nmt);
         put(u32::from(p.emulator_done_cob_id), Slot::Done);
-        // CiA 402 joints' PDOs are read by their mapping (can::cia402), not here.
-        if p.protocol == JointProtocol::Saac {
-            for (j, n) in p.joint_nodes.iter().enumerate() {
-                let n32 = u32::from(*n);
-                put(u32::from(p.rpdo_base) + n32, Slot::JointRpdo(j as u8));
-                put(u32::from(p.tpdo_base) + n32, Slot::JointTpdo(j as u8));
-            }
+        let cia402 = p.protocol == JointProtocol::Cia402;
+        for (j, n) in p.joint_nodes.iter().enumerate() {
+            let n32 = u32::from(*n);
+            let (rx, tx) = if cia402 {
+                (Slot::DriveRpdo(j as u8), Slot::DriveTpdo(j as u8))
+            } else {
+                (Slot::JointRpdo(j as u8), Slot::JointTpdo(j as u8))
+            };
+            put(u32::from(p.rpdo_base) + n32, rx);
+            put(u32::from(p.tpdo_base) + n32, tx);
         }
         for (k, b) in p.ft_tpdo_bases.iter().enumerate() {
             put(u32::from(*b) + u32::from(p.ft_node), Slot::FtTpdo(k as u8));
@@ -185,6 +207,7 @@ impl CanMap {
             joint_nodes: p.joint_nodes,
             ft_node: p.ft_node,
             sync_id: p.sync_cob_id,
+            sync_counter: p.sync_counter(),
             nmt_id: p.nmt_cob_id,
             rpdo_base: p.rpdo_base,
             tpdo_base: p.tpdo_base,
@@ -223,7 +246,27 @@ impl CanMap {
         let (id, len) = match *m {
             Message::Sync { counter } => {
                 d[0] = counter;
-                (self.sync_id, SYNC_LEN)
+                (self.sync_id, if self.sync_counter { SYNC_LEN } else { 0 })
+            }
+            Message::DriveTarget {
+                joint,
+                controlword,
+                counts,
+            } => {
+                let node = *self.joint_nodes.get(joint).ok_or(EncodeError::Joint(joint))?;
+                d[0..2].copy_from_slice(&controlword.to_le_bytes());
+                d[2..6].copy_from_slice(&counts.to_le_bytes());
+                (self.rpdo_base + u16::from(node), DRIVE_PDO_LEN)
+            }
+            Message::DriveActual {
+                joint,
+                statusword,
+                counts,
+            } => {
+                let node = *self.joint_nodes.get(joint).ok_or(EncodeError::Joint(joint))?;
+                d[0..2].copy_from_slice(&statusword.to_le_bytes());
+                d[2..6].copy_from_slice(&counts.to_le_bytes());
+                (self.tpdo_base + u16::from(node), DRIVE_PDO_LEN)
             }
             Message::JointTarget { joint, counts } => {
                 let node = *self.joint_nodes.get(joint).ok_or(EncodeError::Joint(joint))?;
@@ -305,6 +348,11 @@ impl CanMap {
         };
         match slot {
             Slot::Free => Err(DecodeError::UnknownId(id)),
+            Slot::Sync if !self.sync_counter => {
+                // Without the counter (our own SYNC, echoed): counter 0.
+                want(0)?;
+                Ok(Message::Sync { counter: 0 })
+            }
             Slot::Sync => {
                 want(SYNC_LEN)?;
                 if d[0] == 0 || d[0] > SYNC_COUNTER_MAX {
@@ -343,6 +391,22 @@ impl CanMap {
                     counts: get_i32(self.order, &d[0..4]),
                     status: get_u16(self.order, &d[4..6]),
                     counter: d[6],
+                })
+            }
+            Slot::DriveRpdo(j) => {
+                want(DRIVE_PDO_LEN)?;
+                Ok(Message::DriveTarget {
+                    joint: usize::from(j),
+                    controlword: u16::from_le_bytes([d[0], d[1]]),
+                    counts: i32::from_le_bytes([d[2], d[3], d[4], d[5]]),
+                })
+            }
+            Slot::DriveTpdo(j) => {
+                want(DRIVE_PDO_LEN)?;
+                Ok(Message::DriveActual {
+                    joint: usize::from(j),
+                    statusword: u16::from_le_bytes([d[0], d[1]]),
+                    counts: i32::from_le_bytes([d[2], d[3], d[4], d[5]]),
                 })
             }
             Slot::FtTpdo(k) => {

@@ -181,6 +181,8 @@ pub fn run(spec: RunSpec, log: rtrb::Producer<Record>) -> LoopStats {
     let mut missed_window = 0u64;
     let deadline_critical = backend.deadline_critical();
     let mut had_faults = false;
+    // Not the core's: so that the first period tells the backend the starting mode.
+    let mut last_mode = (crate::cycle::Mode::Idle, true);
     let mut link = backend.link();
     if let Some(l) = link {
         out.event(0.0, EventKind::Link(l), log_time(0, pacer.start_ns()));
@@ -272,6 +274,12 @@ pub fn run(spec: RunSpec, log: rtrb::Producer<Record>) -> LoopStats {
             backend.rearm();
         }
         had_faults = faulted;
+        // Drives that need enabling hear of Start, and of a fault hold, this period.
+        let mode_now = (core.mode(), faulted);
+        if mode_now != last_mode {
+            last_mode = mode_now;
+            backend.mode(mode_now.0, mode_now.1);
+        }
 
         let read_start_ns = monotonic_ns();
         let fb = match backend.read() {

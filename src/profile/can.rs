@@ -31,6 +31,36 @@ pub enum JointProtocol {
     Saac,
 }
 
+/// `[can.drive]`: what the CiA 402 joint drives must say they are (0x1000, 0x1018), read
+/// by SDO at connect. Vendor and product unset: any.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DriveIdentity {
+    #[serde(default = "DriveIdentity::default_device_type")]
+    pub device_type: u32,
+    #[serde(default)]
+    pub vendor_id: Option<u32>,
+    #[serde(default)]
+    pub product_code: Option<u32>,
+}
+
+impl DriveIdentity {
+    /// CiA 402 (0x192), servo drive (0x02 in bits 16–23).
+    fn default_device_type() -> u32 {
+        0x0002_0192
+    }
+}
+
+impl Default for DriveIdentity {
+    fn default() -> Self {
+        DriveIdentity {
+            device_type: Self::default_device_type(),
+            vendor_id: None,
+            product_code: None,
+        }
+    }
+}
+
 /// Byte order of the multi-byte PDO fields (NMT, heartbeat and EMCY follow CiA 301: little).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "snake_case")]
@@ -49,6 +79,12 @@ pub struct CanParams {
     pub transport: TransportKind,
     #[serde(default)]
     pub protocol: JointProtocol,
+    /// SYNC carries a counter (1–240; the drives' 0x1019 = 240) or no data (0x1019 = 0).
+    /// Default: none on CiA 402, as CiA 301 has it; the project's mapping needs it.
+    #[serde(default)]
+    pub sync_counter: Option<bool>,
+    #[serde(default)]
+    pub drive: DriveIdentity,
     /// SocketCAN interface.
     #[serde(default = "CanParams::default_interface")]
     pub interface: String,
@@ -123,6 +159,11 @@ pub struct CanParams {
 }
 
 impl CanParams {
+    /// Whether SYNC carries the counter.
+    pub fn sync_counter(&self) -> bool {
+        self.sync_counter.unwrap_or(self.protocol == JointProtocol::Saac)
+    }
+
     fn default_interface() -> String {
         "can0".into()
     }
@@ -195,6 +236,8 @@ fn unreachable_defaults() -> CanParams {
     CanParams {
         transport: TransportKind::default(),
         protocol: JointProtocol::default(),
+        sync_counter: None,
+        drive: DriveIdentity::default(),
         interface: CanParams::default_interface(),
         address: CanParams::default_address(),
         bus: CanParams::default_interface(),

@@ -1,7 +1,7 @@
 //! Validation of `[can]` and `[emulator]`: ids that collide on the bus,
 //! scalings that cannot carry the sensor's range, watchdogs that could never trip.
 
-use super::can::{BusFaultKind, CanParams, TransportKind, MAX_BUS_FAULTS};
+use super::can::{BusFaultKind, CanParams, JointProtocol, TransportKind, MAX_BUS_FAULTS};
 use super::error::Invalid;
 use super::validate::{non_negative, positive, Check, Num};
 use super::Profile;
@@ -50,6 +50,13 @@ impl Profile {
             TransportKind::Inproc => {}
         }
         self.check_ids(c)?;
+        if c.protocol == JointProtocol::Saac && c.sync_counter == Some(false) {
+            return Err(Invalid::new(
+                "can.sync_counter",
+                "false",
+                "the project's own mapping (can.protocol = \"saac\") needs the SYNC counter: its TPDOs echo it",
+            ));
+        }
         positive("can.position_rad_per_count", c.position_rad_per_count)?;
         positive("can.force_n_per_count", c.force_n_per_count)?;
         positive("can.torque_nm_per_count", c.torque_nm_per_count)?;

@@ -75,6 +75,8 @@ pub struct Cell {
     boot: Vec<Frame>,
     period_s: f64,
     last_counts: [i32; JOINTS],
+    /// The SYNC count, 1–240, for SYNCs without the counter.
+    own_counter: u8,
 }
 
 /// What one SYNC's physics gave: where the joints are and the sensor's counts.
@@ -123,6 +125,7 @@ impl Cell {
             boot,
             period_s: p.control.period_s,
             last_counts,
+            own_counter: 0,
             map,
             arm,
             work,
@@ -158,6 +161,12 @@ impl Cell {
         feed.publish_flange(w.to_array());
         self.rdt = Some(feed);
         self
+    }
+
+    /// Joint `j`'s CiA 402 drive (`can.protocol = "cia402"`), to edit as a tool would
+    /// (tests of the console's refusals).
+    pub fn drive_mut(&mut self, j: usize) -> Option<&mut Drive> {
+        self.drives.get_mut(j)
     }
 
     /// The period whose faults apply now.
@@ -262,7 +271,8 @@ impl Cell {
             let counter = data
                 .first()
                 .copied()
-                .unwrap_or_else(|| crate::can::protocol::next_sync_counter(self.snapshot.counter));
+                .unwrap_or_else(|| crate::can::protocol::next_sync_counter(self.own_counter));
+            self.own_counter = counter;
             self.sync402(data, counter, out);
             if self.syncs % self.heartbeat_every_syncs == 0 {
                 for i in 0..NODES {
