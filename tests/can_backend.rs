@@ -11,7 +11,8 @@ use saac_console::can::emulator::{self, Cell};
 use saac_console::can::frame::CanFrame;
 use saac_console::can::transport::inproc::{self, InprocEnd};
 use saac_console::can::transport::{error_class, BusEvent, Transport, TransportError};
-use saac_console::cycle::Faults;
+use saac_console::cell::device::LinkStatus;
+use saac_console::cycle::{Faults, Mode};
 use saac_console::profile::{self, Profile};
 
 fn emulated(extra: &str) -> Profile {
@@ -24,8 +25,25 @@ fn emulated(extra: &str) -> Profile {
     profile::parse(&text, &path).unwrap_or_else(|e| panic!("{e}"))
 }
 
+/// Connected and started: the CiA 402 drives enable on Run, as at the operator's Start.
 fn connect(p: &Profile) -> Result<CanBackend<InprocEnd>, String> {
-    CanBackend::connect(emulator::spawn_inproc(p)?, p, true)
+    started(CanBackend::connect(emulator::spawn_inproc(p)?, p, true)?, p)
+}
+
+/// Periods of SYNC that enabling takes: the first sample is read at connect, then
+/// shutdown and enable operation each act at a SYNC, and the third shows it enabled.
+const ENABLING_SYNCS: u64 = 3;
+
+/// Run and held at the start pose until every drive is enabled.
+fn started<T: Transport>(mut b: CanBackend<T>, p: &Profile) -> Result<CanBackend<T>, String> {
+    b.mode(Mode::Run, false);
+    b.read().map_err(|e| e.to_string())?;
+    for _ in 0..ENABLING_SYNCS {
+        b.write(p.start.x_m).map_err(|e| e.to_string())?;
+        b.read().map_err(|e| e.to_string())?;
+    }
+    assert_eq!(b.link(), Some(LinkStatus::ServoOn), "enabled");
+    Ok(b)
 }
 
 #[test]
@@ -251,10 +269,10 @@ impl Transport for RewriteJoint4 {
     }
     fn send(&mut self, f: &CanFrame) -> Result<(), TransportError> {
         if f.id() == 0x184 && self.syncs >= self.at {
-            // 1e-7 rad per count, little-endian i32 in bytes 0-3 (docs/can.md).
+            // 1e-7 rad per count, TPDO1's little-endian i32 after the statusword (bytes 2-5).
             let counts = (self.position_rad / 1e-7).round() as i32;
             let mut d = f.data().to_vec();
-            d[0..4].copy_from_slice(&counts.to_le_bytes());
+            d[2..6].copy_from_slice(&counts.to_le_bytes());
             return self.inner.send(&CanFrame::new(f.id(), &d).unwrap());
         }
         self.inner.send(f)
@@ -278,11 +296,12 @@ fn x_with_joint4(position_rad: f64) -> Vec<f64> {
     let mut end = RewriteJoint4 {
         inner: cell_end,
         syncs: 0,
-        at: 3,
+        // The probe SYNC and the enabling ones come first.
+        at: 4 + ENABLING_SYNCS as u32,
         position_rad,
     };
     std::thread::spawn(move || emulator::serve(&mut end, &mut cell, &|| false));
-    let mut b = CanBackend::connect(console, &p, true).unwrap();
+    let mut b = started(CanBackend::connect(console, &p, true).unwrap(), &p).unwrap();
     (0..4)
         .map(|_| {
             let fb = b.read().unwrap().unwrap();
@@ -332,10 +351,12 @@ fn climbing_into_the_stretched_arm_is_refused_before_the_singularity() {
     for _ in 0..1000 {
         x += 0.0005;
         b.write(x).unwrap();
-        if b.take_faults().contains(Faults::KINEMATICS) {
+        let f = b.take_faults();
+        if f.contains(Faults::KINEMATICS) {
             accepted = Some(x - 0.0005);
             break;
         }
+        assert!(f.is_empty(), "at {x}: {f:?}");
         b.read().unwrap();
     }
     let accepted = accepted.expect("refused somewhere on the way up");

@@ -135,8 +135,8 @@ fn a_wrong_dlc_is_a_bad_frame_at_once() {
     let short = log
         .can_frames
         .iter()
-        .filter(|f| f.rx && f.id == 0x182 && f.data.len() == 6);
-    assert_eq!(short.count(), 20, "0.1 s of 6-byte TPDOs, all logged");
+        .filter(|f| f.rx && f.id == 0x182 && f.data.len() == 5);
+    assert_eq!(short.count(), 20, "0.1 s of 5-byte TPDO1s (6 bytes), all logged");
     assert_no_jump(&log);
 }
 

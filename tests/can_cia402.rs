@@ -96,7 +96,12 @@ fn a_drive_without_csp_or_of_another_profile_is_refused() {
     });
     assert!(e.contains("device type (0x1000) is 0x00000191"), "{e}");
     // And the profile's product code against the drive's.
-    let p = profile("drive = { product_code = 0x12345678 }\n");
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("profiles/aubo-i5-emulated.toml");
+    let text = std::fs::read_to_string(&path)
+        .unwrap()
+        .replace("transport = \"socketcand\"", "transport = \"inproc\"")
+        .replace("product_code = 0x5AAC0402", "product_code = 0x12345678");
+    let p = profile::parse(&text, &path).unwrap();
     let e = connect_to(&p, |_| {}).err().expect("refused");
     assert!(e.contains("product code (0x1018.2) is 0x5aac0402"), "{e}");
 }
@@ -147,9 +152,9 @@ fn the_drives_are_enabled_on_start_only_and_quick_stop_on_a_fault_hold() {
 #[test]
 fn a_drive_that_faults_is_a_node_fault_and_its_emcy_too() {
     let p = profile("");
-    // Joint 2 with no following window: its first move faults it (EMCY 0x8611).
+    // Joint 2 takes no target step (0x2001 = 0): its first move faults it (EMCY 0xFF01).
     let mut b = connect_to(&p, |c| {
-        assert!(c.drive_mut(1).unwrap().dictionary_mut().set(0x6065, 0, 0));
+        assert!(c.drive_mut(1).unwrap().dictionary_mut().set(0x2001, 0, 0));
     })
     .unwrap();
     b.mode(Mode::Run, false);

@@ -110,7 +110,8 @@ fn the_console_runs_against_saac_emulate() {
     let mut held = String::new();
     emu_out.read_line(&mut held).unwrap();
     let held: serde_json::Value = serde_json::from_str(&held).unwrap();
-    assert_eq!(held["syncs"], 2000, "one SYNC a period: {held}");
+    // And one after the run, at which the drives' disable takes effect.
+    assert_eq!(held["syncs"], 2001, "one SYNC a period: {held}");
 }
 
 #[test]

@@ -1,12 +1,14 @@
-//! profiles/aubo-i5.dbc describes the frames of the default `[can]` mapping: every message
-//! the console or the cell sends has a DBC message with its id and length, and the DBC's
-//! scale factors are the mapping's. (tests/python/can_peer.py decodes real frames with it.)
+//! profiles/aubo-i5.dbc describes the frames of the default `[can]` mapping (CiA 402
+//! joints), profiles/saac-mapping.dbc those of the project's own (`protocol = "saac"`):
+//! every message the console or the cell sends has a DBC message with its id and length,
+//! and the DBC's scale factors are the mapping's. (tests/python/can_peer.py decodes real
+//! frames with the first.)
 
 use std::collections::BTreeMap;
 use std::path::Path;
 
 use saac_console::can::protocol::{CanMap, Message, NmtCommand, NmtState, FT_FRAMES, JOINTS};
-use saac_console::profile::can::CanParams;
+use saac_console::profile::can::{CanParams, JointProtocol};
 
 /// id → (message name, DLC).
 type Messages = BTreeMap<u32, (String, usize)>;
@@ -14,9 +16,9 @@ type Messages = BTreeMap<u32, (String, usize)>;
 type Factors = BTreeMap<(String, String), f64>;
 
 /// `BO_ id name: dlc sender` and `SG_ name : … (factor,offset)` lines.
-fn dbc() -> (Messages, Factors) {
+fn dbc(file: &str) -> (Messages, Factors) {
     let text =
-        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("profiles/aubo-i5.dbc")).unwrap();
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("profiles").join(file)).unwrap();
     let mut msgs = BTreeMap::new();
     let mut factors = BTreeMap::new();
     let mut current = String::new();
@@ -38,28 +40,22 @@ fn dbc() -> (Messages, Factors) {
     (msgs, factors)
 }
 
-#[test]
-fn every_frame_of_the_default_mapping_is_in_the_dbc() {
-    let c = CanParams::default();
-    let map = CanMap::new(&c);
-    let (msgs, _) = dbc();
+fn saac() -> CanParams {
+    CanParams {
+        protocol: JointProtocol::Saac,
+        ..CanParams::default()
+    }
+}
+
+/// The messages every mapping has: NMT, the sensor, heartbeats and EMCY, the emulator's.
+fn common(map: &CanMap) -> Vec<Message> {
     let mut all = vec![
-        Message::Sync { counter: 1 },
         Message::EndOfAnswers { counter: 1 },
         Message::Nmt {
             command: NmtCommand::Start,
             node: 0,
         },
     ];
-    for joint in 0..JOINTS {
-        all.push(Message::JointTarget { joint, counts: 0 });
-        all.push(Message::JointActual {
-            joint,
-            counts: 0,
-            status: 0,
-            counter: 1,
-        });
-    }
     for part in 0..FT_FRAMES {
         all.push(Message::Wrench {
             part,
@@ -79,29 +75,92 @@ fn every_frame_of_the_default_mapping_is_in_the_dbc() {
             register: 0,
         });
     }
+    all
+}
+
+fn all_in(file: &str, c: &CanParams, mut all: Vec<Message>, extra_ids: &[u32]) {
+    let map = CanMap::new(c);
+    let (msgs, _) = dbc(file);
+    all.extend(common(&map));
     for m in &all {
         let f = map.encode(m).unwrap();
         let (name, dlc) = msgs
             .get(&u32::from(f.id()))
-            .unwrap_or_else(|| panic!("{m:?}: id {:#05x} not in the DBC", f.id()));
-        assert_eq!(*dlc, f.dlc(), "{name}");
+            .unwrap_or_else(|| panic!("{file}: {m:?}: id {:#05x} not in the DBC", f.id()));
+        assert_eq!(*dlc, f.dlc(), "{file}: {name}");
     }
-    assert_eq!(msgs.len(), all.len(), "the DBC has no other messages");
+    for id in extra_ids {
+        assert_eq!(msgs.get(id).map(|m| m.1), Some(8), "{file}: SDO {id:#05x}");
+    }
+    assert_eq!(
+        msgs.len(),
+        all.len() + extra_ids.len(),
+        "{file}: the DBC has no other messages"
+    );
 }
 
 #[test]
-fn the_dbc_scales_as_the_mapping() {
+fn every_frame_of_the_default_mapping_is_in_the_dbc() {
+    let mut all = vec![Message::Sync { counter: 1 }];
+    for joint in 0..JOINTS {
+        all.push(Message::DriveTarget {
+            joint,
+            controlword: 0x0F,
+            counts: 0,
+        });
+        all.push(Message::DriveActual {
+            joint,
+            statusword: 0x1237,
+            counts: 0,
+        });
+    }
+    // SDO request and response of each drive (set-up; the console's own SDO client).
+    let sdo: Vec<u32> = (1..=6).flat_map(|n| [0x600 + n, 0x580 + n]).collect();
+    all_in("aubo-i5.dbc", &CanParams::default(), all, &sdo);
+}
+
+#[test]
+fn every_frame_of_the_saac_mapping_is_in_its_dbc() {
+    let mut all = vec![Message::Sync { counter: 1 }];
+    for joint in 0..JOINTS {
+        all.push(Message::JointTarget { joint, counts: 0 });
+        all.push(Message::JointActual {
+            joint,
+            counts: 0,
+            status: 0,
+            counter: 1,
+        });
+    }
+    all_in("saac-mapping.dbc", &saac(), all, &[]);
+}
+
+#[test]
+fn the_dbcs_scale_as_the_mappings() {
     let c = CanParams::default();
-    let (_, f) = dbc();
-    let get = |m: &str, s: &str| f[&(m.to_string(), s.to_string())];
-    for j in 1..=6 {
-        assert_eq!(get(&format!("J{j}_Target"), "Position"), c.position_rad_per_count);
-        assert_eq!(get(&format!("J{j}_Actual"), "Position"), c.position_rad_per_count);
-    }
-    for (m, s) in [("FT_TPDO1", "Fx"), ("FT_TPDO1", "Fy"), ("FT_TPDO2", "Fz")] {
-        assert_eq!(get(m, s), c.force_n_per_count, "{s}");
-    }
-    for (m, s) in [("FT_TPDO2", "Tx"), ("FT_TPDO3", "Ty"), ("FT_TPDO3", "Tz")] {
-        assert_eq!(get(m, s), c.torque_nm_per_count, "{s}");
+    for (file, target, actual, signal_t, signal_a) in [
+        (
+            "aubo-i5.dbc",
+            "RPDO1",
+            "TPDO1",
+            "TargetPosition",
+            "PositionActual",
+        ),
+        ("saac-mapping.dbc", "Target", "Actual", "Position", "Position"),
+    ] {
+        let (_, f) = dbc(file);
+        let get = |m: &str, s: &str| {
+            *f.get(&(m.to_string(), s.to_string()))
+                .unwrap_or_else(|| panic!("{file}: no {m}.{s}"))
+        };
+        for j in 1..=6 {
+            assert_eq!(get(&format!("J{j}_{target}"), signal_t), c.position_rad_per_count);
+            assert_eq!(get(&format!("J{j}_{actual}"), signal_a), c.position_rad_per_count);
+        }
+        for (m, s) in [("FT_TPDO1", "Fx"), ("FT_TPDO1", "Fy"), ("FT_TPDO2", "Fz")] {
+            assert_eq!(get(m, s), c.force_n_per_count, "{s}");
+        }
+        for (m, s) in [("FT_TPDO2", "Tx"), ("FT_TPDO3", "Ty"), ("FT_TPDO3", "Tz")] {
+            assert_eq!(get(m, s), c.torque_nm_per_count, "{s}");
+        }
     }
 }

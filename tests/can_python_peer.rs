@@ -1,5 +1,6 @@
 //! An independent peer: python-can's socketcand client (PyPI python-can) connects to
-//! `saac emulate`, sends SYNC and RPDOs and receives TPDOs; cantools decodes them with
+//! `saac emulate`, enables the CiA 402 drives, sends SYNC and RPDOs and receives TPDOs;
+//! cantools encodes and decodes them with
 //! profiles/aubo-i5.dbc (tests/python/can_peer.py). What it decoded must be what the
 //! emulator holds (printed by `--once` when the client leaves). Skipped with a message
 //! where the packages are missing, except on CI (.ci/run installs them).
@@ -86,7 +87,8 @@ fn python_can_and_cantools_read_what_the_emulator_holds() {
     let held = json(rest.trim());
     let seen = json(peer_out.trim());
 
-    assert_eq!(held["syncs"], 2, "two SYNCs answered");
+    // Three to enable the drives (state, shutdown, enable), one to move.
+    assert_eq!(held["syncs"], 4, "four SYNCs answered");
     assert_eq!(held["counter"], seen["counter"]);
     for (what, tol) in [("joints_rad", 1e-12), ("wrench", 1e-9)] {
         let (h, s) = (floats(&held[what]), floats(&seen[what]));

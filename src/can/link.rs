@@ -315,7 +315,10 @@ mod tests {
     }
 
     fn setup() -> (LinkState, CanMap, Answers) {
-        let map = CanMap::new(&CanParams::default());
+        let map = CanMap::new(&CanParams {
+            protocol: crate::profile::can::JointProtocol::Saac,
+            ..CanParams::default()
+        });
         (
             LinkState::new(map.nodes(), Instant::now()),
             map,

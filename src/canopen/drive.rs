@@ -19,8 +19,8 @@ pub mod emcy {
     pub const RESET: u16 = 0x0000;
     /// A SYNC whose length does not match 0x1019.
     pub const SYNC_LENGTH: u16 = 0x8240;
-    /// The target is further from the actual position than the following error window.
-    pub const FOLLOWING_ERROR: u16 = 0x8611;
+    /// Manufacturer-specific (0xFFxx): a target further from the last than 0x2001 allows.
+    pub const TARGET_STEP: u16 = 0xFF01;
     /// An RPDO of the wrong length.
     pub const PDO_LENGTH: u16 = 0x8210;
 }
@@ -44,6 +44,8 @@ pub struct Drive {
     syncs: u64,
     /// Whether the last SYNC's length matched 0x1019 (an EMCY goes out on each change).
     sync_length_ok: bool,
+    /// Where the servo was sent last (the position, while not enabled).
+    last_target: i32,
 }
 
 /// What a SYNC did at this drive.
@@ -56,8 +58,8 @@ pub struct Synced {
 impl Drive {
     /// A drive just powered: it sends its boot-up message and is pre-operational, in
     /// SWITCH ON DISABLED.
-    pub fn new(node: u8, heartbeat_ms: u16, following_window: u32, out: &mut Vec<Frame>) -> Drive {
-        let od = drive_od::dictionary(node, heartbeat_ms, following_window);
+    pub fn new(node: u8, heartbeat_ms: u16, step_limit: u32, out: &mut Vec<Frame>) -> Drive {
+        let od = drive_od::dictionary(node, heartbeat_ms, step_limit);
         let mut d = Drive {
             node,
             defaults: od.clone(),
@@ -69,6 +71,7 @@ impl Drive {
             pending: None,
             syncs: 0,
             sync_length_ok: true,
+            last_target: 0,
         };
         d.publish_status();
         d.boot_up(out);
@@ -77,6 +80,7 @@ impl Drive {
 
     /// The position this drive starts at (its encoder), without a message.
     pub fn set_position(&mut self, counts: i32) {
+        self.last_target = counts;
         self.od.set(0x6064, 0, i64::from(counts));
         self.od.set(0x607A, 0, i64::from(counts));
         self.defaults.set(0x6064, 0, i64::from(counts));
@@ -334,14 +338,14 @@ impl Drive {
             return Synced { target: None };
         }
         let target = self.od.i32(0x607A, 0).unwrap_or(0);
-        let actual = self.od.i32(0x6064, 0).unwrap_or(0);
-        let window = self.od.u32(0x6065, 0).unwrap_or(u32::MAX);
-        if i64::from(target).abs_diff(i64::from(actual)) > u64::from(window) {
+        let limit = self.od.u32(0x2001, 0).unwrap_or(u32::MAX);
+        if i64::from(target).abs_diff(i64::from(self.last_target)) > u64::from(limit) {
             self.state = State402::Fault;
-            self.emcy(emcy::FOLLOWING_ERROR, out);
+            self.emcy(emcy::TARGET_STEP, out);
             self.publish_status();
             return Synced { target: None };
         }
+        self.last_target = target;
         Synced { target: Some(target) }
     }
 
@@ -353,6 +357,7 @@ impl Drive {
             // Disabled, the target tracks the position, as drives do, so that enabling
             // never jumps.
             self.od.set(0x607A, 0, i64::from(position));
+            self.last_target = position;
         }
         self.publish_status();
         if self.nmt != NmtState::Operational {

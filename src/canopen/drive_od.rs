@@ -19,7 +19,7 @@ pub const MODE_CSP: i8 = 8;
 
 /// The data sheet's defaults; a run gives the drive the profile's.
 pub const EDS_HEARTBEAT_MS: u16 = 100;
-pub const EDS_FOLLOWING_WINDOW: u32 = 100_000;
+pub const EDS_STEP_LIMIT: u32 = 100_000;
 /// Where the shipped data sheet is, from the crate's root.
 pub const EDS_PATH: &str = "profiles/cia402-joint.eds";
 /// Entries whose value is the node id plus a constant.
@@ -41,7 +41,7 @@ pub fn eds_text() -> String {
         rpdos: 1,
         tpdos: 1,
     };
-    eds::write(&sheet, &dictionary(node, EDS_HEARTBEAT_MS, EDS_FOLLOWING_WINDOW))
+    eds::write(&sheet, &dictionary(node, EDS_HEARTBEAT_MS, EDS_STEP_LIMIT))
 }
 
 /// The one RPDO: controlword and target position.
@@ -85,8 +85,9 @@ fn mapping(index: u16, name: &'static str, items: &[Mapped], od: &mut Dictionary
 }
 
 /// The dictionary of the drive at `node`, producing heartbeats every `heartbeat_ms`; a
-/// target further than `following_window` counts from the actual position is a fault.
-pub fn dictionary(node: u8, heartbeat_ms: u16, following_window: u32) -> Dictionary {
+/// target more than `step_limit` counts from the last one (or from the position, when
+/// enabling) is a fault.
+pub fn dictionary(node: u8, heartbeat_ms: u16, step_limit: u32) -> Dictionary {
     use Access::*;
     use DataType::*;
     let mut od = Dictionary::default();
@@ -162,14 +163,6 @@ pub fn dictionary(node: u8, heartbeat_ms: u16, following_window: u32) -> Diction
     od.var(0x603F, "Error code", U16, ReadOnly, 0, true);
     od.var(0x6040, "Controlword", U16, ReadWrite, 0, true);
     od.var(0x6041, "Statusword", U16, ReadOnly, 0, true);
-    od.var(
-        0x6065,
-        "Following error window",
-        U32,
-        ReadWrite,
-        i64::from(following_window),
-        false,
-    );
     od.var(0x6060, "Modes of operation", I8, ReadWrite, 0, true);
     od.var(0x6061, "Modes of operation display", I8, ReadOnly, 0, true);
     od.var(0x6064, "Position actual value", I32, ReadOnly, 0, true);
@@ -184,6 +177,16 @@ pub fn dictionary(node: u8, heartbeat_ms: u16, following_window: u32) -> Diction
             sub(1, "Interpolation time period value", U8, ReadWrite, 1),
             sub(2, "Interpolation time index", I8, ReadWrite, -3),
         ],
+    );
+    // Manufacturer-specific: the emulated servo is the simulator, so the drive guards the
+    // command, not its own following error.
+    od.var(
+        0x2001,
+        "Largest target step per SYNC",
+        U32,
+        ReadWrite,
+        i64::from(step_limit),
+        false,
     );
     od.var(
         0x6502,

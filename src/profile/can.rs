@@ -23,11 +23,12 @@ pub enum TransportKind {
 pub enum JointProtocol {
     /// CiA 301 / CiA 402 drives in cyclic synchronous position (profiles/cia402-joint.eds):
     /// SDO set-up, the state machine, RPDO {controlword, target}, TPDO {statusword,
-    /// position} on every SYNC.
-    Cia402,
-    /// This project's first mapping (profiles/aubo-i5.dbc): SYNC with a counter, a target
-    /// RPDO and an actual TPDO that echoes the counter. No drive speaks it.
+    /// position} on every SYNC. profiles/aubo-i5.dbc.
     #[default]
+    Cia402,
+    /// This project's first mapping (profiles/saac-mapping.dbc): SYNC with a counter, a
+    /// target RPDO and an actual TPDO that echoes the counter. No drive speaks it; kept for
+    /// the logs and tools made with it.
     Saac,
 }
 

@@ -1,9 +1,12 @@
 #!/usr/bin/env python3
 """An independent CAN peer for `saac emulate`: python-can's socketcand client (PyPI
-python-can) starts the nodes, sends SYNC and RPDOs, receives the TPDOs, and cantools
-(PyPI cantools) decodes every frame with profiles/aubo-i5.dbc. Checks what it can know by
-itself (the joints follow the targets it sent, the tool's weight on the sensor) and prints
-the decoded values as JSON for the Rust test to compare with what the emulator holds.
+python-can) starts the nodes, sends SYNC (CiA 301's, no data) and RPDOs, receives the
+TPDOs, and cantools (PyPI cantools) encodes and decodes every frame with
+profiles/aubo-i5.dbc. It enables the CiA 402 drives by their controlword (shutdown, then
+enable operation, at the drive's position), then turns the wrist. Checks what it can know
+by itself (the statuswords, the joints follow the targets it sent, the tool's weight on the
+sensor) and prints the decoded values as JSON for the Rust test to compare with what the
+emulator holds.
 
 usage: can_peer.py --host 127.0.0.1 --port PORT --dbc profiles/aubo-i5.dbc
 """
@@ -19,7 +22,7 @@ import cantools
 G = 9.80665
 TOOL_MASS_KG = 0.8  # [arm.tool] mass_kg of profiles/aubo-i5-emulated.toml
 NOISE_N = 0.05  # [sim.sensor] noise_n
-WRIST_TURN_RAD = 0.1
+WRIST_TURN_RAD = 0.01  # in one period: 2 rad/s, under the joints' 3 rad/s (the drives refuse a faster step)
 
 
 def send(bus, db, name, **signals):
@@ -65,33 +68,69 @@ def main():
                     m = db.get_message_by_frame_id(msg.arbitration_id)
                 except KeyError:
                     return
-                if not (m.name.endswith("_Actual") or m.name.startswith("FT_TPDO")):
+                if not (m.name.endswith("_TPDO1") or m.name.startswith("FT_TPDO")):
                     return
                 if len(msg.data) != m.length:
                     sys.exit(f"{m.name}: {len(msg.data)} bytes, the DBC says {m.length}")
                 d = m.decode(msg.data, decode_choices=False, scaling=True)
-                if d["SyncCounter"] == counter:
+                # The sensor's frames carry the SYNC count; the drives' answer this SYNC.
+                if d.get("SyncCounter", counter) == counter:
                     got[m.name] = d
 
-            send(bus, db, "SYNC", Counter=counter)
+            bus.send(can.Message(arbitration_id=0x080, data=[], is_extended_id=False))
             if not until(bus, lambda: len(got) == 9, 2.0, tpdo):
                 sys.exit(f"SYNC {counter}: got only {sorted(got)}")
             return got
 
+        def state(r, j):
+            return r[f"J{j}_TPDO1"]["Statusword"]
+
+        def rpdo(controlword, positions):
+            for j, q in enumerate(positions, start=1):
+                send(bus, db, f"J{j}_RPDO1", Controlword=controlword, TargetPosition=q)
+
+        # Cyclic synchronous position (0x6060 = 8) by an expedited SDO download of one
+        # byte (command 0x2F), each answered with 0x60.
+        for j in range(1, 7):
+            send(bus, db, f"J{j}_SDOrx", Command=0x2F, Index=0x6060, SubIndex=0, Data=8)
+            answer = {}
+
+            def sdo(msg, j=j):
+                if msg.arbitration_id == 0x580 + j:
+                    answer.update(db.get_message_by_frame_id(msg.arbitration_id).decode(msg.data))
+
+            if not until(bus, lambda: bool(answer), 2.0, sdo):
+                sys.exit(f"joint {j}: no SDO answer")
+            if answer["Command"] != 0x60 or answer["Index"] != 0x6060:
+                sys.exit(f"joint {j}: SDO answer {answer}")
+
         first = sync_round(1)
-        targets = [first[f"J{j}_Actual"]["Position"] for j in range(1, 7)]
+        at = [first[f"J{j}_TPDO1"]["PositionActual"] for j in range(1, 7)]
+        for j in range(1, 7):
+            if state(first, j) & 0x4F != 0x40:
+                sys.exit(f"joint {j} is not in SWITCH ON DISABLED: {state(first, j):#06x}")
+        # Shutdown, then enable operation, each at the drive's own position (no jump).
+        rpdo(0x06, at)
+        second = sync_round(2)
+        for j in range(1, 7):
+            if state(second, j) & 0x6F != 0x21:
+                sys.exit(f"joint {j} is not READY TO SWITCH ON: {state(second, j):#06x}")
+        rpdo(0x0F, at)
+        third = sync_round(3)
+        for j in range(1, 7):
+            if state(third, j) & 0x6F != 0x27:
+                sys.exit(f"joint {j} is not OPERATION ENABLED: {state(third, j):#06x}")
+        targets = list(at)
         # Turn the wrist (joint 6) about the tool axis: the tool tip does not move.
         targets[5] += WRIST_TURN_RAD
-        for j, q in enumerate(targets, start=1):
-            send(bus, db, f"J{j}_Target", Position=q)
-        second = sync_round(2)
-        joints = [second[f"J{j}_Actual"]["Position"] for j in range(1, 7)]
+        rpdo(0x0F, targets)
+        second = sync_round(4)
+        joints = [second[f"J{j}_TPDO1"]["PositionActual"] for j in range(1, 7)]
         for j, (got, want) in enumerate(zip(joints, targets), start=1):
             if abs(got - want) > 1e-7 + 1e-12:
                 sys.exit(f"joint {j} is at {got} rad, its target was {want}")
-        for j in range(1, 7):
-            if second[f"J{j}_Actual"]["Status"] & 1 != 1:
-                sys.exit(f"joint {j} is not enabled")
+            if state(second, j) & 0x6F != 0x27:
+                sys.exit(f"joint {j} left OPERATION ENABLED: {state(second, j):#06x}")
         w = [
             second["FT_TPDO1"]["Fx"],
             second["FT_TPDO1"]["Fy"],
@@ -106,7 +145,7 @@ def main():
             sys.exit(f"Fz = {w[2]} N, the tool weighs {TOOL_MASS_KG * G} N")
         if max(abs(v) for v in (w[0], w[1], w[3], w[4], w[5])) > 1e-3:
             sys.exit(f"a pointing-down tool at rest has no other wrench: {w}")
-        print(json.dumps({"counter": 2, "joints_rad": joints, "wrench": w, "targets": targets}))
+        print(json.dumps({"counter": 4, "joints_rad": joints, "wrench": w, "targets": targets}))
     finally:
         bus.shutdown()
 

@@ -21,7 +21,7 @@ from canopen.profiles.p402 import BaseNode402
 
 PERIOD_S = 0.005
 # Values the drive changes as it runs, or takes from the run's profile (a DCF would say).
-RUNTIME = {(0x1017, 0), (0x6041, 0), (0x6064, 0), (0x606C, 0), (0x607A, 0), (0x6065, 0)}
+RUNTIME = {(0x1017, 0), (0x6041, 0), (0x6064, 0), (0x606C, 0), (0x607A, 0), (0x2001, 0)}
 
 
 def readable(var):
@@ -125,8 +125,10 @@ def main():
             time.sleep(max(0.0, t0 + (i + 1) * PERIOD_S - time.monotonic()))
         network.sync.stop()
         node.rpdo[1].stop()
+        # The answers to the last SYNCs are still on their way.
+        time.sleep(0.2)
         out["sent"] = sent
-        out["records"] = records
+        out["records"] = list(records)
         out["final_position"] = records[-1][2] if records else None
         out["final_target"] = sent[-1][1]
         out["peak"] = peak

@@ -112,8 +112,8 @@ impl<T: Transport> CanBackend<T> {
         Ok(())
     }
 
-    /// PDO 1's COB-ID, transmission type (every SYNC) and mapping are what the console
-    /// sends or decodes.
+    /// PDO 1 on the profile's COB-ID, and its transmission type (every SYNC) and mapping
+    /// what the console sends or decodes (the drive's to set: checked, not changed).
     fn check_pdo(
         &mut self,
         node: u8,
@@ -123,6 +123,12 @@ impl<T: Transport> CanBackend<T> {
         want: &[Mapped],
         name: &str,
     ) -> Result<(), String> {
+        // The COB-ID is the profile's: set it (invalid first, as CiA 301 asks of a change).
+        let raw = self.read(node, comm, 1)?;
+        if raw != u32::from(cob_id) {
+            self.write(node, comm, 1, &(NOT_VALID | u32::from(cob_id)).to_le_bytes())?;
+            self.write(node, comm, 1, &u32::from(cob_id).to_le_bytes())?;
+        }
         let raw = self.read(node, comm, 1)?;
         if raw & NOT_VALID != 0 || (raw & 0x7FF) as u16 != cob_id {
             return Err(format!(

@@ -109,12 +109,12 @@ impl Cell {
             let heartbeat_ms = (e.heartbeat_period_s * 1e3)
                 .round()
                 .clamp(1.0, f64::from(u16::MAX)) as u16;
-            // Four periods at the joints' top speed, as a drive's following window.
-            let window = (4.0 * p.arm.max_joint_speed_rad_per_s * p.control.period_s
+            // Four periods at the joints' top speed: the largest target step a drive takes.
+            let step_limit = (4.0 * p.arm.max_joint_speed_rad_per_s * p.control.period_s
                 / c.position_rad_per_count)
                 .clamp(1.0, f64::from(u32::MAX)) as u32;
             for (j, node) in c.joint_nodes.iter().enumerate() {
-                let mut d = Drive::new(*node, heartbeat_ms, window, &mut boot);
+                let mut d = Drive::new(*node, heartbeat_ms, step_limit, &mut boot);
                 d.set_position(map.position_counts(q_target[j]).unwrap_or(0));
                 drives.push(d);
             }

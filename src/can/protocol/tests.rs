@@ -4,13 +4,50 @@
 use proptest::prelude::*;
 
 use super::*;
-use crate::profile::can::CanParams;
+use crate::profile::can::{CanParams, JointProtocol};
 
+/// The project's own mapping, whose joint frames these tests pack by hand.
 fn map(order: ByteOrder) -> CanMap {
     CanMap::new(&CanParams {
         byte_order: order,
+        protocol: JointProtocol::Saac,
         ..CanParams::default()
     })
+}
+
+#[test]
+fn cia402_pdos_and_a_sync_without_the_counter_byte_by_byte() {
+    let m = CanMap::new(&CanParams::default());
+    // struct.pack('<Hi', 0x000F, 123456) = 0f 00 40 e2 01 00, on 0x200 + node 3.
+    let f = m
+        .encode(&Message::DriveTarget {
+            joint: 2,
+            controlword: 0x000F,
+            counts: 123_456,
+        })
+        .unwrap();
+    assert_eq!(
+        (f.id(), f.data()),
+        (0x203, &[0x0F, 0x00, 0x40, 0xE2, 0x01, 0x00][..])
+    );
+    // struct.pack('<Hi', 0x1237, -2) = 37 12 fe ff ff ff, from 0x180 + node 6.
+    let t = frame(0x186, &[0x37, 0x12, 0xFE, 0xFF, 0xFF, 0xFF]);
+    assert_eq!(
+        m.decode(&t),
+        Ok(Message::DriveActual {
+            joint: 5,
+            statusword: 0x1237,
+            counts: -2
+        })
+    );
+    // CiA 301's SYNC with 0x1019 = 0: COB-ID 0x080, no data.
+    let s = m.encode(&Message::Sync { counter: 7 }).unwrap();
+    assert_eq!((s.id(), s.dlc()), (0x080, 0));
+    assert!(
+        m.decode(&frame(0x080, &[7])).is_err(),
+        "a counter where none is set"
+    );
+    assert!(m.decode(&frame(0x186, &[0; 7])).is_err(), "a TPDO1 a byte long");
 }
 
 fn frame(id: u16, data: &[u8]) -> CanFrame {

@@ -106,7 +106,7 @@ fn through_the_states_by_rpdo_at_each_sync_and_the_target_is_followed() {
 }
 
 #[test]
-fn a_jump_past_the_following_window_is_a_fault_and_reset_needs_the_edge() {
+fn a_target_step_past_0x2001_is_a_fault_and_reset_needs_the_edge() {
     let (mut d, mut out) = drive();
     d.on_frame(0x601, &[0x2F, 0x60, 0x60, 0x00, 0x08, 0, 0, 0], &mut out);
     d.on_frame(0x000, &[0x01, 0x01], &mut out);
@@ -118,15 +118,15 @@ fn a_jump_past_the_following_window_is_a_fault_and_reset_needs_the_edge() {
         cw(&mut d, &mut out, v);
     }
     assert_eq!(d.state(), State402::OperationEnabled);
-    // Target 1001 counts away with a window of 1000: EMCY 0x8611, error register 1.
+    // A target 1001 counts from the last with a limit of 1000: EMCY 0xFF01, register 1.
     d.dictionary_mut().set(0x607A, 0, 6001);
     out.clear();
     assert_eq!(cycle(&mut d, &mut out), None);
     assert_eq!(d.state(), State402::Fault);
-    assert_eq!(out[0], Frame::new(0x081, &[0x11, 0x86, 0x01, 0, 0, 0, 0, 0]));
+    assert_eq!(out[0], Frame::new(0x081, &[0x01, 0xFF, 0x01, 0, 0, 0, 0, 0]));
     assert_eq!(&out[1].data()[..2], &0x0208u16.to_le_bytes());
     // Bit 7 from low to high resets: EMCY 0x0000 (error reset), register 0.
-    assert_eq!(d.dictionary().u32(0x603F, 0), Some(0x8611));
+    assert_eq!(d.dictionary().u32(0x603F, 0), Some(0xFF01));
     out.clear();
     cw(&mut d, &mut out, 0x80);
     assert_eq!(d.state(), State402::SwitchOnDisabled);
