@@ -100,6 +100,11 @@ pub trait Backend: Send {
     fn sensor(&self) -> Option<crate::cell::device::SensorHealth> {
         None
     }
+    /// The next emergency message a node sent (CANopen EMCY), for the log; `None` when
+    /// there are no more this period.
+    fn take_emcy(&mut self) -> Option<crate::event::EventKind> {
+        None
+    }
     /// Hand over the frames of this period for the log (only when the profile asks for it).
     fn take_frames(&mut self, _out: &mut dyn FnMut(LoggedFrame)) {}
 }

@@ -100,6 +100,13 @@ pub enum EventKind {
     Warning(&'static str),
     /// The link to the cell changed state (connecting, ready, servo on, lost).
     Link(LinkStatus),
+    /// A CANopen node's emergency message (CiA 301): its error code and error register.
+    /// Code 0 is the node's "error reset".
+    Emcy {
+        node: u8,
+        code: u16,
+        register: u8,
+    },
 }
 
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -114,6 +121,7 @@ impl Event {
             // A limit fault latches only on repeated hits, and then holds: an error like the
             // others. The single hit is the LimitHit warning.
             EventKind::FaultRaised(_) | EventKind::Link(LinkStatus::Lost) => Level::Error,
+            EventKind::Emcy { code, .. } if code != 0 => Level::Error,
             EventKind::LimitHit(_) | EventKind::Refused { .. } | EventKind::Warning(_) => Level::Warning,
             _ => Level::Info,
         }
@@ -135,6 +143,7 @@ impl Event {
             EventKind::Mark(_) => "mark",
             EventKind::Warning(_) => "warning",
             EventKind::Link(_) => "link",
+            EventKind::Emcy { .. } => "emcy",
         }
     }
 
@@ -155,6 +164,9 @@ impl Event {
             EventKind::Mark(l) => format!("mark {}", l.as_str()),
             EventKind::Warning(w) => format!("warning {w}"),
             EventKind::Link(l) => format!("link {}", l.name()),
+            EventKind::Emcy { node, code, register } => {
+                format!("emcy node {node} code {code:#06x} register {register:#04x}")
+            }
         }
     }
 }

@@ -12,6 +12,7 @@ use saac_console::can::emulator::{self, Cell};
 use saac_console::can::transport::inproc::{self, InprocEnd};
 use saac_console::cell::device::LinkStatus;
 use saac_console::cycle::{Faults, Mode};
+use saac_console::event::EventKind;
 use saac_console::profile::{self, Profile};
 
 fn profile(extra_can: &str) -> Profile {
@@ -159,11 +160,30 @@ fn a_drive_that_faults_is_a_node_fault_and_its_emcy_too() {
     .unwrap();
     b.mode(Mode::Run, false);
     let mut seen = Faults::NONE;
+    let mut emcy = Vec::new();
     for n in 0..10 {
         b.read().unwrap();
         seen.insert(b.take_faults());
+        while let Some(e) = b.take_emcy() {
+            emcy.push(e);
+        }
         b.write(p.start.x_m - 1e-4 * f64::from(n)).unwrap();
     }
     assert!(seen.contains(Faults::NODE_FAULT), "{seen:?}");
+    // Its EMCY, for the log: node 2, code 0xFF01, the generic error bit.
+    assert_eq!(
+        emcy,
+        vec![EventKind::Emcy {
+            node: 2,
+            code: 0xFF01,
+            register: 0x01
+        }]
+    );
+    let text = saac_console::event::Event {
+        t_s: 0.0,
+        kind: emcy[0],
+    }
+    .message();
+    assert_eq!(text, "emcy node 2 code 0xff01 register 0x01");
     assert_eq!(b.link(), Some(LinkStatus::Ready), "no longer all enabled");
 }

@@ -575,6 +575,12 @@ impl<T: Transport> Backend for CanBackend<T> {
         self.off_bus.as_ref().and_then(|d| d.health())
     }
 
+    fn take_emcy(&mut self) -> Option<crate::event::EventKind> {
+        self.link
+            .take_emcy()
+            .map(|(node, code, register)| crate::event::EventKind::Emcy { node, code, register })
+    }
+
     fn take_frames(&mut self, out: &mut dyn FnMut(LoggedFrame)) {
         self.log.drain(out);
     }

@@ -59,7 +59,14 @@ pub struct LinkState {
     pub stale: u64,
     /// The nodes watched: all, or the joints only when the force comes off the bus.
     used: usize,
+    /// EMCY messages not yet logged (node, code, register), oldest first; more are counted.
+    emcy: [(u8, u16, u8); EMCY_HELD],
+    emcy_len: usize,
+    pub emcy_dropped: u64,
 }
+
+/// EMCY messages held for the log between periods.
+pub const EMCY_HELD: usize = 8;
 
 impl LinkState {
     pub fn new(nodes: [u8; NODES], now: Instant) -> LinkState {
@@ -73,6 +80,9 @@ impl LinkState {
             foreign: 0,
             stale: 0,
             used: NODES,
+            emcy: [(0, 0, 0); EMCY_HELD],
+            emcy_len: 0,
+            emcy_dropped: 0,
         }
     }
 
@@ -110,6 +120,17 @@ impl LinkState {
         self.last_heartbeat_period[..self.used]
             .iter()
             .position(|p| self.period.saturating_sub(*p) > timeout_periods)
+    }
+
+    /// The oldest EMCY not yet taken.
+    pub fn take_emcy(&mut self) -> Option<(u8, u16, u8)> {
+        if self.emcy_len == 0 {
+            return None;
+        }
+        let first = self.emcy[0];
+        self.emcy.copy_within(1..self.emcy_len, 0);
+        self.emcy_len -= 1;
+        Some(first)
     }
 
     /// Count heartbeats from now on in periods (the loop starts).
@@ -215,10 +236,19 @@ impl LinkState {
                     }
                 }
             }
-            Message::Emcy { node, code, .. } => {
+            Message::Emcy { node, code, register } => {
                 let watched = self.index(node).is_none_or(|i| i < self.used);
-                if code != 0 && watched {
+                if !watched {
+                    return;
+                }
+                if code != 0 {
                     self.faults.insert(Faults::NODE_FAULT);
+                }
+                if self.emcy_len < EMCY_HELD {
+                    self.emcy[self.emcy_len] = (node, code, register);
+                    self.emcy_len += 1;
+                } else {
+                    self.emcy_dropped += 1;
                 }
             }
             Message::EndOfAnswers { counter: c } => {

@@ -119,6 +119,9 @@ fn apply(
     matches!(cmd, Command::Stop)
 }
 
+/// EMCY events logged a period; more wait for the next (a node cannot send that many).
+const MAX_EMCY_PER_PERIOD: usize = 8;
+
 pub fn run(spec: RunSpec, log: rtrb::Producer<Record>) -> LoopStats {
     let RunSpec {
         mut core,
@@ -346,6 +349,13 @@ pub fn run(spec: RunSpec, log: rtrb::Producer<Record>) -> LoopStats {
             let _ = core.command(CoreCommand::Hold);
         }
         backend.take_frames(&mut |frame| out.push_frame(frame, log_time_ns));
+        // A node's EMCY with its code, beside the fault it raised.
+        for _ in 0..MAX_EMCY_PER_PERIOD {
+            match backend.take_emcy() {
+                Some(e) => out.event(t_s, e, log_time_ns),
+                None => break,
+            }
+        }
         let now_link = backend.link();
         if now_link != link {
             link = now_link;

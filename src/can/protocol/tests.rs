@@ -350,3 +350,39 @@ fn the_period_budget_at_1_mbit() {
     let worst: u32 = frames.iter().map(CanFrame::wire_bits_worst).sum();
     assert_eq!((nominal, worst), (1480, 1790));
 }
+
+/// docs/can.md's period budget with CiA 402 drives: 1 SYNC (no data), 6 RPDO1s (6 bytes),
+/// 6 TPDO1s (6), 3 F/T TPDOs (8): by hand 47 + 6·95 + 6·95 + 3·111 = 1520 bits nominal and
+/// 55 + 6·115 + 6·115 + 3·135 = 1840 bits worst case, 1.52 ms and 1.84 ms at 1 Mbit/s.
+#[test]
+fn the_cia402_period_budget_at_1_mbit() {
+    let m = CanMap::new(&CanParams::default());
+    let mut frames = vec![m.encode(&Message::Sync { counter: 7 }).unwrap()];
+    for joint in 0..JOINTS {
+        let t = Message::DriveTarget {
+            joint,
+            controlword: 0x0F,
+            counts: 123,
+        };
+        let a = Message::DriveActual {
+            joint,
+            statusword: 0x1237,
+            counts: 123,
+        };
+        frames.push(m.encode(&t).unwrap());
+        frames.push(m.encode(&a).unwrap());
+    }
+    for part in 0..FT_FRAMES {
+        let w = Message::Wrench {
+            part,
+            counts: [1, 2],
+            status: 1,
+            counter: 7,
+        };
+        frames.push(m.encode(&w).unwrap());
+    }
+    assert_eq!(frames.len(), 16);
+    let nominal: u32 = frames.iter().map(CanFrame::wire_bits_nominal).sum();
+    let worst: u32 = frames.iter().map(CanFrame::wire_bits_worst).sum();
+    assert_eq!((nominal, worst), (1520, 1840));
+}
