@@ -187,3 +187,29 @@ fn a_drive_that_faults_is_a_node_fault_and_its_emcy_too() {
     assert_eq!(text, "emcy node 2 code 0xff01 register 0x01");
     assert_eq!(b.link(), Some(LinkStatus::Ready), "no longer all enabled");
 }
+
+#[test]
+fn a_console_that_goes_silent_stops_the_drives() {
+    let p = profile("");
+    let mut b = connect_to(&p, |_| {}).unwrap();
+    b.mode(Mode::Run, false);
+    for _ in 0..40 {
+        b.read().unwrap();
+        b.write(p.start.x_m).unwrap();
+    }
+    assert_eq!(b.link(), Some(LinkStatus::ServoOn));
+    assert!(b.take_faults().is_empty(), "its heartbeat keeps them going");
+    while b.take_emcy().is_some() {}
+    // The control thread stops for longer than heartbeat_timeout_s (0.35 s): each drive's
+    // consumer (0x1016) times out, EMCY 0x8130, and it faults (its servo stops).
+    std::thread::sleep(std::time::Duration::from_millis(600));
+    b.read().unwrap();
+    assert!(b.take_faults().contains(Faults::NODE_FAULT));
+    let mut codes = Vec::new();
+    while let Some(EventKind::Emcy { node, code, .. }) = b.take_emcy() {
+        codes.push((node, code));
+    }
+    let want: Vec<(u8, u16)> = (1..=6).map(|n| (n, 0x8130)).collect();
+    assert_eq!(codes, want);
+    assert_eq!(b.link(), Some(LinkStatus::Ready));
+}

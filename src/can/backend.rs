@@ -73,6 +73,8 @@ pub struct CanBackend<T: Transport> {
     off_bus_wrench: Wrench,
     /// CiA 402 joint drives: their state machines, as the master drives them.
     drives: Option<DriveControl>,
+    /// The COB-ID of the console's heartbeat (CiA 402).
+    heartbeat_id: Option<u16>,
     /// What the off-bus sensor needs alive (an emulator played in process); after it, so
     /// the device's stop request finds it.
     _off_bus_keep: Option<Box<dyn Send>>,
@@ -171,6 +173,7 @@ impl<T: Transport> CanBackend<T> {
             off_bus,
             off_bus_wrench,
             drives: None,
+            heartbeat_id: None,
             _off_bus_keep: keep,
         };
         if c.protocol == JointProtocol::Cia402 {
@@ -186,6 +189,7 @@ impl<T: Transport> CanBackend<T> {
             // travel at top speed and no more.
             let tol = (b.set.max_step_rad / c.position_rad_per_count).ceil() as i64;
             b.drives = Some(DriveControl::new(tol.max(1)));
+            b.heartbeat_id = Some(c.heartbeat_base + u16::from(c.console_node));
         }
         b.start_nodes(Duration::from_secs_f64(c.startup_timeout_s))?;
         if tare_periods > 0 {
@@ -317,11 +321,27 @@ impl<T: Transport> CanBackend<T> {
         self.send(&Message::Sync {
             counter: self.counter,
         })?;
+        self.console_heartbeat()?;
         // Until every answer came, or the emulator says it has sent all it will.
         let deadline = Instant::now() + self.set.rx_timeout;
         let used = self.link.used();
         while !(a.complete_for(used) || a.done) && self.recv_one(deadline, Some(self.counter), &mut a)? {}
         Ok(a)
+    }
+
+    /// The console's own heartbeat (CiA 402 drives consume it), three per timeout, counted
+    /// in periods like the nodes' heartbeats.
+    fn console_heartbeat(&mut self) -> Result<(), TransportError> {
+        let Some(id) = self.heartbeat_id.filter(|_| self.drives.is_some()) else {
+            return Ok(());
+        };
+        let every = (self.set.heartbeat_timeout_periods / 3).max(1);
+        if self.link.period % every != 1 % every {
+            return Ok(());
+        }
+        let f = CanFrame::new(id, &[super::protocol::NmtState::Operational.byte()])
+            .map_err(|_| TransportError::Protocol("the console's heartbeat id"))?;
+        self.send_frame(&f)
     }
 
     /// Joint angles of a complete answer; `None` if any is marked invalid or out of range,

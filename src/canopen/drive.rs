@@ -23,6 +23,8 @@ pub mod emcy {
     pub const TARGET_STEP: u16 = 0xFF01;
     /// An RPDO of the wrong length.
     pub const PDO_LENGTH: u16 = 0x8210;
+    /// The heartbeat the drive consumes (0x1016) stopped.
+    pub const HEARTBEAT: u16 = 0x8130;
 }
 
 pub const NMT_ID: u16 = 0x000;
@@ -46,6 +48,10 @@ pub struct Drive {
     sync_length_ok: bool,
     /// Where the servo was sent last (the position, while not enabled).
     last_target: i32,
+    /// The caller's clock, s, and when the consumed heartbeat (0x1016.1) was last heard:
+    /// the watch starts with the first one, as CiA 301 has it.
+    now_s: f64,
+    heard_s: Option<f64>,
 }
 
 /// What a SYNC did at this drive.
@@ -72,6 +78,8 @@ impl Drive {
             syncs: 0,
             sync_length_ok: true,
             last_target: 0,
+            now_s: 0.0,
+            heard_s: None,
         };
         d.publish_status();
         d.boot_up(out);
@@ -153,8 +161,38 @@ impl Drive {
         out.push(Frame::new(id, &[c[0], c[1], register, 0, 0, 0, 0, 0]));
     }
 
+    /// The consumed heartbeat: (producer node, timeout ms), if 0x1016.1 sets one.
+    fn consumer(&self) -> Option<(u8, f64)> {
+        let v = self.od.u32(0x1016, 1).unwrap_or(0);
+        let (node, ms) = ((v >> 16) as u8, v & 0xFFFF);
+        (node != 0 && ms != 0).then_some((node, f64::from(ms) / 1e3))
+    }
+
+    /// The time now on the caller's clock: a consumed heartbeat that stopped is EMCY
+    /// 0x8130, and a drive in operation goes to FAULT (it stops).
+    pub fn tick(&mut self, now_s: f64, out: &mut Vec<Frame>) {
+        self.now_s = now_s;
+        let (Some((_, timeout_s)), Some(heard)) = (self.consumer(), self.heard_s) else {
+            return;
+        };
+        if now_s - heard > timeout_s {
+            self.heard_s = None;
+            self.emcy(emcy::HEARTBEAT, out);
+            if matches!(self.state, State402::OperationEnabled | State402::QuickStopActive) {
+                self.state = State402::Fault;
+                self.publish_status();
+            }
+        }
+    }
+
     /// One frame from the bus other than SYNC (see `sync`).
     pub fn on_frame(&mut self, id: u16, data: &[u8], out: &mut Vec<Frame>) {
+        if let Some((node, _)) = self.consumer() {
+            if id == HEARTBEAT_BASE + u16::from(node) && data.len() == 1 {
+                self.heard_s = Some(self.now_s);
+                return;
+            }
+        }
         if id == NMT_ID {
             if data.len() == 2 && (data[1] == 0 || data[1] == self.node) {
                 if let Some(c) = NmtCommand::from_byte(data[0]) {
@@ -220,6 +258,7 @@ impl Drive {
 
     fn reset_comm(&mut self, out: &mut Vec<Frame>) {
         self.sdo = SdoServer::default();
+        self.heard_s = None;
         self.pending = None;
         self.syncs = 0;
         self.sync_length_ok = true;

@@ -104,6 +104,13 @@ pub fn dictionary(node: u8, heartbeat_ms: u16, step_limit: u32) -> Dictionary {
         false,
     );
     od.string(0x1008, "Manufacturer device name", "saac emulated CiA 402 joint");
+    od.record(
+        0x1016,
+        "Consumer heartbeat time",
+        ObjectKind::Array,
+        ReadOnly,
+        &[sub(1, "Consumer heartbeat time 1", U32, ReadWrite, 0)],
+    );
     od.var(
         0x1017,
         "Producer heartbeat time",

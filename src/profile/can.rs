@@ -86,6 +86,10 @@ pub struct CanParams {
     pub sync_counter: Option<bool>,
     #[serde(default)]
     pub drive: DriveIdentity,
+    /// The console's own node id for its heartbeat (CiA 402 drives consume it and stop
+    /// when it goes silent for `heartbeat_timeout_s`: a console that dies stops the arm).
+    #[serde(default = "CanParams::default_console_node")]
+    pub console_node: u8,
     /// SocketCAN interface.
     #[serde(default = "CanParams::default_interface")]
     pub interface: String,
@@ -165,6 +169,9 @@ impl CanParams {
         self.sync_counter.unwrap_or(self.protocol == JointProtocol::Saac)
     }
 
+    fn default_console_node() -> u8 {
+        0x7F
+    }
     fn default_interface() -> String {
         "can0".into()
     }
@@ -239,6 +246,7 @@ fn unreachable_defaults() -> CanParams {
         protocol: JointProtocol::default(),
         sync_counter: None,
         drive: DriveIdentity::default(),
+        console_node: CanParams::default_console_node(),
         interface: CanParams::default_interface(),
         address: CanParams::default_address(),
         bus: CanParams::default_interface(),

@@ -109,6 +109,7 @@ impl Profile {
             .map(|(i, n)| (format!("can.joint_nodes[{i}]"), *n))
             .collect();
         nodes.push(("can.ft_node".into(), c.ft_node));
+        nodes.push(("can.console_node".into(), c.console_node));
         for (i, (key, n)) in nodes.iter().enumerate() {
             if !(1..=127).contains(n) {
                 return Err(Invalid::new(key, n, "a CANopen node id is 1 to 127"));

@@ -89,6 +89,10 @@ impl<T: Transport> CanBackend<T> {
         self.write(node, 0x1006, 0, &period_us.to_le_bytes())?;
         let overflow: u8 = if c.sync_counter() { 240 } else { 0 };
         self.write(node, 0x1019, 0, &[overflow])?;
+        // The drive watches the console's heartbeat: silent for the timeout, it stops.
+        let timeout_ms = (c.heartbeat_timeout_s * 1e3).round().clamp(1.0, 65_535.0) as u32;
+        let consumer = (u32::from(c.console_node) << 16) | timeout_ms;
+        self.write(node, 0x1016, 1, &consumer.to_le_bytes())?;
         self.check_pdo(
             node,
             RPDO_COMM,

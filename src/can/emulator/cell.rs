@@ -214,6 +214,11 @@ impl Cell {
     /// Heartbeats by the wall clock (`now_s`) while no SYNCs come: at start-up, or when
     /// the console has stopped.
     pub fn tick(&mut self, now_s: f64, out: &mut Vec<Outgoing>) {
+        let mut frames = Vec::new();
+        for d in &mut self.drives {
+            d.tick(now_s, &mut frames);
+        }
+        frames.iter().for_each(|f| self.push_frame(f, out));
         let syncing = self
             .last_sync_s
             .is_some_and(|t| now_s - t < self.heartbeat_period_s);
@@ -264,6 +269,11 @@ impl Cell {
     /// or not the drives' at all.
     fn on_drive_frame(&mut self, f: &CanFrame, now_s: f64, out: &mut Vec<Outgoing>) -> bool {
         let (id, data) = (f.id(), f.data());
+        let mut frames = Vec::new();
+        for d in &mut self.drives {
+            d.tick(now_s, &mut frames);
+        }
+        frames.iter().for_each(|f| self.push_frame(f, out));
         if self.drives.iter().any(|d| d.is_sync(id)) {
             self.last_sync_s = Some(now_s);
             // A SYNC without the counter: the F/T frames and the end-of-answers carry the

@@ -168,3 +168,31 @@ fn reset_communication_boots_again_with_the_defaults() {
     assert_eq!(d.nmt(), NmtState::PreOperational);
     assert_eq!(d.dictionary().u32(0x1019, 0), Some(0));
 }
+
+#[test]
+fn a_consumed_heartbeat_that_stops_faults_a_drive_in_operation() {
+    let (mut d, mut out) = drive();
+    // 0x1016.1 = node 0x7F, 350 ms (0x007F015E), by an expedited 4-byte download (0x23).
+    d.on_frame(0x601, &[0x23, 0x16, 0x10, 0x01, 0x5E, 0x01, 0x7F, 0x00], &mut out);
+    assert_eq!(out.last().unwrap().data()[0], 0x60);
+    d.on_frame(0x601, &[0x2F, 0x60, 0x60, 0x00, 0x08, 0, 0, 0], &mut out);
+    d.on_frame(0x000, &[0x01, 0x00], &mut out);
+    for v in [0x06u16, 0x0F] {
+        let b = v.to_le_bytes();
+        d.on_frame(0x601, &[0x2B, 0x40, 0x60, 0x00, b[0], b[1], 0, 0], &mut out);
+    }
+    assert_eq!(d.state(), State402::OperationEnabled);
+    // Not watched before the first heartbeat: no timeout however long the wait.
+    out.clear();
+    d.tick(10.0, &mut out);
+    assert!(out.is_empty());
+    d.on_frame(0x77F, &[0x05], &mut out);
+    d.tick(10.3, &mut out);
+    d.on_frame(0x77F, &[0x05], &mut out);
+    d.tick(10.6, &mut out);
+    assert!(out.is_empty() && d.state() == State402::OperationEnabled);
+    // 351 ms of silence: EMCY 0x8130 and FAULT.
+    d.tick(10.951, &mut out);
+    assert_eq!(out, vec![Frame::new(0x081, &[0x30, 0x81, 0x01, 0, 0, 0, 0, 0])]);
+    assert_eq!(d.state(), State402::Fault);
+}
