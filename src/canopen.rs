@@ -11,6 +11,7 @@ pub mod od;
 pub mod pdo;
 pub mod sdo;
 pub mod sdo_server;
+pub mod sensor_od;
 pub mod state402;
 
 /// A frame a node sends: an 11-bit id and up to 8 data bytes.

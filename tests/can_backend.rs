@@ -30,6 +30,11 @@ fn connect(p: &Profile) -> Result<CanBackend<InprocEnd>, String> {
     started(CanBackend::connect(emulator::spawn_inproc(p)?, p, true)?, p)
 }
 
+/// The project's own mapping: no enabling.
+fn connect_saac(p: &Profile) -> Result<CanBackend<InprocEnd>, String> {
+    CanBackend::connect(emulator::spawn_inproc(p)?, p, true)
+}
+
 /// Periods of SYNC that enabling takes: the first sample is read at connect, then
 /// shutdown and enable operation each act at a SYNC, and the third shows it enabled.
 const ENABLING_SYNCS: u64 = 3;
@@ -95,11 +100,20 @@ fn a_node_that_never_comes_up_is_named() {
     let p = emulated("[[emulator.fault]]\nkind = \"silent\"\nnode = 16\nat = 0.0\nduration = 100.0\n");
     let t0 = Instant::now();
     let e = connect(&p).err().expect("refused");
+    // CiA 402: the set-up asks it by SDO first (the project's mapping: the heartbeat wait).
+    assert_eq!(
+        e, "CAN: the F/T sensor (node 16): reading 0x1000.0: no SDO answer within 500 ms",
+        "{e}"
+    );
+    assert!(t0.elapsed() < Duration::from_secs(4));
+    let mut q = emulated("[[emulator.fault]]\nkind = \"silent\"\nnode = 16\nat = 0.0\nduration = 100.0\n");
+    q.can.as_mut().unwrap().protocol = saac_console::profile::can::JointProtocol::Saac;
+    q.can.as_mut().unwrap().sync_counter = Some(true);
+    let e = connect_saac(&q).err().expect("refused");
     assert!(
         e.contains("no operational heartbeat within 2 s from node 16 (the F/T sensor)"),
         "{e}"
     );
-    assert!(t0.elapsed() < Duration::from_secs(4));
 }
 
 /// The emulator's end, with a bus-off error frame after the `at`-th SYNC.

@@ -213,3 +213,23 @@ fn a_console_that_goes_silent_stops_the_drives() {
     assert_eq!(codes, want);
     assert_eq!(b.link(), Some(LinkStatus::Ready));
 }
+
+#[test]
+fn the_f_t_node_is_checked_by_sdo_too() {
+    // Its second TPDO with Fz as 16 bits: not what the frames carry.
+    let e = refused(|c| {
+        assert!(c.sensor_dictionary_mut().set(0x1A01, 1, 0x2100_0310));
+    });
+    assert!(
+        e.contains("the F/T sensor (node 16): TPDO2 maps 0x2100.3 (16 bits)"),
+        "{e}"
+    );
+    assert!(
+        e.contains("the console decodes 0x2100.3 (24 bits), 0x2100.4 (24 bits)"),
+        "{e}"
+    );
+    let e = refused(|c| {
+        assert!(c.sensor_dictionary_mut().set(0x1000, 0, 0x0002_0192));
+    });
+    assert!(e.contains("CiA 404 measuring device"), "{e}");
+}

@@ -107,6 +107,15 @@ fn python_canopen_enables_a_drive_and_it_follows_csp_targets_on_sync_without_a_c
     assert!(v["eds_checked"].as_u64().unwrap() >= 40, "{}", v["eds_checked"]);
     assert_eq!(v["eds_mismatched"], serde_json::json!([]), "EDS against SDO");
     assert_eq!(v["missing_abort"], 0x0602_0000, "object does not exist");
+    // The F/T node by SDO: CiA 404, TPDO1 at 0x190 with Fx, Fy (24 bits), status, count.
+    let ft = &v["sensor"];
+    assert_eq!(ft["device_type"], 0x0194);
+    assert_eq!(ft["product_code"], 0x5AAC_0404u32);
+    assert_eq!(ft["tpdo1_cob_id"], 0x190);
+    assert_eq!(
+        ft["tpdo1_map"],
+        serde_json::json!([0x2100_0118u32, 0x2100_0218u32, 0x2101_0008u32, 0x2102_0008u32])
+    );
     // The PDO mapping canopen read back by SDO.
     assert_eq!(v["rpdo1"], serde_json::json!([["0x6040", 16], ["0x607a", 32]]));
     assert_eq!(v["tpdo1"], serde_json::json!([["0x6041", 16], ["0x6064", 32]]));

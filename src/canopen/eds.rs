@@ -37,6 +37,9 @@ fn value(e: &Entry, relative: bool, node: u8) -> String {
         _ if relative => format!("$NODEID+0x{:X}", raw.saturating_sub(u64::from(node))),
         DataType::I8 => (e.value[0] as i8).to_string(),
         DataType::I16 => i16::from_le_bytes([e.value[0], e.value[1]]).to_string(),
+        DataType::I24 => {
+            ((i32::from_le_bytes([e.value[0], e.value[1], e.value[2], 0]) << 8) >> 8).to_string()
+        }
         DataType::I32 => i32::from_le_bytes([e.value[0], e.value[1], e.value[2], e.value[3]]).to_string(),
         DataType::U8 => raw.to_string(),
         DataType::U16 | DataType::U32 => format!("0x{raw:0width$X}", width = e.value.len() * 2),

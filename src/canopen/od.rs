@@ -39,6 +39,7 @@ impl Access {
 pub enum DataType {
     I8,
     I16,
+    I24,
     I32,
     U8,
     U16,
@@ -51,6 +52,7 @@ impl DataType {
         match self {
             DataType::I8 => 0x0002,
             DataType::I16 => 0x0003,
+            DataType::I24 => 0x0010,
             DataType::I32 => 0x0004,
             DataType::U8 => 0x0005,
             DataType::U16 => 0x0006,
@@ -64,6 +66,7 @@ impl DataType {
         match self {
             DataType::I8 | DataType::U8 => Some(1),
             DataType::I16 | DataType::U16 => Some(2),
+            DataType::I24 => Some(3),
             DataType::I32 | DataType::U32 => Some(4),
             DataType::VisibleString => None,
         }

@@ -81,6 +81,20 @@ def main():
         except canopen.SdoAbortedError as e:
             out["missing_abort"] = e.code
 
+        # The F/T node (16) on the same footing: its identity and TPDO mapping by SDO,
+        # read without an EDS.
+        sensor = canopen.RemoteNode(16, canopen.ObjectDictionary())
+        network.add_node(sensor)
+        out["sensor"] = {
+            "device_type": int.from_bytes(sensor.sdo.upload(0x1000, 0), "little"),
+            "product_code": int.from_bytes(sensor.sdo.upload(0x1018, 2), "little"),
+            "tpdo1_cob_id": int.from_bytes(sensor.sdo.upload(0x1800, 1), "little"),
+            "tpdo1_map": [
+                int.from_bytes(sensor.sdo.upload(0x1A00, s), "little")
+                for s in range(1, sensor.sdo.upload(0x1A00, 0)[0] + 1)
+            ],
+        }
+
         node.setup_402_state_machine()
         out["rpdo1"] = [[hex(v.index), v.length] for v in node.rpdo[1]]
         out["tpdo1"] = [[hex(v.index), v.length] for v in node.tpdo[1]]

@@ -9,7 +9,8 @@ use crate::can::transport::Transport;
 use crate::canopen::drive_od::{MODE_CSP, RPDO1, SUPPORTS_CSP, TPDO1};
 use crate::canopen::pdo::{Mapped, NOT_VALID, RPDO_COMM, RPDO_MAP, TPDO_COMM, TPDO_MAP};
 use crate::canopen::sdo::abort;
-use crate::profile::can::CanParams;
+use crate::canopen::sensor_od;
+use crate::profile::can::{ByteOrder, CanParams};
 
 /// PDOs 2–4 of each direction: none may be on, the console decodes PDO 1 alone.
 const OTHER_PDOS: u16 = 3;
@@ -23,11 +24,46 @@ fn mapped(items: &[Mapped]) -> String {
 }
 
 impl<T: Transport> CanBackend<T> {
-    /// Every joint drive, in turn.
+    /// Every joint drive, in turn, then the F/T node if the force comes from the bus.
     pub(super) fn setup_drives(&mut self, c: &CanParams, period_s: f64) -> Result<(), String> {
         for (j, node) in c.joint_nodes.iter().enumerate() {
             self.setup_drive(c, period_s, *node)
                 .map_err(|e| format!("CAN: joint {} (node {node}): {e}", j + 1))?;
+        }
+        if self.off_bus.is_none() {
+            let node = c.ft_node;
+            self.check_sensor(c)
+                .map_err(|e| format!("CAN: the F/T sensor (node {node}): {e}"))?;
+        }
+        Ok(())
+    }
+
+    /// The sensor's three TPDOs on the profile's COB-IDs, every SYNC, mapped as the
+    /// console decodes them (CiA 301 PDOs are little-endian: `byte_order = "big"` is
+    /// checked for the COB-IDs only).
+    fn check_sensor(&mut self, c: &CanParams) -> Result<(), String> {
+        let node = c.ft_node;
+        let device_type = self.read(node, 0x1000, 0)?;
+        if device_type & 0xFFFF != sensor_od::DEVICE_TYPE {
+            return Err(format!(
+                "device type (0x1000) is {device_type:#010x}; the console expects a CiA 404 measuring device (0x0194)"
+            ));
+        }
+        let little = c.byte_order == ByteOrder::Little;
+        for (k, (m, base)) in sensor_od::tpdos().iter().zip(c.ft_tpdo_bases).enumerate() {
+            let k16 = k as u16;
+            let name = format!("TPDO{}", k + 1);
+            let cob = base + u16::from(node);
+            let raw = self.read(node, TPDO_COMM + k16, 1)?;
+            if raw & NOT_VALID != 0 || (raw & 0x7FF) as u16 != cob {
+                return Err(format!(
+                    "{name} COB-ID ({:#06x}.1) is {raw:#010x}; the console uses {cob:#05x}, valid",
+                    TPDO_COMM + k16
+                ));
+            }
+            if little {
+                self.check_mapping(node, TPDO_MAP + k16, m, &name)?;
+            }
         }
         Ok(())
     }
@@ -145,6 +181,10 @@ impl<T: Transport> CanBackend<T> {
                 "{name} transmission type ({comm:#06x}.2) is {kind}; the console needs 1 (every SYNC)"
             ));
         }
+        self.check_mapping(node, map, want, name)
+    }
+
+    fn check_mapping(&mut self, node: u8, map: u16, want: &[Mapped], name: &str) -> Result<(), String> {
         let n = self.read(node, map, 0)?;
         let mut got = Vec::new();
         for s in 1..=n.min(8) as u8 {

@@ -17,8 +17,10 @@ use crate::can::protocol::{
     ft_status, joint_status, CanMap, Message, NmtCommand, NmtState, FT_FRAMES, JOINTS,
 };
 use crate::can::wrench::{reading, ToolLoad, Wrench};
-use crate::canopen::drive::Drive;
-use crate::canopen::Frame;
+use crate::canopen::drive::{Drive, SDO_REQUEST_BASE, SDO_RESPONSE_BASE};
+use crate::canopen::od::Dictionary;
+use crate::canopen::sdo_server::SdoServer;
+use crate::canopen::{sensor_od, Frame};
 use crate::netft::feed::WrenchFeed;
 use crate::profile::can::JointProtocol;
 use crate::profile::Profile;
@@ -77,6 +79,9 @@ pub struct Cell {
     last_counts: [i32; JOINTS],
     /// The SYNC count, 1–240, for SYNCs without the counter.
     own_counter: u8,
+    /// The F/T node's dictionary and SDO server (identity, TPDO mapping, live values).
+    ft_od: Dictionary,
+    ft_sdo: SdoServer,
 }
 
 /// What one SYNC's physics gave: where the joints are and the sensor's counts.
@@ -126,6 +131,14 @@ impl Cell {
             period_s: p.control.period_s,
             last_counts,
             own_counter: 0,
+            ft_od: sensor_od::dictionary(
+                c.ft_node,
+                (e.heartbeat_period_s * 1e3)
+                    .round()
+                    .clamp(1.0, f64::from(u16::MAX)) as u16,
+                c.ft_tpdo_bases,
+            ),
+            ft_sdo: SdoServer::default(),
             map,
             arm,
             work,
@@ -161,6 +174,11 @@ impl Cell {
         feed.publish_flange(w.to_array());
         self.rdt = Some(feed);
         self
+    }
+
+    /// The F/T node's dictionary, to edit as a tool would.
+    pub fn sensor_dictionary_mut(&mut self) -> &mut Dictionary {
+        &mut self.ft_od
     }
 
     /// Joint `j`'s CiA 402 drive (`can.protocol = "cia402"`), to edit as a tool would
@@ -236,6 +254,16 @@ impl Cell {
 
     /// One frame from the bus at `now_s` on the emulator's wall clock.
     pub fn on_frame(&mut self, f: &CanFrame, now_s: f64, out: &mut Vec<Outgoing>) {
+        let ft = self.map.ft_node();
+        if f.id() == SDO_REQUEST_BASE + u16::from(ft) {
+            // No SDO in STOPPED (CiA 301).
+            if self.state[FT_INDEX] != NmtState::Stopped && !self.effect(FT_INDEX).silent {
+                if let Some(r) = self.ft_sdo.handle(&mut self.ft_od, f.data()) {
+                    self.push_frame(&Frame::new(SDO_RESPONSE_BASE + u16::from(ft), &r), out);
+                }
+            }
+            return;
+        }
         if !self.drives.is_empty() && self.on_drive_frame(f, now_s, out) {
             return;
         }
@@ -431,6 +459,12 @@ impl Cell {
 
     fn wrench_frames(&mut self, counts: &[i32; 6], saturated: bool, counter: u8, out: &mut Vec<Outgoing>) {
         let status = ft_status::OK | if saturated { ft_status::SATURATED } else { 0 };
+        // What the frames carry, readable by SDO too.
+        for (i, c) in counts.iter().enumerate() {
+            self.ft_od.set(sensor_od::WRENCH, i as u8 + 1, i64::from(*c));
+        }
+        self.ft_od.set(sensor_od::STATUS, 0, i64::from(status));
+        self.ft_od.set(sensor_od::SYNC_COUNT, 0, i64::from(counter));
         for k in 0..FT_FRAMES {
             let m = Message::Wrench {
                 part: k,
