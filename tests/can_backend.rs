@@ -100,10 +100,10 @@ fn a_node_that_never_comes_up_is_named() {
     let p = emulated("[[emulator.fault]]\nkind = \"silent\"\nnode = 16\nat = 0.0\nduration = 100.0\n");
     let t0 = Instant::now();
     let e = connect(&p).err().expect("refused");
-    // CiA 402: the set-up asks it by SDO first (the project's mapping: the heartbeat wait).
+    // CiA 402: its boot-up after the NMT reset (the project's mapping: its heartbeat).
     assert_eq!(
-        e, "CAN: the F/T sensor (node 16): reading 0x1000.0: no SDO answer within 500 ms",
-        "{e}"
+        e,
+        "CAN: no boot-up within 2 s of NMT reset communication from node 16 (the F/T sensor)"
     );
     assert!(t0.elapsed() < Duration::from_secs(4));
     let mut q = emulated("[[emulator.fault]]\nkind = \"silent\"\nnode = 16\nat = 0.0\nduration = 100.0\n");

@@ -1,6 +1,7 @@
 //! The console's CiA 402 master against the emulated drives on an in-process bus: the
 //! SDO set-up refuses a drive whose identity, modes or PDO mapping is not what the console
-//! decodes (the test edits the emulator's object dictionary, as a tool would); SYNC
+//! decodes (the test edits the emulator's object dictionary as a commissioning tool
+//! leaves it, over the console's NMT reset); SYNC
 //! without the counter is answered every period; the drives are enabled only on Start,
 //! without a jump, quick-stop on a fault hold, and a drive that faults is a fault.
 
@@ -49,8 +50,7 @@ fn refused(edit: impl FnOnce(&mut Cell)) -> String {
 fn a_drive_that_maps_another_tpdo_is_refused_by_name() {
     let e = refused(|c| {
         // Joint 3's TPDO1: statusword, then velocity (0x606C) instead of the position.
-        let od = c.drive_mut(2).unwrap().dictionary_mut();
-        assert!(od.set(0x1A00, 2, 0x606C_0020));
+        assert!(c.drive_mut(2).unwrap().configure(0x1A00, 2, 0x606C_0020));
     });
     assert!(e.contains("joint 3 (node 3)"), "{e}");
     assert!(
@@ -63,13 +63,11 @@ fn a_drive_that_maps_another_tpdo_is_refused_by_name() {
 #[test]
 fn a_drive_with_a_slow_tpdo_or_a_short_rpdo_is_refused() {
     let e = refused(|c| {
-        let od = c.drive_mut(0).unwrap().dictionary_mut();
-        assert!(od.set(0x1800, 2, 2));
+        assert!(c.drive_mut(0).unwrap().configure(0x1800, 2, 2));
     });
     assert!(e.contains("TPDO1 transmission type (0x1800.2) is 2"), "{e}");
     let e = refused(|c| {
-        let od = c.drive_mut(5).unwrap().dictionary_mut();
-        assert!(od.set(0x1600, 0, 1));
+        assert!(c.drive_mut(5).unwrap().configure(0x1600, 0, 1));
     });
     assert!(
         e.contains("joint 6") && e.contains("RPDO1 maps 0x6040.0 (16 bits) (0x1600);"),
@@ -81,7 +79,7 @@ fn a_drive_with_a_slow_tpdo_or_a_short_rpdo_is_refused() {
 fn a_drive_without_csp_or_of_another_profile_is_refused() {
     let e = refused(|c| {
         // Profile position (bit 0) only.
-        assert!(c.drive_mut(1).unwrap().dictionary_mut().set(0x6502, 0, 0x01));
+        assert!(c.drive_mut(1).unwrap().configure(0x6502, 0, 0x01));
     });
     assert!(
         e.contains("joint 2") && e.contains("lack cyclic synchronous position"),
@@ -89,11 +87,7 @@ fn a_drive_without_csp_or_of_another_profile_is_refused() {
     );
     let e = refused(|c| {
         // CiA 401 (I/O module), not a drive.
-        assert!(c
-            .drive_mut(4)
-            .unwrap()
-            .dictionary_mut()
-            .set(0x1000, 0, 0x0000_0191));
+        assert!(c.drive_mut(4).unwrap().configure(0x1000, 0, 0x0000_0191));
     });
     assert!(e.contains("device type (0x1000) is 0x00000191"), "{e}");
     // And the profile's product code against the drive's.
@@ -155,7 +149,7 @@ fn a_drive_that_faults_is_a_node_fault_and_its_emcy_too() {
     let p = profile("");
     // Joint 2 takes no target step (0x2001 = 0): its first move faults it (EMCY 0xFF01).
     let mut b = connect_to(&p, |c| {
-        assert!(c.drive_mut(1).unwrap().dictionary_mut().set(0x2001, 0, 0));
+        assert!(c.drive_mut(1).unwrap().configure(0x2001, 0, 0));
     })
     .unwrap();
     b.mode(Mode::Run, false);

@@ -177,12 +177,14 @@ impl<T: Transport> CanBackend<T> {
             _off_bus_keep: keep,
         };
         if c.protocol == JointProtocol::Cia402 {
-            // Pre-operational for SDO, whatever a previous master left them in.
+            // Reset communication, whatever a previous master left: every node boots up
+            // pre-operational with its communication objects at their defaults.
             b.send(&Message::Nmt {
-                command: NmtCommand::PreOperational,
+                command: NmtCommand::ResetCommunication,
                 node: 0,
             })
-            .map_err(|e| format!("CAN: cannot send NMT pre-operational: {e}"))?;
+            .map_err(|e| format!("CAN: cannot send NMT reset communication: {e}"))?;
+            b.wait_boot_up(Duration::from_secs_f64(c.startup_timeout_s))?;
             b.setup_drives(&c, p.control.period_s)?;
             b.log.discard();
             // Enabled at the actual position, a drive may be off the command by a period's
@@ -197,6 +199,31 @@ impl<T: Transport> CanBackend<T> {
         }
         b.probe(q_start, p.start.x_m)?;
         Ok(b)
+    }
+
+    /// Every watched node's boot-up message (after NMT reset), or any heartbeat.
+    fn wait_boot_up(&mut self, timeout: Duration) -> Result<(), String> {
+        let deadline = Instant::now() + timeout;
+        let mut a = Answers::default();
+        self.link.forget_states();
+        while (0..self.link.used()).any(|i| self.link.state(i).is_none()) {
+            match self.recv_one(deadline, None, &mut a) {
+                Ok(true) => {}
+                Ok(false) => {
+                    let silent: Vec<String> = (0..self.link.used())
+                        .filter(|i| self.link.state(*i).is_none())
+                        .map(|i| format!("node {} ({})", self.map.nodes()[i], node_name(i)))
+                        .collect();
+                    return Err(format!(
+                        "CAN: no boot-up within {} s of NMT reset communication from {}",
+                        timeout.as_secs_f64(),
+                        silent.join(", ")
+                    ));
+                }
+                Err(e) => return Err(format!("CAN: {e} while waiting for the nodes' boot-up")),
+            }
+        }
+        Ok(())
     }
 
     fn start_nodes(&mut self, timeout: Duration) -> Result<(), String> {

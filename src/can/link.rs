@@ -122,6 +122,11 @@ impl LinkState {
             .position(|p| self.period.saturating_sub(*p) > timeout_periods)
     }
 
+    /// No node's state known (before an NMT reset: its boot-up tells).
+    pub fn forget_states(&mut self) {
+        self.state = [None; NODES];
+    }
+
     /// The oldest EMCY not yet taken.
     pub fn take_emcy(&mut self) -> Option<(u8, u16, u8)> {
         if self.emcy_len == 0 {

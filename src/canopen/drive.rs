@@ -111,9 +111,16 @@ impl Drive {
         &self.od
     }
 
-    /// For tests and fault play: the dictionary as a tool would edit it.
+    /// For tests and fault play: the dictionary as a tool would edit it (until a reset).
     pub fn dictionary_mut(&mut self) -> &mut Dictionary {
         &mut self.od
+    }
+
+    /// Set an entry now and in what the drive keeps over a reset (its stored
+    /// configuration, CiA 301's 0x1010), as a commissioning tool leaves a drive; false if
+    /// there is no such entry.
+    pub fn configure(&mut self, index: u16, sub: u8, value: i64) -> bool {
+        self.defaults.set(index, sub, value) && self.od.set(index, sub, value)
     }
 
     pub fn heartbeat_ms(&self) -> u16 {
