@@ -1,7 +1,8 @@
 //! The paper's case S1 with its force over RDT: the sensor streams 36-byte records over
 //! UDP on loopback at 1 kHz and at 7 kHz, and the arm is the simulator (the run plays
 //! the sensor, `netft.emulated`), the ARCS emulator's cabinet (which feeds the RDT
-//! emulator its wrench, as `saac emulate` does) or the CAN joints on an in-process bus. Each must match S1 on the in-process
+//! emulator its wrench, as `saac emulate` does), the CiA 402 CAN joints or AUBO's joint
+//! register protocol on an in-process bus. Each must match S1 on the in-process
 //! simulator: the same phases, each change within 5 % of its period number (at least one
 //! period), every figure within 5 %, and every
 //! period must have used a record no older than 2 ms, but where the host took the
@@ -313,6 +314,32 @@ fn can_netft(rate_hz: f64) {
     let rdt = run(&text, dir.path(), "can-rdt", Pace::Realtime);
     let stalls = probe.stalls_ns();
     assert_matches("CAN joints + RDT", &sim, &rdt, rate_hz, &stalls);
+}
+
+/// The joints on AUBO's own register protocol (polled, reconstructed from libI5-CAN.so) on
+/// an in-process bus, the force over RDT. S1's noise (1e-4 N) is below one count of AUBO's
+/// 4096-line encoders (3.2e-6 rad, a few µm at the tool, some mN on S1's spring), so the
+/// lines are 100 times finer here, as `position_rad_per_count` is in the CAN test above.
+fn aubo_netft(rate_hz: f64) {
+    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = tempfile::tempdir().unwrap();
+    let base = s1_text();
+    let sim = run(&base, dir.path(), "in-process", Pace::Fast);
+    let text = format!(
+        "{base}\n[cell]\narm = \"can\"\nsensor = \"netft\"\n\n[arm]\nwork_origin_m = [-0.40, -0.12, 0.60]\n\n\
+         [can]\nprotocol = \"aubo_joints\"\ntransport = \"inproc\"\nemulated = true\n\n\
+         [can.aubo]\nencoder_lines = 409600\n\n\
+         [netft]\naddress = \"127.0.0.1:0\"\nemulated = true\nrate_hz = {rate_hz}\n"
+    );
+    let probe = Probe::start(&profile::parse(&text, Path::new(S1)).unwrap());
+    let rdt = run(&text, dir.path(), "aubo-rdt", Pace::Realtime);
+    let stalls = probe.stalls_ns();
+    assert_matches("AUBO joints + RDT", &sim, &rdt, rate_hz, &stalls);
+}
+
+#[test]
+fn s1_on_aubo_joint_registers_with_rdt_at_1_khz_matches_in_process() {
+    aubo_netft(1000.0);
 }
 
 #[test]

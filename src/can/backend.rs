@@ -6,6 +6,7 @@
 //! the IK and sends them; a refused IK keeps the last targets. Nothing here allocates
 //! after `connect`.
 
+mod aubo;
 mod sdo_client;
 mod setup402;
 
@@ -75,6 +76,8 @@ pub struct CanBackend<T: Transport> {
     drives: Option<DriveControl>,
     /// The COB-ID of the console's heartbeat (CiA 402).
     heartbeat_id: Option<u16>,
+    /// AUBO's joint register protocol: polled, enabled by register.
+    aubo: Option<aubo::AuboJoints>,
     /// What the off-bus sensor needs alive (an emulator played in process); after it, so
     /// the device's stop request finds it.
     _off_bus_keep: Option<Box<dyn Send>>,
@@ -174,6 +177,7 @@ impl<T: Transport> CanBackend<T> {
             off_bus_wrench,
             drives: None,
             heartbeat_id: None,
+            aubo: None,
             _off_bus_keep: keep,
         };
         if c.protocol == JointProtocol::Cia402 {
@@ -193,7 +197,15 @@ impl<T: Transport> CanBackend<T> {
             b.drives = Some(DriveControl::new(tol.max(1)));
             b.heartbeat_id = Some(c.heartbeat_base + u16::from(c.console_node));
         }
-        b.start_nodes(Duration::from_secs_f64(c.startup_timeout_s))?;
+        if c.protocol == JointProtocol::AuboJoints {
+            // Polled: no NMT, no heartbeat; the joints answer register reads.
+            b.setup_aubo(&c)?;
+            b.log.discard();
+            b.aubo = Some(aubo::AuboJoints::default());
+            b.set.heartbeat_timeout_periods = u64::MAX;
+        } else {
+            b.start_nodes(Duration::from_secs_f64(c.startup_timeout_s))?;
+        }
         if tare_periods > 0 {
             b.tare(tare_periods)?;
         }
@@ -345,10 +357,14 @@ impl<T: Transport> CanBackend<T> {
         while self.recv_one(Instant::now(), None, &mut a)? {}
         self.counter = next_sync_counter(self.counter);
         self.link.period += 1;
-        self.send(&Message::Sync {
-            counter: self.counter,
-        })?;
-        self.console_heartbeat()?;
+        if self.aubo.is_some() {
+            self.poll_aubo()?;
+        } else {
+            self.send(&Message::Sync {
+                counter: self.counter,
+            })?;
+            self.console_heartbeat()?;
+        }
         // Until every answer came, or the emulator says it has sent all it will.
         let deadline = Instant::now() + self.set.rx_timeout;
         let used = self.link.used();
@@ -375,8 +391,8 @@ impl<T: Transport> CanBackend<T> {
     /// or moved faster than a joint can.
     fn joints_of(&self, a: &Answers) -> Option<Joints> {
         let mut q = [0.0; JOINTS];
-        for (qj, ans) in q.iter_mut().zip(a.joints) {
-            let rad = self.map.position_rad(ans?.0)?;
+        for (j, (qj, ans)) in q.iter_mut().zip(a.joints).enumerate() {
+            let rad = self.map.position_rad(j, ans?.0)?;
             if rad.is_nan() || rad.abs() > self.set.joint_limit_rad {
                 return None;
             }
@@ -413,6 +429,11 @@ impl<T: Transport> CanBackend<T> {
 
     /// Watchdogs, then the feedback of a complete answer (NaN where it cannot be trusted).
     fn evaluate(&mut self, a: &Answers) -> Feedback {
+        if let Some(j) = self.aubo.as_mut() {
+            for (e, ack) in j.enabled.iter_mut().zip(a.enable_acks) {
+                *e |= ack && j.want;
+            }
+        }
         if let Some(d) = self.drives.as_mut() {
             for (j, ans) in a.joints.iter().enumerate() {
                 if let Some((counts, statusword)) = ans {
@@ -430,10 +451,12 @@ impl<T: Transport> CanBackend<T> {
                 }
             }
         }
-        if self
-            .link
-            .heartbeat_lost(self.set.heartbeat_timeout_periods)
-            .is_some()
+        let watched = self.set.heartbeat_timeout_periods != u64::MAX;
+        if watched
+            && self
+                .link
+                .heartbeat_lost(self.set.heartbeat_timeout_periods)
+                .is_some()
         {
             self.link.faults.insert(Faults::HEARTBEAT);
         }
@@ -520,8 +543,9 @@ impl<T: Transport> Backend for CanBackend<T> {
         if self.dead {
             return Err(BackendError::Failed("CAN transport failed"));
         }
-        // CiA 402: the targets move once every drive follows; until then they hold.
-        let follows = self.drives.as_ref().is_none_or(DriveControl::all_enabled);
+        // CiA 402 and AUBO: the targets move once every joint follows; until then they hold.
+        let follows = self.drives.as_ref().is_none_or(DriveControl::all_enabled)
+            && self.aubo.is_none_or(|j| j.all_enabled());
         if follows {
             match self.targets(x_c_m) {
                 Some(q) => self.q_cmd = q,
@@ -529,8 +553,18 @@ impl<T: Transport> Backend for CanBackend<T> {
                 None => self.link.faults.insert(Faults::KINEMATICS),
             }
         }
+        if self.aubo.is_some() {
+            let mut counts = [None; JOINTS];
+            for (joint, c) in counts.iter_mut().enumerate() {
+                *c = self.map.position_counts(joint, self.q_cmd[joint]);
+                if c.is_none() {
+                    self.link.faults.insert(Faults::KINEMATICS);
+                }
+            }
+            return self.write_aubo(&counts).map_err(|_| self.fail());
+        }
         for joint in 0..JOINTS {
-            let Some(counts) = self.map.position_counts(self.q_cmd[joint]) else {
+            let Some(counts) = self.map.position_counts(joint, self.q_cmd[joint]) else {
                 self.link.faults.insert(Faults::KINEMATICS);
                 continue;
             };
@@ -559,6 +593,10 @@ impl<T: Transport> Backend for CanBackend<T> {
         self.stopped = true;
         if let Some(d) = self.off_bus.as_mut() {
             d.shutdown();
+        }
+        if self.aubo.take().is_some() {
+            self.disable_aubo();
+            return;
         }
         // CiA 402: disabled (brakes on) at the next SYNC, where they are.
         if let Some(mut d) = self.drives.take() {
@@ -595,6 +633,18 @@ impl<T: Transport> Backend for CanBackend<T> {
     }
 
     fn mode(&mut self, mode: Mode, faulted: bool) {
+        if let Some(j) = self.aubo.as_mut() {
+            // No quick stop in AUBO's registers: a fault hold keeps the held target.
+            match mode {
+                Mode::Run | Mode::Retract => j.want = true,
+                Mode::Idle => {
+                    j.want = false;
+                    j.enabled = [false; JOINTS];
+                }
+                Mode::Hold => {}
+            }
+            let _ = faulted;
+        }
         if let Some(d) = self.drives.as_mut() {
             d.set_want(match (mode, faulted) {
                 (Mode::Run | Mode::Retract, _) => Want::Enabled,
@@ -636,7 +686,10 @@ impl<T: Transport> Backend for CanBackend<T> {
         use crate::cell::device::LinkStatus;
         Some(if self.dead {
             LinkStatus::Lost
-        } else if self.stopped || self.drives.as_ref().is_some_and(|d| !d.all_enabled()) {
+        } else if self.stopped
+            || self.drives.as_ref().is_some_and(|d| !d.all_enabled())
+            || self.aubo.is_some_and(|j| !j.all_enabled())
+        {
             LinkStatus::Ready
         } else {
             // The nodes were started at connect and take targets every SYNC.

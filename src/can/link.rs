@@ -20,6 +20,8 @@ pub struct Answers {
     pub wrench: [Option<([i32; 2], u8)>; FT_FRAMES],
     /// The emulator said it has sent everything for this SYNC.
     pub done: bool,
+    /// AUBO joints that acknowledged their enable write this period.
+    pub enable_acks: [bool; JOINTS],
 }
 
 impl Answers {
@@ -211,6 +213,34 @@ impl LinkState {
                     *slot = Some((counts, statusword));
                 }
             }
+            Message::RegisterReply {
+                joint,
+                command,
+                register,
+                value,
+                ..
+            } => {
+                use super::protocol::{aubo_command, aubo_register};
+                match (command, register) {
+                    (aubo_command::READ, aubo_register::ACTUAL_POSITION) => {
+                        // Polled: a reply after this period's requests answers them.
+                        if counter.is_none() {
+                            self.stale += 1;
+                        } else if let Some(slot) = answers.joints.get_mut(joint) {
+                            *slot = Some((value, 0));
+                        }
+                    }
+                    (aubo_command::READ, aubo_register::ERROR) if value != 0 => {
+                        self.faults.insert(Faults::NODE_FAULT);
+                    }
+                    (aubo_command::WRITE_ACK, aubo_register::ENABLE) => {
+                        if let Some(a) = answers.enable_acks.get_mut(joint) {
+                            *a = true;
+                        }
+                    }
+                    _ => {}
+                }
+            }
             Message::Wrench { .. } if self.used <= FT_INDEX => {}
             Message::Wrench {
                 part,
@@ -265,6 +295,8 @@ impl LinkState {
             Message::Sync { .. }
             | Message::JointTarget { .. }
             | Message::DriveTarget { .. }
+            | Message::RegisterRead { .. }
+            | Message::RegisterWrite { .. }
             | Message::Nmt { .. } => {}
         }
     }

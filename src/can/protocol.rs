@@ -31,6 +31,25 @@ pub const SYNC_LEN: usize = 1;
 pub const HEARTBEAT_LEN: usize = 1;
 pub const NMT_LEN: usize = 2;
 pub const EMCY_LEN: usize = 8;
+/// AUBO joints answer from 0x100 + the joint's id.
+pub const AUBO_REPLY_BASE: u32 = 0x100;
+
+/// AUBO joint registers (reconstructed, see `JointProtocol::AuboJoints`).
+pub mod aubo_register {
+    pub const ERROR: u8 = 0x04;
+    pub const ENABLE: u8 = 0x0A;
+    pub const CLEAR_ERROR: u8 = 0x0F;
+    pub const ACTUAL_POSITION: u8 = 0x14;
+    pub const ENCODER_LINES: u8 = 0x24;
+    pub const TARGET_POSITION: u8 = 0x36;
+}
+
+/// AUBO joint commands (D0).
+pub mod aubo_command {
+    pub const READ: u8 = 0x01;
+    pub const WRITE_ACK: u8 = 0x02;
+    pub const WRITE: u8 = 0x03;
+}
 
 /// Bits of a joint's status word.
 pub mod joint_status {
@@ -83,6 +102,29 @@ pub enum Message {
         joint: usize,
         statusword: u16,
         counts: i32,
+    },
+    /// AUBO joint register protocol: read `bytes` (1–4) of a register (DLC 3).
+    RegisterRead {
+        joint: usize,
+        register: u8,
+        bytes: u8,
+    },
+    /// A register write of `bytes` (1–4), little-endian, with or without acknowledge.
+    RegisterWrite {
+        joint: usize,
+        register: u8,
+        ack: bool,
+        value: i32,
+        bytes: u8,
+    },
+    /// From 0x100 + joint: a read's value (`command` 0x01, `bytes` of it), or a write's
+    /// acknowledge (`command` 0x02, DLC 3).
+    RegisterReply {
+        joint: usize,
+        command: u8,
+        register: u8,
+        value: i32,
+        bytes: u8,
     },
     /// TPDO `part` (0–2) of the sensor: two i24 values, its status, the SYNC counter.
     Wrench {
@@ -142,6 +184,8 @@ enum Slot {
     JointTpdo(u8),
     DriveRpdo(u8),
     DriveTpdo(u8),
+    AuboRequest(u8),
+    AuboReply(u8),
     FtTpdo(u8),
     Heartbeat(u8),
     Emcy(u8),
@@ -166,7 +210,8 @@ pub struct CanMap {
     emcy_base: u16,
     done_id: u16,
     order: ByteOrder,
-    position_rad_per_count: f64,
+    /// Each joint's scaling (the AUBO joints differ by gear).
+    position_rad_per_count: [f64; JOINTS],
     force_n_per_count: f64,
     torque_nm_per_count: f64,
     slots: Box<[Slot; ID_SPACE]>,
@@ -185,16 +230,23 @@ impl CanMap {
         put(u32::from(p.sync_cob_id), Slot::Sync);
         put(u32::from(p.nmt_cob_id), Slot::Nmt);
         put(u32::from(p.emulator_done_cob_id), Slot::Done);
-        let cia402 = p.protocol == JointProtocol::Cia402;
         for (j, n) in p.joint_nodes.iter().enumerate() {
             let n32 = u32::from(*n);
-            let (rx, tx) = if cia402 {
-                (Slot::DriveRpdo(j as u8), Slot::DriveTpdo(j as u8))
-            } else {
-                (Slot::JointRpdo(j as u8), Slot::JointTpdo(j as u8))
-            };
-            put(u32::from(p.rpdo_base) + n32, rx);
-            put(u32::from(p.tpdo_base) + n32, tx);
+            let jj = j as u8;
+            match p.protocol {
+                JointProtocol::Cia402 => {
+                    put(u32::from(p.rpdo_base) + n32, Slot::DriveRpdo(jj));
+                    put(u32::from(p.tpdo_base) + n32, Slot::DriveTpdo(jj));
+                }
+                JointProtocol::Saac => {
+                    put(u32::from(p.rpdo_base) + n32, Slot::JointRpdo(jj));
+                    put(u32::from(p.tpdo_base) + n32, Slot::JointTpdo(jj));
+                }
+                JointProtocol::AuboJoints => {
+                    put(n32, Slot::AuboRequest(jj));
+                    put(AUBO_REPLY_BASE + n32, Slot::AuboReply(jj));
+                }
+            }
         }
         for (k, b) in p.ft_tpdo_bases.iter().enumerate() {
             put(u32::from(*b) + u32::from(p.ft_node), Slot::FtTpdo(k as u8));
@@ -216,7 +268,7 @@ impl CanMap {
             emcy_base: p.emcy_base,
             done_id: p.emulator_done_cob_id,
             order: p.byte_order,
-            position_rad_per_count: p.position_rad_per_count,
+            position_rad_per_count: p.joint_rad_per_count(),
             force_n_per_count: p.force_n_per_count,
             torque_nm_per_count: p.torque_nm_per_count,
             slots,
@@ -326,6 +378,54 @@ impl CanMap {
                 d[0] = counter;
                 (self.done_id, SYNC_LEN)
             }
+            Message::RegisterRead {
+                joint,
+                register,
+                bytes,
+            } => {
+                let node = *self.joint_nodes.get(joint).ok_or(EncodeError::Joint(joint))?;
+                d[0] = aubo_command::READ;
+                d[1] = register;
+                d[2] = bytes;
+                (u16::from(node), 3)
+            }
+            Message::RegisterWrite {
+                joint,
+                register,
+                ack,
+                value,
+                bytes,
+            } => {
+                let node = *self.joint_nodes.get(joint).ok_or(EncodeError::Joint(joint))?;
+                let n = usize::from(bytes.clamp(1, 4));
+                d[0] = if ack {
+                    aubo_command::WRITE_ACK
+                } else {
+                    aubo_command::WRITE
+                };
+                d[1] = register;
+                d[2..2 + n].copy_from_slice(&value.to_le_bytes()[..n]);
+                (u16::from(node), 2 + n)
+            }
+            Message::RegisterReply {
+                joint,
+                command,
+                register,
+                value,
+                bytes,
+            } => {
+                let node = *self.joint_nodes.get(joint).ok_or(EncodeError::Joint(joint))?;
+                d[0] = command;
+                d[1] = register;
+                let len = if command == aubo_command::READ {
+                    let n = usize::from(bytes.clamp(1, 4));
+                    d[2..2 + n].copy_from_slice(&value.to_le_bytes()[..n]);
+                    2 + n
+                } else {
+                    3
+                };
+                (AUBO_REPLY_BASE as u16 + u16::from(node), len)
+            }
         };
         // Ids were validated 11-bit; a profile that slipped past fails here, not on the bus.
         CanFrame::new(id, &d[..len]).map_err(|_| EncodeError::Node(0))
@@ -409,6 +509,52 @@ impl CanMap {
                     counts: i32::from_le_bytes([d[2], d[3], d[4], d[5]]),
                 })
             }
+            Slot::AuboRequest(j) => {
+                let joint = usize::from(j);
+                match (d.first().copied(), d.len()) {
+                    (Some(aubo_command::READ), 3) if (1..=4).contains(&d[2]) => Ok(Message::RegisterRead {
+                        joint,
+                        register: d[1],
+                        bytes: d[2],
+                    }),
+                    (Some(c @ (aubo_command::WRITE_ACK | aubo_command::WRITE)), 3..=6) => {
+                        Ok(Message::RegisterWrite {
+                            joint,
+                            register: d[1],
+                            ack: c == aubo_command::WRITE_ACK,
+                            value: le_value(&d[2..]),
+                            bytes: (d.len() - 2) as u8,
+                        })
+                    }
+                    _ => Err(DecodeError::Value {
+                        id,
+                        what: "not an AUBO joint request (0x01 read, DLC 3; 0x02/0x03 write, DLC 3-6)",
+                    }),
+                }
+            }
+            Slot::AuboReply(j) => {
+                let joint = usize::from(j);
+                match (d.first().copied(), d.len()) {
+                    (Some(aubo_command::READ), 3..=6) => Ok(Message::RegisterReply {
+                        joint,
+                        command: aubo_command::READ,
+                        register: d[1],
+                        value: le_value(&d[2..]),
+                        bytes: (d.len() - 2) as u8,
+                    }),
+                    (Some(aubo_command::WRITE_ACK), 3) => Ok(Message::RegisterReply {
+                        joint,
+                        command: aubo_command::WRITE_ACK,
+                        register: d[1],
+                        value: 0,
+                        bytes: 0,
+                    }),
+                    _ => Err(DecodeError::Value {
+                        id,
+                        what: "not an AUBO joint reply (0x01 with 1-4 bytes, or a write acknowledge)",
+                    }),
+                }
+            }
             Slot::FtTpdo(k) => {
                 want(FT_TPDO_LEN)?;
                 Ok(Message::Wrench {
@@ -441,16 +587,18 @@ impl CanMap {
         }
     }
 
-    /// Counts for a joint angle; `None` for a non-finite angle or one the i32 cannot carry.
-    pub fn position_counts(&self, rad: f64) -> Option<i32> {
-        let c = (rad / self.position_rad_per_count).round();
+    /// Counts for joint `j`'s angle; `None` for a non-finite angle or one the i32 cannot
+    /// carry.
+    pub fn position_counts(&self, j: usize, rad: f64) -> Option<i32> {
+        let c = (rad / self.position_rad_per_count.get(j)?).round();
         // Strictly inside, so the invalid marker (i32::MIN) is never produced.
         (c.is_finite() && c > f64::from(i32::MIN) && c <= f64::from(i32::MAX)).then_some(c as i32)
     }
 
-    /// The angle of a count; `None` for the "no value" marker.
-    pub fn position_rad(&self, counts: i32) -> Option<f64> {
-        (counts != POSITION_INVALID).then(|| f64::from(counts) * self.position_rad_per_count)
+    /// Joint `j`'s angle of a count; `None` for the "no value" marker.
+    pub fn position_rad(&self, j: usize, counts: i32) -> Option<f64> {
+        let scale = *self.position_rad_per_count.get(j)?;
+        (counts != POSITION_INVALID).then(|| f64::from(counts) * scale)
     }
 
     /// Counts of a wrench `[Fx, Fy, Fz, Tx, Ty, Tz]` in the order of the three frames, and
@@ -495,6 +643,19 @@ impl CanMap {
         }
         w
     }
+}
+
+/// A little-endian value of 1 to 4 bytes, sign-extended from its top byte (a shorter
+/// register reads as what it is: positions are i32).
+fn le_value(b: &[u8]) -> i32 {
+    let n = b.len().min(4);
+    if n == 0 {
+        return 0;
+    }
+    let mut v = [0u8; 4];
+    v[..n].copy_from_slice(&b[..n]);
+    let shift = 8 * (4 - n as u32);
+    (i32::from_le_bytes(v) << shift) >> shift
 }
 
 /// The SYNC counter after `c` (1..=240, then 1 again).

@@ -30,6 +30,49 @@ pub enum JointProtocol {
     /// target RPDO and an actual TPDO that echoes the counter. No drive speaks it; kept for
     /// the logs and tools made with it.
     Saac,
+    /// The AUBO i5's own joint register protocol, reconstructed from AUBO's 2016 Linux
+    /// joint driver library (`libI5-CAN.so`, `JointControlCanBus`) and NOT confirmed on
+    /// hardware: polled, no SYNC, no heartbeat; request id = joint node, reply 0x100 +
+    /// node; D0 command (0x01 read, 0x02 write with acknowledge, 0x03 without), D1
+    /// register, little-endian payload from D2. The force comes off the bus (RDT).
+    AuboJoints,
+}
+
+/// `[can.aubo]`: the joints' gears and encoders (`can.protocol = "aubo_joints"`): a joint
+/// turns 4 × gear × lines counts a revolution.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AuboJointParams {
+    #[serde(default = "AuboJointParams::default_gear")]
+    pub gear: [u32; 6],
+    /// Encoder lines (register 0x24, checked at connect).
+    #[serde(default = "AuboJointParams::default_lines")]
+    pub encoder_lines: u32,
+}
+
+impl AuboJointParams {
+    /// AUBO i5: 121 for joints 1–3, 101 for 4–6.
+    fn default_gear() -> [u32; 6] {
+        [121, 121, 121, 101, 101, 101]
+    }
+    fn default_lines() -> u32 {
+        4096
+    }
+
+    /// Radians per count of each joint: 2π / (4 × gear × lines).
+    pub fn rad_per_count(&self) -> [f64; 6] {
+        self.gear
+            .map(|g| std::f64::consts::TAU / (4.0 * f64::from(g) * f64::from(self.encoder_lines)))
+    }
+}
+
+impl Default for AuboJointParams {
+    fn default() -> Self {
+        AuboJointParams {
+            gear: Self::default_gear(),
+            encoder_lines: Self::default_lines(),
+        }
+    }
 }
 
 /// `[can.drive]`: what the CiA 402 joint drives must say they are (0x1000, 0x1018), read
@@ -86,6 +129,8 @@ pub struct CanParams {
     pub sync_counter: Option<bool>,
     #[serde(default)]
     pub drive: DriveIdentity,
+    #[serde(default)]
+    pub aubo: AuboJointParams,
     /// The console's own node id for its heartbeat (CiA 402 drives consume it and stop
     /// when it goes silent for `heartbeat_timeout_s`: a console that dies stops the arm).
     #[serde(default = "CanParams::default_console_node")]
@@ -164,6 +209,15 @@ pub struct CanParams {
 }
 
 impl CanParams {
+    /// Radians per count of each joint: the AUBO joints' own (gear and encoder), else
+    /// `position_rad_per_count` for all six.
+    pub fn joint_rad_per_count(&self) -> [f64; 6] {
+        match self.protocol {
+            JointProtocol::AuboJoints => self.aubo.rad_per_count(),
+            _ => [self.position_rad_per_count; 6],
+        }
+    }
+
     /// Whether SYNC carries the counter.
     pub fn sync_counter(&self) -> bool {
         self.sync_counter.unwrap_or(self.protocol == JointProtocol::Saac)
@@ -246,6 +300,7 @@ fn unreachable_defaults() -> CanParams {
         protocol: JointProtocol::default(),
         sync_counter: None,
         drive: DriveIdentity::default(),
+        aubo: AuboJointParams::default(),
         console_node: CanParams::default_console_node(),
         interface: CanParams::default_interface(),
         address: CanParams::default_address(),

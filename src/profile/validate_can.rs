@@ -60,6 +60,22 @@ impl Profile {
         positive("can.position_rad_per_count", c.position_rad_per_count)?;
         positive("can.force_n_per_count", c.force_n_per_count)?;
         positive("can.torque_nm_per_count", c.torque_nm_per_count)?;
+        if c.protocol == JointProtocol::AuboJoints {
+            if let Some(i) = c.aubo.gear.iter().position(|g| *g == 0) {
+                return Err(Invalid::new(
+                    format!("can.aubo.gear[{i}]"),
+                    0,
+                    "a gear ratio is 1 or more",
+                ));
+            }
+            if c.aubo.encoder_lines == 0 {
+                return Err(Invalid::new(
+                    "can.aubo.encoder_lines",
+                    0,
+                    "an encoder has 1 line or more",
+                ));
+            }
+        }
         if c.position_rad_per_count * f64::from(i32::MAX - 1) <= self.arm.joint_limit_rad {
             return Err(Invalid::new(
                 "can.position_rad_per_count",

@@ -39,6 +39,17 @@ impl Profile {
                 ),
             ));
         }
+        let aubo = self
+            .can
+            .as_ref()
+            .is_some_and(|c| c.protocol == crate::profile::can::JointProtocol::AuboJoints);
+        if arm == ArmKind::Can && sensor == SensorKind::Can && aubo {
+            return Err(Invalid::new(
+                "cell.sensor",
+                "\"can\"",
+                "the AUBO joint bus (can.protocol = \"aubo_joints\") has no SYNC and no F/T node: use sensor = \"netft\"",
+            ));
+        }
         if arm == ArmKind::Can && self.can.is_none() {
             return Err(Invalid::new(
                 "cell.arm",

@@ -82,6 +82,15 @@ pub struct Cell {
     /// The F/T node's dictionary and SDO server (identity, TPDO mapping, live values).
     ft_od: Dictionary,
     ft_sdo: SdoServer,
+    /// AUBO's joint register protocol: polled joints, each enabled by its register, and
+    /// what the period's first position poll measured.
+    aubo: Option<AuboCell>,
+}
+
+struct AuboCell {
+    enabled: [bool; JOINTS],
+    lines: u32,
+    measured: Option<Measured>,
 }
 
 /// What one SYNC's physics gave: where the joints are and the sensor's counts.
@@ -120,11 +129,11 @@ impl Cell {
                 .clamp(1.0, f64::from(u32::MAX)) as u32;
             for (j, node) in c.joint_nodes.iter().enumerate() {
                 let mut d = Drive::new(*node, heartbeat_ms, step_limit, &mut boot);
-                d.set_position(map.position_counts(q_target[j]).unwrap_or(0));
+                d.set_position(map.position_counts(j, q_target[j]).unwrap_or(0));
                 drives.push(d);
             }
         }
-        let last_counts = std::array::from_fn(|j| map.position_counts(q_target[j]).unwrap_or(0));
+        let last_counts = std::array::from_fn(|j| map.position_counts(j, q_target[j]).unwrap_or(0));
         Ok(Cell {
             drives,
             boot,
@@ -139,6 +148,11 @@ impl Cell {
                 c.ft_tpdo_bases,
             ),
             ft_sdo: SdoServer::default(),
+            aubo: (c.protocol == JointProtocol::AuboJoints).then_some(AuboCell {
+                enabled: [false; JOINTS],
+                lines: c.aubo.encoder_lines,
+                measured: None,
+            }),
             map,
             arm,
             work,
@@ -232,6 +246,10 @@ impl Cell {
     /// Heartbeats by the wall clock (`now_s`) while no SYNCs come: at start-up, or when
     /// the console has stopped.
     pub fn tick(&mut self, now_s: f64, out: &mut Vec<Outgoing>) {
+        if self.aubo.is_some() {
+            // AUBO's joints send nothing unasked.
+            return;
+        }
         let mut frames = Vec::new();
         for d in &mut self.drives {
             d.tick(now_s, &mut frames);
@@ -254,6 +272,10 @@ impl Cell {
 
     /// One frame from the bus at `now_s` on the emulator's wall clock.
     pub fn on_frame(&mut self, f: &CanFrame, now_s: f64, out: &mut Vec<Outgoing>) {
+        if self.aubo.is_some() {
+            self.on_aubo_frame(f, out);
+            return;
+        }
         let ft = self.map.ft_node();
         if f.id() == SDO_REQUEST_BASE + u16::from(ft) {
             // No SDO in STOPPED (CiA 301).
@@ -271,7 +293,7 @@ impl Cell {
             Ok(Message::Nmt { command, node }) => self.nmt(command, node, out),
             Ok(Message::JointTarget { joint, counts }) => {
                 let operational = self.state.get(joint) == Some(&NmtState::Operational);
-                if let (true, Some(q)) = (operational, self.map.position_rad(counts)) {
+                if let (true, Some(q)) = (operational, self.map.position_rad(joint, counts)) {
                     if let Some(t) = self.q_target.get_mut(joint) {
                         *t = q;
                     }
@@ -289,6 +311,99 @@ impl Cell {
                 self.push(&Message::EndOfAnswers { counter }, out);
             }
             // Other nodes' traffic and anything undecodable: a node ignores it.
+            _ => {}
+        }
+    }
+
+    /// A request to an AUBO joint (register protocol; nothing else is on its bus).
+    fn on_aubo_frame(&mut self, f: &CanFrame, out: &mut Vec<Outgoing>) {
+        use crate::can::protocol::{aubo_command, aubo_register};
+        let reply = |joint: usize, command: u8, register: u8, value: i32, bytes: u8| Message::RegisterReply {
+            joint,
+            command,
+            register,
+            value,
+            bytes,
+        };
+        match self.map.decode(f) {
+            Ok(Message::RegisterRead {
+                joint,
+                register,
+                bytes,
+            }) => {
+                let value = match register {
+                    aubo_register::ACTUAL_POSITION => {
+                        // The period's first poll: the targets held act, and all measure.
+                        if joint == 0 {
+                            let counter = crate::can::protocol::next_sync_counter(self.own_counter);
+                            self.own_counter = counter;
+                            let m = self.physics(counter);
+                            if let Some(a) = self.aubo.as_mut() {
+                                a.measured = m;
+                            }
+                        }
+                        let q = self
+                            .aubo
+                            .as_ref()
+                            .and_then(|a| a.measured.as_ref())
+                            .map(|m| m.q_actual[joint]);
+                        match q.and_then(|q| self.map.position_counts(joint, q)) {
+                            Some(c) => c,
+                            // The simulator's dropout silences the joints.
+                            None => return,
+                        }
+                    }
+                    aubo_register::ENCODER_LINES => self.aubo.as_ref().map_or(0, |a| a.lines as i32),
+                    // No error; other registers read as zero.
+                    _ => 0,
+                };
+                if let Ok(frame) = self
+                    .map
+                    .encode(&reply(joint, aubo_command::READ, register, value, bytes))
+                {
+                    self.answer_frame(joint, frame, out);
+                }
+                if register == aubo_register::ACTUAL_POSITION && joint == JOINTS - 1 {
+                    self.push(
+                        &Message::EndOfAnswers {
+                            counter: self.own_counter,
+                        },
+                        out,
+                    );
+                }
+            }
+            Ok(Message::RegisterWrite {
+                joint,
+                register,
+                ack,
+                value,
+                ..
+            }) => {
+                let enabled = self.aubo.as_ref().is_some_and(|a| a.enabled[joint]);
+                match register {
+                    aubo_register::TARGET_POSITION if enabled => {
+                        if let (Some(q), Some(t)) =
+                            (self.map.position_rad(joint, value), self.q_target.get_mut(joint))
+                        {
+                            *t = q;
+                        }
+                    }
+                    aubo_register::ENABLE => {
+                        if let Some(a) = self.aubo.as_mut() {
+                            a.enabled[joint] = value != 0;
+                        }
+                    }
+                    _ => {}
+                }
+                if ack {
+                    if let Ok(frame) = self
+                        .map
+                        .encode(&reply(joint, aubo_command::WRITE_ACK, register, 0, 0))
+                    {
+                        self.answer_frame(joint, frame, out);
+                    }
+                }
+            }
             _ => {}
         }
     }
@@ -392,8 +507,8 @@ impl Cell {
         self.snapshot.f_n = fb.f_n;
         self.snapshot.wrench = self.map.wrench_from_counts(counts);
         for (j, q) in q_actual.iter().enumerate() {
-            let c = self.map.position_counts(*q).unwrap_or(i32::MIN);
-            self.snapshot.joints_rad[j] = self.map.position_rad(c).unwrap_or(f64::NAN);
+            let c = self.map.position_counts(j, *q).unwrap_or(i32::MIN);
+            self.snapshot.joints_rad[j] = self.map.position_rad(j, c).unwrap_or(f64::NAN);
         }
         Some(Measured {
             q_actual,
@@ -412,7 +527,7 @@ impl Cell {
             return;
         };
         for (j, q) in q_actual.iter().enumerate() {
-            let c = self.map.position_counts(*q).unwrap_or(i32::MIN);
+            let c = self.map.position_counts(j, *q).unwrap_or(i32::MIN);
             let m = Message::JointActual {
                 joint: j,
                 counts: c,
@@ -430,7 +545,7 @@ impl Cell {
         let mut frames = Vec::new();
         for (j, d) in self.drives.iter_mut().enumerate() {
             let target = d.sync(data, &mut frames).target;
-            if let Some(q) = target.and_then(|t| self.map.position_rad(t)) {
+            if let Some(q) = target.and_then(|t| self.map.position_rad(j, t)) {
                 self.q_target[j] = q;
             }
         }
@@ -439,7 +554,7 @@ impl Cell {
             return;
         };
         for j in 0..self.drives.len().min(JOINTS) {
-            let c = self.map.position_counts(m.q_actual[j]).unwrap_or(i32::MIN);
+            let c = self.map.position_counts(j, m.q_actual[j]).unwrap_or(i32::MIN);
             let v = f64::from(c.wrapping_sub(self.last_counts[j])) / self.period_s;
             self.last_counts[j] = c;
             let mut tpdo = Vec::new();

@@ -73,14 +73,14 @@ fn a_joint_tpdo_byte_by_byte() {
         be.encode(&m).unwrap(),
         frame(0x183, &[0x00, 0xbc, 0x61, 0x4e, 0x00, 0x01, 0x11])
     );
-    assert_eq!(le.position_rad(12_345_678), Some(1.2345678));
+    assert_eq!(le.position_rad(0, 12_345_678), Some(1.2345678));
 }
 
 #[test]
 fn a_joint_rpdo_byte_by_byte() {
     // -0.5 rad at 1e-7 rad: struct.pack('<i', -5000000) = c0 b4 b3 ff
     let m = map(ByteOrder::Little);
-    let counts = m.position_counts(-0.5).unwrap();
+    let counts = m.position_counts(0, -0.5).unwrap();
     assert_eq!(counts, -5_000_000);
     let f = m.encode(&Message::JointTarget { joint: 5, counts }).unwrap();
     assert_eq!(f, frame(0x206, &[0xc0, 0xb4, 0xb3, 0xff]));
@@ -196,9 +196,9 @@ fn bad_frames_are_errors() {
 #[test]
 fn markers_and_saturation() {
     let m = map(ByteOrder::Little);
-    assert_eq!(m.position_rad(POSITION_INVALID), None);
-    assert_eq!(m.position_counts(f64::NAN), None);
-    assert_eq!(m.position_counts(1e3), None, "beyond ±214 rad");
+    assert_eq!(m.position_rad(0, POSITION_INVALID), None);
+    assert_eq!(m.position_counts(0, f64::NAN), None);
+    assert_eq!(m.position_counts(0, 1e3), None, "beyond ±214 rad");
     let (c, sat) = m.wrench_counts([f64::NAN, 1e4, -1e4, 0.0, 0.0, 0.0]);
     assert!(sat);
     assert_eq!(&c[..3], &[I24_INVALID, I24_MAX, -I24_MAX]);
@@ -297,7 +297,7 @@ proptest! {
     #[test]
     fn scaling_round_trips(q in -3.05f64..3.05, w in prop::array::uniform6(-500.0f64..500.0)) {
         let m = map(ByteOrder::Little);
-        let back = m.position_rad(m.position_counts(q).unwrap()).unwrap();
+        let back = m.position_rad(0, m.position_counts(0, q).unwrap()).unwrap();
         prop_assert!((back - q).abs() <= 0.5e-7 + 1e-15);
         let w = [w[0], w[1], w[2], w[3] / 10.0, w[4] / 10.0, w[5] / 10.0];
         let (c, sat) = m.wrench_counts(w);
