@@ -194,8 +194,9 @@ fn a_console_that_goes_silent_stops_the_drives() {
     assert_eq!(b.link(), Some(LinkStatus::ServoOn));
     assert!(b.take_faults().is_empty(), "its heartbeat keeps them going");
     while b.take_emcy().is_some() {}
-    // The control thread stops for longer than heartbeat_timeout_s (0.35 s): each drive's
-    // consumer (0x1016) times out, EMCY 0x8130, and it faults (its servo stops).
+    // The control thread stops for longer than heartbeat_timeout_s (0.35 s): each drive
+    // misses its SYNC (ten cycles of 0x1006, 50 ms: EMCY 0x8100, FAULT, its servo stops),
+    // then its consumed heartbeat (0x1016: EMCY 0x8130).
     std::thread::sleep(std::time::Duration::from_millis(600));
     b.read().unwrap();
     assert!(b.take_faults().contains(Faults::NODE_FAULT));
@@ -203,8 +204,10 @@ fn a_console_that_goes_silent_stops_the_drives() {
     while let Some(EventKind::Emcy { node, code, .. }) = b.take_emcy() {
         codes.push((node, code));
     }
-    let want: Vec<(u8, u16)> = (1..=6).map(|n| (n, 0x8130)).collect();
-    assert_eq!(codes, want);
+    let sync_lost: Vec<(u8, u16)> = (1..=6).map(|n| (n, 0x8100)).collect();
+    assert_eq!(codes[..6], sync_lost[..], "{codes:x?}");
+    // Eight are held for the log between periods; the heartbeat's follow.
+    assert!(codes[6..].iter().all(|(_, c)| *c == 0x8130), "{codes:x?}");
     assert_eq!(b.link(), Some(LinkStatus::Ready));
 }
 

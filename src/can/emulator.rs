@@ -67,6 +67,8 @@ pub fn serve<T: Transport>(
         }
         match bus.recv(deadline) {
             Ok(Some(BusEvent::Frame(f))) => cell.on_frame(&f, start.elapsed().as_secs_f64(), &mut out),
+            // Idle for a poll: what was queued is taken, so the watchdogs may judge.
+            Ok(None) => cell.idle(start.elapsed().as_secs_f64(), &mut out),
             Ok(_) => {}
             Err(e) => break Err(e),
         }

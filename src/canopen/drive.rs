@@ -25,9 +25,14 @@ pub mod emcy {
     pub const PDO_LENGTH: u16 = 0x8210;
     /// The heartbeat the drive consumes (0x1016) stopped.
     pub const HEARTBEAT: u16 = 0x8130;
+    /// Communication, generic: no SYNC for `SYNC_LOST_CYCLES` × 0x1006 in operation.
+    pub const SYNC_LOST: u16 = 0x8100;
 }
 
 pub const NMT_ID: u16 = 0x000;
+/// Communication cycle periods (0x1006) without a SYNC before a drive in operation stops:
+/// a few missed cycles are the master's jitter, ten are a master that is gone.
+pub const SYNC_LOST_CYCLES: f64 = 10.0;
 pub const SDO_REQUEST_BASE: u16 = 0x600;
 pub const SDO_RESPONSE_BASE: u16 = 0x580;
 pub const HEARTBEAT_BASE: u16 = 0x700;
@@ -52,6 +57,8 @@ pub struct Drive {
     /// the watch starts with the first one, as CiA 301 has it.
     now_s: f64,
     heard_s: Option<f64>,
+    /// When the last SYNC came, on the same clock.
+    sync_s: Option<f64>,
 }
 
 /// What a SYNC did at this drive.
@@ -80,6 +87,7 @@ impl Drive {
             last_target: 0,
             now_s: 0.0,
             heard_s: None,
+            sync_s: None,
         };
         d.publish_status();
         d.boot_up(out);
@@ -175,10 +183,27 @@ impl Drive {
         (node != 0 && ms != 0).then_some((node, f64::from(ms) / 1e3))
     }
 
-    /// The time now on the caller's clock: a consumed heartbeat that stopped is EMCY
-    /// 0x8130, and a drive in operation goes to FAULT (it stops).
-    pub fn tick(&mut self, now_s: f64, out: &mut Vec<Frame>) {
+    /// The time now on the caller's clock, before a frame is handed over.
+    pub fn tick(&mut self, now_s: f64) {
         self.now_s = now_s;
+    }
+
+    /// The watchdogs, when the bus has been idle (so that frames queued behind a stall of
+    /// the caller are taken first): a consumed heartbeat that stopped is EMCY 0x8130, no
+    /// SYNC for ten cycles of 0x1006 is EMCY 0x8100, and a drive in operation goes to
+    /// FAULT (it stops).
+    pub fn watch(&mut self, now_s: f64, out: &mut Vec<Frame>) {
+        self.now_s = now_s;
+        let cycle_s = f64::from(self.od.u32(0x1006, 0).unwrap_or(0)) / 1e6;
+        let lost = self
+            .sync_s
+            .is_some_and(|t| cycle_s > 0.0 && now_s - t > SYNC_LOST_CYCLES * cycle_s);
+        if lost && matches!(self.state, State402::OperationEnabled) {
+            self.sync_s = None;
+            self.state = State402::Fault;
+            self.emcy(emcy::SYNC_LOST, out);
+            self.publish_status();
+        }
         let (Some((_, timeout_s)), Some(heard)) = (self.consumer(), self.heard_s) else {
             return;
         };
@@ -266,6 +291,7 @@ impl Drive {
     fn reset_comm(&mut self, out: &mut Vec<Frame>) {
         self.sdo = SdoServer::default();
         self.heard_s = None;
+        self.sync_s = None;
         self.pending = None;
         self.syncs = 0;
         self.sync_length_ok = true;
@@ -357,6 +383,7 @@ impl Drive {
     /// A SYNC frame (`is_sync`): the pending RPDO takes effect, and the drive says where
     /// to go this period. Not operational: nothing moves, and no target.
     pub fn sync(&mut self, data: &[u8], out: &mut Vec<Frame>) -> Synced {
+        self.sync_s = Some(self.now_s);
         let overflow = self.od.u32(0x1019, 0).unwrap_or(0);
         let want = if overflow > 1 { 1 } else { 0 };
         let ok = data.len() == want;

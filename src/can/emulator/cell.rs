@@ -250,11 +250,9 @@ impl Cell {
             // AUBO's joints send nothing unasked.
             return;
         }
-        let mut frames = Vec::new();
         for d in &mut self.drives {
-            d.tick(now_s, &mut frames);
+            d.tick(now_s);
         }
-        frames.iter().for_each(|f| self.push_frame(f, out));
         let syncing = self
             .last_sync_s
             .is_some_and(|t| now_s - t < self.heartbeat_period_s);
@@ -268,6 +266,16 @@ impl Cell {
         for i in 0..NODES {
             self.heartbeat(i, out);
         }
+    }
+
+    /// The bus was idle up to `now_s`: the drives' watchdogs (their consumed heartbeat,
+    /// their SYNC).
+    pub fn idle(&mut self, now_s: f64, out: &mut Vec<Outgoing>) {
+        let mut frames = Vec::new();
+        for d in &mut self.drives {
+            d.watch(now_s, &mut frames);
+        }
+        frames.iter().for_each(|f| self.push_frame(f, out));
     }
 
     /// One frame from the bus at `now_s` on the emulator's wall clock.
@@ -412,11 +420,9 @@ impl Cell {
     /// or not the drives' at all.
     fn on_drive_frame(&mut self, f: &CanFrame, now_s: f64, out: &mut Vec<Outgoing>) -> bool {
         let (id, data) = (f.id(), f.data());
-        let mut frames = Vec::new();
         for d in &mut self.drives {
-            d.tick(now_s, &mut frames);
+            d.tick(now_s);
         }
-        frames.iter().for_each(|f| self.push_frame(f, out));
         if self.drives.iter().any(|d| d.is_sync(id)) {
             self.last_sync_s = Some(now_s);
             // A SYNC without the counter: the F/T frames and the end-of-answers carry the

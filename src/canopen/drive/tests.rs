@@ -184,15 +184,37 @@ fn a_consumed_heartbeat_that_stops_faults_a_drive_in_operation() {
     assert_eq!(d.state(), State402::OperationEnabled);
     // Not watched before the first heartbeat: no timeout however long the wait.
     out.clear();
-    d.tick(10.0, &mut out);
+    d.watch(10.0, &mut out);
     assert!(out.is_empty());
     d.on_frame(0x77F, &[0x05], &mut out);
-    d.tick(10.3, &mut out);
+    d.watch(10.3, &mut out);
     d.on_frame(0x77F, &[0x05], &mut out);
-    d.tick(10.6, &mut out);
+    d.watch(10.6, &mut out);
     assert!(out.is_empty() && d.state() == State402::OperationEnabled);
     // 351 ms of silence: EMCY 0x8130 and FAULT.
-    d.tick(10.951, &mut out);
+    d.watch(10.951, &mut out);
     assert_eq!(out, vec![Frame::new(0x081, &[0x30, 0x81, 0x01, 0, 0, 0, 0, 0])]);
+    assert_eq!(d.state(), State402::Fault);
+}
+
+#[test]
+fn a_drive_in_operation_whose_syncs_stop_stops() {
+    let (mut d, mut out) = drive();
+    // 0x1006 = 5000 µs (0x1388).
+    d.on_frame(0x601, &[0x23, 0x06, 0x10, 0x00, 0x88, 0x13, 0, 0], &mut out);
+    d.on_frame(0x601, &[0x2F, 0x60, 0x60, 0x00, 0x08, 0, 0, 0], &mut out);
+    d.on_frame(0x000, &[0x01, 0x00], &mut out);
+    for v in [0x06u16, 0x0F] {
+        let b = v.to_le_bytes();
+        d.on_frame(0x601, &[0x2B, 0x40, 0x60, 0x00, b[0], b[1], 0, 0], &mut out);
+    }
+    d.watch(1.0, &mut out);
+    d.sync(&[], &mut out);
+    out.clear();
+    // 50 ms (ten cycles) is jitter yet; past it, EMCY 0x8100 and FAULT.
+    d.watch(1.049, &mut out);
+    assert!(out.is_empty() && d.state() == State402::OperationEnabled);
+    d.watch(1.051, &mut out);
+    assert_eq!(out, vec![Frame::new(0x081, &[0x00, 0x81, 0x01, 0, 0, 0, 0, 0])]);
     assert_eq!(d.state(), State402::Fault);
 }
