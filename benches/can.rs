@@ -1,5 +1,6 @@
 //! What the CAN path costs the control thread per period: encoding and decoding one
-//! period's frames (1 SYNC, 6 RPDOs, 6 joint TPDOs, 3 F/T TPDOs), and the kinematics
+//! period's frames of the default mapping (CiA 402: 1 SYNC without data, 6 RPDO1s, 6
+//! TPDO1s, 3 F/T TPDOs), and the kinematics
 //! (IK for the targets, FK and wrench compensation for the feedback).
 
 use std::hint::black_box;
@@ -16,17 +17,17 @@ use saac_console::profile::can::CanParams;
 fn messages() -> Vec<Message> {
     let mut v = vec![Message::Sync { counter: 7 }];
     for joint in 0..JOINTS {
-        v.push(Message::JointTarget {
+        v.push(Message::DriveTarget {
             joint,
+            controlword: 0x000F,
             counts: 12_345_678,
         });
     }
     for joint in 0..JOINTS {
-        v.push(Message::JointActual {
+        v.push(Message::DriveActual {
             joint,
+            statusword: 0x1237,
             counts: -2_345_678,
-            status: 1,
-            counter: 7,
         });
     }
     for part in 0..FT_FRAMES {

@@ -16,6 +16,9 @@ use saac_console::can::backend::CanBackend;
 use saac_console::can::emulator;
 use saac_console::can::transport::socketcand::Socketcand;
 use saac_console::can::transport::Transport;
+use saac_console::cell::device::LinkStatus;
+use saac_console::cycle::Mode;
+use saac_console::engine::Pace;
 use saac_console::profile::{self, Profile};
 
 fn emulated(transport: &str) -> Profile {
@@ -27,8 +30,10 @@ fn emulated(transport: &str) -> Profile {
     profile::parse(&text, &path).unwrap()
 }
 
-/// 400 periods after a warm-up: read, the watchdogs, write (with one refused IK), frames.
+/// 400 periods after a warm-up (which enables the drives, as Start does): read, the
+/// watchdogs, write (with one refused IK), frames.
 fn periods<T: Transport>(b: &mut CanBackend<T>, x0: f64) -> u64 {
+    b.mode(Mode::Run, false);
     let mut frames = 0u64;
     let mut period = |b: &mut CanBackend<T>, x: f64| {
         let _ = b.read();
@@ -40,6 +45,7 @@ fn periods<T: Transport>(b: &mut CanBackend<T>, x0: f64) -> u64 {
     for _ in 0..20 {
         period(b, x0);
     }
+    assert_eq!(b.link(), Some(LinkStatus::ServoOn), "enabled");
     let (n, ()) = allocations(|| {
         for i in 0..400 {
             // Down 1 µm a period, and once an unreachable command.
@@ -70,6 +76,18 @@ fn a_period_over_socketcand_does_not_allocate() {
     assert_eq!(periods(&mut b, p.start.x_m), 0);
     drop(b);
     server.join().unwrap().unwrap();
+}
+
+#[test]
+fn a_period_on_the_aubo_joint_registers_does_not_allocate() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("profiles/aubo-i5-joints-emulated.toml");
+    let text = std::fs::read_to_string(&path)
+        .unwrap()
+        .replace("transport = \"socketcand\"", "transport = \"inproc\"")
+        .replace("address = \"127.0.0.1:49152\"", "address = \"127.0.0.1:0\"");
+    let p = profile::parse(&text, &path).unwrap();
+    let mut b = saac_console::can::open::backend(&p, Pace::Fast).unwrap();
+    assert_eq!(periods(&mut b, p.start.x_m), 0);
 }
 
 #[test]

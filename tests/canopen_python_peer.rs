@@ -33,30 +33,16 @@ fn json(line: &str) -> serde_json::Value {
     serde_json::from_str(line).unwrap_or_else(|e| panic!("{e}: {line}"))
 }
 
-/// The shipped emulated cell with its joints on CiA 402.
-fn profile(dir: &Path) -> std::path::PathBuf {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let text = std::fs::read_to_string(root.join("profiles/aubo-i5-emulated.toml")).unwrap();
-    let text = if text.contains("protocol = \"cia402\"") {
-        text
-    } else {
-        text.replacen("[can]\n", "[can]\nprotocol = \"cia402\"\n", 1)
-    };
-    let path = dir.join("cia402.toml");
-    std::fs::write(&path, text).unwrap();
-    path
-}
-
 #[test]
 fn python_canopen_enables_a_drive_and_it_follows_csp_targets_on_sync_without_a_counter() {
     if !canopen_available() {
         return;
     }
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let dir = tempfile::tempdir().unwrap();
+    // The shipped emulated cell: its joints are CiA 402 drives.
     let mut emu = Command::new(BIN)
         .args(["emulate", "--listen", "127.0.0.1:0", "--once", "--profile"])
-        .arg(profile(dir.path()))
+        .arg(root.join("profiles/aubo-i5-emulated.toml"))
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
         .spawn()
