@@ -5,12 +5,12 @@
 //! emulator holds (printed by `--once` when the client leaves). Skipped with a message
 //! where the packages are missing, except on CI (.ci/run installs them).
 
-use std::io::{BufRead, BufReader, Read};
 use std::path::Path;
-use std::process::{Command, Stdio};
-use std::time::{Duration, Instant};
+use std::process::Command;
 
-const BIN: &str = env!("CARGO_BIN_EXE_saac");
+mod common_emulate;
+
+use common_emulate::{json, Once};
 
 fn python_can_available() -> bool {
     let ok = Command::new("python3")
@@ -24,10 +24,6 @@ fn python_can_available() -> bool {
         eprintln!("skipped: python-can or cantools not installed (pip install python-can cantools)");
     }
     ok
-}
-
-fn json(line: &str) -> serde_json::Value {
-    serde_json::from_str(line).unwrap_or_else(|e| panic!("{e}: {line}"))
 }
 
 fn floats(v: &serde_json::Value) -> Vec<f64> {
@@ -44,21 +40,8 @@ fn python_can_and_cantools_read_what_the_emulator_holds() {
         return;
     }
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let mut emu = Command::new(BIN)
-        .args(["emulate", "--listen", "127.0.0.1:0", "--once", "--profile"])
-        .arg(root.join("profiles/aubo-i5-emulated.toml"))
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let mut out = BufReader::new(emu.stdout.take().unwrap());
-    let mut first = String::new();
-    out.read_line(&mut first).unwrap();
-    let addr = first
-        .split_whitespace()
-        .find(|w| w.starts_with("127.0.0.1:"))
-        .unwrap_or_else(|| panic!("no address in {first:?}"));
-    let port = addr.rsplit(':').next().unwrap();
+    let emu = Once::start(&root.join("profiles/aubo-i5-emulated.toml"));
+    let port = emu.port.as_str();
 
     let peer = Command::new("python3")
         .arg(root.join("tests/python/can_peer.py"))
@@ -74,17 +57,7 @@ fn python_can_and_cantools_read_what_the_emulator_holds() {
     );
 
     // The emulator exits once the client has gone; bounded wait.
-    let t0 = Instant::now();
-    while emu.try_wait().unwrap().is_none() {
-        if t0.elapsed() > Duration::from_secs(10) {
-            let _ = emu.kill();
-            panic!("saac emulate did not exit after the client left");
-        }
-        std::thread::sleep(Duration::from_millis(20));
-    }
-    let mut rest = String::new();
-    out.read_to_string(&mut rest).unwrap();
-    let held = json(rest.trim());
+    let held = emu.held();
     let seen = json(peer_out.trim());
 
     // Three to enable the drives (state, shutdown, enable), one to move.

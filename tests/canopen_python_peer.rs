@@ -6,12 +6,12 @@
 //! target in RPDO1. Every SYNC must be answered with a TPDO, and the drive must follow the
 //! target. Skipped with a message where `canopen` is missing, except on CI.
 
-use std::io::{BufRead, BufReader, Read};
 use std::path::Path;
-use std::process::{Command, Stdio};
-use std::time::{Duration, Instant};
+use std::process::Command;
 
-const BIN: &str = env!("CARGO_BIN_EXE_saac");
+mod common_emulate;
+
+use common_emulate::{json, Once};
 
 fn canopen_available() -> bool {
     let ok = Command::new("python3")
@@ -29,10 +29,6 @@ fn canopen_available() -> bool {
     ok
 }
 
-fn json(line: &str) -> serde_json::Value {
-    serde_json::from_str(line).unwrap_or_else(|e| panic!("{e}: {line}"))
-}
-
 #[test]
 fn python_canopen_enables_a_drive_and_it_follows_csp_targets_on_sync_without_a_counter() {
     if !canopen_available() {
@@ -40,21 +36,8 @@ fn python_canopen_enables_a_drive_and_it_follows_csp_targets_on_sync_without_a_c
     }
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     // The shipped emulated cell: its joints are CiA 402 drives.
-    let mut emu = Command::new(BIN)
-        .args(["emulate", "--listen", "127.0.0.1:0", "--once", "--profile"])
-        .arg(root.join("profiles/aubo-i5-emulated.toml"))
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let mut out = BufReader::new(emu.stdout.take().unwrap());
-    let mut first = String::new();
-    out.read_line(&mut first).unwrap();
-    let addr = first
-        .split_whitespace()
-        .find(|w| w.starts_with("127.0.0.1:"))
-        .unwrap_or_else(|| panic!("no address in {first:?}"));
-    let port = addr.rsplit(':').next().unwrap();
+    let emu = Once::start(&root.join("profiles/aubo-i5-emulated.toml"));
+    let port = emu.port.as_str();
 
     let peer = Command::new("python3")
         .arg(root.join("tests/python/canopen_peer.py"))
@@ -68,17 +51,7 @@ fn python_canopen_enables_a_drive_and_it_follows_csp_targets_on_sync_without_a_c
         "canopen_peer.py failed: {peer_out}{}",
         String::from_utf8_lossy(&peer.stderr)
     );
-    let t0 = Instant::now();
-    while emu.try_wait().unwrap().is_none() {
-        if t0.elapsed() > Duration::from_secs(10) {
-            let _ = emu.kill();
-            panic!("saac emulate did not exit after the client left");
-        }
-        std::thread::sleep(Duration::from_millis(20));
-    }
-    let mut rest = String::new();
-    out.read_to_string(&mut rest).unwrap();
-    let held = json(rest.trim());
+    let held = emu.held();
     let v = json(peer_out.trim());
 
     // Identity by SDO: CiA 402 servo drive (0x00020192), the emulator's product code, the

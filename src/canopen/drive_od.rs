@@ -119,18 +119,7 @@ pub fn dictionary(node: u8, heartbeat_ms: u16, step_limit: u32) -> Dictionary {
         i64::from(heartbeat_ms),
         false,
     );
-    od.record(
-        0x1018,
-        "Identity object",
-        ObjectKind::Record,
-        ReadOnly,
-        &[
-            sub(1, "Vendor-ID", U32, ReadOnly, i64::from(VENDOR_ID)),
-            sub(2, "Product code", U32, ReadOnly, i64::from(PRODUCT_CODE)),
-            sub(3, "Revision number", U32, ReadOnly, i64::from(REVISION)),
-            sub(4, "Serial number", U32, ReadOnly, i64::from(node)),
-        ],
-    );
+    od.identity(VENDOR_ID, PRODUCT_CODE, REVISION, u32::from(node));
     od.var(
         0x1019,
         "Synchronous counter overflow value",

@@ -201,6 +201,30 @@ impl Dictionary {
         }
     }
 
+    /// The identity object 0x1018 (CiA 301): vendor, product, revision, serial number.
+    pub fn identity(&mut self, vendor: u32, product: u32, revision: u32, serial: u32) {
+        let sub = |sub: u8, name: &'static str, value: u32| SubDef {
+            sub,
+            name,
+            data_type: DataType::U32,
+            access: Access::ReadOnly,
+            value: i64::from(value),
+            pdo: false,
+        };
+        self.record(
+            0x1018,
+            "Identity object",
+            ObjectKind::Record,
+            Access::ReadOnly,
+            &[
+                sub(1, "Vendor-ID", vendor),
+                sub(2, "Product code", product),
+                sub(3, "Revision number", revision),
+                sub(4, "Serial number", serial),
+            ],
+        );
+    }
+
     /// A visible string at subindex 0.
     pub fn string(&mut self, index: u16, name: &'static str, value: &str) {
         self.objects.insert(

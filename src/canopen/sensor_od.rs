@@ -52,18 +52,7 @@ pub fn dictionary(node: u8, heartbeat_ms: u16, bases: [u16; 3]) -> Dictionary {
         i64::from(heartbeat_ms),
         false,
     );
-    od.record(
-        0x1018,
-        "Identity object",
-        ObjectKind::Record,
-        ReadOnly,
-        &[
-            sub(1, "Vendor-ID", U32, ReadOnly, 0, false),
-            sub(2, "Product code", U32, ReadOnly, i64::from(PRODUCT_CODE), false),
-            sub(3, "Revision number", U32, ReadOnly, 0x0001_0000, false),
-            sub(4, "Serial number", U32, ReadOnly, i64::from(node), false),
-        ],
-    );
+    od.identity(0, PRODUCT_CODE, 0x0001_0000, u32::from(node));
     const MAP_NAMES: [&str; 4] = [
         "Mapping entry 1",
         "Mapping entry 2",
