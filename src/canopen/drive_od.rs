@@ -50,14 +50,7 @@ pub const RPDO1: [Mapped; 2] = [Mapped::new(0x6040, 0, 16), Mapped::new(0x607A, 
 pub const TPDO1: [Mapped; 2] = [Mapped::new(0x6041, 0, 16), Mapped::new(0x6064, 0, 32)];
 
 fn sub(sub: u8, name: &'static str, data_type: DataType, access: Access, value: i64) -> SubDef {
-    SubDef {
-        sub,
-        name,
-        data_type,
-        access,
-        value,
-        pdo: false,
-    }
+    SubDef::new(sub, name, data_type, access, value)
 }
 
 fn mapping(index: u16, name: &'static str, items: &[Mapped], od: &mut Dictionary) {

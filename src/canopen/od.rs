@@ -104,6 +104,25 @@ pub struct SubDef {
     pub pdo: bool,
 }
 
+impl SubDef {
+    /// A subindex that is not PDO-mappable.
+    pub fn new(sub: u8, name: &'static str, data_type: DataType, access: Access, value: i64) -> SubDef {
+        SubDef {
+            sub,
+            name,
+            data_type,
+            access,
+            value,
+            pdo: false,
+        }
+    }
+
+    /// The same, mappable into a PDO.
+    pub fn mappable(self) -> SubDef {
+        SubDef { pdo: true, ..self }
+    }
+}
+
 /// How an index holds its entries (CiA 306 `ObjectType`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum ObjectKind {

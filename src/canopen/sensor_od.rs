@@ -26,13 +26,11 @@ pub fn tpdos() -> [[Mapped; 4]; 3] {
 }
 
 fn sub(sub: u8, name: &'static str, data_type: DataType, access: Access, value: i64, pdo: bool) -> SubDef {
-    SubDef {
-        sub,
-        name,
-        data_type,
-        access,
-        value,
-        pdo,
+    let d = SubDef::new(sub, name, data_type, access, value);
+    if pdo {
+        d.mappable()
+    } else {
+        d
     }
 }
 
