@@ -138,6 +138,22 @@ pub struct ControlParams {
     /// Cut-off of the first-order low-pass on `ė_f`; omitted means the plain backward difference.
     #[serde(default)]
     pub de_f_cutoff_hz: Option<f64>,
+    /// What SAAC's derivative term differentiates (then through the cut-off).
+    #[serde(default)]
+    pub de_f_input: DerivativeInput,
+}
+
+/// The input of SAAC's derivative term `k_d ė`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum DerivativeInput {
+    /// The measured force error `f_d − f_e` (the paper's, eq. 20).
+    #[default]
+    Measured,
+    /// The estimator's prediction error `f_d − f̂_e`, with `f̂_e = k̂_e (x̂_e − x)` from the
+    /// estimates before this period's update: the sensor's noise reaches it only through
+    /// the slow estimates, not sample by sample.
+    Estimate,
 }
 
 /// The gains an operator may change live.

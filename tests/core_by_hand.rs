@@ -174,6 +174,36 @@ fn saac_derivative_term_by_hand() {
     assert_close!(u, 12.7, 1e-8);
 }
 
+#[test]
+fn saac_derivative_on_the_estimate_by_hand() {
+    // The same two periods with ė taken of f_d − f̂_e (`de_f_input = "estimate"`), f̂_e from
+    // the estimates before each update, α = β = 1, T = 0.005:
+    //   period 0: f̂ = 1500 (−0.25 + 0.275) = 37.5, ε = 37.5 − 5 = 32.5;
+    //     k̂ ← 1500 + T · (−0.275 · 32.5) = 1499.955 312 5,
+    //     x̂ ← −0.25 − T (32.5/1500)(0.275 · 0.25 + 1) = −0.250 115 781 25;
+    //   period 1: f̂ = 1499.955 312 5 · (0.275 − 0.250 115 781 25) = 37.325 216 11;
+    //   ė = ((10 − 37.325 216 11) − (10 − 37.5)) / T = 34.956 777 7 N/s.
+    // The reading of period 1 (5.1 N, or 5.3) does not enter it.
+    for f1 in [5.1, 5.3] {
+        let mut p = s1("saac");
+        p.control.de_f_input = saac_console::profile::DerivativeInput::Estimate;
+        let mut core = ControlCore::new(&p, Mode::Run);
+        let c0 = core.step(
+            0.0,
+            Feedback {
+                x_m: -0.275,
+                f_n: 5.0,
+            },
+        );
+        assert_close!(c0.de_f_n_per_s, 0.0, 1e-12);
+        let c1 = core.step(T_S, Feedback { x_m: -0.275, f_n: f1 });
+        assert_close!(c1.de_f_n_per_s, 34.956_777_7, 1e-6);
+        // The proportional term still takes the measured error: u = 3 (10 − f1) + 0.1 ė.
+        let (_, u) = dde_and_u(c0.e_m, c0.de_m_per_s, &c1);
+        assert_close!(u, 3.0 * (10.0 - f1) + 0.1 * 34.956_777_7, 1e-6);
+    }
+}
+
 // ---------------------------------------------------------------------------------------
 // AC's steady-state force error, eq. (7).
 //

@@ -120,6 +120,7 @@ pub struct ControlCore {
     estimator: Estimator,
     admittance: Admittance,
     de_f: Derivative,
+    de_f_input: crate::profile::DerivativeInput,
     limiter: CommandLimiter,
     phase: PhaseDetector,
     x_d_m: f64,
@@ -167,6 +168,7 @@ impl ControlCore {
             estimator,
             admittance: Admittance::default(),
             de_f: Derivative::new(c.de_f_cutoff_hz, c.period_s),
+            de_f_input: c.de_f_input,
             limiter: CommandLimiter::new(
                 p.start.x_m,
                 p.limits.box_m,
@@ -427,7 +429,12 @@ impl ControlCore {
         let mut de_f = self.de_f.value();
         let x_prop_m = match self.mode {
             Mode::Run => {
-                de_f = self.de_f.step(e_f_n, period_s);
+                let de_in = match self.de_f_input {
+                    crate::profile::DerivativeInput::Measured => e_f_n,
+                    // f_hat_n is still the prediction from the estimates before this update.
+                    crate::profile::DerivativeInput::Estimate => f_d_n - f_hat_n,
+                };
+                de_f = self.de_f.step(de_in, period_s);
                 if !self.estimator_frozen() {
                     let before = self.estimator;
                     let upd = self.estimator.update(used.x_m, used.f_n, &self.gains, period_s);
