@@ -100,6 +100,11 @@ pub trait Backend: Send {
     fn sensor(&self) -> Option<crate::cell::device::SensorHealth> {
         None
     }
+    /// The true contact force behind this period's reading, where the backend knows it
+    /// (the simulator); a real cell does not.
+    fn true_force_n(&self) -> Option<f64> {
+        None
+    }
     /// The next emergency message a node sent (CANopen EMCY), for the log; `None` when
     /// there are no more this period.
     fn take_emcy(&mut self) -> Option<crate::event::EventKind> {
@@ -130,6 +135,10 @@ impl Backend for Simulator {
     fn read(&mut self) -> Result<Option<Feedback>, BackendError> {
         // Injected faults (`[[sim.fault]]`) change only what is reported here.
         Ok(self.report())
+    }
+
+    fn true_force_n(&self) -> Option<f64> {
+        Some(Simulator::true_force_n(self))
     }
 
     fn write(&mut self, x_c_m: f64) -> Result<(), BackendError> {

@@ -336,4 +336,13 @@ pub struct Cycle {
     pub task_done_m: f64,
     #[serde(default, with = "json_f64")]
     pub task_left_s: f64,
+    /// The simulator's true contact force, before the sensor's bias and noise: what the
+    /// part feels. NaN on a real cell, and in logs from before it was added.
+    #[serde(default = "crate::cycle::unknown", with = "json_f64")]
+    pub true_f_n: f64,
+}
+
+/// A value the log did not carry.
+pub fn unknown() -> f64 {
+    f64::NAN
 }

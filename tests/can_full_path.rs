@@ -178,6 +178,9 @@ fn assert_same_run_402(sim: &Run, can: &Run) {
 }
 
 fn assert_same_figures(sim: &Run, can: &Run, lag_periods: u64) {
+    // Only the simulator in process knows the true force; the emulator's is its own.
+    assert!(sim.log.cycles.iter().all(|c| c.true_f_n.is_finite()));
+    assert!(can.log.cycles.iter().all(|c| c.true_f_n.is_nan()));
     let (s, c) = (&sim.metrics, &can.metrics);
     assert!(c.faults.is_empty(), "CAN run faults: {:?}", c.faults);
     assert_eq!(c.cycles, s.cycles);

@@ -563,6 +563,8 @@ impl ControlCore {
             pass: 0,
             task_done_m: 0.0,
             task_left_s: 0.0,
+            // The backend's to give (the simulator): the engine fills it in.
+            true_f_n: f64::NAN,
         };
         self.n += 1;
         cycle

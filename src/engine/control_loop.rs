@@ -323,6 +323,8 @@ pub fn run(spec: RunSpec, log: rtrb::Producer<Record>) -> LoopStats {
             }
         }
         let mut cycle = core.step(t_s, fb);
+        // Read before the write moves the simulator on: the force behind this reading.
+        cycle.true_f_n = backend.true_force_n().unwrap_or(f64::NAN);
         if let Some(h) = backend.sensor() {
             cycle.sensor_age_us = h.age_us;
             cycle.sensor_rate_hz = h.rate_hz;

@@ -208,6 +208,7 @@ impl CycleEncoder {
             pass: count,
             task_done_m: real,
             task_left_s: real,
+            true_f_n: real,
         );
     }
 }

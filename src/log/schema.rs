@@ -161,7 +161,7 @@ const fn field(name: &'static str, kind: Kind, description: &'static str) -> Fie
 }
 
 /// Every `Cycle` field; a unit test checks this list against serde's output.
-const FIELDS: [Field; 36] = [
+const FIELDS: [Field; 37] = [
     field(
         "n",
         Kind::Count,
@@ -282,6 +282,11 @@ const FIELDS: [Field; 36] = [
     ),
     field("task_done_m", Kind::Real, "Path length done, m"),
     field("task_left_s", Kind::Real, "Time left on the path at the feed, s"),
+    field(
+        "true_f_n",
+        Kind::Real,
+        "The simulator's true contact force before the sensor's bias and noise, N (NaN on a real cell)",
+    ),
 ];
 
 fn all_phases() -> [Phase; 3] {
@@ -388,7 +393,7 @@ mod tests {
             .map(|v| v.as_str().unwrap().to_string())
             .collect();
         assert_eq!(required, keys(&serialized));
-        assert_eq!(keys(&serialized).len(), 36);
+        assert_eq!(keys(&serialized).len(), 37);
     }
 
     #[test]

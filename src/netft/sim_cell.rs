@@ -82,6 +82,10 @@ impl Backend for SimNetftCell {
         }))
     }
 
+    fn true_force_n(&self) -> Option<f64> {
+        Some(self.sim.true_force_n())
+    }
+
     fn write(&mut self, x_c_m: f64) -> Result<(), BackendError> {
         self.sim.advance(x_c_m);
         self.next = self.sim.measure();

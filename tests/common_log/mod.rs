@@ -119,6 +119,7 @@ pub fn synthetic_cycles(count: usize) -> Vec<Cycle> {
                 pass: (rng.next_u64() % 40) as u32,
                 task_done_m: real(&mut rng),
                 task_left_s: real(&mut rng),
+                true_f_n: real(&mut rng),
             }
         })
         .collect()
@@ -232,6 +233,7 @@ pub fn assert_same_cycle(got: &Cycle, want: &Cycle) {
         pass,
         task_done_m,
         task_left_s,
+        true_f_n,
     } = *want;
     let reals = [
         ("t_s", got.t_s, t_s),
@@ -257,6 +259,7 @@ pub fn assert_same_cycle(got: &Cycle, want: &Cycle) {
         ("sensor_rate_hz", got.sensor_rate_hz, sensor_rate_hz),
         ("lateral_x_m", got.lateral_x_m, lateral_x_m),
         ("lateral_y_m", got.lateral_y_m, lateral_y_m),
+        ("true_f_n", got.true_f_n, true_f_n),
         ("task_done_m", got.task_done_m, task_done_m),
         ("task_left_s", got.task_left_s, task_left_s),
     ];

@@ -183,8 +183,9 @@ mod tests {
 
     #[test]
     fn every_field_has_a_row() {
-        // 36 fields in the log schema: t_s .. viewer_dropped with the three compute
-        // stages, the streaming sensor's three, then the task's six; dropped and
+        // 37 fields in the log schema: t_s .. viewer_dropped with the three compute
+        // stages, the streaming sensor's three, then the task's six, and the simulator's
+        // true force (in the CSV; not yet a row of its own); dropped and
         // viewer_dropped share a row, and so do the lateral x and y: 26 rows without a
         // task or a streaming sensor, 29 with the sensor, 34 with both.
         assert_eq!(rows(&Cycle::default()).len(), 26);
@@ -194,7 +195,7 @@ mod tests {
             ..Cycle::default()
         };
         assert_eq!(rows(&in_task).len(), 34);
-        assert_eq!(crate::review::export::CSV_COLUMNS.len(), 36);
+        assert_eq!(crate::review::export::CSV_COLUMNS.len(), 37);
         let c = Cycle {
             x_m: -0.0123456,
             f_e_n: f64::NAN,
