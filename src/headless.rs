@@ -256,7 +256,12 @@ pub fn run(opts: &Options, mut profile: Profile, text: &str) -> anyhow::Result<R
     // Finish the log before reporting any failure: a failed run keeps its record.
     let failure = out.failure();
     let signal = out.stats.and_then(|s| s.signal);
-    let report = finish(&profile.name, out.sink, log_path.as_deref())?;
+    let report = finish(
+        &profile.name,
+        crate::report::NoiseFloor::of(&profile),
+        out.sink,
+        log_path.as_deref(),
+    )?;
     if let Some(f) = failure {
         let saved = log_path
             .as_ref()
@@ -280,6 +285,7 @@ pub fn log_frames(p: &Profile) -> bool {
 /// finished (summary and index), so that a log browser lists it without reading periods.
 pub fn finish(
     profile_name: &str,
+    sensor_noise: Option<crate::report::NoiseFloor>,
     sink: RunSink<Option<LogWriter>>,
     log_path: Option<&Path>,
 ) -> anyhow::Result<Report> {
@@ -296,6 +302,7 @@ pub fn finish(
         warnings,
         log: log_path.map(|p| p.display().to_string()),
         segments: segments.map_or_else(Vec::new, |s| s.finish()),
+        sensor_noise,
     };
     if let (Some(mut w), Some(path)) = (downstream, log_path) {
         let context = || format!("cannot finish the log {}", path.display());

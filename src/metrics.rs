@@ -85,6 +85,10 @@ pub struct Metrics {
     pub mse_n2: Option<f64>,
     pub mean_abs_error_n: Option<f64>,
     pub max_abs_error_n: Option<f64>,
+    /// The same window against the simulator's true contact force (`Cycle::true_f_n`):
+    /// what the part felt. `None` on a real cell, and in reports from before it was added.
+    #[serde(default)]
+    pub true_force: Option<TrueForce>,
     pub k_hat_final: f64,
     pub x_hat_final: f64,
     pub faults: Vec<FaultRecord>,
@@ -124,6 +128,20 @@ impl Metrics {
     }
 }
 
+/// The window's figures against the true force, beside the sensed ones.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct TrueForce {
+    /// Periods of the window with a true force.
+    pub periods: u64,
+    /// Mean of `(f_d − f_true)²`.
+    pub mse_n2: f64,
+    pub mean_abs_error_n: f64,
+    pub max_abs_error_n: f64,
+    /// Mean of `(f_e − f_true)²`: what the sensor added (noise, filter lag, bias), the
+    /// floor under the sensed MSE of a law that tracked the true force exactly.
+    pub sensor_mse_n2: f64,
+}
+
 /// Sums of the force error over a set of periods.
 #[derive(Debug, Clone, Copy, Default)]
 struct ErrorSums {
@@ -131,6 +149,33 @@ struct ErrorSums {
     sum_sq: f64,
     sum_abs: f64,
     max_abs: f64,
+}
+
+/// The true-force sums of a set of periods: the error, and the sensor's own error.
+#[derive(Debug, Clone, Copy, Default)]
+struct TrueSums {
+    err: ErrorSums,
+    sensor: ErrorSums,
+}
+
+impl TrueSums {
+    fn push(&mut self, c: &Cycle) {
+        if c.true_f_n.is_finite() {
+            self.err.push(c.f_d_n - c.true_f_n);
+            self.sensor.push(c.f_e_n - c.true_f_n);
+        }
+    }
+
+    fn figures(&self) -> Option<TrueForce> {
+        let (e, s) = (&self.err, &self.sensor);
+        (e.n > 0).then(|| TrueForce {
+            periods: e.n,
+            mse_n2: e.sum_sq / e.n as f64,
+            mean_abs_error_n: e.sum_abs / e.n as f64,
+            max_abs_error_n: e.max_abs,
+            sensor_mse_n2: s.sum_sq / s.n.max(1) as f64,
+        })
+    }
 }
 
 impl ErrorSums {
@@ -156,6 +201,8 @@ pub struct MetricsAccumulator {
     /// |e_f| in the time window, and on a task's path.
     win: ErrorSums,
     path: ErrorSums,
+    true_win: TrueSums,
+    true_path: TrueSums,
     task_seen: bool,
     faults: Vec<FaultRecord>,
     switches: Vec<SwitchRecord>,
@@ -180,6 +227,8 @@ impl MetricsAccumulator {
             settling: settling::Settling::new(band_frac),
             win: ErrorSums::default(),
             path: ErrorSums::default(),
+            true_win: TrueSums::default(),
+            true_path: TrueSums::default(),
             task_seen: false,
             faults: Vec::new(),
             switches: Vec::new(),
@@ -235,10 +284,12 @@ impl MetricsAccumulator {
         let tol = 0.5 * self.period_s;
         if !self.waited_for_start() && c.t_s >= self.window_s[0] - tol && c.t_s <= self.window_s[1] + tol {
             self.win.push(err_n);
+            self.true_win.push(c);
         }
         self.task_seen |= c.task != TaskState::None;
         if on_path(c) {
             self.path.push(err_n);
+            self.true_path.push(c);
         }
     }
 
@@ -248,7 +299,11 @@ impl MetricsAccumulator {
 
     pub fn finish(&self) -> Metrics {
         let st = &self.settling;
-        let w = if self.task_seen { &self.path } else { &self.win };
+        let (w, tw) = if self.task_seen {
+            (&self.path, &self.true_path)
+        } else {
+            (&self.win, &self.true_win)
+        };
         let win = |v: f64| (w.n > 0).then_some(v);
         Metrics {
             controller: self.first.map_or(ControllerKind::default(), |c| c.controller),
@@ -265,6 +320,7 @@ impl MetricsAccumulator {
             mse_n2: win(w.sum_sq / w.n.max(1) as f64),
             mean_abs_error_n: win(w.sum_abs / w.n.max(1) as f64),
             max_abs_error_n: win(w.max_abs),
+            true_force: tw.figures(),
             k_hat_final: self.last.map_or(f64::NAN, |c| c.k_hat_n_per_m),
             x_hat_final: self.last.map_or(f64::NAN, |c| c.x_hat_m),
             faults: self.faults.clone(),

@@ -21,6 +21,35 @@ pub struct Report {
     /// its figures from its own start. Absent from reports written before it was added.
     #[serde(default)]
     pub segments: Vec<Segment>,
+    /// The simulated sensor's noise power, where the cell is the simulator.
+    #[serde(default)]
+    pub sensor_noise: Option<NoiseFloor>,
+}
+
+/// The floor the simulated sensor's noise puts under a sensed MSE.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct NoiseFloor {
+    /// `a²/3`: the variance of uniform noise on `[−a, a]`.
+    pub uniform_n2: f64,
+    /// The same after the sensor's first-order filter sampled once a period (smoothing
+    /// factor `c`): `a²/3 · c/(2 − c)`, the variance of white noise through that filter.
+    pub filtered_n2: f64,
+}
+
+impl NoiseFloor {
+    /// The profile's simulated sensor, or `None` for a cell whose force is not simulated.
+    pub fn of(p: &crate::profile::Profile) -> Option<NoiseFloor> {
+        if !p.cell.is_sim() {
+            return None;
+        }
+        let s = &p.sim.sensor;
+        let uniform_n2 = s.noise_n * s.noise_n / 3.0;
+        let c = crate::sim::sensor::smoothing(s.cutoff_hz, p.control.period_s);
+        Some(NoiseFloor {
+            uniform_n2,
+            filtered_n2: uniform_n2 * c / (2.0 - c),
+        })
+    }
 }
 
 fn opt(v: Option<f64>, unit: &str) -> String {
@@ -68,6 +97,27 @@ impl Report {
             line("MSE", opt(m.mse_n2, "N²"));
             line("mean |e_f|", opt(m.mean_abs_error_n, "N"));
             line("max |e_f|", opt(m.max_abs_error_n, "N"));
+            if let Some(t) = &m.true_force {
+                line(
+                    "MSE, true force",
+                    format!("{:.4e} N² ({} periods)", t.mse_n2, t.periods),
+                );
+                line("mean |e|, true force", format!("{:.4} N", t.mean_abs_error_n));
+                line("max |e|, true force", format!("{:.4} N", t.max_abs_error_n));
+                line(
+                    "sensor error f_e−f",
+                    format!("{:.4e} N² mean square", t.sensor_mse_n2),
+                );
+            }
+            if let Some(n) = &self.sensor_noise {
+                line(
+                    "sensor noise floor",
+                    format!(
+                        "a²/3 = {:.4e} N², after its filter {:.4e} N²",
+                        n.uniform_n2, n.filtered_n2
+                    ),
+                );
+            }
         }
         line("k̂_e final", format!("{:.3} N/m", m.k_hat_final));
         line("x̂_e final", format!("{:.6} m", m.x_hat_final));
@@ -183,6 +233,7 @@ pub fn from_log_full(
         warnings,
         log: Some(path.display().to_string()),
         segments,
+        sensor_noise: NoiseFloor::of(&profile),
     };
     Ok((report, contents, profile))
 }

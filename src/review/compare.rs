@@ -28,6 +28,8 @@ pub struct Figures {
     pub overshoot_n: f64,
     pub mse_n2: Option<f64>,
     pub max_abs_error_n: Option<f64>,
+    /// MSE against the simulator's true force over the same window (whole runs only).
+    pub true_mse_n2: Option<f64>,
 }
 
 /// One side of a compare, ready to draw.
@@ -67,6 +69,7 @@ pub fn side(run: &RunData, mark: &Mark) -> Option<Side> {
                     overshoot_n: m.overshoot_n,
                     mse_n2: m.mse_n2,
                     max_abs_error_n: m.max_abs_error_n,
+                    true_mse_n2: m.true_force.map(|t| t.mse_n2),
                 },
                 range: (0, run.cycles.len()),
                 align_s: m.t_contact_s.unwrap_or(t0),
@@ -92,6 +95,7 @@ pub fn side(run: &RunData, mark: &Mark) -> Option<Side> {
                     overshoot_n: s.overshoot_n,
                     mse_n2: s.mse_n2,
                     max_abs_error_n: s.max_abs_error_n,
+                    true_mse_n2: None,
                 },
                 range: (s.start, s.end),
                 align_s: s.t0_s + s.t_contact_s.unwrap_or(0.0),

@@ -131,6 +131,29 @@ pub fn markdown(r: &Report, segments: &[Segment]) -> String {
         ("MSE", format!("{} N²", sci(m.mse_n2))),
         ("mean abs e_f", format!("{} N", opt(m.mean_abs_error_n, 4))),
         ("max abs e_f", format!("{} N", opt(m.max_abs_error_n, 4))),
+        (
+            "MSE against the true force",
+            format!("{} N²", sci(m.true_force.map(|t| t.mse_n2))),
+        ),
+        (
+            "mean / max abs e, true force",
+            m.true_force.map_or_else(
+                || "— (no true force: a real cell)".into(),
+                |t| format!("{:.4} / {:.4} N", t.mean_abs_error_n, t.max_abs_error_n),
+            ),
+        ),
+        (
+            "sensor noise floor",
+            r.sensor_noise.map_or_else(
+                || "—".into(),
+                |n| {
+                    format!(
+                        "a²/3 {:.3e} N², after its filter {:.3e} N²",
+                        n.uniform_n2, n.filtered_n2
+                    )
+                },
+            ),
+        ),
         ("k̂_e final", format!("{:.2} N/m", m.k_hat_final)),
         ("x̂_e final", format!("{:.6} m", m.x_hat_final)),
         (

@@ -12,11 +12,17 @@ pub struct Sensor {
     state_n: Option<f64>,
 }
 
+/// The first-order filter's smoothing factor `T / (T + τ)` at one sample a period, 1
+/// without a filter.
+pub fn smoothing(cutoff_hz: Option<f64>, period_s: f64) -> f64 {
+    cutoff_hz.map_or(1.0, |hz| {
+        period_s / (period_s + 1.0 / (2.0 * std::f64::consts::PI * hz))
+    })
+}
+
 impl Sensor {
     pub fn new(params: SensorParams, period_s: f64) -> Self {
-        let a = params.cutoff_hz.map_or(1.0, |hz| {
-            period_s / (period_s + 1.0 / (2.0 * std::f64::consts::PI * hz))
-        });
+        let a = smoothing(params.cutoff_hz, period_s);
         Sensor {
             params,
             a,

@@ -82,7 +82,12 @@ pub fn slice(
     let failure = out.failure();
     let dropped = out.stats.map_or(0, |s| s.dropped);
     let Tap { inner, errors_us } = out.sink;
-    let report = headless::finish(&profile.name, inner, path.as_deref())?;
+    let report = headless::finish(
+        &profile.name,
+        crate::report::NoiseFloor::of(&profile),
+        inner,
+        path.as_deref(),
+    )?;
     if let Some(f) = failure {
         anyhow::bail!("the engine's slice: {f}");
     }

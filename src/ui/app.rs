@@ -50,6 +50,8 @@ pub struct AppConfig {
     pub controller: ControllerKind,
     /// The log file as shown, or `None` without a log.
     pub log: Option<String>,
+    /// The simulated sensor's noise floor, for the report (the simulator only).
+    pub sensor_noise: Option<crate::report::NoiseFloor>,
     /// The polishing task the loop runs, if any.
     pub task: Option<Plan>,
 }
@@ -71,6 +73,7 @@ impl AppConfig {
             controller: p.control.controller,
             log,
             task: None,
+            sensor_noise: crate::report::NoiseFloor::of(p),
         }
     }
 }

@@ -516,6 +516,7 @@ impl Session {
             let metrics = self.metrics.take().context("the engine state was lost")?;
             let report = headless::finish(
                 &pending.profile.name,
+                crate::report::NoiseFloor::of(&pending.profile),
                 RunSink::new(metrics, pending.writer),
                 log_path.as_deref(),
             )?;
@@ -553,7 +554,12 @@ impl Session {
         let out = bg.join()?;
         let failure = out.failure();
         let stats = out.stats;
-        let report = headless::finish(&self.app.config().profile_name, out.sink, log_path.as_deref())?;
+        let report = headless::finish(
+            &self.app.config().profile_name,
+            self.app.config().sensor_noise,
+            out.sink,
+            log_path.as_deref(),
+        )?;
         Ok((
             ConsoleOutcome {
                 report,

@@ -245,6 +245,7 @@ mod tests {
             controller: ControllerKind::Saac,
             log: None,
             task: None,
+            sensor_noise: None,
         }
     }
 

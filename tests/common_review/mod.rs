@@ -137,6 +137,7 @@ pub fn logged_task_run(
         warnings,
         log: Some(file.to_string()),
         segments: Vec::new(),
+        sensor_noise: None,
     };
     let mut w = downstream.0;
     w.write_report(&report.to_json()).unwrap();

@@ -56,6 +56,7 @@ pub fn config() -> AppConfig {
         controller: ControllerKind::Saac,
         log: Some("logs/20260101T120000Z-spring-plate-saac.mcap".into()),
         task: None,
+        sensor_noise: None,
     }
 }
 

@@ -23,7 +23,7 @@ fn sci(v: Option<f64>) -> String {
 /// The rows of the figures table: (figure, A, B).
 fn rows(a: &Figures, b: &Figures) -> Vec<(&'static str, String, String)> {
     let both = |f: &dyn Fn(&Figures) -> String| (f(a), f(b));
-    let list: [(&'static str, (String, String)); 9] = [
+    let list: [(&'static str, (String, String)); 10] = [
         ("part", both(&|f| f.part.clone())),
         ("profile", both(&|f| f.profile.clone())),
         ("controller", both(&|f| f.controllers.clone())),
@@ -33,6 +33,7 @@ fn rows(a: &Figures, b: &Figures) -> Vec<(&'static str, String, String)> {
         ("overshoot N", both(&|f| fmt::num(f.overshoot_n, 4))),
         ("MSE N²", both(&|f| sci(f.mse_n2))),
         ("max|e_f| N", both(&|f| fmt::opt(f.max_abs_error_n, 4))),
+        ("MSE true N²", both(&|f| sci(f.true_mse_n2))),
     ];
     list.into_iter().map(|(k, (x, y))| (k, x, y)).collect()
 }
@@ -40,7 +41,7 @@ fn rows(a: &Figures, b: &Figures) -> Vec<(&'static str, String, String)> {
 impl Review {
     pub(crate) fn render_compare(&self, v: &CompareView, area: Rect, buf: &mut Buffer) {
         let [header, chart, table] =
-            Layout::vertical([Constraint::Length(1), Constraint::Min(6), Constraint::Length(12)]).areas(area);
+            Layout::vertical([Constraint::Length(1), Constraint::Min(6), Constraint::Length(13)]).areas(area);
         let mut loaded: Vec<(&RunData, Side)> = Vec::new();
         let mut waiting = Vec::new();
         for m in &v.marks {
