@@ -10,3 +10,4 @@ pub mod ramp;
 pub mod robustness;
 
 pub use self::core::{ControlCore, CoreCommand, Feedback, Refused};
+pub mod schedule;

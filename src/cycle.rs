@@ -340,6 +340,14 @@ pub struct Cycle {
     /// part feels. NaN on a real cell, and in logs from before it was added.
     #[serde(default = "crate::cycle::unknown", with = "json_f64")]
     pub true_f_n: f64,
+    /// The gains in force this period (`control::schedule`: the base gains, the tracking
+    /// gains, or a blend on the ramp between them). NaN in logs from before they were added.
+    #[serde(default = "crate::cycle::unknown", with = "json_f64")]
+    pub k_p: f64,
+    #[serde(default = "crate::cycle::unknown", with = "json_f64")]
+    pub k_d_s: f64,
+    #[serde(default = "crate::cycle::unknown", with = "json_f64")]
+    pub b_n_s_per_m: f64,
 }
 
 /// A value the log did not carry.

@@ -21,6 +21,9 @@ pub use pacer::Pace;
 pub use sink::Sink;
 
 /// What the control thread hands over: a period, or an event it alone knows of.
+// A ring slot holds any variant in place: boxing the period would allocate on the
+// control thread.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Record {
     Cycle {

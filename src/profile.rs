@@ -141,6 +141,39 @@ pub struct ControlParams {
     /// What SAAC's derivative term differentiates (then through the cut-off).
     #[serde(default)]
     pub de_f_input: DerivativeInput,
+    /// Gains that take over once TRACKING has held (`control::schedule`); none: the
+    /// gains stay as they are in every phase.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tracking: Option<TrackingGains>,
+}
+
+/// Tracking gains, ramped in from `control.gains` once TRACKING has held for `dwell_s`,
+/// and dropped at once when contact is lost. A gain left out keeps its value.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TrackingGains {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub k_p: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub k_d_s: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub b_n_s_per_m: Option<f64>,
+    /// How long TRACKING must have held before the ramp starts.
+    pub dwell_s: f64,
+    /// How long the ramp from the base gains to these takes (0: at once).
+    pub ramp_s: f64,
+}
+
+impl TrackingGains {
+    /// `base` with these gains where they are given.
+    pub fn over(&self, base: &Gains) -> Gains {
+        Gains {
+            k_p: self.k_p.unwrap_or(base.k_p),
+            k_d_s: self.k_d_s.unwrap_or(base.k_d_s),
+            b_n_s_per_m: self.b_n_s_per_m.unwrap_or(base.b_n_s_per_m),
+            ..*base
+        }
+    }
 }
 
 /// The input of SAAC's derivative term `k_d ė`.

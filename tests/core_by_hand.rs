@@ -564,3 +564,75 @@ fn retract_moves_up_at_the_retract_speed_and_stops_at_the_safe_height() {
     // From ≈ −0.28 to −0.24 is ≈ 40 mm: ≈ 400 periods at 0.1 mm.
     assert!((395..=405).contains(&moving), "{moving} periods of motion");
 }
+
+// ---------------------------------------------------------------------------------------
+// Gains scheduled by phase (`[control.tracking]`).
+//
+// S1's SAAC (k_p = 3, k_d = 0.1) with tracking gains k_p = 1, k_d = 0.05, a dwell of 4
+// periods and a ramp of 4 periods. The reading stays at 9.9 N (inside the ±5 % band of
+// 10 N), so e_f = 0.1 and ė_f = 0 from the second period: u = k_p · 0.1.
+// TRACKING is entered in period i; the period after each one reads the phase it ended in,
+// so periods i+1 … i+4 see 0, T, 2T, 3T of TRACKING (inside the dwell: k_p = 3), period
+// i+5 sees 4T: the ramp's first quarter, k_p = 3 + ¼ (1 − 3) = 2.5, k_d = 0.0875; then
+// 2.0, 1.5 and 1.0. Contact lost (FREE): the base gains from the next period on.
+// ---------------------------------------------------------------------------------------
+
+#[test]
+fn tracking_gains_ramp_in_after_the_dwell_and_drop_on_loss_of_contact() {
+    let mut p = s1("saac");
+    p.control.tracking = Some(saac_console::profile::TrackingGains {
+        k_p: Some(1.0),
+        k_d_s: Some(0.05),
+        b_n_s_per_m: None,
+        dwell_s: 4.0 * T_S,
+        ramp_s: 4.0 * T_S,
+    });
+    let mut core = ControlCore::new(&p, Mode::Run);
+    let at = Feedback {
+        x_m: -0.275,
+        f_n: 9.9,
+    };
+    let cycles: Vec<Cycle> = (0..200).map(|n| core.step(n as f64 * T_S, at)).collect();
+    let i = cycles
+        .iter()
+        .position(|c| c.phase == Phase::Tracking)
+        .expect("tracking");
+    for c in &cycles[..=i + 4] {
+        assert_eq!(
+            (c.k_p, c.k_d_s, c.b_n_s_per_m),
+            (3.0, 0.1, 600.0),
+            "period {}",
+            c.n
+        );
+    }
+    let want = [(2.5, 0.0875), (2.0, 0.075), (1.5, 0.0625), (1.0, 0.05)];
+    for (k, (k_p, k_d)) in want.iter().enumerate() {
+        let c = &cycles[i + 5 + k];
+        assert_close!(c.k_p, *k_p, 1e-12);
+        assert_close!(c.k_d_s, *k_d, 1e-12);
+        // The admittance saw u = k_p e_f with the k_p in force.
+        let prev = &cycles[i + 4 + k];
+        let (_, u) = dde_and_u(prev.e_m, prev.de_m_per_s, c);
+        assert_close!(u, k_p * 0.1, 1e-6);
+    }
+    assert!(cycles[i + 9..].iter().all(|c| c.k_p == 1.0 && c.k_d_s == 0.05));
+
+    // Contact lost: free after S1's release dwell, then the base gains at once.
+    let lost: Vec<Cycle> = (0..50)
+        .map(|n| core.step((200 + n) as f64 * T_S, Feedback { x_m: -0.26, f_n: 0.0 }))
+        .collect();
+    let j = lost.iter().position(|c| c.phase == Phase::Free).expect("free");
+    assert_eq!(
+        lost[j].k_p, 1.0,
+        "the period that finds contact lost still ran on them"
+    );
+    assert!(lost[j + 1..].iter().all(|c| c.k_p == 3.0 && c.k_d_s == 0.1));
+
+    // The operator's gains are the gains from then on, in every phase.
+    let mut g = core.gains();
+    g.k_p = 4.0;
+    core.command(CoreCommand::SetGains(g)).unwrap();
+    let again: Vec<Cycle> = (0..200).map(|n| core.step((250 + n) as f64 * T_S, at)).collect();
+    assert!(again.iter().any(|c| c.phase == Phase::Tracking));
+    assert!(again.iter().all(|c| c.k_p == 4.0));
+}

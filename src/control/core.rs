@@ -10,6 +10,7 @@ use super::estimator::Estimator;
 use super::limits::CommandLimiter;
 use super::phase::PhaseDetector;
 use super::ramp::Ramp;
+use super::schedule::GainSchedule;
 use crate::cycle::{ControllerKind, Cycle, Faults, Mode, Phase};
 use crate::profile::{self, Gains, Profile, SafetyParams};
 
@@ -112,7 +113,9 @@ struct Tare {
 #[derive(Debug, Clone)]
 pub struct ControlCore {
     params: Params,
+    /// The base gains (the profile's, or the operator's); `schedule` blends from them.
     gains: Gains,
+    schedule: GainSchedule,
     controller: ControllerKind,
     mode: Mode,
     faults: Faults,
@@ -161,6 +164,7 @@ impl ControlCore {
                 limit_hits_to_hold: p.safety.limit_hits_to_hold.max(1),
             },
             gains: c.gains,
+            schedule: GainSchedule::new(c.tracking),
             controller: c.controller,
             mode,
             faults: Faults::NONE,
@@ -202,8 +206,13 @@ impl ControlCore {
     pub fn faults(&self) -> Faults {
         self.faults
     }
+    /// The base gains: the profile's, or the operator's last `SetGains`.
     pub fn gains(&self) -> Gains {
         self.gains
+    }
+    /// The gains in force: the base gains blended toward the tracking gains.
+    pub fn gains_in_force(&self) -> Gains {
+        self.schedule.gains(&self.gains)
     }
     pub fn phase(&self) -> Phase {
         self.phase.phase()
@@ -300,6 +309,8 @@ impl ControlCore {
             CoreCommand::SetGains(g) => {
                 profile::gains_ok(&g).map_err(Refused::Invalid)?;
                 self.gains = g;
+                // The operator's gains are the gains from now on, in every phase.
+                self.schedule.cancel();
             }
             CoreCommand::Tare(periods) => {
                 // Before the first Start the arm has not left the start position, and an
@@ -424,6 +435,10 @@ impl ControlCore {
         let f_d_n = self.f_d.step(period_s);
         let e_f_n = f_d_n - used.f_n;
 
+        // The gains of this period follow the phase the last period ended in.
+        self.schedule
+            .step(self.phase.phase(), self.phase.in_phase_s, period_s);
+        let gains = self.schedule.gains(&self.gains);
         let mut f_hat_n = self.estimator.predict(used.x_m);
         let mut eps_n = f_hat_n - used.f_n;
         let mut de_f = self.de_f.value();
@@ -437,7 +452,7 @@ impl ControlCore {
                 de_f = self.de_f.step(de_in, period_s);
                 if !self.estimator_frozen() {
                     let before = self.estimator;
-                    let upd = self.estimator.update(used.x_m, used.f_n, &self.gains, period_s);
+                    let upd = self.estimator.update(used.x_m, used.f_n, &gains, period_s);
                     f_hat_n = upd.f_hat_n;
                     eps_n = upd.eps_n;
                     if upd.clamped {
@@ -451,9 +466,9 @@ impl ControlCore {
                 self.x_d_m = self.reference();
                 let u_n = match self.controller {
                     ControllerKind::Ac | ControllerKind::Aac => e_f_n,
-                    ControllerKind::Saac => self.gains.k_p * e_f_n + self.gains.k_d_s * de_f,
+                    ControllerKind::Saac => gains.k_p * e_f_n + gains.k_d_s * de_f,
                 };
-                self.admittance.step(u_n, &self.gains, period_s);
+                self.admittance.step(u_n, &gains, period_s);
                 if !(self.admittance.e_m.is_finite() && self.admittance.de_m_per_s.is_finite()) {
                     // An overflow (absurd but accepted input or gains) would stay NaN for
                     // good: restart the model at rest on the command that is out.
@@ -565,6 +580,9 @@ impl ControlCore {
             task_left_s: 0.0,
             // The backend's to give (the simulator): the engine fills it in.
             true_f_n: f64::NAN,
+            k_p: gains.k_p,
+            k_d_s: gains.k_d_s,
+            b_n_s_per_m: gains.b_n_s_per_m,
         };
         self.n += 1;
         cycle

@@ -209,6 +209,9 @@ impl CycleEncoder {
             task_done_m: real,
             task_left_s: real,
             true_f_n: real,
+            k_p: real,
+            k_d_s: real,
+            b_n_s_per_m: real,
         );
     }
 }

@@ -161,7 +161,7 @@ const fn field(name: &'static str, kind: Kind, description: &'static str) -> Fie
 }
 
 /// Every `Cycle` field; a unit test checks this list against serde's output.
-const FIELDS: [Field; 37] = [
+const FIELDS: [Field; 40] = [
     field(
         "n",
         Kind::Count,
@@ -287,6 +287,13 @@ const FIELDS: [Field; 37] = [
         Kind::Real,
         "The simulator's true contact force before the sensor's bias and noise, N (NaN on a real cell)",
     ),
+    field(
+        "k_p",
+        Kind::Real,
+        "SAAC's k_p in force (the phase schedule's blend), dimensionless",
+    ),
+    field("k_d_s", Kind::Real, "SAAC's k_d in force, s"),
+    field("b_n_s_per_m", Kind::Real, "Admittance damping b in force, N·s/m"),
 ];
 
 fn all_phases() -> [Phase; 3] {
@@ -393,7 +400,7 @@ mod tests {
             .map(|v| v.as_str().unwrap().to_string())
             .collect();
         assert_eq!(required, keys(&serialized));
-        assert_eq!(keys(&serialized).len(), 37);
+        assert_eq!(keys(&serialized).len(), 40);
     }
 
     #[test]

@@ -132,6 +132,19 @@ impl Profile {
             ));
         }
         check_gains(&c.gains)?;
+        if let Some(t) = &c.tracking {
+            for (key, v) in [
+                ("control.tracking.k_p", t.k_p),
+                ("control.tracking.k_d_s", t.k_d_s),
+                ("control.tracking.b_n_s_per_m", t.b_n_s_per_m),
+            ] {
+                if let Some(v) = v {
+                    non_negative(key, v)?;
+                }
+            }
+            non_negative("control.tracking.dwell_s", t.dwell_s)?;
+            non_negative("control.tracking.ramp_s", t.ramp_s)?;
+        }
         if let Some(prio) = self.realtime.fifo_priority {
             // What SCHED_FIFO accepts on Linux (sched_get_priority_min/max).
             if !(1..=99).contains(&prio) {

@@ -7,7 +7,7 @@ use crate::report::Report;
 use crate::review::segments::Segment;
 
 /// The CSV columns, in the order of the log schema's fields.
-pub const CSV_COLUMNS: [&str; 37] = [
+pub const CSV_COLUMNS: [&str; 40] = [
     "n",
     "t_s",
     "f_d_n",
@@ -45,6 +45,9 @@ pub const CSV_COLUMNS: [&str; 37] = [
     "sensor_rate_hz",
     "sensor_lost",
     "true_f_n",
+    "k_p",
+    "k_d_s",
+    "b_n_s_per_m",
 ];
 
 /// Shortest text that reads back to the same f64 (Rust's `Display`); NaN and ±inf as
@@ -62,7 +65,7 @@ pub fn write_csv(out: &mut impl Write, cycles: &[Cycle]) -> std::io::Result<()> 
     for c in cycles {
         writeln!(
             out,
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
             c.n,
             real(c.t_s),
             real(c.f_d_n),
@@ -100,6 +103,9 @@ pub fn write_csv(out: &mut impl Write, cycles: &[Cycle]) -> std::io::Result<()> 
             real(c.sensor_rate_hz),
             c.sensor_lost,
             real(c.true_f_n),
+            real(c.k_p),
+            real(c.k_d_s),
+            real(c.b_n_s_per_m),
         )?;
     }
     Ok(())
@@ -224,9 +230,9 @@ mod tests {
         let text = String::from_utf8(buf).unwrap();
         let lines: Vec<_> = text.lines().collect();
         assert_eq!(lines.len(), 3);
-        assert_eq!(lines[0].split(',').count(), 37);
+        assert_eq!(lines[0].split(',').count(), 40);
         let row: Vec<_> = lines[1].split(',').collect();
-        assert_eq!(row.len(), 37);
+        assert_eq!(row.len(), 40);
         assert_eq!((row[26], row[27]), ("none", "0"));
         assert_eq!(
             (row[0], row[1], row[2], row[3], row[7]),

@@ -84,7 +84,7 @@ pub fn slice(
     let Tap { inner, errors_us } = out.sink;
     let report = headless::finish(
         &profile.name,
-        crate::report::NoiseFloor::of(&profile),
+        crate::report::NoiseFloor::of(profile),
         inner,
         path.as_deref(),
     )?;

@@ -120,6 +120,9 @@ pub fn synthetic_cycles(count: usize) -> Vec<Cycle> {
                 task_done_m: real(&mut rng),
                 task_left_s: real(&mut rng),
                 true_f_n: real(&mut rng),
+                k_p: real(&mut rng),
+                k_d_s: real(&mut rng),
+                b_n_s_per_m: real(&mut rng),
             }
         })
         .collect()
@@ -234,6 +237,9 @@ pub fn assert_same_cycle(got: &Cycle, want: &Cycle) {
         task_done_m,
         task_left_s,
         true_f_n,
+        k_p,
+        k_d_s,
+        b_n_s_per_m,
     } = *want;
     let reals = [
         ("t_s", got.t_s, t_s),
@@ -258,6 +264,9 @@ pub fn assert_same_cycle(got: &Cycle, want: &Cycle) {
         ("sensor_age_us", got.sensor_age_us, sensor_age_us),
         ("sensor_rate_hz", got.sensor_rate_hz, sensor_rate_hz),
         ("lateral_x_m", got.lateral_x_m, lateral_x_m),
+        ("k_p", got.k_p, k_p),
+        ("k_d_s", got.k_d_s, k_d_s),
+        ("b_n_s_per_m", got.b_n_s_per_m, b_n_s_per_m),
         ("lateral_y_m", got.lateral_y_m, lateral_y_m),
         ("true_f_n", got.true_f_n, true_f_n),
         ("task_done_m", got.task_done_m, task_done_m),

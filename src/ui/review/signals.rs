@@ -55,6 +55,18 @@ fn rows(c: &Cycle) -> Vec<(&'static str, String, &'static str)> {
         ("write", fmt::micros(c.write_us), ""),
         ("drop", format!("{}/{}", c.dropped, c.viewer_dropped), ""),
     ];
+    // The gains in force (logs from before they were added have none).
+    if c.k_p.is_finite() {
+        rows.extend([
+            ("k_p", fmt::num(c.k_p, 3), ""),
+            ("k_d", fmt::num(c.k_d_s, 3), "s"),
+            ("b", fmt::num(c.b_n_s_per_m, 0), "N·s/m"),
+        ]);
+    }
+    // The simulator's true force, in a simulated run.
+    if c.true_f_n.is_finite() {
+        rows.push(("f_sim", fmt::num(c.true_f_n, 3), "N"));
+    }
     // A streaming sensor's fields, in a run that has one.
     if c.sensor_rate_hz > 0.0 {
         rows.extend([
@@ -87,7 +99,7 @@ fn rows(c: &Cycle) -> Vec<(&'static str, String, &'static str)> {
 /// Two signals a line on a narrow screen, the most used first (an 80×24 screen shows
 /// them down to the faults); the faults and the limits have a line of their own. The
 /// streaming sensor's lines and the task's last three are shown only in a run with one.
-const NARROW: [(&str, Option<&str>); 19] = [
+const NARROW: [(&str, Option<&str>); 21] = [
     ("t", Some("n")),
     ("f_d", Some("f_e")),
     ("f̂_e", Some("e_f")),
@@ -102,6 +114,8 @@ const NARROW: [(&str, Option<&str>); 19] = [
     ("write", Some("drop")),
     ("faults", None),
     ("limit", None),
+    ("k_p", Some("k_d")),
+    ("f_sim", Some("b")),
     ("ft age", Some("ft rate")),
     ("ft lost", None),
     ("task", Some("pass")),
@@ -183,19 +197,26 @@ mod tests {
 
     #[test]
     fn every_field_has_a_row() {
-        // 37 fields in the log schema: t_s .. viewer_dropped with the three compute
-        // stages, the streaming sensor's three, then the task's six, and the simulator's
-        // true force (in the CSV; not yet a row of its own); dropped and
-        // viewer_dropped share a row, and so do the lateral x and y: 26 rows without a
-        // task or a streaming sensor, 29 with the sensor, 34 with both.
-        assert_eq!(rows(&Cycle::default()).len(), 26);
+        // 40 fields in the log schema: t_s .. viewer_dropped with the three compute
+        // stages, the streaming sensor's three, the task's six, the simulator's true
+        // force and the three gains in force; dropped and viewer_dropped share a row, and
+        // so do the lateral x and y: 26 rows without the gains, the true force, a task or
+        // a streaming sensor (an old log's real cell), 30 with the first two (a default
+        // cycle's are 0, not NaN), 33 with the sensor, 38 with a task too.
+        let old_real_cell = Cycle {
+            k_p: f64::NAN,
+            true_f_n: f64::NAN,
+            ..Cycle::default()
+        };
+        assert_eq!(rows(&old_real_cell).len(), 26);
+        assert_eq!(rows(&Cycle::default()).len(), 30);
         let in_task = Cycle {
             task: TaskState::Running,
             sensor_rate_hz: 1000.0,
             ..Cycle::default()
         };
-        assert_eq!(rows(&in_task).len(), 34);
-        assert_eq!(crate::review::export::CSV_COLUMNS.len(), 37);
+        assert_eq!(rows(&in_task).len(), 38);
+        assert_eq!(crate::review::export::CSV_COLUMNS.len(), 40);
         let c = Cycle {
             x_m: -0.0123456,
             f_e_n: f64::NAN,
