@@ -74,6 +74,7 @@ pub fn dispatch(cli: Cli) -> Result<(), AppError> {
         Some(Cmd::Review(args)) => crate::ui::review::session::command(&args),
         Some(Cmd::Emulate(args)) => emulate(args),
         Some(Cmd::Timing(args)) => timing(args),
+        Some(Cmd::Sweep(args)) => sweep(args),
         Some(Cmd::CheckProfile { profile }) => check_profile(&profile),
     }
 }
@@ -102,6 +103,30 @@ fn timing(args: TimingArgs) -> Result<(), AppError> {
     } else {
         out(&crate::timing::output::text(&r));
     }
+    Ok(())
+}
+
+fn sweep(args: crate::cli::SweepArgs) -> Result<(), AppError> {
+    let path = args.profile.unwrap_or_else(|| DEFAULT_PROFILE.into());
+    let (profile, _) = profile::load(&path)?;
+    let plan = crate::sweep::command::plan(
+        profile,
+        &args.axes,
+        args.controllers.into_iter().map(controller).collect(),
+        args.seeds.as_deref(),
+        args.duration,
+        args.frozen,
+    )
+    .map_err(AppError::usage)?;
+    let text = crate::sweep::command::run(
+        &plan,
+        args.figure,
+        args.csv.as_deref(),
+        args.json.as_deref(),
+        args.svg.as_deref(),
+    )
+    .map_err(AppError::runtime)?;
+    out(&text);
     Ok(())
 }
 

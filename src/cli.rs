@@ -60,6 +60,9 @@ pub enum Cmd {
     Emulate(EmulateArgs),
     /// Can this PC hold the profile's period? The engine against a bare loop, like cyclictest.
     Timing(TimingArgs),
+    /// A grid of simulated runs over gains (or the plate's stiffness, Δx_e, f_d) on one
+    /// profile, on all cores: a table (CSV, JSON) and a heat map (terminal, SVG).
+    Sweep(SweepArgs),
     /// Validate a profile and print the resolved parameters.
     CheckProfile {
         /// The profile file.
@@ -84,6 +87,44 @@ pub enum ControllerArg {
 pub enum ReportFormat {
     Text,
     Json,
+}
+
+#[derive(Debug, Args)]
+pub struct SweepArgs {
+    /// The profile (default: profiles/spring-plate.toml).
+    #[arg(long)]
+    pub profile: Option<PathBuf>,
+    /// An axis: NAME=LO:HI:N (N values, both ends included) or NAME=V1,V2,…; repeatable
+    /// (the first two are the heat map's columns and rows). NAME is a gain (m_kg,
+    /// b_n_s_per_m, k_n_per_m, k_p, k_d_s, alpha, beta), tracking.k_p, tracking.k_d_s,
+    /// tracking.b_n_s_per_m, tracking.dwell_s, tracking.ramp_s, de_f_cutoff_hz, dx_e_m
+    /// (x̂_e(0) − x_e), k_e_n_per_m (the plate's stiffness) or f_d_n.
+    #[arg(long = "axis", value_name = "NAME=LO:HI:N", required = true, allow_hyphen_values = true)]
+    pub axes: Vec<String>,
+    /// Controllers, comma-separated (default: the profile's).
+    #[arg(long, value_enum, value_delimiter = ',')]
+    pub controllers: Vec<ControllerArg>,
+    /// Noise seeds: A-B or A,B,C (default: the profile's).
+    #[arg(long)]
+    pub seeds: Option<String>,
+    /// Run length of each point in seconds (default: the profile's).
+    #[arg(long, allow_negative_numbers = true)]
+    pub duration: Option<f64>,
+    /// Freeze the estimates at k̂_e(0), x̂_e(0) (α = β = 1e-9), as eq. 55 assumes.
+    #[arg(long)]
+    pub frozen: bool,
+    /// The figure the heat map shows.
+    #[arg(long, value_enum, default_value = "true-mse")]
+    pub figure: crate::sweep::table::Figure,
+    /// Write the table as CSV.
+    #[arg(long, value_name = "FILE")]
+    pub csv: Option<PathBuf>,
+    /// Write the table as JSON.
+    #[arg(long, value_name = "FILE")]
+    pub json: Option<PathBuf>,
+    /// Write the heat map as SVG.
+    #[arg(long, value_name = "FILE")]
+    pub svg: Option<PathBuf>,
 }
 
 #[derive(Debug, Args)]

@@ -24,6 +24,7 @@ pub mod profile;
 pub mod report;
 pub mod review;
 pub mod sim;
+pub mod sweep;
 pub mod task;
 pub mod timefmt;
 pub mod timing;
