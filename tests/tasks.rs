@@ -476,12 +476,19 @@ fn the_tilted_plate_and_the_step_edge_examples_run_to_the_end() {
     assert!(s.mean_abs_error_n < a.mean_abs_error_n && s.max_abs_error_n < a.max_abs_error_n);
     assert_path_never_jumps(&c, 0.01, 0.005);
     // Over a 15 mm step down: contact is lost once, the path waits, and the task ends.
+    // The drop is deeper than the 7 mm the pad and springs give at 10 N, so every law
+    // loses contact there and its largest error is f_d less the sensor's noise: the max
+    // compares noise, not laws. The mean over the pass is SAAC's to win.
+    let mut means = Vec::new();
     for law in [ControllerKind::Saac, ControllerKind::Aac] {
         let (m, c) = run(&profiles().join("step-edge.toml"), law, &[]);
         assert_eq!(m.passes.len(), 1);
         assert_eq!(m.passes[0].contact_losses, 1, "{law}");
+        assert!(m.passes[0].max_abs_error_n > 10.0 - 0.1, "{law}");
         assert!(m.faults.is_empty(), "{law}: {:?}", m.faults);
         assert!(c.iter().any(|x| x.task == TaskState::Done), "{law}");
         assert_path_never_jumps(&c, 0.01, 0.005);
+        means.push(m.passes[0].mean_abs_error_n);
     }
+    assert!(means[0] < means[1], "step edge: mean |e_f| SAAC {} vs AAC {}", means[0], means[1]);
 }
