@@ -99,7 +99,12 @@ pub struct SweepArgs {
     /// b_n_s_per_m, k_n_per_m, k_p, k_d_s, alpha, beta), tracking.k_p, tracking.k_d_s,
     /// tracking.b_n_s_per_m, tracking.dwell_s, tracking.ramp_s, de_f_cutoff_hz, dx_e_m
     /// (x̂_e(0) − x_e), k_e_n_per_m (the plate's stiffness) or f_d_n.
-    #[arg(long = "axis", value_name = "NAME=LO:HI:N", required = true, allow_hyphen_values = true)]
+    #[arg(
+        long = "axis",
+        value_name = "NAME=LO:HI:N",
+        required = true,
+        allow_hyphen_values = true
+    )]
     pub axes: Vec<String>,
     /// Controllers, comma-separated (default: the profile's).
     #[arg(long, value_enum, value_delimiter = ',')]

@@ -85,6 +85,9 @@ pub struct Metrics {
     pub mse_n2: Option<f64>,
     pub mean_abs_error_n: Option<f64>,
     pub max_abs_error_n: Option<f64>,
+    /// Mean of `e_f = f_d − f_e` with its sign: a steady offset (AC, frozen estimates).
+    #[serde(default)]
+    pub mean_error_n: Option<f64>,
     /// The same window against the simulator's true contact force (`Cycle::true_f_n`):
     /// what the part felt. `None` on a real cell, and in reports from before it was added.
     #[serde(default)]
@@ -148,6 +151,7 @@ struct ErrorSums {
     n: u64,
     sum_sq: f64,
     sum_abs: f64,
+    sum: f64,
     max_abs: f64,
 }
 
@@ -185,6 +189,7 @@ impl ErrorSums {
             self.n += 1;
             self.sum_sq += err_n * err_n;
             self.sum_abs += err_n.abs();
+            self.sum += err_n;
             self.max_abs = self.max_abs.max(err_n.abs());
         }
     }
@@ -320,6 +325,7 @@ impl MetricsAccumulator {
             mse_n2: win(w.sum_sq / w.n.max(1) as f64),
             mean_abs_error_n: win(w.sum_abs / w.n.max(1) as f64),
             max_abs_error_n: win(w.max_abs),
+            mean_error_n: win(w.sum / w.n.max(1) as f64),
             true_force: tw.figures(),
             k_hat_final: self.last.map_or(f64::NAN, |c| c.k_hat_n_per_m),
             x_hat_final: self.last.map_or(f64::NAN, |c| c.x_hat_m),

@@ -42,7 +42,9 @@ pub fn parse_seeds(s: &str) -> Result<Vec<u64>, String> {
         Some((a, b)) => {
             let (a, b) = (num(a)?, num(b)?);
             if b < a || b - a >= MAX_POINTS as u64 {
-                return Err(format!("--seeds {s:?}: want A-B with A <= B, at most {MAX_POINTS}"));
+                return Err(format!(
+                    "--seeds {s:?}: want A-B with A <= B, at most {MAX_POINTS}"
+                ));
             }
             (a..=b).collect()
         }
@@ -73,12 +75,7 @@ impl Plan {
                     out.push(Point {
                         controller,
                         seed,
-                        values: self
-                            .axes
-                            .iter()
-                            .zip(&index)
-                            .map(|(a, &i)| a.values[i])
-                            .collect(),
+                        values: self.axes.iter().zip(&index).map(|(a, &i)| a.values[i]).collect(),
                     });
                 }
             }

@@ -490,5 +490,10 @@ fn the_tilted_plate_and_the_step_edge_examples_run_to_the_end() {
         assert_path_never_jumps(&c, 0.01, 0.005);
         means.push(m.passes[0].mean_abs_error_n);
     }
-    assert!(means[0] < means[1], "step edge: mean |e_f| SAAC {} vs AAC {}", means[0], means[1]);
+    assert!(
+        means[0] < means[1],
+        "step edge: mean |e_f| SAAC {} vs AAC {}",
+        means[0],
+        means[1]
+    );
 }

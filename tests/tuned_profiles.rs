@@ -30,7 +30,12 @@ fn the_shipped_saac_beats_the_shipped_aac_on_every_seed() {
             let s = figures(name, ControllerKind::Saac, seed);
             let a = figures(name, ControllerKind::Aac, seed);
             let at = format!("{name} seed {seed}");
-            assert!(s.faults.is_empty() && a.faults.is_empty(), "{at}: {:?} {:?}", s.faults, a.faults);
+            assert!(
+                s.faults.is_empty() && a.faults.is_empty(),
+                "{at}: {:?} {:?}",
+                s.faults,
+                a.faults
+            );
             let (sc, ac) = (s.t_contact_s.unwrap(), a.t_contact_s.unwrap());
             assert!(sc < ac, "{at}: contact SAAC {sc} s, AAC {ac} s");
             let (ss, as_) = (s.t_settle_s.unwrap(), a.t_settle_s.unwrap());
@@ -41,7 +46,10 @@ fn the_shipped_saac_beats_the_shipped_aac_on_every_seed() {
             assert!(sm <= am, "{at}: sensed MSE SAAC {sm}, AAC {am}");
             // The sensed MSE cannot go below what the sensor adds to a perfectly held force.
             let floor = s.true_force.unwrap().sensor_mse_n2;
-            assert!(sm > 0.8 * floor, "{at}: sensed MSE {sm} below the sensor's {floor}");
+            assert!(
+                sm > 0.8 * floor,
+                "{at}: sensed MSE {sm} below the sensor's {floor}"
+            );
         }
     }
 }
@@ -61,7 +69,12 @@ fn the_tracking_gains_are_in_force_over_the_window() {
         let c = core.step(n as f64 * p.control.period_s, fb);
         sim.advance(c.x_c_m);
         if c.t_s >= 8.0 {
-            assert_eq!((c.k_p, c.k_d_s), (t.k_p.unwrap(), t.k_d_s.unwrap()), "at {} s", c.t_s);
+            assert_eq!(
+                (c.k_p, c.k_d_s),
+                (t.k_p.unwrap(), t.k_d_s.unwrap()),
+                "at {} s",
+                c.t_s
+            );
         }
         last = Some(c);
     }

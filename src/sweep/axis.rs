@@ -123,11 +123,7 @@ impl Axis {
             }
             v
         };
-        Ok(Axis {
-            name,
-            param,
-            values,
-        })
+        Ok(Axis { name, param, values })
     }
 
     /// Set this axis's parameter to `v` in `p`; a profile it cannot take is an error.
@@ -183,7 +179,15 @@ mod tests {
         let b = Axis::parse("dx_e_m=-0.02,0,0.05").unwrap();
         assert_eq!(b.values, vec![-0.02, 0.0, 0.05]);
         assert_eq!(Axis::parse("k_d_s=0.2:0.4:1").unwrap().values, vec![0.2]);
-        for bad in ["k_p", "kp=1:2:3", "k_p=1:2", "k_p=1:2:0", "k_p=a,b", "k_p=1:inf:3", "k_p=1:2:5000"] {
+        for bad in [
+            "k_p",
+            "kp=1:2:3",
+            "k_p=1:2",
+            "k_p=1:2:0",
+            "k_p=a,b",
+            "k_p=1:inf:3",
+            "k_p=1:2:5000",
+        ] {
             assert!(Axis::parse(bad).is_err(), "{bad}");
         }
     }

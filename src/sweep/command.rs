@@ -20,7 +20,10 @@ pub fn plan(
     duration_s: Option<f64>,
     frozen: bool,
 ) -> Result<Plan, String> {
-    let axes = axes.iter().map(|a| Axis::parse(a)).collect::<Result<Vec<_>, _>>()?;
+    let axes = axes
+        .iter()
+        .map(|a| Axis::parse(a))
+        .collect::<Result<Vec<_>, _>>()?;
     let mut names: Vec<&str> = axes.iter().map(|a| a.name.as_str()).collect();
     names.sort_unstable();
     if names.windows(2).any(|w| w[0] == w[1]) {
@@ -35,9 +38,22 @@ pub fn plan(
         Some(s) => parse_seeds(s)?,
         None => vec![profile.sim.seed],
     };
-    let duration_s = duration_s.unwrap_or(profile.metrics.duration_s);
+    let mut profile = profile;
+    let duration_s = match duration_s {
+        Some(d) => {
+            // As `saac run --duration`: a run shorter than the window is measured over
+            // its second half.
+            if d.is_finite() && profile.metrics.window[1] > d {
+                profile.metrics.window = [d / 2.0, d];
+            }
+            d
+        }
+        None => profile.metrics.duration_s,
+    };
     if !(duration_s.is_finite() && duration_s > 0.0 && duration_s <= 3600.0) {
-        return Err(format!("--duration {duration_s}: must be above 0 and at most 3600 s"));
+        return Err(format!(
+            "--duration {duration_s}: must be above 0 and at most 3600 s"
+        ));
     }
     if !profile.cell.is_sim() {
         return Err("a sweep runs the simulator: the profile's cell must be \"sim\"".into());
@@ -77,11 +93,13 @@ pub fn run(
         let mut f = std::io::BufWriter::new(
             std::fs::File::create(p).with_context(|| format!("cannot create {}", p.display()))?,
         );
-        table::write_csv(&mut f, &plan.axes, &rows).with_context(|| format!("cannot write {}", p.display()))?;
+        table::write_csv(&mut f, &plan.axes, &rows)
+            .with_context(|| format!("cannot write {}", p.display()))?;
         std::io::Write::flush(&mut f).with_context(|| format!("cannot write {}", p.display()))?;
     }
     if let Some(p) = json {
-        std::fs::write(p, table::to_json(plan, &rows)).with_context(|| format!("cannot write {}", p.display()))?;
+        std::fs::write(p, table::to_json(plan, &rows))
+            .with_context(|| format!("cannot write {}", p.display()))?;
     }
     let grids = heatmap::grids(plan, &rows, figure);
     if let Some(p) = svg {

@@ -93,6 +93,21 @@ fn level(v: f64, lo: f64, hi: f64) -> f64 {
 
 const SHADES: [char; 4] = ['░', '▒', '▓', '█'];
 
+/// A cell's value in 8 columns: plain from 0.01 to 9999, else in e-notation.
+fn short(v: f64) -> String {
+    let a = v.abs();
+    if a == 0.0 || (0.01..10_000.0).contains(&a) {
+        let s = format!("{v:.4}");
+        s.chars()
+            .take(8)
+            .collect::<String>()
+            .trim_end_matches('.')
+            .to_string()
+    } else {
+        format!("{v:.2e}")
+    }
+}
+
 fn axis_name(plan: &Plan, i: usize) -> &str {
     plan.axes.get(i).map_or("-", |a| a.name.as_str())
 }
@@ -127,11 +142,15 @@ pub fn text(plan: &Plan, grids: &[Grid], figure: Figure) -> String {
         for (r, rv) in g.rows.iter().enumerate() {
             s.push_str(&format!("{:>10} ", format!("{rv:.4}")));
             for (c, v) in g.cells[r].iter().enumerate() {
-                let mark = if best.is_some_and(|b| (b.0, b.1) == (r, c)) { '*' } else { ' ' };
+                let mark = if best.is_some_and(|b| (b.0, b.1) == (r, c)) {
+                    '*'
+                } else {
+                    ' '
+                };
                 match (v, span) {
                     (Some(v), Some((lo, hi))) => {
                         let i = (level(*v, lo, hi) * 3.999) as usize;
-                        s.push_str(&format!(" {}{}{:>8.2e}", SHADES[i.min(3)], mark, v));
+                        s.push_str(&format!(" {}{}{:>8}", SHADES[i.min(3)], mark, short(*v)));
                     }
                     _ => s.push_str(&format!(" {}{}{:>8}", '✗', mark, "failed")),
                 }
@@ -219,7 +238,7 @@ pub fn svg(plan: &Plan, grids: &[Grid], figure: Figure) -> String {
             for (c, v) in g.cells[r].iter().enumerate() {
                 let x = LEFT + c * CW;
                 let (fill, label) = match (v, span) {
-                    (Some(v), Some((lo, hi))) => (colour(level(*v, lo, hi)), format!("{v:.2e}")),
+                    (Some(v), Some((lo, hi))) => (colour(level(*v, lo, hi)), short(*v)),
                     _ => ("#9a9a9a".to_string(), "failed".to_string()),
                 };
                 let stroke = if best.is_some_and(|b| (b.0, b.1) == (r, c)) {
@@ -258,5 +277,9 @@ mod tests {
             cells: vec![vec![Some(3.0), None]],
         };
         assert_eq!(g.best(), Some((0, 0, 3.0)));
+        assert_eq!(short(2.84), "2.8400");
+        assert_eq!(short(0.465), "0.4650");
+        assert_eq!(short(1234.5678), "1234.567");
+        assert_eq!(short(3.97e-5), "3.97e-5");
     }
 }

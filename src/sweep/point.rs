@@ -31,6 +31,8 @@ pub struct Outcome {
     pub true_mse_n2: Option<f64>,
     pub mean_abs_error_n: Option<f64>,
     pub max_abs_error_n: Option<f64>,
+    /// Mean of `f_d − f_e` over the window, with its sign.
+    pub mean_error_n: Option<f64>,
     /// Faults raised, comma-separated (empty: none).
     pub faults: String,
     pub error: Option<String>,
@@ -49,6 +51,7 @@ impl Outcome {
             true_mse_n2: None,
             mean_abs_error_n: None,
             max_abs_error_n: None,
+            mean_error_n: None,
             faults: String::new(),
             error: Some(why),
         }
@@ -97,6 +100,7 @@ pub fn run(plan: &Plan, p: &Point) -> Outcome {
             true_mse_n2: m.true_force.map(|t| t.mse_n2),
             mean_abs_error_n: m.mean_abs_error_n,
             max_abs_error_n: m.max_abs_error_n,
+            mean_error_n: m.mean_error_n,
             faults: m
                 .faults
                 .iter()

@@ -76,6 +76,7 @@ pub fn write_csv(out: &mut impl Write, axes: &[Axis], rows: &[Outcome]) -> std::
             "true_mse_n2",
             "mean_abs_error_n",
             "max_abs_error_n",
+            "mean_error_n",
             "faults",
             "error",
         ]
@@ -93,6 +94,7 @@ pub fn write_csv(out: &mut impl Write, axes: &[Axis], rows: &[Outcome]) -> std::
             cell(r.true_mse_n2),
             cell(r.mean_abs_error_n),
             cell(r.max_abs_error_n),
+            cell(r.mean_error_n),
             // Faults are separated by ';' in CSV, and an error's commas are dropped.
             r.faults.replace(',', ";"),
             r.error.as_deref().unwrap_or("").replace([',', '\n'], " "),

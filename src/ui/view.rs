@@ -128,14 +128,15 @@ impl App {
             .render(at, buf);
         }
 
-        let (badge_h, panel_h) = if wide { (5, 6) } else { (3, 6) };
+        let badge_h = if wide { 5 } else { 3 };
+        let (est_h, panel_h) = (7, 6);
         let task_h = if self.cfg.task.is_some() { 7 } else { 0 };
         // On a narrow screen the task panel takes the segment's place: a pass is the segment.
         let seg_h = if task_h > 0 && !wide { 0 } else { panel_h };
         let [badge, task, est, seg, events] = Layout::vertical([
             Constraint::Length(badge_h),
             Constraint::Length(task_h),
-            Constraint::Length(panel_h),
+            Constraint::Length(est_h),
             Constraint::Length(seg_h),
             Constraint::Min(0),
         ])
@@ -154,6 +155,7 @@ impl App {
         Estimates {
             latest: self.latest(),
             gains: &self.gains,
+            wide,
         }
         .render(est, buf);
         if seg_h > 0 {

@@ -180,6 +180,10 @@ pub fn records(story: Story, until_s: f64) -> Vec<Record> {
                 faults,
                 period_error_us: 40.0 + 13.0 * (n % 11) as f64,
                 compute_us: 5.0 + (n % 3) as f64,
+                // The profile's gains in force, as the core logs them.
+                k_p: 5.0,
+                k_d_s: 0.2,
+                b_n_s_per_m: 600.0,
                 ..Cycle::default()
             },
             log_time_ns: 0,
