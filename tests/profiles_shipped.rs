@@ -160,11 +160,14 @@ fn paper_experiment_matches_table_2() {
     assert_eq!(p.metrics.window, [8.0, 20.0]);
     assert!(matches!(p.sim.environment, Environment::SpringPlate { .. }));
     assert!(matches!(p.sim.servo, Servo::SecondOrder { .. }));
-    // The surface is below the start and inside SAAC's robustness window (eq. 39):
-    // Δx_e = x̂_e(0) - x_e < k_p f_d / k.
-    let dx = c.x_hat0_m - p.sim.x_e_m;
+    // The surface is below the start and inside SAAC's robustness window (eq. 55, with
+    // Δx_e = x_e − x̂_e(0), the sign docs/robustness.md measured): −10 mm inside
+    // (−(k + k_p k_e) f_d / (k k_e), k_p f_d / k) = (−38.3, +33.3) mm at k_e = 2000 N/m.
+    let dx = p.sim.x_e_m - c.x_hat0_m;
     assert!(p.start.x_m > p.sim.x_e_m);
-    assert!(dx > 0.0 && dx < g.k_p * p.set_point.f_d_n / g.k_n_per_m);
+    let (lo, hi) = saac_console::control::robustness::window_m(g.k_n_per_m, g.k_p, 2000.0, p.set_point.f_d_n);
+    assert!((lo + 0.038_333).abs() < 1e-6 && (hi - 0.033_333).abs() < 1e-6, "{lo} {hi}");
+    assert!(dx < 0.0 && lo < dx && dx < hi);
 }
 
 #[test]

@@ -1,6 +1,8 @@
 //! The robustness window of the surface estimate (Liu & Li 2023, eq. 55): with an error
-//! `Δx_e` in the estimated rest position, the adaptive laws reach contact and track
-//! `f_d` while `−(k + k_p k_e) f_d / (k k_e) < Δx_e < k_p f_d / k`.
+//! `Δx_e = x_e − x̂_e` in the estimated rest position, the laws reach contact and track
+//! `f_d` while `−(k + k_p k_e) f_d / (k k_e) < Δx_e < k_p f_d / k`. Measured
+//! (docs/robustness.md): it holds for frozen estimates, whose contact limit is its lower
+//! bound; the adapting laws track far beyond it.
 
 use crate::cycle::ControllerKind;
 use crate::profile::Gains;
