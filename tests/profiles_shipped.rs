@@ -166,7 +166,10 @@ fn paper_experiment_matches_table_2() {
     let dx = p.sim.x_e_m - c.x_hat0_m;
     assert!(p.start.x_m > p.sim.x_e_m);
     let (lo, hi) = saac_console::control::robustness::window_m(g.k_n_per_m, g.k_p, 2000.0, p.set_point.f_d_n);
-    assert!((lo + 0.038_333).abs() < 1e-6 && (hi - 0.033_333).abs() < 1e-6, "{lo} {hi}");
+    assert!(
+        (lo + 0.038_333).abs() < 1e-6 && (hi - 0.033_333).abs() < 1e-6,
+        "{lo} {hi}"
+    );
     assert!(dx < 0.0 && lo < dx && dx < hi);
 }
 
