@@ -80,3 +80,41 @@ fn the_tracking_gains_are_in_force_over_the_window() {
     }
     assert!(last.is_some());
 }
+
+#[test]
+fn a_gain_edit_while_tracking_keeps_the_gains_in_force() {
+    // At 6 s the tracking gains (k_p 0.5, k_d 0.4) are in force; the operator sets α. The
+    // loop applies the edit to the gains in force, so k_p and k_d stay where they are
+    // (no jump back to the approach's 5 and 0.2), and the schedule ends there.
+    use saac_console::engine::command::parse_command;
+    use saac_console::headless::{self, LogChoice, Options};
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("profiles/spring-plate.toml");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let p = profile::parse(&text, &path).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let log = dir.path().join("edit.mcap");
+    let opts = Options {
+        profile_path: path,
+        controller: None,
+        duration_s: Some(10.0),
+        pace: saac_console::engine::Pace::Fast,
+        log: LogChoice::File(log.clone()),
+        script: vec![parse_command("6:alpha=1.5").unwrap()],
+        window_s: None,
+        task_path: None,
+    };
+    headless::run(&opts, p, &text).unwrap();
+    let back = saac_console::log::read_log(&log, false).unwrap();
+    let after: Vec<_> = back.cycles.iter().filter(|c| c.t_s > 6.0).collect();
+    assert!(after.len() > 700);
+    assert!(
+        after.iter().all(|c| c.k_p == 0.5 && c.k_d_s == 0.4),
+        "k_p, k_d moved"
+    );
+    assert!(
+        back.events
+            .iter()
+            .any(|e| e.name == "command" && e.message.contains("alpha")),
+        "the edit is logged"
+    );
+}

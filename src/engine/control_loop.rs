@@ -104,7 +104,8 @@ fn apply(
             )),
         },
         Command::Core(c) => core.command(c),
-        Command::Gain(g, v) => core.command(CoreCommand::SetGains(g.set(core.gains(), v))),
+        // On the gains in force: the operator takes over from what the schedule was running.
+        Command::Gain(g, v) => core.command(CoreCommand::SetGains(g.set(core.gains_in_force(), v))),
         Command::Mark(label) => {
             out.event(t_s, EventKind::Mark(label), log_time_ns);
             return false;

@@ -333,6 +333,20 @@ impl App {
         self.history.last()
     }
 
+    /// The gains the loop ran last period (the phase schedule moves k_p, k_d, b): the
+    /// editor starts from them, as the loop applies an edit to them.
+    pub(crate) fn gains_from_loop(&mut self) {
+        if let Some(c) = self.history.last() {
+            if c.k_p.is_finite() && c.k_d_s.is_finite() && c.b_n_s_per_m.is_finite() {
+                for g in [&mut self.gains, &mut self.gains_confirmed] {
+                    g.k_p = c.k_p;
+                    g.k_d_s = c.k_d_s;
+                    g.b_n_s_per_m = c.b_n_s_per_m;
+                }
+            }
+        }
+    }
+
     pub fn shown_phase(&self) -> Option<ShownPhase> {
         self.shown.map(|(p, _)| p)
     }

@@ -56,7 +56,10 @@ impl App {
                 self.ask_force(f);
             }
             Action::OpenForceEntry => self.overlay = Overlay::Force(ForceEntry::default()),
-            Action::OpenGainEditor => self.overlay = Overlay::Gains(GainForm::default()),
+            Action::OpenGainEditor => {
+                self.gains_from_loop();
+                self.overlay = Overlay::Gains(GainForm::default());
+            }
             Action::Tare => self.core(CoreCommand::Tare(DEFAULT_TARE_PERIODS)),
             Action::ClearFaults => self.core(CoreCommand::ClearFaults),
             Action::Mark => {
