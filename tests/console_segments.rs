@@ -88,10 +88,11 @@ fn a_console_run_reports_its_segment_as_a_headless_run_does() {
     // so the two runs see different draws of it from the Start on.
     let (tc, th) = (c.t_contact_s.unwrap(), h.t_contact_s.unwrap());
     assert!((tc - th).abs() <= T_S + 1e-9, "contact {tc} vs {th}");
-    // Settling ends at the last sample out of the ±0.5 N band; the transient crosses the
-    // band edge at ~2 N/s there, so 0.05 N of noise moves it by a few periods at most.
+    // Settling ends at the last sample out of the ±0.5 N band, which the tuned SAAC nears
+    // slowly: headless over seeds 1–5 it is 0.82–0.87 s, so another draw of the noise
+    // moves it by up to some 20 periods (seen: 0.79 s in the console against 0.87 s).
     let (sc, sh) = (c.t_settle_s.unwrap(), h.t_settle_s.unwrap());
-    assert!((sc - sh).abs() <= 10.0 * T_S, "settle {sc} vs {sh}");
+    assert!((sc - sh).abs() <= 30.0 * T_S, "settle {sc} vs {sh}");
     assert!((c.overshoot_n - h.overshoot_n).abs() <= 0.1, "overshoot");
     // In the steady window (~3.5 s, ~700 periods) the error is the filtered noise, whose
     // correlation time (30 Hz low-pass: 5 ms) is about a period: the MSE is a mean of

@@ -33,6 +33,15 @@ fn spring_plate(faults: &str) -> Profile {
     }
 }
 
+/// spring-plate with SAAC as the paper has it (derivative on the measured error, no
+/// phase schedule), `faults` appended.
+fn spring_plate_paper_law(faults: &str) -> Profile {
+    let mut p = spring_plate(faults);
+    p.control.de_f_input = profile::DerivativeInput::Measured;
+    p.control.tracking = None;
+    p
+}
+
 /// One `[[sim.fault]]` block starting at 6 s.
 fn fault(kind: &str, duration_s: f64, value: Option<f64>) -> String {
     let value = value.map(|v| format!("value = {v:?}\n")).unwrap_or_default();
@@ -199,8 +208,14 @@ fn spike_below_the_force_limit_is_ridden_out() {
     assert_tracking_before_the_fault(&c);
     assert!(c.iter().all(|x| x.faults.is_empty() && x.mode == Mode::Run));
     assert!(c[FAULT_N].f_e_n > 29.0 && c[FAULT_N].f_e_n < 31.0);
-    // Back in the band within 1 s of the spike's end (measured: tracking again at 6.75 s).
-    assert_eq!(c[FAULT_N + 10 + 200].phase, Phase::Tracking);
+    // Out of the band the phase is CONTACT, which keeps the tracking gains (only a loss of
+    // contact drops them): their k_p of 0.5 brings the force back into the band about
+    // 1 s after the spike and TRACKING 0.5 s later (measured: 7.51 s; the paper's
+    // k_p = 5 without the schedule: 6.75 s).
+    assert!(c[FAULT_N..].iter().all(|x| x.k_p == 0.5));
+    assert_eq!(c[FAULT_N + 10 + 300].phase, Phase::Tracking);
+    let paper = run_engine(&spring_plate_paper_law(&fault("spike", 0.05, Some(20.0))), 2000);
+    assert_eq!(paper[FAULT_N + 10 + 200].phase, Phase::Tracking);
     assert_command_path_safe(&p, &c);
 }
 
@@ -284,8 +299,13 @@ fn a_stuck_sensor_goes_unnoticed_and_the_loop_stays_safe() {
 
 /// A `delay_periods` feedback delay for 4 s, stepped by hand: the samples, and the true
 /// force's largest excursion before, during the last second of, and after the fault.
-fn delayed(delay_periods: u64) -> (Profile, Vec<Sample>, [f64; 3]) {
-    let p = spring_plate(&fault("delay", 4.0, Some(delay_periods as f64)));
+fn delayed(delay_periods: u64, paper_law: bool) -> (Profile, Vec<Sample>, [f64; 3]) {
+    let f = fault("delay", 4.0, Some(delay_periods as f64));
+    let p = if paper_law {
+        spring_plate_paper_law(&f)
+    } else {
+        spring_plate(&f)
+    };
     let s = run_by_hand(&p, 2800);
     let c = cycles(&s);
     assert_tracking_before_the_fault(&c);
@@ -312,27 +332,34 @@ fn delayed(delay_periods: u64) -> (Profile, Vec<Sample>, [f64; 3]) {
 }
 
 #[test]
-fn a_short_delay_makes_the_loop_oscillate_within_the_band() {
-    // 2 periods (10 ms) on top of the servo's one. Measured: a sustained ~14 Hz
-    // oscillation of the true force, ±0.50 N. With the speed and acceleration limits
-    // off it grows to ±15 N, where contact loss bounds it: with this delay the loop is
-    // unstable, and the acceleration limit is what keeps it small.
-    let (_, _, [before, during, after]) = delayed(2);
+fn a_short_delay_makes_the_paper_law_oscillate_within_the_band_and_not_the_tuned_one() {
+    // 2 periods (10 ms) on top of the servo's one. Measured with the paper's SAAC: a
+    // sustained ~14 Hz oscillation of the true force, ±0.50 N. With the speed and
+    // acceleration limits off it grows to ±15 N, where contact loss bounds it: with this
+    // delay that loop is unstable, and the acceleration limit is what keeps it small.
+    let (_, _, [before, during, after]) = delayed(2, true);
     assert!(before < 0.1, "{before}");
     assert!(during > 3.0 * before && during < 1.0, "{during}");
     assert!(after < 0.1, "recovers within 2 s of the end: {after}");
+    // The shipped, tuned SAAC tracks on the tracking gains (k_p 0.5, k_d 0.4 on the
+    // estimate): the same delay leaves it quiet (measured: ±0.010 N).
+    let (_, _, [before, during, after]) = delayed(2, false);
+    assert!(before < 0.1 && during < 0.05 && after < 0.1, "{before} {during} {after}");
 }
 
 #[test]
 fn the_longest_delay_makes_a_large_oscillation_but_no_fault() {
-    // 64 periods (320 ms). Measured: the true force swings between ~1.7 and ~24 N
-    // (contact kept, below force_max_n = 40 N), so nothing trips; it recovers after.
-    let (p, s, [before, during, after]) = delayed(64);
-    assert!(before < 0.1, "{before}");
-    assert!(during > 5.0, "{during}");
-    let force_max = p.limits.force_max_n.expect("a force limit");
-    assert!(s.iter().all(|x| x.true_f_n < force_max));
-    assert!(after < 0.2, "recovers within 2 s of the end: {after}");
+    // 64 periods (320 ms). Measured with the paper's SAAC: the true force swings between
+    // ~1.7 and ~24 N (contact kept, below force_max_n = 40 N), so nothing trips; it
+    // recovers after. The tuned SAAC swings by ±0.87 N.
+    for (paper_law, at_least_n) in [(true, 5.0), (false, 0.3)] {
+        let (p, s, [before, during, after]) = delayed(64, paper_law);
+        assert!(before < 0.1, "{before}");
+        assert!(during > at_least_n && during < 20.0, "{during}");
+        let force_max = p.limits.force_max_n.expect("a force limit");
+        assert!(s.iter().all(|x| x.true_f_n < force_max));
+        assert!(after < 0.2, "recovers within 2 s of the end: {after}");
+    }
 }
 
 #[test]
