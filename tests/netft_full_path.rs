@@ -40,8 +40,13 @@ struct Run {
     log: LogContents,
 }
 
+/// S1, with the safe reactions to a late loop or stale feedback widened to 100 ms: this
+/// VM's host takes both CPUs away for 15–60 ms several times a minute (the probe below
+/// measures it), which is the reactions' own tests' business (tests/deadline_burst.rs,
+/// tests/netft_faults.rs), not this data-path comparison's.
 fn s1_text() -> String {
     std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join(S1)).unwrap()
+        + "\n[safety]\nstale_periods = 20\nmissed_deadline_burst = 20\n"
 }
 
 /// One real-time run at a time.
@@ -125,6 +130,32 @@ impl Probe {
     fn stalls_ns(self) -> Vec<u64> {
         self.stop.store(true, Ordering::Relaxed);
         self.thread.join().unwrap()
+    }
+}
+
+/// A real-time run compared with the in-process one, redone (at most twice) when the
+/// comparison fails and the run shows the host taking the CPU away for 5 ms or more (the
+/// probe's stall on the sensor's CPU, or the loop's own lateness): that is this VM, not
+/// the link under test. A failure without such a stall fails at once.
+fn check_realtime(what: &str, sim: &Run, rate_hz: f64, mut attempt: impl FnMut(u32) -> (Run, Vec<u64>)) {
+    for k in 0..3 {
+        let (rdt, stalls) = attempt(k);
+        let verdict = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            assert_matches(what, sim, &rdt, rate_hz, &stalls)
+        }));
+        let Err(why) = verdict else {
+            return;
+        };
+        let stall_ns = stalls.iter().copied().max().unwrap_or(0);
+        let late_us = rdt.metrics.timing.period_error_max_us;
+        if k == 2 || (stall_ns < 5_000_000 && late_us < 5_000.0) {
+            std::panic::resume_unwind(why);
+        }
+        eprintln!(
+            "{what}, attempt {}: failed with the host taking the CPU (probe stall {} µs, loop late {late_us:.0} µs): run again",
+            k + 1,
+            stall_ns / 1000
+        );
     }
 }
 
@@ -249,10 +280,11 @@ fn sim_netft(rate_hz: f64) {
     let text = format!(
         "{base}\n[cell]\nsensor = \"netft\"\n\n[netft]\naddress = \"127.0.0.1:0\"\nemulated = true\nrate_hz = {rate_hz}\n"
     );
-    let probe = Probe::start(&profile::parse(&text, Path::new(S1)).unwrap());
-    let rdt = run(&text, dir.path(), "rdt", Pace::Realtime);
-    let stalls = probe.stalls_ns();
-    assert_matches("simulated arm + RDT", &sim, &rdt, rate_hz, &stalls);
+    check_realtime("simulated arm + RDT", &sim, rate_hz, |k| {
+        let probe = Probe::start(&profile::parse(&text, Path::new(S1)).unwrap());
+        let rdt = run(&text, dir.path(), &format!("rdt-{k}"), Pace::Realtime);
+        (rdt, probe.stalls_ns())
+    });
 }
 
 fn arcs_netft(rate_hz: f64) {
@@ -260,39 +292,41 @@ fn arcs_netft(rate_hz: f64) {
     let dir = tempfile::tempdir().unwrap();
     let base = s1_text();
     let sim = run(&base, dir.path(), "in-process", Pace::Fast);
-    let listener = TcpListener::bind("127.0.0.1:0").unwrap();
-    let arcs_port = listener.local_addr().unwrap().port();
-    let udp = UdpSocket::bind("127.0.0.1:0").unwrap();
-    let rdt_port = udp.local_addr().unwrap().port();
-    // The work origin is raised so that S1's start pose is inside the arm's reach. The
-    // cabinet's replies come from normal-priority threads; on this VM a few in a row can
-    // be late, which is the ARCS link's test, not this one's.
-    let text = format!(
-        "{base}\n[cell]\narm = \"arcs\"\nsensor = \"netft\"\n\n[arm]\nwork_origin_m = [-0.40, -0.12, 0.60]\n\n\
-         [arcs]\naddress = \"127.0.0.1:{arcs_port}\"\nemulated = true\nlate_periods = 12\n\n\
-         [netft]\naddress = \"127.0.0.1:{rdt_port}\"\nemulated = true\nrate_hz = {rate_hz}\n"
-    );
-    let p = profile::parse(&text, Path::new(S1)).unwrap();
-    let n = p.netft.clone().unwrap();
-    let (feed, reader) = WrenchFeed::new(&n, [0.0; 6]);
-    let cell = CellSetup::new(&p, p.arcs.as_ref().unwrap(), &p.arm).with_rdt(feed);
-    let stop = Arc::new(AtomicBool::new(false));
-    let arcs = Emulator::start(listener, cell, true, stop.clone()).unwrap();
-    // As `saac emulate` plays it: the sensor's thread at the priority the run gives its own.
-    let sensor = RdtEmulator::start(udp, reader, EmulatorSetup::played(&n, &p)).unwrap();
-    let probe = Probe::start(&p);
-    let rdt = run(&text, dir.path(), "arcs-rdt", Pace::Realtime);
-    let stalls = probe.stalls_ns();
-    let end = arcs.wait().unwrap().expect("the console was served");
-    let c = sensor.counters();
-    assert_eq!(c.requests.load(Ordering::Relaxed), 2, "start, then stop");
-    assert_eq!(c.stops.load(Ordering::Relaxed), 1, "the run stopped the stream");
-    eprintln!(
-        "ARCS: {} servoJoints; RDT: {} records sent",
-        end.servo_periods,
-        c.sent.load(Ordering::Relaxed)
-    );
-    assert_matches("ARCS arm + RDT", &sim, &rdt, rate_hz, &stalls);
+    check_realtime("ARCS arm + RDT", &sim, rate_hz, |k| {
+        let listener = TcpListener::bind("127.0.0.1:0").unwrap();
+        let arcs_port = listener.local_addr().unwrap().port();
+        let udp = UdpSocket::bind("127.0.0.1:0").unwrap();
+        let rdt_port = udp.local_addr().unwrap().port();
+        // The work origin is raised so that S1's start pose is inside the arm's reach. The
+        // cabinet's replies come from normal-priority threads; on this VM a few in a row can
+        // be late, which is the ARCS link's test, not this one's.
+        let text = format!(
+            "{base}\n[cell]\narm = \"arcs\"\nsensor = \"netft\"\n\n[arm]\nwork_origin_m = [-0.40, -0.12, 0.60]\n\n\
+             [arcs]\naddress = \"127.0.0.1:{arcs_port}\"\nemulated = true\nlate_periods = 12\n\n\
+             [netft]\naddress = \"127.0.0.1:{rdt_port}\"\nemulated = true\nrate_hz = {rate_hz}\n"
+        );
+        let p = profile::parse(&text, Path::new(S1)).unwrap();
+        let n = p.netft.clone().unwrap();
+        let (feed, reader) = WrenchFeed::new(&n, [0.0; 6]);
+        let cell = CellSetup::new(&p, p.arcs.as_ref().unwrap(), &p.arm).with_rdt(feed);
+        let stop = Arc::new(AtomicBool::new(false));
+        let arcs = Emulator::start(listener, cell, true, stop.clone()).unwrap();
+        // As `saac emulate` plays it: the sensor's thread at the priority the run gives its own.
+        let sensor = RdtEmulator::start(udp, reader, EmulatorSetup::played(&n, &p)).unwrap();
+        let probe = Probe::start(&p);
+        let rdt = run(&text, dir.path(), &format!("arcs-rdt-{k}"), Pace::Realtime);
+        let stalls = probe.stalls_ns();
+        let end = arcs.wait().unwrap().expect("the console was served");
+        let c = sensor.counters();
+        assert_eq!(c.requests.load(Ordering::Relaxed), 2, "start, then stop");
+        assert_eq!(c.stops.load(Ordering::Relaxed), 1, "the run stopped the stream");
+        eprintln!(
+            "ARCS: {} servoJoints; RDT: {} records sent",
+            end.servo_periods,
+            c.sent.load(Ordering::Relaxed)
+        );
+        (rdt, stalls)
+    });
 }
 
 /// The joints on an in-process CAN bus (the cell emulator behind it), the force from the
@@ -306,14 +340,15 @@ fn can_netft(rate_hz: f64) {
     // tests/can_full_path.rs.
     let text = format!(
         "{base}\n[cell]\narm = \"can\"\nsensor = \"netft\"\n\n[arm]\nwork_origin_m = [-0.40, -0.12, 0.60]\n\n\
-         [can]\ntransport = \"inproc\"\nemulated = true\nposition_rad_per_count = 1e-8\n\
+         [can]\ntransport = \"inproc\"\nemulated = true\nmissing_periods = 20\nposition_rad_per_count = 1e-8\n\
          force_n_per_count = 1e-5\ntorque_nm_per_count = 1e-6\n\n\
          [netft]\naddress = \"127.0.0.1:0\"\nemulated = true\nrate_hz = {rate_hz}\n"
     );
-    let probe = Probe::start(&profile::parse(&text, Path::new(S1)).unwrap());
-    let rdt = run(&text, dir.path(), "can-rdt", Pace::Realtime);
-    let stalls = probe.stalls_ns();
-    assert_matches("CAN joints + RDT", &sim, &rdt, rate_hz, &stalls);
+    check_realtime("CAN joints + RDT", &sim, rate_hz, |k| {
+        let probe = Probe::start(&profile::parse(&text, Path::new(S1)).unwrap());
+        let rdt = run(&text, dir.path(), &format!("can-rdt-{k}"), Pace::Realtime);
+        (rdt, probe.stalls_ns())
+    });
 }
 
 /// The joints on AUBO's own register protocol (polled, reconstructed from libI5-CAN.so) on
@@ -327,14 +362,15 @@ fn aubo_netft(rate_hz: f64) {
     let sim = run(&base, dir.path(), "in-process", Pace::Fast);
     let text = format!(
         "{base}\n[cell]\narm = \"can\"\nsensor = \"netft\"\n\n[arm]\nwork_origin_m = [-0.40, -0.12, 0.60]\n\n\
-         [can]\nprotocol = \"aubo_joints\"\ntransport = \"inproc\"\nemulated = true\n\n\
+         [can]\nprotocol = \"aubo_joints\"\ntransport = \"inproc\"\nemulated = true\nmissing_periods = 20\n\n\
          [can.aubo]\nencoder_lines = 409600\n\n\
          [netft]\naddress = \"127.0.0.1:0\"\nemulated = true\nrate_hz = {rate_hz}\n"
     );
-    let probe = Probe::start(&profile::parse(&text, Path::new(S1)).unwrap());
-    let rdt = run(&text, dir.path(), "aubo-rdt", Pace::Realtime);
-    let stalls = probe.stalls_ns();
-    assert_matches("AUBO joints + RDT", &sim, &rdt, rate_hz, &stalls);
+    check_realtime("AUBO joints + RDT", &sim, rate_hz, |k| {
+        let probe = Probe::start(&profile::parse(&text, Path::new(S1)).unwrap());
+        let rdt = run(&text, dir.path(), &format!("aubo-rdt-{k}"), Pace::Realtime);
+        (rdt, probe.stalls_ns())
+    });
 }
 
 #[test]

@@ -344,7 +344,10 @@ fn a_short_delay_makes_the_paper_law_oscillate_within_the_band_and_not_the_tuned
     // The shipped, tuned SAAC tracks on the tracking gains (k_p 0.5, k_d 0.4 on the
     // estimate): the same delay leaves it quiet (measured: ±0.010 N).
     let (_, _, [before, during, after]) = delayed(2, false);
-    assert!(before < 0.1 && during < 0.05 && after < 0.1, "{before} {during} {after}");
+    assert!(
+        before < 0.1 && during < 0.05 && after < 0.1,
+        "{before} {during} {after}"
+    );
 }
 
 #[test]
