@@ -40,7 +40,8 @@ struct Run {
     log: LogContents,
 }
 
-/// S1, with the safe reactions to a late loop or stale feedback widened to 100 ms: this
+/// S1, with the safe reactions to a late loop or stale feedback widened to 100 ms (and the
+/// RDT link's `stale_s` below): this
 /// VM's host takes both CPUs away for 15–60 ms several times a minute (the probe below
 /// measures it), which is the reactions' own tests' business (tests/deadline_burst.rs,
 /// tests/netft_faults.rs), not this data-path comparison's.
@@ -133,12 +134,12 @@ impl Probe {
     }
 }
 
-/// A real-time run compared with the in-process one, redone (at most twice) when the
+/// A real-time run compared with the in-process one, redone (at most three times) when the
 /// comparison fails and the run shows the host taking the CPU away for 5 ms or more (the
 /// probe's stall on the sensor's CPU, or the loop's own lateness): that is this VM, not
 /// the link under test. A failure without such a stall fails at once.
 fn check_realtime(what: &str, sim: &Run, rate_hz: f64, mut attempt: impl FnMut(u32) -> (Run, Vec<u64>)) {
-    for k in 0..3 {
+    for k in 0..4 {
         let (rdt, stalls) = attempt(k);
         let verdict = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
             assert_matches(what, sim, &rdt, rate_hz, &stalls)
@@ -148,7 +149,7 @@ fn check_realtime(what: &str, sim: &Run, rate_hz: f64, mut attempt: impl FnMut(u
         };
         let stall_ns = stalls.iter().copied().max().unwrap_or(0);
         let late_us = rdt.metrics.timing.period_error_max_us;
-        if k == 2 || (stall_ns < 5_000_000 && late_us < 5_000.0) {
+        if k == 3 || (stall_ns < 5_000_000 && late_us < 5_000.0) {
             std::panic::resume_unwind(why);
         }
         eprintln!(
@@ -278,7 +279,7 @@ fn sim_netft(rate_hz: f64) {
     let sim = run(&base, dir.path(), "in-process", Pace::Fast);
     // Port 0: the run binds a free one and reads the sensor there.
     let text = format!(
-        "{base}\n[cell]\nsensor = \"netft\"\n\n[netft]\naddress = \"127.0.0.1:0\"\nemulated = true\nrate_hz = {rate_hz}\n"
+        "{base}\n[cell]\nsensor = \"netft\"\n\n[netft]\naddress = \"127.0.0.1:0\"\nemulated = true\nrate_hz = {rate_hz}\nstale_s = 0.1\n"
     );
     check_realtime("simulated arm + RDT", &sim, rate_hz, |k| {
         let probe = Probe::start(&profile::parse(&text, Path::new(S1)).unwrap());
@@ -303,7 +304,7 @@ fn arcs_netft(rate_hz: f64) {
         let text = format!(
             "{base}\n[cell]\narm = \"arcs\"\nsensor = \"netft\"\n\n[arm]\nwork_origin_m = [-0.40, -0.12, 0.60]\n\n\
              [arcs]\naddress = \"127.0.0.1:{arcs_port}\"\nemulated = true\nlate_periods = 12\n\n\
-             [netft]\naddress = \"127.0.0.1:{rdt_port}\"\nemulated = true\nrate_hz = {rate_hz}\n"
+             [netft]\naddress = \"127.0.0.1:{rdt_port}\"\nemulated = true\nrate_hz = {rate_hz}\nstale_s = 0.1\n"
         );
         let p = profile::parse(&text, Path::new(S1)).unwrap();
         let n = p.netft.clone().unwrap();
@@ -342,7 +343,7 @@ fn can_netft(rate_hz: f64) {
         "{base}\n[cell]\narm = \"can\"\nsensor = \"netft\"\n\n[arm]\nwork_origin_m = [-0.40, -0.12, 0.60]\n\n\
          [can]\ntransport = \"inproc\"\nemulated = true\nmissing_periods = 20\nposition_rad_per_count = 1e-8\n\
          force_n_per_count = 1e-5\ntorque_nm_per_count = 1e-6\n\n\
-         [netft]\naddress = \"127.0.0.1:0\"\nemulated = true\nrate_hz = {rate_hz}\n"
+         [netft]\naddress = \"127.0.0.1:0\"\nemulated = true\nrate_hz = {rate_hz}\nstale_s = 0.1\n"
     );
     check_realtime("CAN joints + RDT", &sim, rate_hz, |k| {
         let probe = Probe::start(&profile::parse(&text, Path::new(S1)).unwrap());
@@ -364,7 +365,7 @@ fn aubo_netft(rate_hz: f64) {
         "{base}\n[cell]\narm = \"can\"\nsensor = \"netft\"\n\n[arm]\nwork_origin_m = [-0.40, -0.12, 0.60]\n\n\
          [can]\nprotocol = \"aubo_joints\"\ntransport = \"inproc\"\nemulated = true\nmissing_periods = 20\n\n\
          [can.aubo]\nencoder_lines = 409600\n\n\
-         [netft]\naddress = \"127.0.0.1:0\"\nemulated = true\nrate_hz = {rate_hz}\n"
+         [netft]\naddress = \"127.0.0.1:0\"\nemulated = true\nrate_hz = {rate_hz}\nstale_s = 0.1\n"
     );
     check_realtime("AUBO joints + RDT", &sim, rate_hz, |k| {
         let probe = Probe::start(&profile::parse(&text, Path::new(S1)).unwrap());
