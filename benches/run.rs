@@ -4,7 +4,7 @@
 use std::path::Path;
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use saac_console::engine::Pace;
+use saac_console::pacer::Pace;
 use saac_console::headless::{self, LogChoice, Options};
 
 fn options(log: LogChoice) -> Options {

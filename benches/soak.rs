@@ -6,7 +6,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
-use saac_console::engine::Pace;
+use saac_console::pacer::Pace;
 use saac_console::headless::{self, LogChoice, Options};
 use saac_console::log::read_log;
 

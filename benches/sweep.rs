@@ -64,8 +64,8 @@ fn main() {
                     .par_iter()
                     .map(|p| {
                         let prof = point::profile(&plan, p).expect("a valid point");
-                        let mut core = ControlCore::new(&prof, Mode::Run);
-                        let mut sim = Simulator::new(&prof);
+                        let mut core = ControlCore::new(&prof.core_params(), Mode::Run);
+                        let mut sim = Simulator::new(&prof.sim, prof.control.period_s, prof.start.x_m);
                         let mut last = 0.0;
                         for n in 0..periods {
                             let c = core.step(n as f64 * prof.control.period_s, sim.measure());

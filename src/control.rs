@@ -5,6 +5,7 @@ pub mod core;
 pub mod derivative;
 pub mod estimator;
 pub mod limits;
+pub mod params;
 pub mod phase;
 pub mod ramp;
 pub mod robustness;

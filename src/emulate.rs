@@ -11,7 +11,7 @@ use std::sync::{mpsc, Arc};
 use std::time::Duration;
 
 use crate::cli::EmulateArgs;
-use crate::engine::pacer::{monotonic_ns, sleep_until_ns};
+use crate::pacer::{monotonic_ns, sleep_until_ns};
 use crate::engine::signals;
 use crate::netft::emulator::{EmulatorSetup, RdtEmulator};
 use crate::netft::feed::WrenchFeed;
@@ -315,7 +315,7 @@ fn serve_rdt(e: RdtEmulator, once: bool, stop: &AtomicBool) -> Option<RdtEnd> {
 /// Beside the simulated arm (no cabinet moves it), the sensor reads the simulator held at
 /// the start height: its contact force there and its noise, a period at a time.
 fn hold_at_start(p: &Profile, feed: &WrenchFeed, stop: &AtomicBool) {
-    let mut sim = Simulator::new(p);
+    let mut sim = Simulator::new(&p.sim, p.control.period_s, p.start.x_m);
     let period_ns = (p.control.period_s * 1e9) as u64;
     let mut deadline_ns = monotonic_ns();
     while !stop.load(Ordering::Relaxed) {

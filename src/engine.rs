@@ -3,8 +3,6 @@
 
 pub mod command;
 pub mod control_loop;
-pub mod pacer;
-pub mod rt;
 pub mod signals;
 pub mod sink;
 pub mod task_runner;
@@ -17,7 +15,8 @@ use crate::cycle::Cycle;
 use crate::event::Event;
 pub use command::{Command, Scheduled};
 pub use control_loop::LoopStats;
-pub use pacer::Pace;
+// The engine runs at a pace; a run spec names it, so it is part of the engine's API.
+pub use crate::pacer::Pace;
 pub use sink::Sink;
 
 /// What the control thread hands over: a period, or an event it alone knows of.
@@ -58,7 +57,7 @@ pub struct RunSpec {
     /// Wall-clock epoch of the run's start, for log times.
     pub start_epoch_ns: u64,
     /// SCHED_FIFO, mlockall, CPU pinning for the control thread.
-    pub rt: rt::RtSettings,
+    pub rt: crate::rt::RtSettings,
     /// Live operator commands (the console).
     pub commands: Option<rtrb::Consumer<Command>>,
     /// The E-stop ring, fed by the console's key reader without the UI loop: drained
@@ -85,7 +84,7 @@ impl RunSpec {
             periods,
             script: Vec::new(),
             start_epoch_ns: 0,
-            rt: rt::RtSettings::default(),
+            rt: crate::rt::RtSettings::default(),
             commands: None,
             estop: None,
             viewers: Vec::new(),

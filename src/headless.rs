@@ -116,8 +116,8 @@ pub fn open_log(
 /// The profile's simulator run to its duration at fast pace, without a log: its metrics.
 pub fn simulate(profile: &Profile) -> Result<crate::metrics::Metrics, engine::EngineError> {
     let periods = (profile.metrics.duration_s / profile.control.period_s).round() as u64;
-    let core = ControlCore::new(profile, Mode::Run);
-    let spec = RunSpec::new(core, Box::new(Simulator::new(profile)), Pace::Fast, Some(periods));
+    let core = ControlCore::new(&profile.core_params(), Mode::Run);
+    let spec = RunSpec::new(core, Box::new(Simulator::new(&profile.sim, profile.control.period_s, profile.start.x_m)), Pace::Fast, Some(periods));
     let acc = MetricsAccumulator::new(
         profile.metrics.window,
         profile.phase.band_frac,
@@ -215,7 +215,7 @@ pub fn run(opts: &Options, mut profile: Profile, text: &str) -> anyhow::Result<R
         }
         None => None,
     };
-    let core = ControlCore::new(&profile, Mode::Run);
+    let core = ControlCore::new(&profile.core_params(), Mode::Run);
     let backend: Box<dyn Backend> =
         crate::cell::open::open(&profile, opts.pace).map_err(anyhow::Error::msg)?;
     let backend_name = backend.name();

@@ -3,14 +3,16 @@
 
 pub mod environment;
 pub mod fault;
+pub mod params;
 pub mod rng;
 pub mod schedule;
 pub mod sensor;
 pub mod servo;
 pub mod surface;
+mod tagged;
 
 use crate::control::Feedback;
-use crate::profile::{Profile, SimParams};
+use params::SimParams;
 use environment::Environment;
 use fault::FaultInjector;
 use rng::Rng;
@@ -34,19 +36,19 @@ pub struct Simulator {
 }
 
 impl Simulator {
-    pub fn new(p: &Profile) -> Self {
-        let s = &p.sim;
+    /// A cell at rest under the tool's start height, stepped every `period_s`.
+    pub fn new(s: &SimParams, period_s: f64, start_x_m: f64) -> Self {
         let mut sim = Simulator {
             params: s.clone(),
-            period_s: p.control.period_s,
+            period_s,
             t_s: 0.0,
             n: 0,
             rng: Rng::new(s.seed),
-            servo: Servo::new(s.servo, p.start.x_m),
+            servo: Servo::new(s.servo, start_x_m),
             // The plate starts at rest under the tool's start position.
             env: Environment::new(s.environment, s.x_e_m + s.surface.height_m([0.0, 0.0])),
-            sensor: Sensor::new(s.sensor, p.control.period_s),
-            faults: FaultInjector::new(&s.fault, p.control.period_s),
+            sensor: Sensor::new(s.sensor, period_s),
+            faults: FaultInjector::new(&s.fault, period_s),
             lateral_m: [0.0, 0.0],
         };
         // Settle the contact state at the start position without advancing time.
@@ -119,7 +121,7 @@ impl Simulator {
         self.n += 1;
         // The force the sensor sees at the new instant (ideal spring: at the new position).
         let k = self.k_at(self.t_s);
-        if matches!(self.params.environment, crate::profile::Environment::Ideal) {
+        if matches!(self.params.environment, params::Environment::Ideal) {
             self.env.substep(self.servo.x_m, self.servo.v_m_per_s, k, 0.0);
         }
     }

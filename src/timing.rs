@@ -14,7 +14,7 @@ use std::path::{Path, PathBuf};
 
 use serde::Serialize;
 
-use crate::engine::rt::RtSettings;
+use crate::rt::RtSettings;
 use crate::profile::Profile;
 use stats::{LoopTiming, Summary};
 
@@ -113,7 +113,7 @@ pub fn run(opts: &TimingOptions, profile: &Profile, text: &str) -> anyhow::Resul
         let _ = std::fs::remove_file(&log);
         b.warnings
             .iter()
-            .filter(|w| crate::engine::rt::is_refusal(w))
+            .filter(|w| crate::rt::is_refusal(w))
             .for_each(|w| note(w));
         engine.add_slice(&b.errors_us, periods_per_slice);
         dropped += b.dropped;

@@ -12,7 +12,7 @@ use saac_console::can::open;
 use saac_console::can::protocol::{CanMap, Message};
 use saac_console::cell::device::LinkStatus;
 use saac_console::cycle::{Faults, Mode};
-use saac_console::engine::Pace;
+use saac_console::pacer::Pace;
 use saac_console::profile::{self, Profile};
 
 fn profile(extra: &str) -> Profile {

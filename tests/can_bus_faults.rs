@@ -6,7 +6,7 @@
 use std::path::Path;
 
 use saac_console::cycle::{Faults, Mode};
-use saac_console::engine::Pace;
+use saac_console::pacer::Pace;
 use saac_console::headless::{self, LogChoice, Options};
 use saac_console::log::{read_log, LogContents};
 use saac_console::profile;

@@ -18,7 +18,7 @@ use saac_console::can::transport::socketcand::Socketcand;
 use saac_console::can::transport::Transport;
 use saac_console::cell::device::LinkStatus;
 use saac_console::cycle::Mode;
-use saac_console::engine::Pace;
+use saac_console::pacer::Pace;
 use saac_console::profile::{self, Profile};
 
 fn emulated(transport: &str) -> Profile {

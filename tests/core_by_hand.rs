@@ -48,7 +48,7 @@ fn dde_and_u(prev_e: f64, prev_de: f64, c: &Cycle) -> (f64, f64) {
 
 #[test]
 fn first_periods_of_s1_under_saac_by_hand() {
-    let mut core = ControlCore::new(&s1("saac"), Mode::Run);
+    let mut core = ControlCore::new(&s1("saac").core_params(), Mode::Run);
     let e0 = -1.0 / 150.0;
     // SAAC, eq. 20: u = k_p e_f + k_d ė_f = 3 · 10 + 0.1 · 0 = 30 N.
     // ë = (u − b ė − k e) / m = (30 − 0 + 1000/150) / 5 = (30 + 6.666 667) / 5 = 22/3 = 7.333 333
@@ -101,7 +101,7 @@ fn first_periods_of_s1_under_saac_by_hand() {
 
 #[test]
 fn first_periods_of_s1_under_aac_by_hand() {
-    let mut core = ControlCore::new(&s1("aac"), Mode::Run);
+    let mut core = ControlCore::new(&s1("aac").core_params(), Mode::Run);
     let e0 = -1.0 / 150.0;
     // AAC, eq. 3 with eq. 19's reference: u = e_f = 10 N.
     // ë = (10 + 1000/150)/5 = (10 + 6.666 667)/5 = 10/3 = 3.333 333
@@ -153,7 +153,7 @@ fn first_periods_of_s1_under_aac_by_hand() {
 fn saac_derivative_term_by_hand() {
     // In contact, two readings 0.1 N apart: ė_f = (e_f(1) − e_f(0))/T = (−0.1)/0.005 = −20 N/s,
     // so u = k_p e_f + k_d ė_f = 3 · (10 − 5.1) + 0.1 · (−20) = 14.7 − 2 = 12.7 N.
-    let mut core = ControlCore::new(&s1("saac"), Mode::Run);
+    let mut core = ControlCore::new(&s1("saac").core_params(), Mode::Run);
     let c0 = core.step(
         0.0,
         Feedback {
@@ -187,7 +187,7 @@ fn saac_derivative_on_the_estimate_by_hand() {
     for f1 in [5.1, 5.3] {
         let mut p = s1("saac");
         p.control.de_f_input = saac_console::profile::DerivativeInput::Estimate;
-        let mut core = ControlCore::new(&p, Mode::Run);
+        let mut core = ControlCore::new(&p.core_params(), Mode::Run);
         let c0 = core.step(
             0.0,
             Feedback {
@@ -273,7 +273,7 @@ fn start_from_rest_is_bumpless() {
         assert!(first < 1e-3, "{kind}: first step {first:e}");
 
         // Console start: idle for a while (x_c stays exactly at the start), then Start.
-        let mut core = ControlCore::new(&p, Mode::Idle);
+        let mut core = ControlCore::new(&p.core_params(), Mode::Idle);
         for n in 0..20 {
             let c = core.step(n as f64 * T_S, START);
             assert_eq!(c.x_c_m, p.start.x_m, "{kind}: idle moved");
@@ -400,7 +400,7 @@ fn force_set_point_ramps_at_its_rate() {
         ..TableI::default()
     }
     .build();
-    let mut core = ControlCore::new(&p, Mode::Run);
+    let mut core = ControlCore::new(&p.core_params(), Mode::Run);
     let mut n = 0u32;
     let mut step = |core: &mut ControlCore| {
         n += 1;
@@ -437,7 +437,7 @@ fn force_set_point_ramps_at_its_rate() {
 
 #[test]
 fn force_set_point_without_rate_steps() {
-    let mut core = ControlCore::new(&s1("saac"), Mode::Run);
+    let mut core = ControlCore::new(&s1("saac").core_params(), Mode::Run);
     core.step(0.0, START);
     core.command(CoreCommand::SetForce(20.0)).expect("20 N");
     assert_eq!(core.step(T_S, START).f_d_n, 20.0);
@@ -456,7 +456,7 @@ fn tare_removes_a_sensor_bias_in_free_space() {
         }
         .build();
         let mut l = Loop::new(&p);
-        l.core = ControlCore::new(&p, Mode::Idle);
+        l.core = ControlCore::new(&p.core_params(), Mode::Idle);
         let c = l.period();
         assert_close!(c.f_e_n, 0.5, noise + 1e-12);
         l.core
@@ -587,7 +587,7 @@ fn tracking_gains_ramp_in_after_the_dwell_and_drop_on_loss_of_contact() {
         dwell_s: 4.0 * T_S,
         ramp_s: 4.0 * T_S,
     });
-    let mut core = ControlCore::new(&p, Mode::Run);
+    let mut core = ControlCore::new(&p.core_params(), Mode::Run);
     let at = Feedback {
         x_m: -0.275,
         f_n: 9.9,

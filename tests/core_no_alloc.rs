@@ -30,7 +30,7 @@ fn ten_thousand_steps_do_not_allocate() {
         s1("aac"),
         s1("ac"),
     ] {
-        let mut core = ControlCore::new(&p, Mode::Run);
+        let mut core = ControlCore::new(&p.core_params(), Mode::Run);
         // Feedback is gathered outside the count; only the core's steps are counted.
         let mut fbs = Vec::with_capacity(10_000);
         let mut shadow = Loop::new(&p);

@@ -474,7 +474,7 @@ fn an_estimate_clamp_falls_back_to_ac_by_hand() {
         ..TableI::default()
     }
     .build();
-    let mut core = saac_console::control::ControlCore::new(&p, Mode::Run);
+    let mut core = saac_console::control::ControlCore::new(&p.core_params(), Mode::Run);
     let c0 = core.step(0.0, Feedback { x_m: -0.25, f_n: 0.0 });
     assert_eq!((c0.controller, c0.faults), (ControllerKind::Saac, Faults::NONE));
     let c1 = core.step(
@@ -652,7 +652,7 @@ fn clear_faults_thaws_the_estimator_from_its_frozen_values() {
         ..TableI::default()
     }
     .build();
-    let mut core = saac_console::control::ControlCore::new(&p, Mode::Run);
+    let mut core = saac_console::control::ControlCore::new(&p.core_params(), Mode::Run);
     let c0 = core.step(0.0, Feedback { x_m: -0.25, f_n: 0.0 });
     let c1 = core.step(
         T_S,

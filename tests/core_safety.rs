@@ -209,7 +209,7 @@ fn check_run(p: &Profile, periods: &[Period]) -> Result<(), TestCaseError> {
     let l = p.limits;
     let box_m = l.box_m.unwrap_or([f64::NEG_INFINITY, f64::INFINITY]);
     let force_range = l.sensor_range_n.map(|r| [-r, r]);
-    let mut cores: Vec<ControlCore> = (0..3).map(|_| ControlCore::new(p, Mode::Idle)).collect();
+    let mut cores: Vec<ControlCore> = (0..3).map(|_| ControlCore::new(&p.core_params(), Mode::Idle)).collect();
     let mut prev_x_c = p.start.x_m;
     let mut prev_faults = Faults::NONE;
     let mut prev_estimates = (p.control.k_hat0_n_per_m, p.control.x_hat0_m);
@@ -466,7 +466,7 @@ fn a_retract_never_keeps_pressing_down() {
     // Moving down at the speed limit, then an overload: with a_max = 1 m/s² the
     // acceleration limit alone would need 10 periods (1.25 mm more travel) to turn round.
     let p = limited_profile();
-    let mut core = ControlCore::new(&p, Mode::Run);
+    let mut core = ControlCore::new(&p.core_params(), Mode::Run);
     // A force of 0 in free space: the law drives the tool down, soon at v_max.
     let mut prev = p.start.x_m;
     for n in 0..60 {
@@ -498,7 +498,7 @@ fn the_sensor_range_applies_to_the_raw_reading() {
     // Tare at 20 N (a heavy tool), then the sensor reads 510 N, beyond its 500 N range:
     // bad feedback, though 510 − 20 = 490 N would be inside the range.
     let p = limited_profile();
-    let mut core = ControlCore::new(&p, Mode::Idle);
+    let mut core = ControlCore::new(&p.core_params(), Mode::Idle);
     core.command(CoreCommand::Tare(4)).expect("tare before start");
     for n in 0..4 {
         core.step(
@@ -528,7 +528,7 @@ fn an_overflow_in_the_model_does_not_freeze_the_core_for_good() {
     // operator has cleared the faults and restarted.
     let p = box_only_profile();
     let hits = p.safety.limit_hits_to_hold;
-    let mut core = ControlCore::new(&p, Mode::Run);
+    let mut core = ControlCore::new(&p.core_params(), Mode::Run);
     let mut x = -0.25;
     for n in 0..10 {
         x = core.step(n as f64 * T_S, Feedback { x_m: x, f_n: 0.0 }).x_c_m;

@@ -69,12 +69,12 @@ fn profile() -> Profile {
 fn run(critical: bool) -> Keep {
     let p = profile();
     let backend = Stalling {
-        sim: Simulator::new(&p),
+        sim: Simulator::new(&p.sim, p.control.period_s, p.start.x_m),
         n: 0,
         critical,
     };
     let spec = RunSpec::new(
-        ControlCore::new(&p, Mode::Run),
+        ControlCore::new(&p.core_params(), Mode::Run),
         Box::new(backend),
         Pace::Realtime,
         Some(200),

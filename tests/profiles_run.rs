@@ -40,8 +40,8 @@ fn every_shipped_profile_runs_and_tracks() {
             p.control.controller = c;
             let periods = (p.metrics.duration_s / p.control.period_s).round() as u64;
             let spec = RunSpec::new(
-                ControlCore::new(&p, Mode::Run),
-                Box::new(Simulator::new(&p)),
+                ControlCore::new(&p.core_params(), Mode::Run),
+                Box::new(Simulator::new(&p.sim, p.control.period_s, p.start.x_m)),
                 Pace::Fast,
                 Some(periods),
             );

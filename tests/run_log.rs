@@ -57,8 +57,8 @@ fn a_run_reads_back_with_identical_periods() {
         cycles: vec![],
     };
     let mut spec = RunSpec::new(
-        ControlCore::new(&p, Mode::Run),
-        Box::new(Simulator::new(&p)),
+        ControlCore::new(&p.core_params(), Mode::Run),
+        Box::new(Simulator::new(&p.sim, p.control.period_s, p.start.x_m)),
         Pace::Fast,
         Some(4000),
     );

@@ -65,8 +65,8 @@ impl Store for Recorder {
 fn run_engine(p: &Profile, periods: u64) -> Vec<Cycle> {
     assert_eq!(p.control.period_s, T_S);
     let spec = RunSpec::new(
-        ControlCore::new(p, Mode::Run),
-        Box::new(Simulator::new(p)),
+        ControlCore::new(&p.core_params(), Mode::Run),
+        Box::new(Simulator::new(&p.sim, p.control.period_s, p.start.x_m)),
         Pace::Fast,
         Some(periods),
     );
@@ -85,8 +85,8 @@ struct Sample {
 /// The core and the simulator through the `Backend` trait, for faults that never leave
 /// a period without a sample (no stale counting needed), keeping the true force.
 fn run_by_hand(p: &Profile, periods: u64) -> Vec<Sample> {
-    let mut core = ControlCore::new(p, Mode::Run);
-    let mut sim = Simulator::new(p);
+    let mut core = ControlCore::new(&p.core_params(), Mode::Run);
+    let mut sim = Simulator::new(&p.sim, p.control.period_s, p.start.x_m);
     (0..periods)
         .map(|n| {
             let true_f_n = sim.true_force_n();
@@ -371,7 +371,7 @@ fn the_physics_and_the_noise_run_on_through_a_fault() {
     // true force every period and, after the fault, on every reading bit for bit.
     let clean = spring_plate("");
     let faulty = spring_plate(&fault("dropout", 0.1, None));
-    let (mut a, mut b) = (Simulator::new(&clean), Simulator::new(&faulty));
+    let (mut a, mut b) = (Simulator::new(&clean.sim, clean.control.period_s, clean.start.x_m), Simulator::new(&faulty.sim, faulty.control.period_s, faulty.start.x_m));
     for n in 0..1400usize {
         let x_c_m = -0.012 - 0.004 * (n as f64 * T_S).sin();
         let ra = Backend::read(&mut a).expect("read");
@@ -423,8 +423,8 @@ fn a_retract_comes_to_rest_at_the_safe_height_not_past_it() {
     // spring-plate: retract 0.02 m/s, a_max 0.5 m/s², safe height 0.05 m. Braking from
     // 0.02 m/s takes v²/2a = 0.4 mm; the retract must start braking that far below.
     let p = spring_plate("");
-    let mut core = saac_console::control::ControlCore::new(&p, Mode::Run);
-    let mut sim = saac_console::sim::Simulator::new(&p);
+    let mut core = saac_console::control::ControlCore::new(&p.core_params(), Mode::Run);
+    let mut sim = saac_console::sim::Simulator::new(&p.sim, p.control.period_s, p.start.x_m);
     let mut top = f64::NEG_INFINITY;
     for n in 0..8000u64 {
         if n == 1200 {

@@ -28,8 +28,8 @@ impl Cell {
         let runner = saac_console::headless::prepare_task(&mut p, &task).unwrap();
         Cell {
             runner,
-            core: ControlCore::new(&p, Mode::Run),
-            sim: Simulator::new(&p),
+            core: ControlCore::new(&p.core_params(), Mode::Run),
+            sim: Simulator::new(&p.sim, p.control.period_s, p.start.x_m),
             period_s: p.control.period_s,
         }
     }

@@ -61,8 +61,8 @@ fn the_tracking_gains_are_in_force_over_the_window() {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("profiles/spring-plate.toml");
     let (p, _) = profile::load(&path).unwrap();
     let t = p.control.tracking.unwrap();
-    let mut core = saac_console::control::ControlCore::new(&p, saac_console::cycle::Mode::Run);
-    let mut sim = saac_console::sim::Simulator::new(&p);
+    let mut core = saac_console::control::ControlCore::new(&p.core_params(), saac_console::cycle::Mode::Run);
+    let mut sim = saac_console::sim::Simulator::new(&p.sim, p.control.period_s, p.start.x_m);
     let mut last = None;
     for n in 0..4000u64 {
         let fb = sim.measure();
@@ -97,7 +97,7 @@ fn a_gain_edit_while_tracking_keeps_the_gains_in_force() {
         profile_path: path,
         controller: None,
         duration_s: Some(10.0),
-        pace: saac_console::engine::Pace::Fast,
+        pace: saac_console::pacer::Pace::Fast,
         log: LogChoice::File(log.clone()),
         script: vec![parse_command("6:alpha=1.5").unwrap()],
         window_s: None,

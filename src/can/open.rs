@@ -7,7 +7,7 @@ use super::emulator;
 use super::transport::socketcan::SocketCan;
 use super::transport::socketcand::Socketcand;
 use super::transport::Transport;
-use crate::engine::Pace;
+use crate::pacer::Pace;
 use crate::netft::device::NetftForce;
 use crate::profile::arm::SensorKind;
 use crate::profile::can::TransportKind;

@@ -3,7 +3,7 @@
 
 use super::joint_cell::{FirstSample, JointCell};
 use crate::backend::{Backend, Capabilities, Capability};
-use crate::engine::Pace;
+use crate::pacer::Pace;
 use crate::netft::device::NetftForce;
 use crate::profile::arm::{ArmKind, SensorKind};
 use crate::profile::can::TransportKind;
@@ -139,7 +139,7 @@ pub fn open(p: &Profile, pace: Pace) -> Result<Box<dyn Backend>, String> {
         return Ok(Box::new(crate::netft::sim_cell::SimNetftCell::open(p, n)?));
     }
     match p.cell.arm {
-        ArmKind::Sim => Ok(Box::new(Simulator::new(p))),
+        ArmKind::Sim => Ok(Box::new(Simulator::new(&p.sim, p.control.period_s, p.start.x_m))),
         ArmKind::Can => Ok(Box::new(crate::can::open::backend(p, pace)?)),
         ArmKind::Arcs => open_arcs(p, pace),
     }

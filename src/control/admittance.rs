@@ -1,7 +1,7 @@
 //! The admittance model `m ë + b ė + k e = u` (eqs. 3 and 20), one semi-implicit
 //! Euler step per period: `ë`, then `ė`, then `e` (design note, section 3.4).
 
-use crate::profile::Gains;
+use super::params::Gains;
 
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Admittance {

@@ -12,7 +12,7 @@ use super::phase::PhaseDetector;
 use super::ramp::Ramp;
 use super::schedule::GainSchedule;
 use crate::cycle::{ControllerKind, Cycle, Faults, Mode, Phase};
-use crate::profile::{self, Gains, Profile, SafetyParams};
+use super::params::{self, CoreParams, DerivativeInput, Gains, SafetyParams};
 
 /// What the robot and the sensor said this period.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -123,7 +123,7 @@ pub struct ControlCore {
     estimator: Estimator,
     admittance: Admittance,
     de_f: Derivative,
-    de_f_input: crate::profile::DerivativeInput,
+    de_f_input: DerivativeInput,
     limiter: CommandLimiter,
     phase: PhaseDetector,
     x_d_m: f64,
@@ -141,7 +141,7 @@ pub struct ControlCore {
 
 impl ControlCore {
     /// A core at the start position, in `mode` (Run for headless runs, Idle for the console).
-    pub fn new(p: &Profile, mode: Mode) -> Self {
+    pub fn new(p: &CoreParams, mode: Mode) -> Self {
         let c = &p.control;
         let estimator = Estimator::new(
             c.k_hat0_n_per_m,
@@ -307,7 +307,7 @@ impl ControlCore {
                 self.f_d.target = f;
             }
             CoreCommand::SetGains(g) => {
-                profile::gains_ok(&g).map_err(Refused::Invalid)?;
+                params::gains_ok(&g).map_err(Refused::Invalid)?;
                 self.gains = g;
                 // The operator's gains are the gains from now on, in every phase.
                 self.schedule.cancel();
@@ -445,9 +445,9 @@ impl ControlCore {
         let x_prop_m = match self.mode {
             Mode::Run => {
                 let de_in = match self.de_f_input {
-                    crate::profile::DerivativeInput::Measured => e_f_n,
+                    DerivativeInput::Measured => e_f_n,
                     // f_hat_n is still the prediction from the estimates before this update.
-                    crate::profile::DerivativeInput::Estimate => f_d_n - f_hat_n,
+                    DerivativeInput::Estimate => f_d_n - f_hat_n,
                 };
                 de_f = self.de_f.step(de_in, period_s);
                 if !self.estimator_frozen() {

@@ -1,7 +1,7 @@
 //! Online estimate of the environment's stiffness and rest position (eqs. 9, 17, 18),
 //! one explicit Euler step per period, clamped to the profile's ranges.
 
-use crate::profile::Gains;
+use super::params::Gains;
 
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Estimator {

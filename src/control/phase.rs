@@ -3,7 +3,7 @@
 //! leaves the band; back to FREE when the force stays below `release_n` for `release_dwell_s`.
 
 use crate::cycle::Phase;
-use crate::profile::PhaseParams;
+use super::params::PhaseParams;
 
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PhaseDetector {

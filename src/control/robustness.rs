@@ -5,7 +5,7 @@
 //! bound; the adapting laws track far beyond it.
 
 use crate::cycle::ControllerKind;
-use crate::profile::Gains;
+use super::params::Gains;
 
 /// The bounds `(lower, upper)` of `Δx_e` in m, for admittance stiffness `k`, pre-gain
 /// `k_p`, surface stiffness `k_e` and force target `f_d`. A bound the formula leaves

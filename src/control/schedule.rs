@@ -5,7 +5,7 @@
 //! that the next approach starts with the base gains. Pure and allocation-free.
 
 use crate::cycle::Phase;
-use crate::profile::{Gains, TrackingGains};
+use super::params::{Gains, TrackingGains};
 
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct GainSchedule {

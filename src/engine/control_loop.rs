@@ -3,9 +3,10 @@
 //! Nothing here allocates, locks or formats after start.
 
 use super::command::Command;
-use super::pacer::{monotonic_ns, Pace, Pacer};
+use crate::pacer::{monotonic_ns, Pace, Pacer};
 use super::task_runner::TaskRunner;
-use super::{rt, signals, Record, RunSpec};
+use super::{signals, Record, RunSpec};
+use crate::rt;
 use crate::control::{ControlCore, CoreCommand, Feedback};
 use crate::cycle::Faults;
 use crate::event::{Event, EventKind};
@@ -148,7 +149,7 @@ pub fn run(spec: RunSpec, log: rtrb::Producer<Record>) -> LoopStats {
             let refused = rt::apply(&rt_settings);
             // mlockall stalls the other threads' page faults while it locks the process:
             // a period's pause lets the I/O threads bring period 0 a fresh sample.
-            crate::engine::pacer::sleep_until_ns(monotonic_ns() + (period_s * 1e9) as u64);
+            crate::pacer::sleep_until_ns(monotonic_ns() + (period_s * 1e9) as u64);
             refused
         }
         Pace::Fast => Vec::new(),

@@ -17,8 +17,8 @@ use tokio::io::Interest;
 
 use super::codec::{RdtCommand, Record, Request, RECORD_BYTES};
 use super::stamped;
-use crate::engine::pacer::monotonic_ns;
-use crate::engine::rt::RtSettings;
+use crate::pacer::monotonic_ns;
+use crate::rt::RtSettings;
 use crate::io::latest::{self, Writer};
 use crate::io::runtime::{IoRuntime, Placement};
 

@@ -17,7 +17,7 @@ use super::codec::{wrench_of, RdtCommand};
 use super::mount::Mount;
 use crate::cell::device::{ForceDevice, LinkStatus, SensorHealth};
 use crate::cycle::Faults;
-use crate::engine::pacer::monotonic_ns;
+use crate::pacer::monotonic_ns;
 use crate::io::latest;
 use crate::io::runtime::{IoRuntime, Placement};
 use crate::profile::netft::{NetftParams, NetftTare};

@@ -14,7 +14,7 @@ use std::thread::JoinHandle;
 use super::client::placement;
 use super::codec::{counts_of, RdtCommand, Record, Request};
 use super::feed::WrenchFeed;
-use crate::engine::pacer::{monotonic_ns, sleep_until_ns};
+use crate::pacer::{monotonic_ns, sleep_until_ns};
 use crate::io::latest;
 use crate::profile::netft::{NetftFault, NetftFaultKind, NetftParams, RATE_RANGE_HZ};
 use crate::profile::Profile;

@@ -35,7 +35,7 @@ fn wrench_of_force(f_n: f64) -> [f64; 6] {
 
 impl SimNetftCell {
     pub fn open(p: &Profile, n: &NetftParams) -> Result<SimNetftCell, String> {
-        let mut sim = Simulator::new(p);
+        let mut sim = Simulator::new(&p.sim, p.control.period_s, p.start.x_m);
         let next = sim.measure();
         let (feed, emulator, address) = if n.emulated {
             let (w, e) = super::emulator::play(p, n, wrench_of_force(next.f_n))?;

@@ -72,14 +72,14 @@ fn field_error(
         }
         format!("unknown key{tail}")
     } else if let Some((name, tail)) = backticked_after(&message, "key ") {
-        // From `tagged`: a key another kind uses. The span is its table; point at the key.
+        // From `sim::tagged`: a key another kind uses. The span is its table; point at the key.
         key = join(&key, name);
         if let Some(l) = span.as_ref().and_then(|s| key_line(text, s.start, name)) {
             line = Some(l);
         }
         tail.trim().to_string()
     } else if let Some((name, tail)) = backticked_after(&message, "missing key ") {
-        // From `tagged`: a key this kind needs.
+        // From `sim::tagged`: a key this kind needs.
         key = join(&key, name);
         format!("missing;{}", tail.trim_start_matches(','))
     } else if let Some((name, _)) = backticked_after(&message, "missing field ") {

@@ -80,23 +80,6 @@ fn inside(key: &str, r: [f64; 2], what_key: &str, v: f64) -> Check {
     }
 }
 
-/// The same rule without allocating, for the control thread: the reason, if refused.
-pub fn gains_ok(g: &Gains) -> Result<(), &'static str> {
-    let fin = |v: f64| v.is_finite();
-    if !(fin(g.m_kg) && g.m_kg > 0.0) {
-        return Err("gain m must be > 0");
-    }
-    for v in [g.b_n_s_per_m, g.k_n_per_m, g.k_p, g.k_d_s] {
-        if !(fin(v) && v >= 0.0) {
-            return Err("gains b, k, k_p, k_d must be >= 0");
-        }
-    }
-    if !(fin(g.alpha) && g.alpha > 0.0 && fin(g.beta) && g.beta > 0.0) {
-        return Err("gains alpha, beta must be > 0");
-    }
-    Ok(())
-}
-
 /// Gains the law accepts, whether from a profile or from the operator.
 pub fn check_gains(g: &Gains) -> Check {
     positive("control.gains.m_kg", g.m_kg)?;
@@ -546,6 +529,7 @@ mod tests {
 #[cfg(test)]
 mod gains_tests {
     use super::*;
+    use crate::control::params::gains_ok;
 
     #[test]
     fn the_allocation_free_check_agrees_with_the_detailed_one() {

@@ -1,7 +1,7 @@
 //! The surface the tool presses on: the paper's massless spring, or a plate of mass
 //! `m_p` on springs with a stiff one-sided tool contact.
 
-use crate::profile::Environment as EnvParams;
+use super::params::Environment as EnvParams;
 
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Environment {

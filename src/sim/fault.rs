@@ -7,7 +7,7 @@
 //! spike on the force, then dropout (which hides everything).
 
 use crate::control::Feedback;
-use crate::profile::{SimFault, SimFaultKind, MAX_DELAY_PERIODS, MAX_SIM_FAULTS};
+use super::params::{SimFault, SimFaultKind, MAX_DELAY_PERIODS, MAX_SIM_FAULTS};
 
 /// True readings kept for the delay fault: this period's and `MAX_DELAY_PERIODS` before it.
 const HISTORY: usize = MAX_DELAY_PERIODS as usize + 1;

@@ -1,6 +1,6 @@
 //! `k_e(t)`: constant, sinusoid or steps.
 
-use crate::profile::StiffnessSchedule;
+use super::params::StiffnessSchedule;
 
 impl StiffnessSchedule {
     pub fn at(&self, t_s: f64) -> f64 {

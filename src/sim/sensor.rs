@@ -2,7 +2,7 @@
 //! first-order low-pass sampled once a period.
 
 use super::rng::Rng;
-use crate::profile::Sensor as SensorParams;
+use super::params::Sensor as SensorParams;
 
 #[derive(Debug, Clone)]
 pub struct Sensor {

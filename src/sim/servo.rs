@@ -1,7 +1,7 @@
 //! Position servo: a transport delay of whole periods, then either an exact follower or
 //! a second-order lag `ẍ = ω² (x_c − x) − 2ζω ẋ`.
 
-use crate::profile::{Servo as ServoParams, MAX_DELAY_PERIODS};
+use super::params::{Servo as ServoParams, MAX_DELAY_PERIODS};
 
 const LINE: usize = MAX_DELAY_PERIODS as usize + 1;
 

@@ -1,8 +1,8 @@
 //! Slice A, the floor: the engine's own pacer (absolute deadlines, clock_nanosleep on
 //! CLOCK_MONOTONIC) with no work at all, on a thread with the profile's real-time settings.
 
-use crate::engine::pacer::{Pace, Pacer};
-use crate::engine::rt::{self, RtSettings};
+use crate::pacer::{Pace, Pacer};
+use crate::rt::{self, RtSettings};
 
 pub struct FloorSlice {
     /// How late each period woke, µs.

@@ -52,7 +52,7 @@ pub fn judge(floor: &Summary, engine: &Summary, log_dropped: u64) -> Verdict {
 pub fn refusal(w: &str) -> Refusal {
     Refusal {
         what: w.to_string(),
-        fix: crate::engine::rt::fix(w).to_string(),
+        fix: crate::rt::fix(w).to_string(),
     }
 }
 
@@ -85,11 +85,11 @@ mod tests {
 
     #[test]
     fn each_refusal_has_its_fix() {
-        let w = crate::engine::rt::apply(&crate::engine::rt::RtSettings {
+        let w = crate::rt::apply(&crate::rt::RtSettings {
             cpu: Some(100_000),
             ..Default::default()
         });
-        assert!(crate::engine::rt::is_refusal(w[0]));
+        assert!(crate::rt::is_refusal(w[0]));
         assert!(refusal(w[0]).fix.contains("nproc"));
         assert!(refusal("SCHED_FIFO refused by the OS (x)").fix.contains("rtprio"));
         assert!(refusal("mlockall refused by the OS (x)").fix.contains("memlock"));

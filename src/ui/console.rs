@@ -171,8 +171,12 @@ pub fn run(opts: &ConsoleOptions, mut profile: Profile, text: &str) -> anyhow::R
     };
     if is_sim {
         // In process: it cannot fail to connect, and the first frame shows it running.
-        let backend: Box<dyn crate::backend::Backend> =
-            Box::new(Simulator::new(&session.pending_profile()?.clone()));
+        let p = session.pending_profile()?;
+        let backend: Box<dyn crate::backend::Backend> = Box::new(Simulator::new(
+            &p.sim,
+            p.control.period_s,
+            p.start.x_m,
+        ));
         session.start_engine(backend)?;
     } else {
         session.connect()?;
@@ -315,7 +319,7 @@ impl Session {
         let profile = &pending.profile;
         // The console waits for Start: nothing moves until the operator says so.
         let mut spec = RunSpec::new(
-            ControlCore::new(profile, Mode::Idle),
+            ControlCore::new(&profile.core_params(), Mode::Idle),
             backend,
             Pace::Realtime,
             None,

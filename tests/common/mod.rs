@@ -140,8 +140,8 @@ pub struct Loop {
 impl Loop {
     pub fn new(p: &Profile) -> Self {
         Loop {
-            core: ControlCore::new(p, Mode::Run),
-            sim: Simulator::new(p),
+            core: ControlCore::new(&p.core_params(), Mode::Run),
+            sim: Simulator::new(&p.sim, p.control.period_s, p.start.x_m),
             n: 0,
         }
     }

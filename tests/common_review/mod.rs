@@ -103,8 +103,8 @@ pub fn logged_task_run(
         r
     });
     let mut spec = RunSpec::new(
-        ControlCore::new(&p, Mode::Run),
-        Box::new(Simulator::new(&p)),
+        ControlCore::new(&p.core_params(), Mode::Run),
+        Box::new(Simulator::new(&p.sim, p.control.period_s, p.start.x_m)),
         Pace::Fast,
         Some(periods),
     );

@@ -79,7 +79,7 @@ impl Cabinet {
                 com_m: Vector3::from(arm.tool.com_m),
             },
             tip_m: Vector3::from(arm.tool.tcp_m),
-            sim: Simulator::new(p),
+            sim: Simulator::new(&p.sim, p.control.period_s, p.start.x_m),
             period_s,
             joint_limit_rad: arm.joint_limit_rad,
             max_step_rad: arm.max_joint_speed_rad_per_s * period_s,

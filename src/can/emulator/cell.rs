@@ -161,7 +161,7 @@ impl Cell {
                 com_m: Vector3::from(p.arm.tool.com_m),
             },
             tip_m: Vector3::from(p.arm.tool.tcp_m),
-            sim: Simulator::new(p),
+            sim: Simulator::new(&p.sim, p.control.period_s, p.start.x_m),
             state: [NmtState::PreOperational; NODES],
             q_target,
             syncs: 0,

@@ -10,7 +10,7 @@ use ratatui::widgets::{Paragraph, Widget};
 use super::events_panel::level_colour;
 use super::fmt;
 use crate::cell::device::LinkStatus;
-use crate::engine::rt;
+use crate::rt;
 use crate::event::Level;
 use crate::ui::app::App;
 

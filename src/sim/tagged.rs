@@ -5,7 +5,7 @@
 
 use serde::Deserialize;
 
-use super::{Environment, Servo, StiffnessSchedule};
+use super::params::{Environment, Servo, StiffnessSchedule};
 
 /// The first key given that `kind` does not use, as an error.
 fn reject_unused(kind: &str, given: &[(&str, bool)]) -> Result<(), String> {
