@@ -19,7 +19,7 @@ use saac_console::arcs::codec::{
     encode_frame, encode_request, encode_result, f64_6, method, parse_incoming, parse_reply, Decoder,
     Incoming, ServoJoint, LOGIN_ACCEPTED,
 };
-use saac_console::cell::device::{ArmDevice, ForceDevice};
+use saac_console::device::{ArmDevice, ForceDevice};
 use saac_console::profile::arcs::ArcsParams;
 
 const PERIOD_S: f64 = 0.005;

@@ -8,10 +8,10 @@ use std::hint::black_box;
 use criterion::{criterion_group, criterion_main, Criterion};
 use nalgebra::Vector3;
 
-use saac_console::can::frame::CanFrame;
-use saac_console::can::kinematics::{Arm, WorkFrame};
+use saac_console::arm::kinematics::{Arm, WorkFrame};
+use saac_console::arm::wrench::{Compensator, ToolLoad, Wrench};
 use saac_console::can::protocol::{CanMap, Message, FT_FRAMES, JOINTS};
-use saac_console::can::wrench::{Compensator, ToolLoad, Wrench};
+use saac_console::can_frame::CanFrame;
 use saac_console::profile::can::CanParams;
 
 fn messages() -> Vec<Message> {

@@ -28,11 +28,11 @@ use std::path::{Path, PathBuf};
 use mcap::records::MessageHeader;
 use mcap::{Compression, WriteOptions};
 use saac_console::cycle::Cycle;
-use saac_console::pacer::Pace;
 use saac_console::headless::{self, LogChoice, Options};
 use saac_console::log::encode::CycleEncoder;
 use saac_console::log::schema::{cycle_schema_text, CYCLE_SCHEMA_NAME, CYCLE_TOPIC};
 use saac_console::log::{read_log, LogWriter, RunMeta};
+use saac_console::pacer::Pace;
 
 /// CPU time of the whole process (zstd worker threads included), seconds.
 fn cpu_s() -> f64 {

@@ -4,8 +4,8 @@
 use std::path::Path;
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use saac_console::pacer::Pace;
 use saac_console::headless::{self, LogChoice, Options};
+use saac_console::pacer::Pace;
 
 fn options(log: LogChoice) -> Options {
     Options {

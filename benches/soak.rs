@@ -6,9 +6,9 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
-use saac_console::pacer::Pace;
 use saac_console::headless::{self, LogChoice, Options};
 use saac_console::log::read_log;
+use saac_console::pacer::Pace;
 
 /// Resident set size in KiB, from /proc/self/statm (pages × page size).
 fn rss_kib() -> u64 {

@@ -2,10 +2,10 @@
 //! of devices (`crate::cell`). Chosen at run time from the profile by `crate::cell::open`,
 //! so one binary holds every backend.
 
-use crate::can::frame::CanFrame;
-use crate::cell::device::LinkStatus;
+use crate::can_frame::CanFrame;
 use crate::control::Feedback;
 use crate::cycle::Faults;
+use crate::device::LinkStatus;
 use crate::sim::Simulator;
 
 /// A frame the backend sent (`rx = false`) or received, for the log's `/can/tx`, `/can/rx`.
@@ -97,7 +97,7 @@ pub trait Backend: Send {
         Faults::NONE
     }
     /// The force sensor's stream, for one that streams on its own (RDT over UDP).
-    fn sensor(&self) -> Option<crate::cell::device::SensorHealth> {
+    fn sensor(&self) -> Option<crate::device::SensorHealth> {
         None
     }
     /// The true contact force behind this period's reading, where the backend knows it

@@ -5,10 +5,7 @@
 pub mod backend;
 pub mod drives;
 pub mod emulator;
-pub mod frame;
-pub mod kinematics;
 pub mod link;
 pub mod open;
 pub mod protocol;
 pub mod transport;
-pub mod wrench;

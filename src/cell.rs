@@ -2,6 +2,5 @@
 //! the arm's kinematics (tool-axis command to joint targets, joint positions to the tool
 //! position) and the wrench compensation (the contact force along the tool axis).
 
-pub mod device;
 pub mod joint_cell;
 pub mod open;

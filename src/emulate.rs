@@ -11,10 +11,10 @@ use std::sync::{mpsc, Arc};
 use std::time::Duration;
 
 use crate::cli::EmulateArgs;
-use crate::pacer::{monotonic_ns, sleep_until_ns};
 use crate::engine::signals;
 use crate::netft::emulator::{EmulatorSetup, RdtEmulator};
 use crate::netft::feed::WrenchFeed;
+use crate::pacer::{monotonic_ns, sleep_until_ns};
 use crate::profile::arcs::ArcsParams;
 use crate::profile::arm::{ArmKind, SensorKind};
 use crate::profile::netft::{NetftParams, RATE_RANGE_HZ};

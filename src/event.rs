@@ -1,8 +1,8 @@
 //! Events: phase changes, switches, faults, operator actions. `Copy` and heap-free so
 //! that the control thread can hand them over on a ring; formatted on the writer side.
 
-use crate::cell::device::LinkStatus;
 use crate::cycle::{ControllerKind, Cycle, Faults, Mode, Phase};
+use crate::device::LinkStatus;
 
 /// Severity, with the numbers of foxglove.Log's `level` enum.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]

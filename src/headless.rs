@@ -117,7 +117,16 @@ pub fn open_log(
 pub fn simulate(profile: &Profile) -> Result<crate::metrics::Metrics, engine::EngineError> {
     let periods = (profile.metrics.duration_s / profile.control.period_s).round() as u64;
     let core = ControlCore::new(&profile.core_params(), Mode::Run);
-    let spec = RunSpec::new(core, Box::new(Simulator::new(&profile.sim, profile.control.period_s, profile.start.x_m)), Pace::Fast, Some(periods));
+    let spec = RunSpec::new(
+        core,
+        Box::new(Simulator::new(
+            &profile.sim,
+            profile.control.period_s,
+            profile.start.x_m,
+        )),
+        Pace::Fast,
+        Some(periods),
+    );
     let acc = MetricsAccumulator::new(
         profile.metrics.window,
         profile.phase.band_frac,

@@ -18,12 +18,12 @@ pub use validate::check_gains;
 
 // The parameter types live with what reads them; the profile composes them.
 pub use crate::control::params::{
-    gains_ok, ControlParams, CoreParams, DerivativeInput, Gains, Limits, PhaseParams,
-    SafetyParams, SetPoint, Start, TrackingGains,
+    gains_ok, ControlParams, CoreParams, DerivativeInput, Gains, Limits, PhaseParams, SafetyParams, SetPoint,
+    Start, TrackingGains,
 };
 pub use crate::sim::params::{
-    Environment, Sensor, Servo, SimFault, SimFaultKind, SimParams, StiffnessSchedule,
-    MAX_DELAY_PERIODS, MAX_SIM_FAULTS,
+    Environment, Sensor, Servo, SimFault, SimFaultKind, SimParams, StiffnessSchedule, MAX_DELAY_PERIODS,
+    MAX_SIM_FAULTS,
 };
 
 use serde::{Deserialize, Serialize};

@@ -12,9 +12,9 @@ pub mod surface;
 mod tagged;
 
 use crate::control::Feedback;
-use params::SimParams;
 use environment::Environment;
 use fault::FaultInjector;
+use params::SimParams;
 use rng::Rng;
 use sensor::Sensor;
 use servo::Servo;

@@ -14,8 +14,8 @@ use std::path::{Path, PathBuf};
 
 use serde::Serialize;
 
-use crate::rt::RtSettings;
 use crate::profile::Profile;
+use crate::rt::RtSettings;
 use stats::{LoopTiming, Summary};
 
 /// Accepted `--duration` range in seconds: long enough for a p99, short enough to finish.

@@ -17,8 +17,8 @@ use saac_console::arcs::codec::{
     self, encode_error, encode_result, frame, method, parse_incoming, servo_code, Decoder, Incoming,
     LOGIN_ACCEPTED,
 };
-use saac_console::cell::device::{ArmDevice, ForceDevice, LinkStatus};
 use saac_console::cycle::Faults;
+use saac_console::device::{ArmDevice, ForceDevice, LinkStatus};
 use saac_console::profile::arcs::ArcsParams;
 use serde_json::json;
 

@@ -7,11 +7,11 @@
 use std::path::Path;
 
 use saac_console::backend::Backend;
-use saac_console::can::frame::CanFrame;
 use saac_console::can::open;
 use saac_console::can::protocol::{CanMap, Message};
-use saac_console::cell::device::LinkStatus;
+use saac_console::can_frame::CanFrame;
 use saac_console::cycle::{Faults, Mode};
+use saac_console::device::LinkStatus;
 use saac_console::pacer::Pace;
 use saac_console::profile::{self, Profile};
 

@@ -8,11 +8,11 @@ use std::time::{Duration, Instant};
 use saac_console::backend::Backend;
 use saac_console::can::backend::CanBackend;
 use saac_console::can::emulator::{self, Cell};
-use saac_console::can::frame::CanFrame;
 use saac_console::can::transport::inproc::{self, InprocEnd};
 use saac_console::can::transport::{error_class, BusEvent, Transport, TransportError};
-use saac_console::cell::device::LinkStatus;
+use saac_console::can_frame::CanFrame;
 use saac_console::cycle::{Faults, Mode};
+use saac_console::device::LinkStatus;
 use saac_console::profile::{self, Profile};
 
 fn emulated(extra: &str) -> Profile {

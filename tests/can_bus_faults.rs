@@ -6,9 +6,9 @@
 use std::path::Path;
 
 use saac_console::cycle::{Faults, Mode};
-use saac_console::pacer::Pace;
 use saac_console::headless::{self, LogChoice, Options};
 use saac_console::log::{read_log, LogContents};
+use saac_console::pacer::Pace;
 use saac_console::profile;
 
 /// Faults start at 6 s (period 1200), while tracking; 5 ms periods; 9 s runs.

@@ -11,8 +11,8 @@ use saac_console::backend::Backend;
 use saac_console::can::backend::CanBackend;
 use saac_console::can::emulator::{self, Cell};
 use saac_console::can::transport::inproc::{self, InprocEnd};
-use saac_console::cell::device::LinkStatus;
 use saac_console::cycle::{Faults, Mode};
+use saac_console::device::LinkStatus;
 use saac_console::event::EventKind;
 use saac_console::profile::{self, Profile};
 

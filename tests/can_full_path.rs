@@ -12,10 +12,10 @@ use std::path::Path;
 
 use saac_console::can::emulator;
 use saac_console::cycle::{ControllerKind, Phase};
-use saac_console::pacer::Pace;
 use saac_console::headless::{self, LogChoice, Options};
 use saac_console::log::{read_log, LogContents};
 use saac_console::metrics::Metrics;
+use saac_console::pacer::Pace;
 use saac_console::profile::{self, Profile};
 
 const S1: &str = "profiles/paper-s1.toml";

@@ -16,8 +16,8 @@ use saac_console::can::backend::CanBackend;
 use saac_console::can::emulator;
 use saac_console::can::transport::socketcand::Socketcand;
 use saac_console::can::transport::Transport;
-use saac_console::cell::device::LinkStatus;
 use saac_console::cycle::Mode;
+use saac_console::device::LinkStatus;
 use saac_console::pacer::Pace;
 use saac_console::profile::{self, Profile};
 

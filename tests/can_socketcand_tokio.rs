@@ -14,9 +14,9 @@ use std::sync::mpsc;
 use std::thread;
 use std::time::{Duration, Instant};
 
-use saac_console::can::frame::CanFrame;
 use saac_console::can::transport::socketcand::{Server, Socketcand};
 use saac_console::can::transport::{BusEvent, Transport, TransportError};
+use saac_console::can_frame::CanFrame;
 
 /// Read one byte at a time until the text read ends with `want` (so nothing after it is
 /// taken).

@@ -209,7 +209,9 @@ fn check_run(p: &Profile, periods: &[Period]) -> Result<(), TestCaseError> {
     let l = p.limits;
     let box_m = l.box_m.unwrap_or([f64::NEG_INFINITY, f64::INFINITY]);
     let force_range = l.sensor_range_n.map(|r| [-r, r]);
-    let mut cores: Vec<ControlCore> = (0..3).map(|_| ControlCore::new(&p.core_params(), Mode::Idle)).collect();
+    let mut cores: Vec<ControlCore> = (0..3)
+        .map(|_| ControlCore::new(&p.core_params(), Mode::Idle))
+        .collect();
     let mut prev_x_c = p.start.x_m;
     let mut prev_faults = Faults::NONE;
     let mut prev_estimates = (p.control.k_hat0_n_per_m, p.control.x_hat0_m);

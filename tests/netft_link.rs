@@ -7,7 +7,7 @@ use std::net::UdpSocket;
 use std::sync::atomic::Ordering;
 use std::time::{Duration, Instant};
 
-use saac_console::cell::device::ForceDevice;
+use saac_console::device::ForceDevice;
 use saac_console::io::runtime::Placement;
 use saac_console::netft::client;
 use saac_console::netft::codec::{RdtCommand, Record};

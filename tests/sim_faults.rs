@@ -371,7 +371,10 @@ fn the_physics_and_the_noise_run_on_through_a_fault() {
     // true force every period and, after the fault, on every reading bit for bit.
     let clean = spring_plate("");
     let faulty = spring_plate(&fault("dropout", 0.1, None));
-    let (mut a, mut b) = (Simulator::new(&clean.sim, clean.control.period_s, clean.start.x_m), Simulator::new(&faulty.sim, faulty.control.period_s, faulty.start.x_m));
+    let (mut a, mut b) = (
+        Simulator::new(&clean.sim, clean.control.period_s, clean.start.x_m),
+        Simulator::new(&faulty.sim, faulty.control.period_s, faulty.start.x_m),
+    );
     for n in 0..1400usize {
         let x_c_m = -0.012 - 0.004 * (n as f64 * T_S).sin();
         let ra = Backend::read(&mut a).expect("read");

@@ -6,9 +6,9 @@
 use std::path::Path;
 
 use saac_console::cycle::{ControllerKind, Phase};
-use saac_console::pacer::Pace;
 use saac_console::headless::{self, LogChoice, Options};
 use saac_console::log::read_log;
+use saac_console::pacer::Pace;
 use saac_console::profile;
 
 #[test]

@@ -5,9 +5,9 @@
 use std::path::Path;
 use std::time::{Duration, Instant};
 
-use saac_console::can::frame::CanFrame;
 use saac_console::can::transport::socketcan::SocketCan;
 use saac_console::can::transport::{BusEvent, Transport};
+use saac_console::can_frame::CanFrame;
 
 fn vcan0_missing() -> Option<String> {
     if !Path::new("/sys/class/net/vcan0").exists() {

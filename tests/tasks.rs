@@ -6,10 +6,10 @@ use std::path::{Path, PathBuf};
 
 use saac_console::cycle::{ControllerKind, Cycle, Mode, TaskState};
 use saac_console::engine::command::parse_command;
-use saac_console::pacer::Pace;
 use saac_console::headless::{self, LogChoice, Options};
 use saac_console::log::read_log;
 use saac_console::metrics::Metrics;
+use saac_console::pacer::Pace;
 
 fn profiles() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("profiles")

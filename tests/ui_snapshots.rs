@@ -176,8 +176,8 @@ fn a_task_before_start_and_paused_by_the_operator() {
 #[test]
 fn refused_real_time_shows_in_the_status_bar_with_its_fix() {
     use saac_console::engine::Record;
-    use saac_console::rt;
     use saac_console::event::{Event, EventKind};
+    use saac_console::rt;
     // The OS here grants real time, so the refusal is simulated: the loop's own warnings.
     let mut a = app(Story::Track, 12.0);
     for w in [rt::FIFO_REFUSED, rt::LOCK_REFUSED] {

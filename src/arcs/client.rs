@@ -30,7 +30,7 @@ pub use error::ConnectError;
 pub use handshake::{CabinetInfo, InitialState};
 pub use shared::{ArcsStats, LostReason};
 
-use crate::cell::device::LinkStatus;
+use crate::device::LinkStatus;
 use crate::io::doorbell::{self, Bell};
 use crate::io::latest;
 use crate::io::runtime::IoRuntime;

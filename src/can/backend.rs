@@ -15,21 +15,21 @@ use std::time::{Duration, Instant};
 use nalgebra::Vector3;
 
 use super::drives::{DriveControl, Want};
-use super::kinematics::{Arm, Joints, WorkFrame};
 use super::link::{Answers, FrameLog, LinkState, FT_INDEX, NODES};
 use super::protocol::{next_sync_counter, CanMap, Message, NmtCommand, JOINTS};
 use super::transport::{Transport, TransportError};
-use super::wrench::{Compensator, Tare, ToolLoad, Wrench};
+use crate::arm::kinematics::{Arm, Joints, WorkFrame};
+use crate::arm::wrench::{Compensator, Tare, ToolLoad, Wrench};
 use crate::backend::{Backend, BackendError, LoggedFrame};
-use crate::can::frame::CanFrame;
-use crate::cell::device::ForceDevice;
+use crate::can_frame::CanFrame;
 use crate::control::Feedback;
 use crate::cycle::{Faults, Mode};
+use crate::device::ForceDevice;
 use crate::profile::can::{CanParams, JointProtocol};
 use crate::profile::Profile;
 
 /// How far the arm may be from the start pose when the run begins: one rule for every arm.
-pub use crate::cell::joint_cell::START_TOLERANCE_RAD;
+pub use crate::arm::start_pose::START_TOLERANCE_RAD;
 
 /// In lockstep with an emulated cell, the longest wait for its end-of-answers frame: only
 /// a cell that has hung takes this long.
@@ -303,7 +303,7 @@ impl<T: Transport> CanBackend<T> {
         let q = self
             .joints_of(&a)
             .ok_or("CAN: the first joint reading is out of range or marked invalid")?;
-        crate::cell::joint_cell::check_start_pose(&q, &q_start, x_m)?;
+        crate::arm::start_pose::check_start_pose(&q, &q_start, x_m)?;
         self.q_fb = q;
         self.link.start_periods();
         self.pending = Some(self.evaluate(&a));
@@ -668,7 +668,7 @@ impl<T: Transport> Backend for CanBackend<T> {
         }
     }
 
-    fn sensor(&self) -> Option<crate::cell::device::SensorHealth> {
+    fn sensor(&self) -> Option<crate::device::SensorHealth> {
         self.off_bus.as_ref().and_then(|d| d.health())
     }
 
@@ -682,8 +682,8 @@ impl<T: Transport> Backend for CanBackend<T> {
         self.log.drain(out);
     }
 
-    fn link(&self) -> Option<crate::cell::device::LinkStatus> {
-        use crate::cell::device::LinkStatus;
+    fn link(&self) -> Option<crate::device::LinkStatus> {
+        use crate::device::LinkStatus;
         Some(if self.dead {
             LinkStatus::Lost
         } else if self.stopped

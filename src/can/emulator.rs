@@ -11,10 +11,10 @@ use std::time::{Duration, Instant};
 
 pub use cell::{Cell, Outgoing, Snapshot};
 
-use super::frame::CanFrame;
 use super::transport::inproc::{self, InprocEnd};
 use super::transport::socketcand::{AcceptError, Server};
 use super::transport::{BusEvent, Transport, TransportError};
+use crate::can_frame::CanFrame;
 use crate::netft::feed::WrenchFeed;
 use crate::profile::Profile;
 

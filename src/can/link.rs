@@ -6,7 +6,7 @@ use std::time::Instant;
 use super::protocol::{ft_status, joint_status, DecodeError, Message, NmtState, FT_FRAMES, JOINTS};
 use super::transport::BusEvent;
 use crate::backend::LoggedFrame;
-use crate::can::frame::CanFrame;
+use crate::can_frame::CanFrame;
 use crate::cycle::Faults;
 
 /// Nodes in the order of `CanMap::nodes`: the six joints, then the sensor.

@@ -7,7 +7,7 @@
 //! error, never a guess. Positions and wrench values carry a "no value" marker (the most
 //! negative count), which decodes to `None` / NaN, so a sensor's own fault stays visible.
 
-use super::frame::CanFrame;
+use crate::can_frame::CanFrame;
 use crate::profile::can::{ByteOrder, CanParams, JointProtocol};
 
 pub const JOINTS: usize = 6;

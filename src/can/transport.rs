@@ -10,7 +10,7 @@ pub mod socketcand;
 
 use std::time::Instant;
 
-use super::frame::CanFrame;
+use crate::can_frame::CanFrame;
 
 /// SocketCAN's error classes (linux/can/error.h), as error frames and socketcand carry them.
 pub mod error_class {

@@ -8,16 +8,14 @@ use std::time::{Duration, Instant};
 
 use nalgebra::Vector3;
 
-use super::device::{ArmDevice, ForceDevice, LinkStatus, SensorHealth};
+use crate::arm::kinematics::{Arm, Joints, WorkFrame};
+use crate::arm::start_pose::check_start_pose;
+use crate::arm::wrench::{Compensator, Tare, ToolLoad, Wrench};
 use crate::backend::{Backend, BackendError, Capabilities};
-use crate::can::kinematics::{Arm, Joints, WorkFrame};
-use crate::can::wrench::{Compensator, Tare, ToolLoad, Wrench};
 use crate::control::Feedback;
 use crate::cycle::Faults;
+use crate::device::{ArmDevice, ForceDevice, LinkStatus, SensorHealth};
 use crate::profile::Profile;
-
-/// How far the arm may be from the start pose when the run begins (per joint).
-pub const START_TOLERANCE_RAD: f64 = 0.005;
 
 /// The first sample a connected device pair gave: the arm's joints and the wrench.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -160,22 +158,6 @@ impl JointCell {
         let f = self.arm_dev.take_faults().union(self.force_dev.take_faults());
         self.faults = self.faults.union(f);
     }
-}
-
-/// The first joint reading must be the start pose: the loop's first command is its x.
-pub fn check_start_pose(q: &Joints, q_start: &Joints, x_m: f64) -> Result<(), String> {
-    for j in 0..q.len() {
-        if !q[j].is_finite() || (q[j] - q_start[j]).abs() > START_TOLERANCE_RAD {
-            return Err(format!(
-                "the arm is not at the start pose: joint {} is at {:.4} rad, start.x_m = {x_m} m needs {:.4} rad; \
-                 move it there first",
-                j + 1,
-                q[j],
-                q_start[j]
-            ));
-        }
-    }
-    Ok(())
 }
 
 impl Backend for JointCell {

@@ -3,8 +3,8 @@
 
 use super::joint_cell::{FirstSample, JointCell};
 use crate::backend::{Backend, Capabilities, Capability};
-use crate::pacer::Pace;
 use crate::netft::device::NetftForce;
+use crate::pacer::Pace;
 use crate::profile::arm::{ArmKind, SensorKind};
 use crate::profile::can::TransportKind;
 use crate::profile::Profile;

@@ -8,11 +8,11 @@ use super::admittance::Admittance;
 use super::derivative::Derivative;
 use super::estimator::Estimator;
 use super::limits::CommandLimiter;
+use super::params::{self, CoreParams, DerivativeInput, Gains, SafetyParams};
 use super::phase::PhaseDetector;
 use super::ramp::Ramp;
 use super::schedule::GainSchedule;
 use crate::cycle::{ControllerKind, Cycle, Faults, Mode, Phase};
-use super::params::{self, CoreParams, DerivativeInput, Gains, SafetyParams};
 
 /// What the robot and the sensor said this period.
 #[derive(Debug, Clone, Copy, PartialEq)]

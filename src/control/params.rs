@@ -249,7 +249,6 @@ impl Default for PhaseParams {
     }
 }
 
-
 /// The same rule as the profile's check of `[control.gains]`, without allocating, for the
 /// control thread: the reason, if refused.
 pub fn gains_ok(g: &Gains) -> Result<(), &'static str> {

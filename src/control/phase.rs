@@ -2,8 +2,8 @@
 //! when `|e_f|` has stayed within `band_frac · f_d` for `dwell_s`; back to CONTACT when it
 //! leaves the band; back to FREE when the force stays below `release_n` for `release_dwell_s`.
 
-use crate::cycle::Phase;
 use super::params::PhaseParams;
+use crate::cycle::Phase;
 
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PhaseDetector {

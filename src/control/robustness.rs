@@ -4,8 +4,8 @@
 //! (docs/robustness.md): it holds for frozen estimates, whose contact limit is its lower
 //! bound; the adapting laws track far beyond it.
 
-use crate::cycle::ControllerKind;
 use super::params::Gains;
+use crate::cycle::ControllerKind;
 
 /// The bounds `(lower, upper)` of `Δx_e` in m, for admittance stiffness `k`, pre-gain
 /// `k_p`, surface stiffness `k_e` and force target `f_d`. A bound the formula leaves

@@ -4,8 +4,8 @@
 //! ramp keeps `ẍ_c` from stepping too). They are dropped at once when contact is lost, so
 //! that the next approach starts with the base gains. Pure and allocation-free.
 
-use crate::cycle::Phase;
 use super::params::{Gains, TrackingGains};
+use crate::cycle::Phase;
 
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct GainSchedule {

@@ -3,13 +3,13 @@
 //! Nothing here allocates, locks or formats after start.
 
 use super::command::Command;
-use crate::pacer::{monotonic_ns, Pace, Pacer};
 use super::task_runner::TaskRunner;
 use super::{signals, Record, RunSpec};
-use crate::rt;
 use crate::control::{ControlCore, CoreCommand, Feedback};
 use crate::cycle::Faults;
 use crate::event::{Event, EventKind};
+use crate::pacer::{monotonic_ns, Pace, Pacer};
+use crate::rt;
 
 /// What the loop counted while it ran.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]

@@ -17,10 +17,10 @@ use tokio::io::Interest;
 
 use super::codec::{RdtCommand, Record, Request, RECORD_BYTES};
 use super::stamped;
-use crate::pacer::monotonic_ns;
-use crate::rt::RtSettings;
 use crate::io::latest::{self, Writer};
 use crate::io::runtime::{IoRuntime, Placement};
+use crate::pacer::monotonic_ns;
+use crate::rt::RtSettings;
 
 pub const IO_THREAD_NAME: &str = "saac-netft-io";
 

@@ -15,11 +15,11 @@ use std::sync::Arc;
 use super::client::{self, Counters, NetftError, NetftStats, Received, Stream};
 use super::codec::{wrench_of, RdtCommand};
 use super::mount::Mount;
-use crate::cell::device::{ForceDevice, LinkStatus, SensorHealth};
 use crate::cycle::Faults;
-use crate::pacer::monotonic_ns;
+use crate::device::{ForceDevice, LinkStatus, SensorHealth};
 use crate::io::latest;
 use crate::io::runtime::{IoRuntime, Placement};
+use crate::pacer::monotonic_ns;
 use crate::profile::netft::{NetftParams, NetftTare};
 
 /// The rate is counted over windows of this length.

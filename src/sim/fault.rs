@@ -6,8 +6,8 @@
 //! they compose in the order a real sensor path would: delay, then stuck, then NaN or
 //! spike on the force, then dropout (which hides everything).
 
-use crate::control::Feedback;
 use super::params::{SimFault, SimFaultKind, MAX_DELAY_PERIODS, MAX_SIM_FAULTS};
+use crate::control::Feedback;
 
 /// True readings kept for the delay fault: this period's and `MAX_DELAY_PERIODS` before it.
 const HISTORY: usize = MAX_DELAY_PERIODS as usize + 1;

@@ -109,7 +109,11 @@ fn default_substeps() -> u32 {
 
 /// `k_e` over time.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "kind", rename_all = "snake_case", try_from = "super::tagged::StiffnessTable")]
+#[serde(
+    tag = "kind",
+    rename_all = "snake_case",
+    try_from = "super::tagged::StiffnessTable"
+)]
 pub enum StiffnessSchedule {
     Constant {
         k_n_per_m: f64,
@@ -129,7 +133,11 @@ pub enum StiffnessSchedule {
 
 /// Position servo: second order plus a transport delay.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "kind", rename_all = "snake_case", try_from = "super::tagged::ServoTable")]
+#[serde(
+    tag = "kind",
+    rename_all = "snake_case",
+    try_from = "super::tagged::ServoTable"
+)]
 pub enum Servo {
     /// `x` follows `x_c` exactly (after the delay).
     Ideal {

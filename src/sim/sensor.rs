@@ -1,8 +1,8 @@
 //! Force sensor: bias, uniform white noise of peak amplitude `noise_n`, optional
 //! first-order low-pass sampled once a period.
 
-use super::rng::Rng;
 use super::params::Sensor as SensorParams;
+use super::rng::Rng;
 
 #[derive(Debug, Clone)]
 pub struct Sensor {

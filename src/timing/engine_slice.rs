@@ -53,7 +53,11 @@ pub fn slice(
     let start_epoch_ns = crate::timefmt::now_epoch_ns();
     let core = ControlCore::new(&profile.core_params(), Mode::Run);
     // The simulator whatever the profile's cell: this measures the PC, not a link.
-    let backend: Box<dyn Backend> = Box::new(Simulator::new(&profile.sim, profile.control.period_s, profile.start.x_m));
+    let backend: Box<dyn Backend> = Box::new(Simulator::new(
+        &profile.sim,
+        profile.control.period_s,
+        profile.start.x_m,
+    ));
     let backend_name = backend.name();
     let mut spec = RunSpec::new(core, backend, Pace::Realtime, Some(periods));
     spec.start_epoch_ns = start_epoch_ns;

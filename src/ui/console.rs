@@ -19,10 +19,10 @@ use super::input::{self, Input};
 use super::keymap;
 use super::script::{Poll, Runner, Step};
 use super::terminal;
-use crate::cell::device::LinkStatus;
 use crate::cell::open as cell_open;
 use crate::control::ControlCore;
 use crate::cycle::Mode;
+use crate::device::LinkStatus;
 use crate::engine::sink::RunSink;
 use crate::engine::{signals, Background, Command, Pace, Record, RunSpec};
 use crate::event::Level;
@@ -172,11 +172,8 @@ pub fn run(opts: &ConsoleOptions, mut profile: Profile, text: &str) -> anyhow::R
     if is_sim {
         // In process: it cannot fail to connect, and the first frame shows it running.
         let p = session.pending_profile()?;
-        let backend: Box<dyn crate::backend::Backend> = Box::new(Simulator::new(
-            &p.sim,
-            p.control.period_s,
-            p.start.x_m,
-        ));
+        let backend: Box<dyn crate::backend::Backend> =
+            Box::new(Simulator::new(&p.sim, p.control.period_s, p.start.x_m));
         session.start_engine(backend)?;
     } else {
         session.connect()?;

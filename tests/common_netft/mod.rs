@@ -7,10 +7,10 @@ use std::net::SocketAddr;
 use std::path::Path;
 
 use saac_console::cycle::{Faults, Mode};
-use saac_console::pacer::Pace;
 use saac_console::headless::{self, LogChoice, Options};
 use saac_console::log::{read_log, LogContents};
 use saac_console::netft::client::{self, NetftStats, StreamProbe};
+use saac_console::pacer::Pace;
 use saac_console::profile;
 
 pub const S1: &str = "profiles/paper-s1.toml";

@@ -13,9 +13,9 @@ use std::time::{Duration, Instant};
 use super::late::{Lateness, Verdict};
 use super::shared::{bump, ArcsStats, Cmd, Part, Sample, Shared};
 use super::Conn;
-use crate::can::kinematics::Joints;
-use crate::cell::device::{ArmDevice, ForceDevice, LinkStatus};
+use crate::arm::kinematics::Joints;
 use crate::cycle::Faults;
+use crate::device::{ArmDevice, ForceDevice, LinkStatus};
 use crate::io::latest::{Reader, Stamped};
 
 /// The longest a read waits in lockstep with the emulator for its state.

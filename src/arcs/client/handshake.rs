@@ -16,7 +16,7 @@ use crate::arcs::codec::{
     self, encode_frame, encode_login, encode_request, f64_6, integer, method, parse_login_reply, parse_reply,
     string_array, FrameError, LoginReply,
 };
-use crate::can::kinematics::Joints;
+use crate::arm::kinematics::Joints;
 use crate::profile::arcs::ArcsParams;
 
 /// What the cabinet said about itself.

@@ -5,9 +5,9 @@
 
 use std::sync::atomic::{AtomicBool, AtomicU32, AtomicU64, AtomicU8, Ordering};
 
-use crate::can::kinematics::Joints;
-use crate::cell::device::LinkStatus;
+use crate::arm::kinematics::Joints;
 use crate::cycle::Faults;
+use crate::device::LinkStatus;
 
 /// A command of the control thread, one a period. A round is one command with the state
 /// requests sent with it; the state that answers it is stamped with its number.

@@ -19,8 +19,8 @@ use crate::arcs::codec::{
     encode_frame, encode_request, f64_6, integer, method, parse_reply, servo_code, FrameError, ServoJoint,
     SetServoMode,
 };
-use crate::cell::device::LinkStatus;
 use crate::cycle::Faults;
+use crate::device::LinkStatus;
 use crate::io::doorbell::Listener;
 use crate::io::latest::Writer;
 

@@ -13,8 +13,8 @@ use serde::Serialize;
 
 use super::faults::Faults;
 use crate::arcs::codec::servo_code;
-use crate::can::kinematics::{Arm, Joints, WorkFrame};
-use crate::can::wrench::{reading, ToolLoad, Wrench};
+use crate::arm::kinematics::{Arm, Joints, WorkFrame};
+use crate::arm::wrench::{reading, ToolLoad, Wrench};
 use crate::netft::feed::WrenchFeed;
 use crate::profile::arcs::ArcsParams;
 use crate::profile::arm::ArmParams;

@@ -5,9 +5,9 @@
 use std::time::{Duration, Instant};
 
 use super::CanBackend;
-use crate::can::frame::CanFrame;
 use crate::can::link::Answers;
 use crate::can::transport::{BusEvent, Transport};
+use crate::can_frame::CanFrame;
 use crate::canopen::drive::{SDO_REQUEST_BASE, SDO_RESPONSE_BASE};
 use crate::canopen::sdo::{Bytes, Request, Response};
 

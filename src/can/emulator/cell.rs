@@ -10,13 +10,13 @@ use nalgebra::Vector3;
 use serde::Serialize;
 
 use super::bus_faults::{BusFaults, Effect};
-use crate::can::frame::CanFrame;
-use crate::can::kinematics::{Arm, Joints, WorkFrame};
+use crate::arm::kinematics::{Arm, Joints, WorkFrame};
+use crate::arm::wrench::{reading, ToolLoad, Wrench};
 use crate::can::link::{FT_INDEX, NODES};
 use crate::can::protocol::{
     ft_status, joint_status, CanMap, Message, NmtCommand, NmtState, FT_FRAMES, JOINTS,
 };
-use crate::can::wrench::{reading, ToolLoad, Wrench};
+use crate::can_frame::CanFrame;
 use crate::canopen::drive::{Drive, SDO_REQUEST_BASE, SDO_RESPONSE_BASE};
 use crate::canopen::od::Dictionary;
 use crate::canopen::sdo_server::SdoServer;

@@ -5,7 +5,7 @@
 //! `< frame ID SECONDS.MICROS HEXDATA >` and errors as `< error CLASS … >`.
 //! Ids of 3 hex digits are standard, of 8 extended (not ours).
 
-use crate::can::frame::CanFrame;
+use crate::can_frame::CanFrame;
 
 /// One parsed message.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

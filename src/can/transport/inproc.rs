@@ -6,7 +6,7 @@ use std::sync::mpsc::{sync_channel, Receiver, RecvTimeoutError, SyncSender, TryS
 use std::time::Instant;
 
 use super::{BusEvent, Transport, TransportError};
-use crate::can::frame::CanFrame;
+use crate::can_frame::CanFrame;
 
 /// Frames in flight each way; a period has 16.
 const CAPACITY: usize = 4096;

@@ -9,7 +9,7 @@ use socketcan::{CanDataFrame, CanSocket, EmbeddedFrame, Frame, Socket, SocketOpt
 
 use super::poll::wait_readable;
 use super::{BusEvent, Transport, TransportError};
-use crate::can::frame::CanFrame;
+use crate::can_frame::CanFrame;
 
 pub struct SocketCan {
     sock: CanSocket,

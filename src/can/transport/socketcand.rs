@@ -21,7 +21,7 @@ use rtrb::{Consumer, Producer, RingBuffer};
 use self::conn::TaskEnd;
 use self::wake::Wake;
 use super::{BusEvent, Transport, TransportError};
-use crate::can::frame::CanFrame;
+use crate::can_frame::CanFrame;
 use crate::io::doorbell::{self, Bell};
 use crate::io::runtime::IoRuntime;
 

@@ -9,9 +9,9 @@ use ratatui::widgets::{Paragraph, Widget};
 
 use super::events_panel::level_colour;
 use super::fmt;
-use crate::cell::device::LinkStatus;
-use crate::rt;
+use crate::device::LinkStatus;
 use crate::event::Level;
+use crate::rt;
 use crate::ui::app::App;
 
 pub struct StatusBar<'a> {

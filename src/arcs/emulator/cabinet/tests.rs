@@ -1,5 +1,5 @@
 use super::*;
-use crate::can::wrench::G_M_PER_S2;
+use crate::arm::wrench::G_M_PER_S2;
 use crate::profile::arcs::{ArcsFault, ArcsFaultKind};
 
 /// paper-s1 without noise: T = 5 ms, an ideal servo (x = x_c, no delay), the ideal spring

@@ -6,7 +6,7 @@
 
 use std::fmt;
 
-use crate::can::kinematics::Joints;
+use crate::arm::kinematics::Joints;
 use crate::cycle::Faults;
 
 /// The state of a device's link, for the status bar and the log.

@@ -1,0 +1,7 @@
+//! The AUBO-i5 as the real cells see it, with no link in it: its kinematics, the wrench
+//! compensation of the tool, and the start-pose check. Every arm link (CAN joints, the
+//! ARCS interface) and the emulators use these.
+
+pub mod kinematics;
+pub mod start_pose;
+pub mod wrench;
