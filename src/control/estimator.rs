@@ -73,15 +73,7 @@ mod tests {
     use super::*;
 
     fn gains() -> Gains {
-        Gains {
-            m_kg: 5.0,
-            b_n_s_per_m: 600.0,
-            k_n_per_m: 1000.0,
-            k_p: 3.0,
-            k_d_s: 0.1,
-            alpha: 1.0,
-            beta: 1.0,
-        }
+        Gains::EXAMPLE
     }
 
     #[test]

@@ -147,6 +147,21 @@ pub struct Gains {
     pub beta: f64,
 }
 
+impl Gains {
+    /// A valid set the unit tests share: S1's admittance (Table I: m 5, b 600, k 1000), k_p 3,
+    /// k_d 0.1 and α = β = 1.
+    #[cfg(test)]
+    pub(crate) const EXAMPLE: Gains = Gains {
+        m_kg: 5.0,
+        b_n_s_per_m: 600.0,
+        k_n_per_m: 1000.0,
+        k_p: 3.0,
+        k_d_s: 0.1,
+        alpha: 1.0,
+        beta: 1.0,
+    };
+}
+
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SetPoint {

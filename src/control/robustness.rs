@@ -58,15 +58,7 @@ mod tests {
 
     #[test]
     fn per_law() {
-        let g = Gains {
-            m_kg: 5.0,
-            b_n_s_per_m: 600.0,
-            k_n_per_m: 1000.0,
-            k_p: 3.0,
-            k_d_s: 0.1,
-            alpha: 1.0,
-            beta: 1.0,
-        };
+        let g = Gains::EXAMPLE;
         assert_eq!(window_for(ControllerKind::Ac, &g, 1000.0, 10.0), None);
         // AAC: k_p = 1: upper = 10/1000, lower = −(1000 + 1000)·10 / 1e6.
         assert_eq!(
