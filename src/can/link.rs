@@ -180,6 +180,19 @@ impl LinkState {
         }
     }
 
+    /// A counted answer: fresh if it carries this period's counter (else it counts as
+    /// stale); a fresh one that reports a fault raises NODE_FAULT.
+    fn fresh(&mut self, c: u8, counter: Option<u8>, faulted: bool) -> bool {
+        if Some(c) != counter {
+            self.stale += 1;
+            return false;
+        }
+        if faulted {
+            self.faults.insert(Faults::NODE_FAULT);
+        }
+        true
+    }
+
     fn message(&mut self, m: Message, counter: Option<u8>, answers: &mut Answers, now: Instant) {
         match m {
             Message::JointActual {
@@ -188,15 +201,11 @@ impl LinkState {
                 status,
                 counter: c,
             } => {
-                if Some(c) != counter {
-                    self.stale += 1;
-                    return;
-                }
-                if status & joint_status::FAULT != 0 || status & joint_status::ENABLED == 0 {
-                    self.faults.insert(Faults::NODE_FAULT);
-                }
-                if let Some(slot) = answers.joints.get_mut(joint) {
-                    *slot = Some((counts, status));
+                let faulted = status & joint_status::FAULT != 0 || status & joint_status::ENABLED == 0;
+                if self.fresh(c, counter, faulted) {
+                    if let Some(slot) = answers.joints.get_mut(joint) {
+                        *slot = Some((counts, status));
+                    }
                 }
             }
             Message::DriveActual {
@@ -248,15 +257,11 @@ impl LinkState {
                 status,
                 counter: c,
             } => {
-                if Some(c) != counter {
-                    self.stale += 1;
-                    return;
-                }
-                if status & ft_status::FAULT != 0 || status & ft_status::OK == 0 {
-                    self.faults.insert(Faults::NODE_FAULT);
-                }
-                if let Some(slot) = answers.wrench.get_mut(part) {
-                    *slot = Some((counts, status));
+                let faulted = status & ft_status::FAULT != 0 || status & ft_status::OK == 0;
+                if self.fresh(c, counter, faulted) {
+                    if let Some(slot) = answers.wrench.get_mut(part) {
+                        *slot = Some((counts, status));
+                    }
                 }
             }
             Message::Heartbeat { node, state } => {
