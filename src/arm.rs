@@ -2,6 +2,7 @@
 //! compensation of the tool, and the start-pose check. Every arm link (CAN joints, the
 //! ARCS interface) and the emulators use these.
 
+pub mod follow;
 pub mod kinematics;
 pub mod start_pose;
 pub mod wrench;

@@ -13,8 +13,9 @@ use serde::Serialize;
 
 use super::faults::Faults;
 use crate::arcs::codec::servo_code;
+use crate::arm::follow::follow;
 use crate::arm::kinematics::{Arm, Joints, WorkFrame};
-use crate::arm::wrench::{reading, ToolLoad, Wrench};
+use crate::arm::wrench::ToolLoad;
 use crate::netft::feed::WrenchFeed;
 use crate::profile::arcs::ArcsParams;
 use crate::profile::arm::ArmParams;
@@ -193,23 +194,14 @@ impl Cabinet {
         let Some(fb) = self.sim.report() else {
             return;
         };
-        let q_target = self.snapshot.joint_targets_rad;
-        let commanded = self.arm.tcp(&q_target);
-        let dx_m = fb.x_m - self.work.x_m(&commanded);
-        let q = if dx_m.abs() < 1e-12 {
-            q_target
-        } else {
-            let mut pose = commanded;
-            pose.translation.vector += self.work.axis() * dx_m;
-            self.arm.ik(&pose, &self.snapshot.joints_rad).unwrap_or(q_target)
-        };
-        let r = self.arm.flange(&q).rotation;
-        let w = reading(
+        let (q, w) = follow(
+            &self.arm,
+            &self.work,
             &self.load,
-            &r,
-            &(self.work.axis() * fb.f_n),
             &self.tip_m,
-            &Wrench::ZERO,
+            &self.snapshot.joint_targets_rad,
+            &self.snapshot.joints_rad,
+            fb,
         );
         self.joints_before_rad = self.snapshot.joints_rad;
         self.snapshot.joints_rad = q;

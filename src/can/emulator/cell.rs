@@ -10,6 +10,7 @@ use nalgebra::Vector3;
 use serde::Serialize;
 
 use super::bus_faults::{BusFaults, Effect};
+use crate::arm::follow::follow;
 use crate::arm::kinematics::{Arm, Joints, WorkFrame};
 use crate::arm::wrench::{reading, ToolLoad, Wrench};
 use crate::can::link::{FT_INDEX, NODES};
@@ -484,24 +485,15 @@ impl Cell {
         }
         // The simulator's own faults ([[sim.fault]]) act here; a dropout silences all.
         let fb = self.sim.report()?;
-        let commanded = self.arm.tcp(&self.q_target);
-        let dx = fb.x_m - self.work.x_m(&commanded);
-        // A servo that lags: the joints are where the simulator's tool is, along the tool
-        // axis, with the commanded orientation.
-        let q_actual = if dx.abs() < 1e-12 {
-            self.q_target
-        } else {
-            let mut pose = commanded;
-            pose.translation.vector += self.work.axis() * dx;
-            self.arm.ik(&pose, &self.q_target).unwrap_or(self.q_target)
-        };
-        let r = self.arm.flange(&q_actual).rotation;
-        let w = reading(
+        // A servo that lags: the joints are where the simulator's tool is.
+        let (q_actual, w) = follow(
+            &self.arm,
+            &self.work,
             &self.load,
-            &r,
-            &(self.work.axis() * fb.f_n),
             &self.tip_m,
-            &Wrench::ZERO,
+            &self.q_target,
+            &self.q_target,
+            fb,
         );
         if let Some(feed) = &self.rdt {
             feed.publish_flange(w.to_array());
