@@ -163,6 +163,11 @@ mod tests {
     const QUICK: u16 = 0x0217;
     const FAULT: u16 = 0x0208;
 
+    /// What a joint's RPDO should hold.
+    fn rpdo(controlword: u16, counts: i32) -> Rpdo {
+        Rpdo { controlword, counts }
+    }
+
     fn all(d: &mut DriveControl, sw: u16, at: i32) {
         for j in 0..JOINTS {
             d.observe(j, sw, at);
@@ -173,40 +178,16 @@ mod tests {
     fn start_enables_through_shutdown_then_enable_without_a_jump() {
         let mut d = DriveControl::new(10);
         all(&mut d, OFF, 1000);
-        assert_eq!(
-            d.rpdo(0, 1000),
-            Rpdo {
-                controlword: 0x00,
-                counts: 1000
-            }
-        );
+        assert_eq!(d.rpdo(0, 1000), rpdo(0x00, 1000));
         d.set_want(Want::Enabled);
-        assert_eq!(
-            d.rpdo(0, 1000),
-            Rpdo {
-                controlword: 0x06,
-                counts: 1000
-            }
-        );
+        assert_eq!(d.rpdo(0, 1000), rpdo(0x06, 1000));
         all(&mut d, READY, 1000);
         // The command is 5 counts away: within the tolerance, enabled at the actual position.
-        assert_eq!(
-            d.rpdo(0, 1005),
-            Rpdo {
-                controlword: 0x0F,
-                counts: 1000
-            }
-        );
+        assert_eq!(d.rpdo(0, 1005), rpdo(0x0F, 1000));
         assert!(!d.all_enabled());
         all(&mut d, ENABLED, 1000);
         assert!(d.all_enabled());
-        assert_eq!(
-            d.rpdo(0, 1005),
-            Rpdo {
-                controlword: 0x0F,
-                counts: 1005
-            }
-        );
+        assert_eq!(d.rpdo(0, 1005), rpdo(0x0F, 1005));
         assert!(d.take_faults().is_empty());
     }
 
@@ -215,13 +196,7 @@ mod tests {
         let mut d = DriveControl::new(10);
         all(&mut d, READY, 1000);
         d.set_want(Want::Enabled);
-        assert_eq!(
-            d.rpdo(2, 1011),
-            Rpdo {
-                controlword: 0x07,
-                counts: 1000
-            }
-        );
+        assert_eq!(d.rpdo(2, 1011), rpdo(0x07, 1000));
         assert_eq!(d.take_faults(), Faults::KINEMATICS);
         all(&mut d, ENABLED, 1000);
         d.observe(4, READY, 1000);
@@ -234,13 +209,7 @@ mod tests {
         d.set_want(Want::Enabled);
         all(&mut d, ENABLED, 500);
         d.set_want(Want::QuickStop);
-        assert_eq!(
-            d.rpdo(0, 700),
-            Rpdo {
-                controlword: 0x02,
-                counts: 500
-            }
-        );
+        assert_eq!(d.rpdo(0, 700), rpdo(0x02, 500));
         all(&mut d, QUICK, 500);
         assert!(
             d.take_faults().is_empty(),
@@ -248,13 +217,7 @@ mod tests {
         );
         // Back to enabled from quick stop (transition 16) at the drive's position.
         d.set_want(Want::Enabled);
-        assert_eq!(
-            d.rpdo(0, 500),
-            Rpdo {
-                controlword: 0x0F,
-                counts: 500
-            }
-        );
+        assert_eq!(d.rpdo(0, 500), rpdo(0x0F, 500));
         // A drive fault: the fault, then nothing until the operator clears it.
         all(&mut d, FAULT, 500);
         assert_eq!(d.take_faults(), Faults::NODE_FAULT);

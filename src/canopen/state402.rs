@@ -140,16 +140,8 @@ mod tests {
         assert_eq!(State402::of_statusword(0x1237), Some(OperationEnabled));
         assert_eq!(State402::of_statusword(0x0217), Some(QuickStopActive));
         assert_eq!(State402::of_statusword(0x0218), Some(Fault));
-        for s in [
-            NotReadyToSwitchOn,
-            SwitchOnDisabled,
-            ReadyToSwitchOn,
-            SwitchedOn,
-            OperationEnabled,
-            QuickStopActive,
-            FaultReactionActive,
-            Fault,
-        ] {
+        // Every state the masks know.
+        for (s, _, _) in MASKS {
             assert_eq!(State402::of_statusword(s.statusword()), Some(s), "{}", s.name());
         }
         assert_eq!(OperationEnabled.statusword() & 0x6F, 0x27);
