@@ -12,6 +12,8 @@ use crate::report;
 use crate::ui::{self, script, ConsoleOptions};
 use std::io::IsTerminal;
 
+mod review;
+
 /// A failure for the user: one line, and the process's exit status.
 #[derive(Debug)]
 pub struct AppError {
@@ -71,7 +73,7 @@ pub fn dispatch(cli: Cli) -> Result<(), AppError> {
         }
         Some(Cmd::Run(args)) => run(args),
         Some(Cmd::Report(args)) => report_cmd(args),
-        Some(Cmd::Review(args)) => crate::ui::review::session::command(&args),
+        Some(Cmd::Review(args)) => review::command(&args),
         Some(Cmd::Emulate(args)) => emulate(args),
         Some(Cmd::Timing(args)) => timing(args),
         Some(Cmd::Sweep(args)) => sweep(args),
@@ -314,7 +316,7 @@ fn run_console(args: RunArgs) -> Result<(), AppError> {
         });
     }
     if o.review && o.signal.is_none() && console_opts.offscreen.is_none() {
-        crate::ui::review::session::after_console(o.report.log.as_deref())?;
+        review::after_console(o.report.log.as_deref())?;
     }
     signal_exit(o.signal)
 }

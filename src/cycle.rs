@@ -354,3 +354,36 @@ pub struct Cycle {
 pub fn unknown() -> f64 {
     f64::NAN
 }
+
+/// The cycles of `cycles` (sorted by time) with `t0_s <= t_s <= t1_s`. Here, with the
+/// type, because the live console and the review of a log both cut their charts with it.
+pub fn window(cycles: &[Cycle], t0_s: f64, t1_s: f64) -> &[Cycle] {
+    let a = cycles.partition_point(|c| c.t_s < t0_s);
+    let b = cycles.partition_point(|c| c.t_s <= t1_s);
+    &cycles[a..b.max(a)]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn cyc(n: u64) -> Cycle {
+        Cycle {
+            n,
+            t_s: n as f64 * 0.005,
+            ..Cycle::default()
+        }
+    }
+
+    #[test]
+    fn window_by_time() {
+        let v: Vec<Cycle> = (0..100).map(cyc).collect();
+        // 5 ms periods: 0.1 s to 0.2 s holds periods 20 to 40.
+        let w = window(&v, 0.1, 0.2 + 1e-9);
+        assert_eq!(w.first().map(|c| c.n), Some(20));
+        assert_eq!(w.last().map(|c| c.n), Some(40));
+        assert!(window(&v, 5.0, 6.0).is_empty());
+        assert!(window(&v, 0.3, 0.1).is_empty());
+        assert!(window(&[], 0.0, 1.0).is_empty());
+    }
+}

@@ -4,8 +4,7 @@
 //! instead of the raw periods gives the same picture, spikes included, at a cost bounded
 //! by the chart's width rather than the run's length.
 
-use crate::cycle::Cycle;
-use crate::ui::history;
+use crate::cycle::{self, Cycle};
 
 /// Periods per bucket grow by this factor from one level to the next.
 const FACTOR: usize = 16;
@@ -192,19 +191,19 @@ impl Overview {
     /// window; its samples are in time order.
     pub fn samples<'a>(&'a self, raw: &'a [Cycle], t0_s: f64, t1_s: f64, columns: usize) -> &'a [Cycle] {
         let budget = SAMPLES_PER_COLUMN * columns.max(1);
-        let shown = history::window(raw, t0_s, t1_s);
+        let shown = cycle::window(raw, t0_s, t1_s);
         if shown.len() <= budget {
             return shown;
         }
         for l in &self.levels {
-            let s = history::window(&l.samples, t0_s, t1_s);
+            let s = cycle::window(&l.samples, t0_s, t1_s);
             if s.len() <= budget {
                 return s;
             }
         }
         self.levels
             .last()
-            .map_or(shown, |l| history::window(&l.samples, t0_s, t1_s))
+            .map_or(shown, |l| cycle::window(&l.samples, t0_s, t1_s))
     }
 }
 

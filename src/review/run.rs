@@ -224,6 +224,9 @@ impl RunData {
 }
 
 #[cfg(test)]
+mod task_tests;
+
+#[cfg(test)]
 mod tests {
     use super::*;
 

@@ -233,7 +233,7 @@ impl Motion {
 mod tests {
     use super::*;
     use crate::task::path::strokes;
-    use crate::task::spec::PathKind;
+    use crate::task::path::PathKind;
 
     const T: f64 = 0.005;
 

@@ -1,7 +1,20 @@
 //! A path's geometry as straight strokes. A raster's lines are its passes; the short
 //! step-overs between them are strokes too (the tool stays in contact), but not passes.
 
-use super::spec::PathKind;
+/// The path's shape, as the `[path]` table gives it (see `spec::Path::geometry`).
+#[derive(Debug, Clone, PartialEq)]
+pub enum PathKind {
+    /// Back-and-forth lines over a rectangle, `pitch_m` apart, along x first.
+    Raster {
+        origin_m: [f64; 2],
+        size_m: [f64; 2],
+        pitch_m: f64,
+    },
+    /// One straight stroke.
+    Line { from_m: [f64; 2], to_m: [f64; 2] },
+    /// Strokes through the points in order.
+    Waypoints { points_m: Vec<[f64; 2]> },
+}
 
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Stroke {

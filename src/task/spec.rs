@@ -1,7 +1,7 @@
 //! Task files (`profiles/tasks/*.toml`): approach, force schedule, path, finish. Read and
 //! validated like profiles: unknown keys are errors, each error one line with its key.
 
-use super::path::strokes;
+use super::path::{strokes, PathKind};
 use crate::profile::Num;
 use serde::{Deserialize, Serialize};
 
@@ -59,21 +59,6 @@ pub struct ForceSchedule {
     pub shape: Shape,
     /// `[[where, f_d_n], …]`, `where` increasing from 0; the last force holds to the end.
     pub points: Vec<[f64; 2]>,
-}
-
-/// The path's shape, from the `[path]` table.
-#[derive(Debug, Clone, PartialEq)]
-pub enum PathKind {
-    /// Back-and-forth lines over a rectangle, `pitch_m` apart, along x first.
-    Raster {
-        origin_m: [f64; 2],
-        size_m: [f64; 2],
-        pitch_m: f64,
-    },
-    /// One straight stroke.
-    Line { from_m: [f64; 2], to_m: [f64; 2] },
-    /// Strokes through the points in order.
-    Waypoints { points_m: Vec<[f64; 2]> },
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]

@@ -46,13 +46,6 @@ impl History {
     }
 }
 
-/// The cycles of `cycles` (sorted by time) with `t0_s <= t_s <= t1_s`.
-pub fn window(cycles: &[Cycle], t0_s: f64, t1_s: f64) -> &[Cycle] {
-    let a = cycles.partition_point(|c| c.t_s < t0_s);
-    let b = cycles.partition_point(|c| c.t_s <= t1_s);
-    &cycles[a..b.max(a)]
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -79,17 +72,5 @@ mod tests {
         assert_eq!(h.as_slice().iter().map(|c| c.n).collect::<Vec<_>>(), [7, 8, 9]);
         // Never more than twice the kept length in memory.
         assert!(h.buf.len() <= 6);
-    }
-
-    #[test]
-    fn window_by_time() {
-        let v: Vec<Cycle> = (0..100).map(cyc).collect();
-        // 5 ms periods: 0.1 s to 0.2 s holds periods 20 to 40.
-        let w = window(&v, 0.1, 0.2 + 1e-9);
-        assert_eq!(w.first().map(|c| c.n), Some(20));
-        assert_eq!(w.last().map(|c| c.n), Some(40));
-        assert!(window(&v, 5.0, 6.0).is_empty());
-        assert!(window(&v, 0.3, 0.1).is_empty());
-        assert!(window(&[], 0.0, 1.0).is_empty());
     }
 }

@@ -4,7 +4,7 @@
 //! a key changed something, and restores the terminal on every way out.
 
 use std::io;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::time::{Duration, Instant};
 
 use crossterm::event::{self, Event as TermEvent};
@@ -166,66 +166,6 @@ fn ui_loop<B: Backend>(
             Poll::TimedOut(msg) => return Err(msg),
         }
     }
-}
-
-/// `saac review [PATH] [--keys FILE --offscreen WxH]`.
-pub fn command(args: &crate::cli::ReviewArgs) -> Result<(), crate::app::AppError> {
-    use crate::app::AppError;
-    use std::io::IsTerminal;
-    let usage = |message: String| AppError { message, status: 2 };
-    let failed = |message: String| AppError { message, status: 1 };
-    let offscreen = args
-        .offscreen
-        .as_deref()
-        .map(crate::cli::parse_size)
-        .transpose()
-        .map_err(usage)?;
-    let script = match &args.keys {
-        None => None,
-        Some(path) => {
-            let text = std::fs::read_to_string(path)
-                .map_err(|e| usage(format!("--keys {}: {e}", path.display())))?;
-            let steps = crate::ui::script::parse(&text)
-                .map_err(|e| usage(format!("--keys {}: {e}", path.display())))?;
-            if steps.iter().any(|s| matches!(s, Step::Until { .. })) {
-                return Err(usage(format!(
-                    "--keys {}: until= waits for a phase of a live run; the review has none",
-                    path.display()
-                )));
-            }
-            Some(steps)
-        }
-    };
-    let path = args.path.clone().unwrap_or_else(|| PathBuf::from("logs"));
-    // The file first: a bad one is one line whether or not there is a terminal.
-    let mut review = open(&path).map_err(failed)?;
-    if offscreen.is_none() && !std::io::stdout().is_terminal() {
-        return Err(usage(
-            "the review needs a terminal (or --keys FILE --offscreen 80x24 for a scripted one); \
-             `saac report LOG` prints a log's report without one"
-                .into(),
-        ));
-    }
-    let opts = ReviewOptions { script, offscreen };
-    let screen = run(&mut review, &opts).map_err(failed)?;
-    if let Some(s) = screen {
-        use std::io::Write;
-        let _ = std::io::stdout().lock().write_all(s.as_bytes());
-    }
-    Ok(())
-}
-
-/// After a console run the operator left with L: the review, on that run's log (or the
-/// logs folder without one).
-pub fn after_console(log: Option<&str>) -> Result<(), crate::app::AppError> {
-    let failed = |message: String| crate::app::AppError { message, status: 1 };
-    let path = PathBuf::from(log.unwrap_or("logs"));
-    let mut review = open(&path).map_err(failed)?;
-    let opts = ReviewOptions {
-        script: None,
-        offscreen: None,
-    };
-    run(&mut review, &opts).map(|_| ()).map_err(failed)
 }
 
 #[cfg(test)]

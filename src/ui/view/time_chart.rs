@@ -11,7 +11,6 @@ use ratatui::text::{Line, Span};
 use ratatui::widgets::{Axis, Block, Chart, Dataset, GraphType, Widget};
 
 use crate::cycle::Cycle;
-use crate::ui::history;
 
 /// The time span a chart shows, s of control time.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -205,7 +204,7 @@ impl Widget for TimeChart<'_> {
         let w = self.window;
         let buckets = usize::from(area.width) * 2;
         let data: Vec<Vec<(f64, f64)>> = {
-            let cycles = history::window(self.cycles, w.t0_s, w.t1_s);
+            let cycles = crate::cycle::window(self.cycles, w.t0_s, w.t1_s);
             self.series
                 .iter()
                 .map(|s| thin(cycles, w, buckets, s.value, self.scale))
