@@ -131,10 +131,9 @@ impl<S> RunOutcome<S> {
 }
 
 fn panic_text(p: Box<dyn std::any::Any + Send>) -> String {
-    p.downcast_ref::<&str>()
-        .map(|s| s.to_string())
-        .or_else(|| p.downcast_ref::<String>().cloned())
-        .unwrap_or_else(|| "unknown panic".into())
+    crate::panic_message::of(&*p)
+        .unwrap_or("unknown panic")
+        .to_string()
 }
 
 /// Hand everything queued to the sink; returns whether there was anything.

@@ -20,6 +20,7 @@ pub mod log;
 pub mod log_store;
 pub mod metrics;
 pub mod netft;
+pub mod panic_message;
 pub mod profile;
 pub mod report;
 pub mod review;

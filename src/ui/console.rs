@@ -239,10 +239,7 @@ impl Session {
             Ok(Err(e)) => Some(format!("terminal: {e}")),
             Err(p) => Some(format!(
                 "the console panicked: {}",
-                p.downcast_ref::<&str>()
-                    .map(|s| s.to_string())
-                    .or_else(|| p.downcast_ref::<String>().cloned())
-                    .unwrap_or_default()
+                crate::panic_message::of(&*p).unwrap_or_default()
             )),
         }
     }

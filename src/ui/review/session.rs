@@ -77,10 +77,7 @@ fn drive<B: Backend>(
         Ok(r) => r,
         Err(p) => Err(format!(
             "the review panicked: {}",
-            p.downcast_ref::<&str>()
-                .map(|s| s.to_string())
-                .or_else(|| p.downcast_ref::<String>().cloned())
-                .unwrap_or_default()
+            crate::panic_message::of(&*p).unwrap_or_default()
         )),
     }
 }
