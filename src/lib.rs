@@ -30,3 +30,4 @@ pub mod task;
 pub mod timefmt;
 pub mod timing;
 pub mod ui;
+pub mod validate;

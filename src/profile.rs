@@ -11,7 +11,6 @@ mod tagged;
 mod validate;
 mod validate_can;
 mod validate_cell;
-pub(crate) use validate::Num;
 
 pub use error::ProfileError;
 pub use load::{load, parse};

@@ -10,19 +10,16 @@ pub mod spec;
 
 pub use spec::Task;
 
+use crate::validate;
+
 /// Read and validate a task file; errors are one line naming the file and the key.
 pub fn load(path: &std::path::Path) -> Result<Task, String> {
     let text = std::fs::read_to_string(path).map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
     let task: Task = toml::from_str(&text).map_err(|e| {
-        let line = e
+        let at = e
             .span()
-            .map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1);
-        let at = line.map_or_else(String::new, |l| format!(":{l}"));
-        format!(
-            "{}{at}: {}",
-            path.display(),
-            e.message().split_whitespace().collect::<Vec<_>>().join(" ")
-        )
+            .map_or_else(String::new, |s| format!(":{}", validate::line_of(&text, s.start)));
+        format!("{}{at}: {}", path.display(), validate::one_line(e.message()))
     })?;
     task.validate()
         .map_err(|i| format!("{}: {} = {}: {}", path.display(), i.key, i.value, i.reason))?;

@@ -44,35 +44,16 @@ impl ProfileError {
     pub const EXIT_STATUS: i32 = 2;
 }
 
-/// A validation failure before the file name is known.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Invalid {
-    pub key: String,
-    pub value: String,
-    pub reason: String,
-}
+pub use crate::validate::Invalid;
 
-impl Invalid {
-    pub fn new(key: impl Into<String>, value: impl std::fmt::Display, reason: impl Into<String>) -> Self {
-        Invalid {
-            key: key.into(),
-            value: value.to_string(),
-            reason: reason.into(),
-        }
-    }
-
-    pub fn in_file(self, path: PathBuf) -> ProfileError {
+impl ProfileError {
+    /// A validation failure in the file at `path`.
+    pub fn invalid(path: PathBuf, i: Invalid) -> ProfileError {
         ProfileError::Invalid {
             path,
-            key: self.key,
-            value: self.value,
-            reason: self.reason,
+            key: i.key,
+            value: i.value,
+            reason: i.reason,
         }
     }
-}
-
-/// 1-based line of a byte offset.
-pub fn line_of(text: &str, offset: usize) -> usize {
-    let end = offset.min(text.len());
-    text.as_bytes()[..end].iter().filter(|&&b| b == b'\n').count() + 1
 }

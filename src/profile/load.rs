@@ -4,8 +4,9 @@
 use std::ops::Range;
 use std::path::{Path, PathBuf};
 
-use super::error::{line_of, ProfileError};
+use super::error::ProfileError;
 use super::Profile;
+use crate::validate::{line_of, one_line};
 
 /// Read, parse and validate a profile file.
 pub fn load(path: &Path) -> Result<(Profile, String), ProfileError> {
@@ -31,7 +32,9 @@ pub fn parse(text: &str, path: &Path) -> Result<Profile, ProfileError> {
         let inner = e.into_inner();
         field_error(text, &key, inner.span(), inner.message(), path.clone())
     })?;
-    profile.validate().map_err(|inv| inv.in_file(path))?;
+    profile
+        .validate()
+        .map_err(|inv| ProfileError::invalid(path, inv))?;
     Ok(profile)
 }
 
@@ -166,8 +169,4 @@ fn truncate(s: &str, max_chars: usize) -> String {
         t.push('…');
         t
     }
-}
-
-fn one_line(s: &str) -> String {
-    s.split_whitespace().collect::<Vec<_>>().join(" ")
 }

@@ -1,84 +1,10 @@
 //! Physical validation: a value of the right type can still be nonsense (`m ≤ 0`,
 //! a limit box that excludes the start position, ...).
 
-use super::error::Invalid;
 use super::{
     Environment, Gains, Profile, Servo, SimFaultKind, StiffnessSchedule, MAX_DELAY_PERIODS, MAX_SIM_FAULTS,
 };
-
-pub(super) type Check = Result<(), Invalid>;
-
-/// A number as a profile would spell it: `nan`, `inf`, `1e6`, `0.005`.
-pub(crate) struct Num(pub(crate) f64);
-
-impl std::fmt::Display for Num {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        let v = self.0;
-        if v.is_nan() {
-            f.write_str("nan")
-        } else if v.is_infinite() {
-            f.write_str(if v > 0.0 { "inf" } else { "-inf" })
-        } else if v == 0.0 || (1e-3..1e6).contains(&v.abs()) {
-            write!(f, "{v}")
-        } else {
-            write!(f, "{v:e}")
-        }
-    }
-}
-
-fn pair(r: [f64; 2]) -> String {
-    format!("[{}, {}]", Num(r[0]), Num(r[1]))
-}
-
-pub(super) fn finite(key: &str, v: f64) -> Check {
-    if v.is_finite() {
-        Ok(())
-    } else {
-        Err(Invalid::new(key, Num(v), "must be a finite number"))
-    }
-}
-
-pub(super) fn positive(key: &str, v: f64) -> Check {
-    finite(key, v)?;
-    if v > 0.0 {
-        Ok(())
-    } else {
-        Err(Invalid::new(key, Num(v), "must be > 0"))
-    }
-}
-
-pub(super) fn non_negative(key: &str, v: f64) -> Check {
-    finite(key, v)?;
-    if v >= 0.0 {
-        Ok(())
-    } else {
-        Err(Invalid::new(key, Num(v), "must be >= 0"))
-    }
-}
-
-fn range(key: &str, r: [f64; 2]) -> Check {
-    if !(r[0].is_finite() && r[1].is_finite()) {
-        return Err(Invalid::new(key, pair(r), "must be finite numbers"));
-    }
-    if r[0] < r[1] {
-        Ok(())
-    } else {
-        Err(Invalid::new(key, pair(r), "needs low < high"))
-    }
-}
-
-/// `r` must contain the value of `what_key`.
-fn inside(key: &str, r: [f64; 2], what_key: &str, v: f64) -> Check {
-    if v >= r[0] && v <= r[1] {
-        Ok(())
-    } else {
-        Err(Invalid::new(
-            key,
-            pair(r),
-            format!("excludes {what_key} = {}", Num(v)),
-        ))
-    }
-}
+use crate::validate::{self, finite, inside, non_negative, pair, positive, range, Check, Invalid, Num};
 
 /// The same rule without allocating, for the control thread: the reason, if refused.
 pub fn gains_ok(g: &Gains) -> Result<(), &'static str> {
@@ -110,18 +36,7 @@ pub fn check_gains(g: &Gains) -> Check {
 
 impl Profile {
     pub fn validate(&self) -> Check {
-        let name_ok = !self.name.is_empty()
-            && self
-                .name
-                .chars()
-                .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_');
-        if !name_ok {
-            return Err(Invalid::new(
-                "name",
-                format!("{:?}", self.name),
-                "use letters, digits, '-' and '_' only",
-            ));
-        }
+        validate::name(&self.name)?;
         let c = &self.control;
         positive("control.period_s", c.period_s)?;
         if c.period_s > 1.0 {
@@ -518,28 +433,6 @@ impl Profile {
             }
         }
         Ok(())
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::Num;
-
-    #[test]
-    fn numbers_print_as_a_profile_spells_them() {
-        let cases = [
-            (0.0, "0"),
-            (0.005, "0.005"),
-            (-0.25, "-0.25"),
-            (1500.0, "1500"),
-            (1e6, "1e6"),
-            (-1e-4, "-1e-4"),
-            (f64::NAN, "nan"),
-            (f64::NEG_INFINITY, "-inf"),
-        ];
-        for (v, s) in cases {
-            assert_eq!(Num(v).to_string(), s);
-        }
     }
 }
 

@@ -2,9 +2,8 @@
 //! scalings that cannot carry the sensor's range, watchdogs that could never trip.
 
 use super::can::{BusFaultKind, CanParams, JointProtocol, TransportKind, MAX_BUS_FAULTS};
-use super::error::Invalid;
-use super::validate::{non_negative, positive, Check, Num};
 use super::Profile;
+use crate::validate::{non_negative, positive, Check, Invalid, Num};
 
 /// Largest 11-bit identifier.
 const MAX_COB_ID: u16 = 0x7FF;

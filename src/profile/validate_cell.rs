@@ -3,11 +3,10 @@
 
 use super::arcs::{ArcsFaultKind, ArcsParams, MAX_ARCS_FAULTS};
 use super::arm::{ArmKind, SensorKind};
-use super::error::Invalid;
 use super::netft::{NetftParams, MAX_NETFT_FAULTS, RATE_RANGE_HZ};
-use super::validate::{non_negative, positive, Check, Num};
 use super::validate_can::triple;
 use super::Profile;
+use crate::validate::{non_negative, positive, Check, Invalid, Num};
 
 /// Whether `host:port` has a host and a port number.
 pub(super) fn host_port_ok(address: &str) -> bool {

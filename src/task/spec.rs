@@ -2,7 +2,8 @@
 //! validated like profiles: unknown keys are errors, each error one line with its key.
 
 use super::path::{strokes, PathKind};
-use crate::profile::Num;
+pub use crate::validate::Invalid;
+use crate::validate::{self, finite_pair, positive_finite, Num};
 use serde::{Deserialize, Serialize};
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -100,7 +101,7 @@ impl Path {
     pub fn geometry(&self) -> Result<PathKind, Invalid> {
         let need = |v: Option<[f64; 2]>, key: &str| {
             v.ok_or_else(|| {
-                bad(
+                Invalid::new(
                     format!("path.{key}"),
                     "(missing)",
                     format!("required by kind = {:?}", self.kind_name()),
@@ -121,7 +122,7 @@ impl Path {
             PathShape::Waypoints => &["points_m"],
         };
         if let Some((key, _)) = unused.iter().find(|(k, set)| *set && !uses.contains(k)) {
-            return Err(bad(
+            return Err(Invalid::new(
                 format!("path.{key}"),
                 "(set)",
                 format!("does not apply to kind = {:?}", self.kind_name()),
@@ -131,19 +132,18 @@ impl Path {
             PathShape::Raster => PathKind::Raster {
                 origin_m: need(self.origin_m, "origin_m")?,
                 size_m: need(self.size_m, "size_m")?,
-                pitch_m: self
-                    .pitch_m
-                    .ok_or_else(|| bad("path.pitch_m", "(missing)", "required by kind = \"raster\""))?,
+                pitch_m: self.pitch_m.ok_or_else(|| {
+                    Invalid::new("path.pitch_m", "(missing)", "required by kind = \"raster\"")
+                })?,
             },
             PathShape::Line => PathKind::Line {
                 from_m: need(self.from_m, "from_m")?,
                 to_m: need(self.to_m, "to_m")?,
             },
             PathShape::Waypoints => PathKind::Waypoints {
-                points_m: self
-                    .points_m
-                    .clone()
-                    .ok_or_else(|| bad("path.points_m", "(missing)", "required by kind = \"waypoints\""))?,
+                points_m: self.points_m.clone().ok_or_else(|| {
+                    Invalid::new("path.points_m", "(missing)", "required by kind = \"waypoints\"")
+                })?,
             },
         })
     }
@@ -183,22 +183,6 @@ impl Default for Finish {
     }
 }
 
-/// A bad task value: key, value, reason (one line with the file name).
-#[derive(Debug, Clone, PartialEq)]
-pub struct Invalid {
-    pub key: String,
-    pub value: String,
-    pub reason: String,
-}
-
-fn bad(key: impl Into<String>, value: impl std::fmt::Display, reason: impl Into<String>) -> Invalid {
-    Invalid {
-        key: key.into(),
-        value: value.to_string(),
-        reason: reason.into(),
-    }
-}
-
 /// Lateral coordinates stay within this of the part frame's origin (the AUBO-i5 reaches
 /// 886 mm), m.
 pub const REACH_M: f64 = 1.0;
@@ -211,11 +195,11 @@ pub const DWELL_MAX_S: f64 = 600.0;
 pub const PATH_MAX_M: f64 = 100.0;
 
 fn in_reach(key: &str, p: [f64; 2]) -> Result<(), Invalid> {
-    finite2(key, p)?;
+    finite_pair(key, p)?;
     if p.iter().all(|v| v.abs() <= REACH_M) {
         Ok(())
     } else {
-        Err(bad(
+        Err(Invalid::new(
             key,
             format!("[{}, {}]", Num(p[0]), Num(p[1])),
             format!("must be within ±{REACH_M} m of the part's origin"),
@@ -223,55 +207,24 @@ fn in_reach(key: &str, p: [f64; 2]) -> Result<(), Invalid> {
     }
 }
 
-fn positive(key: &str, v: f64) -> Result<(), Invalid> {
-    if v.is_finite() && v > 0.0 {
-        Ok(())
-    } else {
-        Err(bad(key, Num(v), "must be a finite number > 0"))
-    }
-}
-
-fn finite2(key: &str, p: [f64; 2]) -> Result<(), Invalid> {
-    if p.iter().all(|v| v.is_finite()) {
-        Ok(())
-    } else {
-        Err(bad(
-            key,
-            format!("[{}, {}]", Num(p[0]), Num(p[1])),
-            "must be finite numbers",
-        ))
-    }
-}
-
 impl Task {
     pub fn validate(&self) -> Result<(), Invalid> {
-        if self.name.is_empty()
-            || !self
-                .name
-                .chars()
-                .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_')
-        {
-            return Err(bad(
-                "name",
-                format!("{:?}", self.name),
-                "use letters, digits, '-' and '_' only",
-            ));
-        }
+        validate::name(&self.name)?;
         if !self.approach.start_height_m.is_finite() {
-            return Err(bad(
+            return Err(Invalid::new(
                 "approach.start_height_m",
                 self.approach.start_height_m,
                 "must be finite",
             ));
         }
-        positive("approach.speed_max_m_per_s", self.approach.speed_max_m_per_s)?;
+        positive_finite("approach.speed_max_m_per_s", self.approach.speed_max_m_per_s)?;
         let settle = self.approach.settle_s;
         if !(settle.is_finite() && (0.0..=60.0).contains(&settle)) {
-            return Err(bad("approach.settle_s", settle, "must be in [0, 60] s"));
+            return Err(Invalid::new("approach.settle_s", settle, "must be in [0, 60] s"));
         }
         let f = &self.force;
         if f.points.is_empty() {
-            return Err(bad(
+            return Err(Invalid::new(
                 "force.points",
                 "[]",
                 "needs at least one [where, f_d_n] point",
@@ -281,28 +234,32 @@ impl Task {
         for (i, [w, fd]) in f.points.iter().copied().enumerate() {
             let key = format!("force.points[{i}]");
             if !(w.is_finite() && w >= 0.0) || (i == 0 && w != 0.0) {
-                return Err(bad(key, w, "positions start at 0 and are finite and >= 0"));
+                return Err(Invalid::new(
+                    key,
+                    w,
+                    "positions start at 0 and are finite and >= 0",
+                ));
             }
             if w <= last {
-                return Err(bad(key, w, "positions must increase"));
+                return Err(Invalid::new(key, w, "positions must increase"));
             }
-            positive(&key, fd)?;
+            positive_finite(&key, fd)?;
             last = w;
         }
         let (feed, accel) = (self.path.feed_m_per_s, self.path.accel_max_m_per_s2);
-        positive("path.feed_m_per_s", feed)?;
+        positive_finite("path.feed_m_per_s", feed)?;
         if feed > FEED_MAX_M_PER_S {
-            return Err(bad(
+            return Err(Invalid::new(
                 "path.feed_m_per_s",
                 Num(feed),
                 format!("must be at most {FEED_MAX_M_PER_S} m/s"),
             ));
         }
-        positive("path.accel_max_m_per_s2", accel)?;
+        positive_finite("path.accel_max_m_per_s2", accel)?;
         // A pause, a hold or a fault brakes the path at this limit: it must stop it soon.
         let brake_m = feed * feed / (2.0 * accel);
         if brake_m > BRAKE_MAX_M {
-            return Err(bad(
+            return Err(Invalid::new(
                 "path.accel_max_m_per_s2",
                 Num(accel),
                 format!(
@@ -323,31 +280,35 @@ impl Task {
                 in_reach("path.origin_m", *origin_m)?;
                 in_reach("path.size_m", *size_m)?;
                 in_reach("path.size_m", [origin_m[0] + size_m[0], origin_m[1] + size_m[1]])?;
-                positive("path.size_m", size_m[0])?;
+                positive_finite("path.size_m", size_m[0])?;
                 if !(size_m[1].is_finite() && size_m[1] >= 0.0) {
-                    return Err(bad(
+                    return Err(Invalid::new(
                         "path.size_m",
                         size_m[1],
                         "the y size must be >= 0 (0: one line)",
                     ));
                 }
-                positive("path.pitch_m", *pitch_m)?;
+                positive_finite("path.pitch_m", *pitch_m)?;
                 if size_m[1] > 0.0 && *pitch_m > size_m[1] {
-                    return Err(bad(
+                    return Err(Invalid::new(
                         "path.pitch_m",
                         pitch_m,
                         "is wider than the rectangle (size_m's y): use a line, or a smaller pitch",
                     ));
                 }
                 if size_m[1] / pitch_m > 10_000.0 {
-                    return Err(bad("path.pitch_m", pitch_m, "gives more than 10,000 lines"));
+                    return Err(Invalid::new(
+                        "path.pitch_m",
+                        pitch_m,
+                        "gives more than 10,000 lines",
+                    ));
                 }
             }
             PathKind::Line { from_m, to_m } => {
                 in_reach("path.from_m", *from_m)?;
                 in_reach("path.to_m", *to_m)?;
                 if from_m == to_m {
-                    return Err(bad(
+                    return Err(Invalid::new(
                         "path.to_m",
                         format!("[{}, {}]", to_m[0], to_m[1]),
                         "equals path.from_m: a line needs length",
@@ -356,10 +317,18 @@ impl Task {
             }
             PathKind::Waypoints { points_m } => {
                 if points_m.len() < 2 {
-                    return Err(bad("path.points_m", points_m.len(), "needs at least two points"));
+                    return Err(Invalid::new(
+                        "path.points_m",
+                        points_m.len(),
+                        "needs at least two points",
+                    ));
                 }
                 if points_m.len() > 10_000 {
-                    return Err(bad("path.points_m", points_m.len(), "more than 10,000 points"));
+                    return Err(Invalid::new(
+                        "path.points_m",
+                        points_m.len(),
+                        "more than 10,000 points",
+                    ));
                 }
                 for (i, p) in points_m.iter().enumerate() {
                     in_reach(&format!("path.points_m[{i}]"), *p)?;
@@ -368,14 +337,14 @@ impl Task {
         }
         let length_m: f64 = strokes(&kind).iter().map(|s| s.length_m()).sum();
         if length_m < 1e-3 {
-            return Err(bad(
+            return Err(Invalid::new(
                 "path",
                 format!("{:.3} mm", length_m * 1e3),
                 "has no length (at least 1 mm)",
             ));
         }
         if length_m > PATH_MAX_M {
-            return Err(bad(
+            return Err(Invalid::new(
                 "path",
                 format!("{length_m:.1} m"),
                 format!("is longer than {PATH_MAX_M} m"),
@@ -383,14 +352,18 @@ impl Task {
         }
         let dwell = self.finish.dwell_s;
         if !(dwell.is_finite() && (0.0..=DWELL_MAX_S).contains(&dwell)) {
-            return Err(bad(
+            return Err(Invalid::new(
                 "finish.dwell_s",
                 Num(dwell),
                 format!("must be in [0, {DWELL_MAX_S}] s"),
             ));
         }
         if !(1..=1000).contains(&self.finish.repeat) {
-            return Err(bad("finish.repeat", self.finish.repeat, "must be 1 to 1000"));
+            return Err(Invalid::new(
+                "finish.repeat",
+                self.finish.repeat,
+                "must be 1 to 1000",
+            ));
         }
         Ok(())
     }
