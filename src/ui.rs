@@ -4,6 +4,7 @@
 
 pub mod action;
 pub mod app;
+pub mod binding;
 pub mod console;
 pub mod forms;
 pub mod history;

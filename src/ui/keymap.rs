@@ -1,8 +1,10 @@
-//! Keys to actions, and the one table of keys that the footer and the help overlay show.
+//! The console's keys: one table per context, which the footer and the help show and
+//! from which a key press is looked up.
 
 use crossterm::event::{KeyCode, KeyEvent, KeyEventKind, KeyModifiers};
 
 use super::action::Action;
+use super::binding::{ch, key, lookup, Binding, Key};
 use crate::cycle::ControllerKind;
 
 /// Which keys are live: a form takes characters, a dialog takes yes or no.
@@ -14,40 +16,205 @@ pub enum Context {
     Confirm,
 }
 
-/// One line of the help: the keys, what they do, and a short word for the footer.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct KeyHelp {
-    pub keys: &'static str,
-    pub what: &'static str,
-    pub short: &'static str,
+/// A row of the console's tables.
+pub type KeyHelp = Binding<Action>;
+
+const fn k(
+    keys: &'static str,
+    short: &'static str,
+    what: &'static str,
+    bind: &'static [(Key, Action)],
+    also: &'static [(Key, Action)],
+) -> KeyHelp {
+    Binding {
+        keys,
+        what,
+        short,
+        bind,
+        also,
+    }
 }
 
-const fn k(keys: &'static str, short: &'static str, what: &'static str) -> KeyHelp {
-    KeyHelp { keys, what, short }
+const fn one(
+    keys: &'static str,
+    short: &'static str,
+    what: &'static str,
+    bind: &'static [(Key, Action)],
+) -> KeyHelp {
+    k(keys, short, what, bind, &[])
 }
 
 /// Every key of the main screen, in the order of the footer (most urgent first).
 pub const KEYS: [KeyHelp; 20] = [
-    k("Space", "STOP", "E-stop: hold at once (any screen)"),
-    k("s", "start", "start / approach the surface"),
-    k("h", "hold", "hold the arm where it is"),
-    k("r", "retract", "retract to the safe height"),
-    k("1 2 3", "AC/AAC/SAAC", "controller AC, AAC, SAAC (bumpless)"),
-    k("+ -", "f_d", "f_d up / down by one step"),
-    k("f", "type f_d", "type a new f_d"),
-    k("g", "gains", "gain editor"),
-    k("t", "tare", "tare the force sensor (free space)"),
-    k("c", "clear", "clear latched faults"),
-    k("m", "mark", "mark an event in the log"),
-    k("P", "pause path", "task: pause where it is / resume"),
-    k("N", "skip", "task: skip to the next pass"),
-    k("X", "abort", "task: abort (retracts)"),
-    k("p", "pause", "pause / resume the charts"),
-    k("z Z", "zoom", "time window shorter / longer"),
-    k("?", "help", "this help"),
-    k("q", "quit", "quit (asks in contact, retracts first)"),
-    k("L", "review", "quit as q does, then review the logs"),
-    k("Esc", "close", "close a form or this help"),
+    one(
+        "Space",
+        "STOP",
+        "E-stop: hold at once (any screen)",
+        &[(ch(' '), Action::EStop)],
+    ),
+    one(
+        "s",
+        "start",
+        "start / approach the surface",
+        &[(ch('s'), Action::Start)],
+    ),
+    one(
+        "h",
+        "hold",
+        "hold the arm where it is",
+        &[(ch('h'), Action::Hold)],
+    ),
+    one(
+        "r",
+        "retract",
+        "retract to the safe height",
+        &[(ch('r'), Action::Retract)],
+    ),
+    one(
+        "1 2 3",
+        "AC/AAC/SAAC",
+        "controller AC, AAC, SAAC (bumpless)",
+        &[
+            (ch('1'), Action::Controller(ControllerKind::Ac)),
+            (ch('2'), Action::Controller(ControllerKind::Aac)),
+            (ch('3'), Action::Controller(ControllerKind::Saac)),
+        ],
+    ),
+    k(
+        "+ -",
+        "f_d",
+        "f_d up / down by one step",
+        &[(ch('+'), Action::ForceStep(1)), (ch('-'), Action::ForceStep(-1))],
+        // The same keys without Shift.
+        &[(ch('='), Action::ForceStep(1)), (ch('_'), Action::ForceStep(-1))],
+    ),
+    one(
+        "f",
+        "type f_d",
+        "type a new f_d",
+        &[(ch('f'), Action::OpenForceEntry)],
+    ),
+    one("g", "gains", "gain editor", &[(ch('g'), Action::OpenGainEditor)]),
+    one(
+        "t",
+        "tare",
+        "tare the force sensor (free space)",
+        &[(ch('t'), Action::Tare)],
+    ),
+    one(
+        "c",
+        "clear",
+        "clear latched faults",
+        &[(ch('c'), Action::ClearFaults)],
+    ),
+    one(
+        "m",
+        "mark",
+        "mark an event in the log",
+        &[(ch('m'), Action::Mark)],
+    ),
+    one(
+        "P",
+        "pause path",
+        "task: pause where it is / resume",
+        &[(ch('P'), Action::TaskPauseResume)],
+    ),
+    one(
+        "N",
+        "skip",
+        "task: skip to the next pass",
+        &[(ch('N'), Action::TaskSkip)],
+    ),
+    one(
+        "X",
+        "abort",
+        "task: abort (retracts)",
+        &[(ch('X'), Action::TaskAbort)],
+    ),
+    one(
+        "p",
+        "pause",
+        "pause / resume the charts",
+        &[(ch('p'), Action::TogglePause)],
+    ),
+    one(
+        "z Z",
+        "zoom",
+        "time window shorter / longer",
+        &[(ch('z'), Action::ZoomIn), (ch('Z'), Action::ZoomOut)],
+    ),
+    one("?", "help", "this help", &[(ch('?'), Action::ToggleHelp)]),
+    k(
+        "q",
+        "quit",
+        "quit (asks in contact, retracts first)",
+        &[(ch('q'), Action::Quit)],
+        &[(ch('Q'), Action::Quit)],
+    ),
+    one(
+        "L",
+        "review",
+        "quit as q does, then review the logs",
+        &[(ch('L'), Action::QuitToReview)],
+    ),
+    // Esc belongs to what it closes: `FORM_KEYS`, `CONFIRM_KEYS` and the help (`action`).
+    one("Esc", "close", "close a form or this help", &[]),
+];
+
+/// A form's keys; the characters it takes are typing, not keys (`action`).
+pub const FORM_KEYS: [KeyHelp; 4] = [
+    one(
+        "Space",
+        "STOP",
+        "E-stop: hold at once",
+        &[(ch(' '), Action::EStop)],
+    ),
+    one(
+        "Enter",
+        "apply",
+        "apply the form",
+        &[(key(KeyCode::Enter), Action::Submit)],
+    ),
+    k(
+        "↑↓",
+        "choose",
+        "the field above / below",
+        &[(key(KeyCode::Up), Action::Up), (key(KeyCode::Down), Action::Down)],
+        &[
+            (key(KeyCode::BackTab), Action::Up),
+            (key(KeyCode::Tab), Action::Down),
+        ],
+    ),
+    one(
+        "Esc",
+        "close",
+        "close the form",
+        &[(key(KeyCode::Esc), Action::Cancel)],
+    ),
+];
+
+/// The quit dialog's keys.
+pub const CONFIRM_KEYS: [KeyHelp; 3] = [
+    one(
+        "Space",
+        "STOP",
+        "E-stop: hold at once",
+        &[(ch(' '), Action::EStop)],
+    ),
+    k(
+        "y",
+        "retract and quit",
+        "retract, then quit",
+        &[(ch('y'), Action::Submit)],
+        &[(ch('Y'), Action::Submit), (key(KeyCode::Enter), Action::Submit)],
+    ),
+    k(
+        "n",
+        "stay",
+        "stay in the console",
+        &[(ch('n'), Action::Cancel)],
+        &[(ch('N'), Action::Cancel), (key(KeyCode::Esc), Action::Cancel)],
+    ),
 ];
 
 /// The action of a key press in a context; `None` for keys that do nothing there.
@@ -63,57 +230,22 @@ pub fn action(ctx: Context, key: KeyEvent) -> Option<Action> {
         return matches!(key.code, KeyCode::Char('c') | KeyCode::Char('C')).then_some(Action::Quit);
     }
     match ctx {
-        Context::Main => main_key(key.code),
+        Context::Main => main_key(&key),
         Context::Help => match key.code {
             KeyCode::Esc => Some(Action::ToggleHelp),
-            code => main_key(code),
+            _ => main_key(&key),
         },
-        Context::Form => match key.code {
+        Context::Form => lookup(&[&FORM_KEYS], &key).or(match key.code {
             KeyCode::Char(c) => Some(Action::Input(c)),
             KeyCode::Backspace => Some(Action::Backspace),
-            KeyCode::Enter => Some(Action::Submit),
-            KeyCode::Esc => Some(Action::Cancel),
-            KeyCode::Up | KeyCode::BackTab => Some(Action::Up),
-            KeyCode::Down | KeyCode::Tab => Some(Action::Down),
             _ => None,
-        },
-        Context::Confirm => match key.code {
-            KeyCode::Char('y' | 'Y') | KeyCode::Enter => Some(Action::Submit),
-            KeyCode::Char('n' | 'N') | KeyCode::Esc => Some(Action::Cancel),
-            _ => None,
-        },
+        }),
+        Context::Confirm => lookup(&[&CONFIRM_KEYS], &key),
     }
 }
 
-fn main_key(code: KeyCode) -> Option<Action> {
-    let KeyCode::Char(c) = code else {
-        return None;
-    };
-    Some(match c {
-        's' => Action::Start,
-        'h' => Action::Hold,
-        'r' => Action::Retract,
-        '1' => Action::Controller(ControllerKind::Ac),
-        '2' => Action::Controller(ControllerKind::Aac),
-        '3' => Action::Controller(ControllerKind::Saac),
-        '+' | '=' => Action::ForceStep(1),
-        '-' | '_' => Action::ForceStep(-1),
-        'f' => Action::OpenForceEntry,
-        'g' => Action::OpenGainEditor,
-        't' => Action::Tare,
-        'c' => Action::ClearFaults,
-        'm' => Action::Mark,
-        'P' => Action::TaskPauseResume,
-        'N' => Action::TaskSkip,
-        'X' => Action::TaskAbort,
-        'p' => Action::TogglePause,
-        'z' => Action::ZoomIn,
-        'Z' => Action::ZoomOut,
-        '?' => Action::ToggleHelp,
-        'q' | 'Q' => Action::Quit,
-        'L' => Action::QuitToReview,
-        _ => return None,
-    })
+fn main_key(key: &KeyEvent) -> Option<Action> {
+    lookup(&[&KEYS], key)
 }
 
 #[cfg(test)]
@@ -166,10 +298,27 @@ mod tests {
         // Each single-character key of the main screen appears in the help table.
         let listed: String = KEYS.iter().map(|k| k.keys).collect::<Vec<_>>().join(" ");
         for c in "shr123+-fgtcmPNXpzZ?qL".chars() {
-            assert!(main_key(KeyCode::Char(c)).is_some(), "{c}");
+            assert!(main_key(&key(KeyCode::Char(c))).is_some(), "{c}");
             assert!(
                 listed.split(' ').any(|w| w == c.to_string()),
                 "{c} not in the help"
+            );
+        }
+    }
+
+    #[test]
+    fn each_label_names_its_keys() {
+        for row in KEYS.iter().chain(&FORM_KEYS).chain(&CONFIRM_KEYS) {
+            if row.bind.is_empty() {
+                // Only Esc, which the overlays' own tables and the help bind.
+                assert_eq!(row.keys, "Esc");
+                continue;
+            }
+            assert_eq!(
+                row.keys.replace(' ', ""),
+                crate::ui::binding::label_of(row),
+                "{}",
+                row.keys
             );
         }
     }

@@ -6,7 +6,7 @@ use ratatui::style::{Modifier, Style};
 use ratatui::text::{Line, Span};
 use ratatui::widgets::{Block, Clear, Paragraph, Widget};
 
-use crate::ui::keymap::KeyHelp;
+use super::keys::KeyHelp;
 use crate::ui::view::popup;
 
 pub struct Help<'a> {

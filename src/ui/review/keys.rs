@@ -1,9 +1,9 @@
-//! The review's keys: one table per screen, which the footer and the help show, and
-//! the mapping from a key press to what it asks for.
+//! The review's keys: one table per screen, which the footer and the help show and
+//! from which a key press is looked up.
 
 use crossterm::event::{KeyCode, KeyEvent, KeyEventKind, KeyModifiers};
 
-use crate::ui::keymap::KeyHelp;
+use crate::ui::binding::{ch, key, lookup, shifted, Binding, Key};
 
 /// What a key asks the review for.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -46,23 +46,93 @@ pub enum Screen {
     Compare,
 }
 
-const fn k(keys: &'static str, short: &'static str, what: &'static str) -> KeyHelp {
-    KeyHelp { keys, what, short }
+/// A row of the review's tables.
+pub type KeyHelp = Binding<Act>;
+
+const fn k(
+    keys: &'static str,
+    short: &'static str,
+    what: &'static str,
+    bind: &'static [(Key, Act)],
+    also: &'static [(Key, Act)],
+) -> KeyHelp {
+    Binding {
+        keys,
+        what,
+        short,
+        bind,
+        also,
+    }
 }
 
+const fn one(
+    keys: &'static str,
+    short: &'static str,
+    what: &'static str,
+    bind: &'static [(Key, Act)],
+) -> KeyHelp {
+    k(keys, short, what, bind, &[])
+}
+
+// Rows that more than one screen shows.
+const MARK: KeyHelp = one(
+    "c Space",
+    "mark",
+    "mark / unmark for compare (two at most)",
+    &[(ch('c'), Act::Mark), (ch(' '), Act::Mark)],
+);
+const COMPARE: KeyHelp = one(
+    "C",
+    "compare",
+    "compare the two marked runs or segments",
+    &[(ch('C'), Act::Compare)],
+);
+const HELP: KeyHelp = one("?", "help", "this help", &[(ch('?'), Act::Help)]);
+const ZOOM: [(Key, Act); 2] = [(ch('+'), Act::ZoomIn), (ch('-'), Act::ZoomOut)];
+/// `+` and `-` without Shift.
+const ZOOM_TOO: [(Key, Act); 2] = [(ch('='), Act::ZoomIn), (ch('_'), Act::ZoomOut)];
+const WHOLE: [(Key, Act); 1] = [(ch('0'), Act::WholeRun)];
+const BACK: [(Key, Act); 2] = [(ch('q'), Act::Back), (key(KeyCode::Esc), Act::Back)];
+const BACK_TOO: [(Key, Act); 2] = [(ch('Q'), Act::Back), (key(KeyCode::Backspace), Act::Back)];
+const ARROWS: [(Key, Act); 2] = [(key(KeyCode::Left), Act::Left), (key(KeyCode::Right), Act::Right)];
+
 pub const LIST_KEYS: [KeyHelp; 8] = [
-    k("↑ ↓", "select", "select a log (PgUp PgDn Home End too)"),
-    k("Enter", "open", "open the selected log"),
-    k("c Space", "mark", "mark / unmark for compare (two at most)"),
-    k("C", "compare", "compare the two marked runs or segments"),
     k(
+        "↑ ↓",
+        "select",
+        "select a log (PgUp PgDn Home End too)",
+        &[(key(KeyCode::Up), Act::Up), (key(KeyCode::Down), Act::Down)],
+        &[
+            (key(KeyCode::PageUp), Act::PageUp),
+            (key(KeyCode::PageDown), Act::PageDown),
+            (key(KeyCode::Home), Act::Home),
+            (key(KeyCode::End), Act::End),
+        ],
+    ),
+    one(
+        "Enter",
+        "open",
+        "open the selected log",
+        &[(key(KeyCode::Enter), Act::Enter)],
+    ),
+    MARK,
+    COMPARE,
+    one(
         "s",
         "sort",
         "sort by the next column (start, profile, duration, MSE, faults)",
+        &[(ch('s'), Act::Sort)],
     ),
-    k("r", "reverse", "reverse the order"),
-    k("q", "quit", "quit"),
-    k("?", "help", "this help"),
+    one("r", "reverse", "reverse the order", &[(ch('r'), Act::Reverse)]),
+    // Back from the list is leaving; Esc does it too, unlisted.
+    k(
+        "q",
+        "quit",
+        "quit",
+        &[(ch('q'), Act::Back)],
+        &[(key(KeyCode::Esc), Act::Back)],
+    ),
+    HELP,
 ];
 
 pub const RUN_KEYS: [KeyHelp; 11] = [
@@ -70,33 +140,69 @@ pub const RUN_KEYS: [KeyHelp; 11] = [
         "← →",
         "scrub",
         "cursor by 1 % of the window (Shift: by one period)",
+        &ARROWS,
+        &[
+            (shifted(KeyCode::Left), Act::FineLeft),
+            (shifted(KeyCode::Right), Act::FineRight),
+        ],
     ),
-    k("+ -", "zoom", "zoom in / out around the cursor"),
-    k("Tab", "focus", "focus chart → events → segments"),
+    k("+ -", "zoom", "zoom in / out around the cursor", &ZOOM, &ZOOM_TOO),
     k(
+        "Tab",
+        "focus",
+        "focus chart → events → segments",
+        &[(key(KeyCode::Tab), Act::Focus)],
+        &[(key(KeyCode::BackTab), Act::FocusBack)],
+    ),
+    one(
         "↑ ↓ Enter",
         "jump",
         "select an event or segment; Enter jumps to it",
+        &[
+            (key(KeyCode::Up), Act::Up),
+            (key(KeyCode::Down), Act::Down),
+            (key(KeyCode::Enter), Act::Enter),
+        ],
     ),
-    k("q Esc", "back", "back to the list"),
-    k("PgUp PgDn", "page", "cursor and window by one window"),
-    k("Home End", "ends", "cursor to the start / end of the run"),
-    k("0", "whole", "the whole run"),
-    k(
+    k("q Esc", "back", "back to the list", &BACK, &BACK_TOO),
+    one(
+        "PgUp PgDn",
+        "page",
+        "cursor and window by one window",
+        &[
+            (key(KeyCode::PageUp), Act::PageUp),
+            (key(KeyCode::PageDown), Act::PageDown),
+        ],
+    ),
+    one(
+        "Home End",
+        "ends",
+        "cursor to the start / end of the run",
+        &[(key(KeyCode::Home), Act::Home), (key(KeyCode::End), Act::End)],
+    ),
+    one("0", "whole", "the whole run", &WHOLE),
+    one(
         "c Space",
         "mark",
         "mark the run (or the selected segment) for compare",
+        &[(ch('c'), Act::Mark), (ch(' '), Act::Mark)],
     ),
-    k("C", "compare", "compare the two marks"),
-    k("?", "help", "this help"),
+    one(
+        "C",
+        "compare",
+        "compare the two marks",
+        &[(ch('C'), Act::Compare)],
+    ),
+    HELP,
 ];
 
 /// The run view's task key, listed only for a run with a task (a plain run's screen
 /// stays as it was).
-pub const TASK_KEY: KeyHelp = k(
+pub const TASK_KEY: KeyHelp = one(
     "t",
     "task",
     "the task: path map and passes (↑ ↓ Enter a pass; t again: back)",
+    &[(ch('t'), Act::Task)],
 );
 
 /// The run view's keys, with the task key after Tab for a run with a task.
@@ -109,11 +215,11 @@ pub fn run_table(task: bool) -> Vec<KeyHelp> {
 }
 
 pub const COMPARE_KEYS: [KeyHelp; 5] = [
-    k("← →", "pan", "pan by a tenth of the window"),
-    k("+ -", "zoom", "zoom in / out around the middle"),
-    k("0", "whole", "both traces whole"),
-    k("?", "help", "this help"),
-    k("q Esc", "back", "back"),
+    one("← →", "pan", "pan by a tenth of the window", &ARROWS),
+    k("+ -", "zoom", "zoom in / out around the middle", &ZOOM, &ZOOM_TOO),
+    one("0", "whole", "both traces whole", &WHOLE),
+    HELP,
+    k("q Esc", "back", "back", &BACK, &BACK_TOO),
 ];
 
 pub fn table(screen: Screen) -> &'static [KeyHelp] {
@@ -124,45 +230,20 @@ pub fn table(screen: Screen) -> &'static [KeyHelp] {
     }
 }
 
+/// Every row of every screen. A key asks for the same `Act` on every screen (the test
+/// below holds them to it), and each screen's `act` reads it its own way; so a press is
+/// looked up in all of them, as before the tables bound keys.
+const ALL: [&[KeyHelp]; 4] = [&LIST_KEYS, &RUN_KEYS, &[TASK_KEY], &COMPARE_KEYS];
+
 /// The action of a key; `None` for a key that does nothing in review.
 pub fn action(key: KeyEvent) -> Option<Act> {
     if key.kind == KeyEventKind::Release {
         return None;
     }
-    let shift = key.modifiers.contains(KeyModifiers::SHIFT);
     if key.modifiers.contains(KeyModifiers::CONTROL) {
         return matches!(key.code, KeyCode::Char('c' | 'C')).then_some(Act::Quit);
     }
-    Some(match key.code {
-        KeyCode::Up => Act::Up,
-        KeyCode::Down => Act::Down,
-        KeyCode::Left if shift => Act::FineLeft,
-        KeyCode::Right if shift => Act::FineRight,
-        KeyCode::Left => Act::Left,
-        KeyCode::Right => Act::Right,
-        KeyCode::PageUp => Act::PageUp,
-        KeyCode::PageDown => Act::PageDown,
-        KeyCode::Home => Act::Home,
-        KeyCode::End => Act::End,
-        KeyCode::Tab => Act::Focus,
-        KeyCode::BackTab => Act::FocusBack,
-        KeyCode::Enter => Act::Enter,
-        KeyCode::Esc | KeyCode::Backspace => Act::Back,
-        KeyCode::Char(c) => match c {
-            '+' | '=' => Act::ZoomIn,
-            '-' | '_' => Act::ZoomOut,
-            '0' => Act::WholeRun,
-            'c' | ' ' => Act::Mark,
-            'C' => Act::Compare,
-            's' => Act::Sort,
-            'r' => Act::Reverse,
-            't' => Act::Task,
-            '?' => Act::Help,
-            'q' | 'Q' => Act::Back,
-            _ => return None,
-        },
-        _ => return None,
-    })
+    lookup(&ALL, &key)
 }
 
 #[cfg(test)]
@@ -218,6 +299,31 @@ mod tests {
                         w => KeyCode::Char(w.chars().next().unwrap()),
                     };
                     assert!(key(code, KeyModifiers::NONE).is_some(), "{screen:?}: {word}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn a_key_asks_for_one_thing_on_every_screen_and_labels_name_their_keys() {
+        let rows = || ALL.iter().flat_map(|t| t.iter());
+        for row in rows() {
+            assert_eq!(
+                row.keys.replace(' ', ""),
+                crate::ui::binding::label_of(row),
+                "{}",
+                row.keys
+            );
+            for (k, a) in row.bind.iter().chain(row.also) {
+                for other in rows() {
+                    for (k2, a2) in other.bind.iter().chain(other.also) {
+                        assert!(
+                            k != k2 || a == a2,
+                            "{k:?}: {a:?} in {}, {a2:?} in {}",
+                            row.keys,
+                            other.keys
+                        );
+                    }
                 }
             }
         }

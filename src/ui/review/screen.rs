@@ -7,10 +7,9 @@ use ratatui::style::{Color, Modifier, Style};
 use ratatui::text::{Line, Span};
 use ratatui::widgets::{Paragraph, Widget};
 
-use super::keys;
+use super::keys::{self, KeyHelp};
 use super::{Review, View};
 use crate::event::Level;
-use crate::ui::keymap::KeyHelp;
 
 impl Review {
     /// The keys of the screen up; the run view of a task run has the task key too.

@@ -6,7 +6,7 @@ use ratatui::style::{Color, Modifier, Style};
 use ratatui::text::{Line, Span};
 use ratatui::widgets::{Paragraph, Widget};
 
-use crate::ui::keymap::{Context, KEYS};
+use crate::ui::keymap::{Context, CONFIRM_KEYS, FORM_KEYS, KEYS};
 
 pub struct Footer {
     pub context: Context,
@@ -50,13 +50,8 @@ impl Widget for Footer {
                 }
                 v
             }
-            Context::Form => vec![
-                ("Space", "STOP"),
-                ("Enter", "apply"),
-                ("↑↓", "choose"),
-                ("Esc", "close"),
-            ],
-            Context::Confirm => vec![("Space", "STOP"), ("y", "retract and quit"), ("n", "stay")],
+            Context::Form => FORM_KEYS.iter().map(|k| (k.keys, k.short)).collect(),
+            Context::Confirm => CONFIRM_KEYS.iter().map(|k| (k.keys, k.short)).collect(),
         };
         let help: (&str, &str) = if self.context == Context::Help {
             ("?", "close")
