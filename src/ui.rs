@@ -8,7 +8,7 @@ pub mod binding;
 pub mod console;
 pub mod forms;
 pub mod history;
-mod input;
+pub(crate) mod input;
 mod key_bytes;
 pub mod keymap;
 pub mod phase;

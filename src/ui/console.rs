@@ -15,7 +15,7 @@ use ratatui::Terminal;
 
 use super::action::Action;
 use super::app::{App, AppConfig, Overlay, Quit};
-use super::input::{self, Input};
+use super::input::Reader;
 use super::keymap;
 use super::script::{Poll, Runner, Step};
 use super::terminal;
@@ -180,20 +180,18 @@ pub fn run(opts: &ConsoleOptions, mut profile: Profile, text: &str) -> anyhow::R
     let (ui_error, screen) = match opts.offscreen {
         Some((w, h)) => {
             let mut t = Terminal::new(TestBackend::new(w, h)).context("off-screen terminal")?;
-            let err = session.drive(&mut t, false);
+            let err = session.drive(&mut t, None);
             (err, Some(screen_text(t.backend())))
         }
-        None => {
-            terminal::install_panic_hook();
-            match terminal::enter() {
-                Ok(mut t) => {
-                    let err = session.drive(&mut t, true);
-                    terminal::leave(t);
-                    (err, None)
-                }
-                Err(e) => (Some(format!("cannot set up the terminal: {e}")), None),
+        None => match terminal::Session::enter(session.estop_tx.take()) {
+            Ok(mut tty) => {
+                let (t, keys) = tty.parts();
+                let err = session.drive(t, Some(keys));
+                drop(tty);
+                (err, None)
             }
-        }
+            Err(e) => (Some(format!("cannot set up the terminal: {e}")), None),
+        },
     };
     let outcome = session.finish(log_path)?;
     Ok(ConsoleOutcome {
@@ -233,8 +231,8 @@ pub const TEST_PANIC_VAR: &str = "SAAC_TEST_UI_PANIC";
 impl Session {
     /// The UI loop, caught: whatever happens in it, the caller then stops the engine.
     /// Returns the UI's failure, if any.
-    fn drive<B: Backend>(&mut self, t: &mut Terminal<B>, input: bool) -> Option<String> {
-        match std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| self.ui_loop(t, input))) {
+    fn drive<B: Backend>(&mut self, t: &mut Terminal<B>, keys: Option<&Reader>) -> Option<String> {
+        match std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| self.ui_loop(t, keys))) {
             Ok(Ok(())) => None,
             Ok(Err(e)) => Some(format!("terminal: {e}")),
             Err(p) => Some(format!(
@@ -335,34 +333,18 @@ impl Session {
         Ok(())
     }
 
-    fn ui_loop<B: Backend>(&mut self, t: &mut Terminal<B>, input: bool) -> io::Result<()> {
-        let reader = if input {
-            Some(input::spawn(self.estop_tx.take())?)
-        } else {
-            None
-        };
+    fn ui_loop<B: Backend>(&mut self, t: &mut Terminal<B>, keys: Option<&Reader>) -> io::Result<()> {
+        let input = keys.is_some();
         let mut next_frame = Instant::now();
         let mut next_size = Instant::now();
         let mut retract_deadline: Option<Instant> = None;
         loop {
             let now = Instant::now();
             let timeout = next_frame.saturating_duration_since(now);
-            match &reader {
-                Some(r) => match r.rx.recv_timeout(timeout) {
-                    Ok(first) => {
-                        // Everything queued, so that a burst of keys is not spread over frames.
-                        for i in std::iter::once(first).chain(r.rx.try_iter()) {
-                            match i {
-                                Input::Key { key, held } => self.reader_key(key, held),
-                                Input::Gone(why) => return Err(io::Error::other(why)),
-                            }
-                        }
-                    }
-                    Err(mpsc::RecvTimeoutError::Timeout) => {}
-                    Err(mpsc::RecvTimeoutError::Disconnected) => {
-                        return Err(io::Error::other("the key reader ended"));
-                    }
-                },
+            match keys {
+                Some(r) => {
+                    r.take(timeout, |key, held| self.reader_key(key, held))?;
+                }
                 None => std::thread::sleep(timeout),
             }
             self.script_step(input);

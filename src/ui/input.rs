@@ -1,4 +1,5 @@
-//! Keys from the terminal, on a thread of their own that reads the tty itself: crossterm's
+//! Keys from the terminal (the console's and the review's, see `terminal::Session`), on a
+//! thread of their own that reads the tty itself: crossterm's
 //! reader loops forever on a hung-up tty (end of file is no event to it), and loses a
 //! key that comes with a resize. Here a hang-up, an end of file or a read error ends the
 //! thread with `Gone`, and the UI thread goes on to end the run in order. A resize needs
@@ -11,6 +12,7 @@
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc;
 use std::sync::Arc;
+use std::time::Duration;
 
 use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
 
@@ -18,7 +20,7 @@ use super::key_bytes;
 use crate::control::CoreCommand;
 use crate::engine::Command;
 
-pub enum Input {
+enum Input {
     /// A key; `held` when this thread already pushed its Hold on the E-stop ring, so the
     /// UI sends none.
     Key { key: KeyEvent, held: bool },
@@ -31,8 +33,30 @@ const POLL_MS: i32 = 100;
 
 /// The reader thread; it ends when dropped or when the terminal goes away.
 pub struct Reader {
-    pub rx: mpsc::Receiver<Input>,
+    rx: mpsc::Receiver<Input>,
     stop: Arc<AtomicBool>,
+}
+
+impl Reader {
+    /// Waits up to `timeout` for a key, then hands `each` every key queued with it, so
+    /// that a burst of keys is one frame's work, not a frame each. Whether any came; an
+    /// error once the terminal is gone.
+    pub fn take(&self, timeout: Duration, mut each: impl FnMut(KeyEvent, bool)) -> std::io::Result<bool> {
+        let first = match self.rx.recv_timeout(timeout) {
+            Ok(first) => first,
+            Err(mpsc::RecvTimeoutError::Timeout) => return Ok(false),
+            Err(mpsc::RecvTimeoutError::Disconnected) => {
+                return Err(std::io::Error::other("the key reader ended"));
+            }
+        };
+        for i in std::iter::once(first).chain(self.rx.try_iter()) {
+            match i {
+                Input::Key { key, held } => each(key, held),
+                Input::Gone(why) => return Err(std::io::Error::other(why)),
+            }
+        }
+        Ok(true)
+    }
 }
 
 impl Drop for Reader {

@@ -1,12 +1,56 @@
-//! Key presses from the bytes a terminal in raw mode sends. The console reads its tty
-//! itself (see `input`): the few keys it uses are printable characters, Enter, Esc, Tab,
-//! Backspace, the arrows and Ctrl-C; anything else (mouse reports, function keys, Alt
-//! combinations) is dropped.
+//! Key presses from the bytes a terminal in raw mode sends. The console and the review
+//! read their tty themselves (see `input`): the keys they use are printable characters,
+//! Enter, Esc, Tab, Backspace, the arrows (with Shift), Home, End, PgUp, PgDn and
+//! Ctrl-C; anything else (mouse reports, function keys, Alt combinations) is dropped.
 
 use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
 
 fn key(code: KeyCode) -> KeyEvent {
     KeyEvent::new(code, KeyModifiers::NONE)
+}
+
+/// The cursor keys by their final byte (`ESC [ A`, `ESC O A`, …).
+fn cursor_key(f: u8) -> Option<KeyCode> {
+    Some(match f {
+        b'A' => KeyCode::Up,
+        b'B' => KeyCode::Down,
+        b'C' => KeyCode::Right,
+        b'D' => KeyCode::Left,
+        b'H' => KeyCode::Home,
+        b'F' => KeyCode::End,
+        _ => return None,
+    })
+}
+
+/// A CSI sequence: `params` (`1;2`: the key's number, then 1 + the modifier bits) and
+/// its final byte.
+fn csi(params: &[u8], f: u8) -> Option<KeyEvent> {
+    let params = std::str::from_utf8(params).ok()?;
+    let mut p = params.split(';').map(|n| n.parse::<u8>().ok());
+    let number = p.next().flatten();
+    let bits = p.next().flatten().map_or(0, |m| m.saturating_sub(1));
+    let code = match f {
+        b'Z' => KeyCode::BackTab,
+        b'~' => match number? {
+            1 | 7 => KeyCode::Home,
+            4 | 8 => KeyCode::End,
+            5 => KeyCode::PageUp,
+            6 => KeyCode::PageDown,
+            _ => return None,
+        },
+        f => cursor_key(f)?,
+    };
+    let mut m = KeyModifiers::NONE;
+    for (bit, modifier) in [
+        (1, KeyModifiers::SHIFT),
+        (2, KeyModifiers::ALT),
+        (4, KeyModifiers::CONTROL),
+    ] {
+        if bits & bit != 0 {
+            m |= modifier;
+        }
+    }
+    Some(KeyEvent::new(code, m))
 }
 
 /// The keys in one read from the tty. A terminal sends an escape sequence in one write,
@@ -30,19 +74,15 @@ pub fn parse(bytes: &[u8], out: &mut Vec<KeyEvent>) {
                         .iter()
                         .position(|c| (0x40..=0x7e).contains(c))
                         .map_or(bytes.len(), |p| start + p);
-                    match bytes.get(end) {
-                        Some(b'A') => out.push(key(KeyCode::Up)),
-                        Some(b'B') => out.push(key(KeyCode::Down)),
-                        Some(b'Z') => out.push(key(KeyCode::BackTab)),
-                        _ => {}
+                    if let Some(k) = bytes.get(end).and_then(|&f| csi(&bytes[start..end], f)) {
+                        out.push(k);
                     }
                     i = end + 1;
                 }
                 Some(b'O') => {
-                    match bytes.get(i + 1) {
-                        Some(b'A') => out.push(key(KeyCode::Up)),
-                        Some(b'B') => out.push(key(KeyCode::Down)),
-                        _ => {}
+                    // SS3: the cursor keys of a terminal in application mode.
+                    if let Some(code) = bytes.get(i + 1).and_then(|&f| cursor_key(f)) {
+                        out.push(key(code));
                     }
                     i += 2;
                 }
@@ -104,6 +144,19 @@ mod tests {
                 key(KeyCode::Down),
                 key(KeyCode::Up),
                 key(KeyCode::BackTab)
+            ]
+        );
+        assert_eq!(
+            keys(b"\x1b[C\x1bOD\x1b[1;2D\x1b[H\x1b[4~\x1bOF\x1b[5~\x1b[6~"),
+            vec![
+                key(KeyCode::Right),
+                key(KeyCode::Left),
+                KeyEvent::new(KeyCode::Left, KeyModifiers::SHIFT),
+                key(KeyCode::Home),
+                key(KeyCode::End),
+                key(KeyCode::End),
+                key(KeyCode::PageUp),
+                key(KeyCode::PageDown)
             ]
         );
         assert_eq!(

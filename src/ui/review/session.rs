@@ -7,13 +7,13 @@ use std::io;
 use std::path::Path;
 use std::time::{Duration, Instant};
 
-use crossterm::event::{self, Event as TermEvent};
 use ratatui::backend::{Backend, TestBackend};
 use ratatui::Terminal;
 
 use super::Review;
 use crate::review::catalog::{self, Status};
 use crate::ui::console::screen_text;
+use crate::ui::input::Reader;
 use crate::ui::script::{Poll, Runner, Step};
 use crate::ui::terminal;
 
@@ -53,14 +53,15 @@ pub fn run(review: &mut Review, opts: &ReviewOptions) -> Result<Option<String>, 
         Some((w, h)) => {
             let mut t =
                 Terminal::new(TestBackend::new(w, h)).map_err(|e| format!("off-screen terminal: {e}"))?;
-            let outcome = drive(review, &mut t, false, &mut script);
+            let outcome = drive(review, &mut t, None, &mut script);
             outcome.map(|()| Some(screen_text(t.backend())))
         }
         None => {
-            terminal::install_panic_hook();
-            let mut t = terminal::enter().map_err(|e| format!("cannot set up the terminal: {e}"))?;
-            let outcome = drive(review, &mut t, true, &mut script);
-            terminal::restore();
+            let mut tty =
+                terminal::Session::enter(None).map_err(|e| format!("cannot set up the terminal: {e}"))?;
+            let (t, keys) = tty.parts();
+            let outcome = drive(review, t, Some(keys), &mut script);
+            drop(tty);
             outcome.map(|()| None)
         }
     }
@@ -70,10 +71,10 @@ pub fn run(review: &mut Review, opts: &ReviewOptions) -> Result<Option<String>, 
 fn drive<B: Backend>(
     review: &mut Review,
     t: &mut Terminal<B>,
-    input: bool,
+    keys: Option<&Reader>,
     script: &mut Option<Runner>,
 ) -> Result<(), String> {
-    match std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| ui_loop(review, t, input, script))) {
+    match std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| ui_loop(review, t, keys, script))) {
         Ok(r) => r,
         Err(p) => Err(format!(
             "the review panicked: {}",
@@ -85,12 +86,14 @@ fn drive<B: Backend>(
 fn ui_loop<B: Backend>(
     review: &mut Review,
     t: &mut Terminal<B>,
-    input: bool,
+    keys: Option<&Reader>,
     script: &mut Option<Runner>,
 ) -> Result<(), String> {
     let term = |e: io::Error| format!("terminal: {e}");
+    let input = keys.is_some();
     let mut dirty = true;
     let mut next_frame = Instant::now();
+    let mut size = t.size().map_err(term)?;
     loop {
         let loading = review.is_loading();
         review.tick();
@@ -104,7 +107,7 @@ fn ui_loop<B: Backend>(
         if review.wants_quit() || crate::engine::signals::requested().is_some() {
             return Ok(());
         }
-        if input {
+        if let Some(keys) = keys {
             let wait = if loading {
                 FRAME
             } else {
@@ -115,19 +118,15 @@ fn ui_loop<B: Backend>(
             } else {
                 wait
             };
-            if event::poll(wait).map_err(term)? {
-                // Everything queued, then one frame: a held key does not pile up frames.
-                loop {
-                    match event::read().map_err(term)? {
-                        TermEvent::Key(k) => review.press(k),
-                        TermEvent::Resize(..) => {}
-                        _ => {}
-                    }
-                    dirty = true;
-                    if !event::poll(Duration::ZERO).map_err(term)? {
-                        break;
-                    }
-                }
+            // Everything queued, then one frame: a held key does not pile up frames.
+            if keys.take(wait, |k, _| review.press(k)).map_err(term)? {
+                dirty = true;
+            }
+            // A resize is no key: the size is looked at every turn instead.
+            let now_size = t.size().map_err(term)?;
+            if now_size != size {
+                size = now_size;
+                dirty = true;
             }
         }
         let Some(runner) = script.as_mut() else {
