@@ -10,7 +10,6 @@ pub mod netft;
 mod validate;
 mod validate_can;
 mod validate_cell;
-pub(crate) use validate::Num;
 
 pub use error::ProfileError;
 pub use load::{load, parse};

@@ -4,16 +4,16 @@
 //! a key changed something, and restores the terminal on every way out.
 
 use std::io;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::time::{Duration, Instant};
 
-use crossterm::event::{self, Event as TermEvent};
 use ratatui::backend::{Backend, TestBackend};
 use ratatui::Terminal;
 
 use super::Review;
 use crate::review::catalog::{self, Status};
 use crate::ui::console::screen_text;
+use crate::ui::input::Reader;
 use crate::ui::script::{Poll, Runner, Step};
 use crate::ui::terminal;
 
@@ -53,14 +53,15 @@ pub fn run(review: &mut Review, opts: &ReviewOptions) -> Result<Option<String>, 
         Some((w, h)) => {
             let mut t =
                 Terminal::new(TestBackend::new(w, h)).map_err(|e| format!("off-screen terminal: {e}"))?;
-            let outcome = drive(review, &mut t, false, &mut script);
+            let outcome = drive(review, &mut t, None, &mut script);
             outcome.map(|()| Some(screen_text(t.backend())))
         }
         None => {
-            terminal::install_panic_hook();
-            let mut t = terminal::enter().map_err(|e| format!("cannot set up the terminal: {e}"))?;
-            let outcome = drive(review, &mut t, true, &mut script);
-            terminal::restore();
+            let mut tty =
+                terminal::Session::enter(None).map_err(|e| format!("cannot set up the terminal: {e}"))?;
+            let (t, keys) = tty.parts();
+            let outcome = drive(review, t, Some(keys), &mut script);
+            drop(tty);
             outcome.map(|()| None)
         }
     }
@@ -70,17 +71,14 @@ pub fn run(review: &mut Review, opts: &ReviewOptions) -> Result<Option<String>, 
 fn drive<B: Backend>(
     review: &mut Review,
     t: &mut Terminal<B>,
-    input: bool,
+    keys: Option<&Reader>,
     script: &mut Option<Runner>,
 ) -> Result<(), String> {
-    match std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| ui_loop(review, t, input, script))) {
+    match std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| ui_loop(review, t, keys, script))) {
         Ok(r) => r,
         Err(p) => Err(format!(
             "the review panicked: {}",
-            p.downcast_ref::<&str>()
-                .map(|s| s.to_string())
-                .or_else(|| p.downcast_ref::<String>().cloned())
-                .unwrap_or_default()
+            crate::panic_message::of(&*p).unwrap_or_default()
         )),
     }
 }
@@ -88,12 +86,14 @@ fn drive<B: Backend>(
 fn ui_loop<B: Backend>(
     review: &mut Review,
     t: &mut Terminal<B>,
-    input: bool,
+    keys: Option<&Reader>,
     script: &mut Option<Runner>,
 ) -> Result<(), String> {
     let term = |e: io::Error| format!("terminal: {e}");
+    let input = keys.is_some();
     let mut dirty = true;
     let mut next_frame = Instant::now();
+    let mut size = t.size().map_err(term)?;
     loop {
         let loading = review.is_loading();
         review.tick();
@@ -107,7 +107,7 @@ fn ui_loop<B: Backend>(
         if review.wants_quit() || crate::engine::signals::requested().is_some() {
             return Ok(());
         }
-        if input {
+        if let Some(keys) = keys {
             let wait = if loading {
                 FRAME
             } else {
@@ -118,19 +118,15 @@ fn ui_loop<B: Backend>(
             } else {
                 wait
             };
-            if event::poll(wait).map_err(term)? {
-                // Everything queued, then one frame: a held key does not pile up frames.
-                loop {
-                    match event::read().map_err(term)? {
-                        TermEvent::Key(k) => review.press(k),
-                        TermEvent::Resize(..) => {}
-                        _ => {}
-                    }
-                    dirty = true;
-                    if !event::poll(Duration::ZERO).map_err(term)? {
-                        break;
-                    }
-                }
+            // Everything queued, then one frame: a held key does not pile up frames.
+            if keys.take(wait, |k, _| review.press(k)).map_err(term)? {
+                dirty = true;
+            }
+            // A resize is no key: the size is looked at every turn instead.
+            let now_size = t.size().map_err(term)?;
+            if now_size != size {
+                size = now_size;
+                dirty = true;
             }
         }
         let Some(runner) = script.as_mut() else {
@@ -166,66 +162,6 @@ fn ui_loop<B: Backend>(
             Poll::TimedOut(msg) => return Err(msg),
         }
     }
-}
-
-/// `saac review [PATH] [--keys FILE --offscreen WxH]`.
-pub fn command(args: &crate::cli::ReviewArgs) -> Result<(), crate::app::AppError> {
-    use crate::app::AppError;
-    use std::io::IsTerminal;
-    let usage = |message: String| AppError { message, status: 2 };
-    let failed = |message: String| AppError { message, status: 1 };
-    let offscreen = args
-        .offscreen
-        .as_deref()
-        .map(crate::cli::parse_size)
-        .transpose()
-        .map_err(usage)?;
-    let script = match &args.keys {
-        None => None,
-        Some(path) => {
-            let text = std::fs::read_to_string(path)
-                .map_err(|e| usage(format!("--keys {}: {e}", path.display())))?;
-            let steps = crate::ui::script::parse(&text)
-                .map_err(|e| usage(format!("--keys {}: {e}", path.display())))?;
-            if steps.iter().any(|s| matches!(s, Step::Until { .. })) {
-                return Err(usage(format!(
-                    "--keys {}: until= waits for a phase of a live run; the review has none",
-                    path.display()
-                )));
-            }
-            Some(steps)
-        }
-    };
-    let path = args.path.clone().unwrap_or_else(|| PathBuf::from("logs"));
-    // The file first: a bad one is one line whether or not there is a terminal.
-    let mut review = open(&path).map_err(failed)?;
-    if offscreen.is_none() && !std::io::stdout().is_terminal() {
-        return Err(usage(
-            "the review needs a terminal (or --keys FILE --offscreen 80x24 for a scripted one); \
-             `saac report LOG` prints a log's report without one"
-                .into(),
-        ));
-    }
-    let opts = ReviewOptions { script, offscreen };
-    let screen = run(&mut review, &opts).map_err(failed)?;
-    if let Some(s) = screen {
-        use std::io::Write;
-        let _ = std::io::stdout().lock().write_all(s.as_bytes());
-    }
-    Ok(())
-}
-
-/// After a console run the operator left with L: the review, on that run's log (or the
-/// logs folder without one).
-pub fn after_console(log: Option<&str>) -> Result<(), crate::app::AppError> {
-    let failed = |message: String| crate::app::AppError { message, status: 1 };
-    let path = PathBuf::from(log.unwrap_or("logs"));
-    let mut review = open(&path).map_err(failed)?;
-    let opts = ReviewOptions {
-        script: None,
-        offscreen: None,
-    };
-    run(&mut review, &opts).map(|_| ()).map_err(failed)
 }
 
 #[cfg(test)]
