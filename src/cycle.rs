@@ -367,17 +367,14 @@ pub fn window(cycles: &[Cycle], t0_s: f64, t1_s: f64) -> &[Cycle] {
 mod tests {
     use super::*;
 
-    fn cyc(n: u64) -> Cycle {
-        Cycle {
+    #[test]
+    fn window_by_time() {
+        let at = |n| Cycle {
             n,
             t_s: n as f64 * 0.005,
             ..Cycle::default()
-        }
-    }
-
-    #[test]
-    fn window_by_time() {
-        let v: Vec<Cycle> = (0..100).map(cyc).collect();
+        };
+        let v: Vec<Cycle> = (0..100).map(at).collect();
         // 5 ms periods: 0.1 s to 0.2 s holds periods 20 to 40.
         let w = window(&v, 0.1, 0.2 + 1e-9);
         assert_eq!(w.first().map(|c| c.n), Some(20));

@@ -38,6 +38,33 @@ pub struct Binding<A: 'static> {
     pub also: &'static [(Key, A)],
 }
 
+/// A row whose keys all show.
+pub const fn row<A>(
+    keys: &'static str,
+    short: &'static str,
+    what: &'static str,
+    bind: &'static [(Key, A)],
+) -> Binding<A> {
+    row_also(keys, short, what, bind, &[])
+}
+
+/// A row with keys that do the same unshown.
+pub const fn row_also<A>(
+    keys: &'static str,
+    short: &'static str,
+    what: &'static str,
+    bind: &'static [(Key, A)],
+    also: &'static [(Key, A)],
+) -> Binding<A> {
+    Binding {
+        keys,
+        what,
+        short,
+        bind,
+        also,
+    }
+}
+
 impl<A: Copy> Binding<A> {
     fn presses(&self) -> impl Iterator<Item = &(Key, A)> {
         self.bind.iter().chain(self.also)

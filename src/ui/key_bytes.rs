@@ -147,23 +147,20 @@ mod tests {
             ]
         );
         assert_eq!(
-            keys(b"\x1b[C\x1bOD\x1b[1;2D\x1b[H\x1b[4~\x1bOF\x1b[5~\x1b[6~"),
-            vec![
-                key(KeyCode::Right),
-                key(KeyCode::Left),
-                KeyEvent::new(KeyCode::Left, KeyModifiers::SHIFT),
-                key(KeyCode::Home),
-                key(KeyCode::End),
-                key(KeyCode::End),
-                key(KeyCode::PageUp),
-                key(KeyCode::PageDown)
-            ]
-        );
-        assert_eq!(
             keys(b"\x03"),
             vec![KeyEvent::new(KeyCode::Char('c'), KeyModifiers::CONTROL)]
         );
         assert_eq!(keys("é".as_bytes()), vec![ch('é')]);
+    }
+
+    #[test]
+    fn the_keys_of_the_review() {
+        use KeyCode::{End, Home, Left, PageDown, PageUp, Right};
+        let got = keys(b"\x1b[C\x1bOD\x1b[H\x1b[4~\x1bOF\x1b[5~\x1b[6~");
+        let want: Vec<KeyEvent> = [Right, Left, Home, End, End, PageUp, PageDown].map(key).into();
+        assert_eq!(got, want);
+        // Shift (modifier 2 = 1 + 1) with an arrow: one period at a time.
+        assert_eq!(keys(b"\x1b[1;2D"), vec![KeyEvent::new(Left, KeyModifiers::SHIFT)]);
     }
 
     #[test]

@@ -4,7 +4,7 @@
 use crossterm::event::{KeyCode, KeyEvent, KeyEventKind, KeyModifiers};
 
 use super::action::Action;
-use super::binding::{ch, key, lookup, Binding, Key};
+use super::binding::{ch, key, lookup, row, row_also, Binding};
 use crate::cycle::ControllerKind;
 
 /// Which keys are live: a form takes characters, a dialog takes yes or no.
@@ -19,58 +19,33 @@ pub enum Context {
 /// A row of the console's tables.
 pub type KeyHelp = Binding<Action>;
 
-const fn k(
-    keys: &'static str,
-    short: &'static str,
-    what: &'static str,
-    bind: &'static [(Key, Action)],
-    also: &'static [(Key, Action)],
-) -> KeyHelp {
-    Binding {
-        keys,
-        what,
-        short,
-        bind,
-        also,
-    }
-}
-
-const fn one(
-    keys: &'static str,
-    short: &'static str,
-    what: &'static str,
-    bind: &'static [(Key, Action)],
-) -> KeyHelp {
-    k(keys, short, what, bind, &[])
-}
-
 /// Every key of the main screen, in the order of the footer (most urgent first).
 pub const KEYS: [KeyHelp; 20] = [
-    one(
+    row(
         "Space",
         "STOP",
         "E-stop: hold at once (any screen)",
         &[(ch(' '), Action::EStop)],
     ),
-    one(
+    row(
         "s",
         "start",
         "start / approach the surface",
         &[(ch('s'), Action::Start)],
     ),
-    one(
+    row(
         "h",
         "hold",
         "hold the arm where it is",
         &[(ch('h'), Action::Hold)],
     ),
-    one(
+    row(
         "r",
         "retract",
         "retract to the safe height",
         &[(ch('r'), Action::Retract)],
     ),
-    one(
+    row(
         "1 2 3",
         "AC/AAC/SAAC",
         "controller AC, AAC, SAAC (bumpless)",
@@ -80,7 +55,7 @@ pub const KEYS: [KeyHelp; 20] = [
             (ch('3'), Action::Controller(ControllerKind::Saac)),
         ],
     ),
-    k(
+    row_also(
         "+ -",
         "f_d",
         "f_d up / down by one step",
@@ -88,94 +63,94 @@ pub const KEYS: [KeyHelp; 20] = [
         // The same keys without Shift.
         &[(ch('='), Action::ForceStep(1)), (ch('_'), Action::ForceStep(-1))],
     ),
-    one(
+    row(
         "f",
         "type f_d",
         "type a new f_d",
         &[(ch('f'), Action::OpenForceEntry)],
     ),
-    one("g", "gains", "gain editor", &[(ch('g'), Action::OpenGainEditor)]),
-    one(
+    row("g", "gains", "gain editor", &[(ch('g'), Action::OpenGainEditor)]),
+    row(
         "t",
         "tare",
         "tare the force sensor (free space)",
         &[(ch('t'), Action::Tare)],
     ),
-    one(
+    row(
         "c",
         "clear",
         "clear latched faults",
         &[(ch('c'), Action::ClearFaults)],
     ),
-    one(
+    row(
         "m",
         "mark",
         "mark an event in the log",
         &[(ch('m'), Action::Mark)],
     ),
-    one(
+    row(
         "P",
         "pause path",
         "task: pause where it is / resume",
         &[(ch('P'), Action::TaskPauseResume)],
     ),
-    one(
+    row(
         "N",
         "skip",
         "task: skip to the next pass",
         &[(ch('N'), Action::TaskSkip)],
     ),
-    one(
+    row(
         "X",
         "abort",
         "task: abort (retracts)",
         &[(ch('X'), Action::TaskAbort)],
     ),
-    one(
+    row(
         "p",
         "pause",
         "pause / resume the charts",
         &[(ch('p'), Action::TogglePause)],
     ),
-    one(
+    row(
         "z Z",
         "zoom",
         "time window shorter / longer",
         &[(ch('z'), Action::ZoomIn), (ch('Z'), Action::ZoomOut)],
     ),
-    one("?", "help", "this help", &[(ch('?'), Action::ToggleHelp)]),
-    k(
+    row("?", "help", "this help", &[(ch('?'), Action::ToggleHelp)]),
+    row_also(
         "q",
         "quit",
         "quit (asks in contact, retracts first)",
         &[(ch('q'), Action::Quit)],
         &[(ch('Q'), Action::Quit)],
     ),
-    one(
+    row(
         "L",
         "review",
         "quit as q does, then review the logs",
         &[(ch('L'), Action::QuitToReview)],
     ),
     // Esc belongs to what it closes: `FORM_KEYS`, `CONFIRM_KEYS` and the help (`action`).
-    one("Esc", "close", "close a form or this help", &[]),
+    row("Esc", "close", "close a form or this help", &[]),
 ];
 
 /// A form's keys; the characters it takes are typing, not keys (`action`).
 pub const FORM_KEYS: [KeyHelp; 4] = [
-    one(
+    row(
         "Space",
         "STOP",
         "E-stop: hold at once",
         &[(ch(' '), Action::EStop)],
     ),
-    one(
+    row(
         "Enter",
         "apply",
         "apply the form",
         &[(key(KeyCode::Enter), Action::Submit)],
     ),
-    k(
+    row_also(
         "↑↓",
         "choose",
         "the field above / below",
@@ -185,7 +160,7 @@ pub const FORM_KEYS: [KeyHelp; 4] = [
             (key(KeyCode::Tab), Action::Down),
         ],
     ),
-    one(
+    row(
         "Esc",
         "close",
         "close the form",
@@ -195,20 +170,20 @@ pub const FORM_KEYS: [KeyHelp; 4] = [
 
 /// The quit dialog's keys.
 pub const CONFIRM_KEYS: [KeyHelp; 3] = [
-    one(
+    row(
         "Space",
         "STOP",
         "E-stop: hold at once",
         &[(ch(' '), Action::EStop)],
     ),
-    k(
+    row_also(
         "y",
         "retract and quit",
         "retract, then quit",
         &[(ch('y'), Action::Submit)],
         &[(ch('Y'), Action::Submit), (key(KeyCode::Enter), Action::Submit)],
     ),
-    k(
+    row_also(
         "n",
         "stay",
         "stay in the console",

@@ -3,7 +3,7 @@
 
 use crossterm::event::{KeyCode, KeyEvent, KeyEventKind, KeyModifiers};
 
-use crate::ui::binding::{ch, key, lookup, shifted, Binding, Key};
+use crate::ui::binding::{ch, key, lookup, row, row_also, shifted, Binding, Key};
 
 /// What a key asks the review for.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -49,45 +49,20 @@ pub enum Screen {
 /// A row of the review's tables.
 pub type KeyHelp = Binding<Act>;
 
-const fn k(
-    keys: &'static str,
-    short: &'static str,
-    what: &'static str,
-    bind: &'static [(Key, Act)],
-    also: &'static [(Key, Act)],
-) -> KeyHelp {
-    Binding {
-        keys,
-        what,
-        short,
-        bind,
-        also,
-    }
-}
-
-const fn one(
-    keys: &'static str,
-    short: &'static str,
-    what: &'static str,
-    bind: &'static [(Key, Act)],
-) -> KeyHelp {
-    k(keys, short, what, bind, &[])
-}
-
 // Rows that more than one screen shows.
-const MARK: KeyHelp = one(
+const MARK: KeyHelp = row(
     "c Space",
     "mark",
     "mark / unmark for compare (two at most)",
     &[(ch('c'), Act::Mark), (ch(' '), Act::Mark)],
 );
-const COMPARE: KeyHelp = one(
+const COMPARE: KeyHelp = row(
     "C",
     "compare",
     "compare the two marked runs or segments",
     &[(ch('C'), Act::Compare)],
 );
-const HELP: KeyHelp = one("?", "help", "this help", &[(ch('?'), Act::Help)]);
+const HELP: KeyHelp = row("?", "help", "this help", &[(ch('?'), Act::Help)]);
 const ZOOM: [(Key, Act); 2] = [(ch('+'), Act::ZoomIn), (ch('-'), Act::ZoomOut)];
 /// `+` and `-` without Shift.
 const ZOOM_TOO: [(Key, Act); 2] = [(ch('='), Act::ZoomIn), (ch('_'), Act::ZoomOut)];
@@ -97,7 +72,7 @@ const BACK_TOO: [(Key, Act); 2] = [(ch('Q'), Act::Back), (key(KeyCode::Backspace
 const ARROWS: [(Key, Act); 2] = [(key(KeyCode::Left), Act::Left), (key(KeyCode::Right), Act::Right)];
 
 pub const LIST_KEYS: [KeyHelp; 8] = [
-    k(
+    row_also(
         "↑ ↓",
         "select",
         "select a log (PgUp PgDn Home End too)",
@@ -109,7 +84,7 @@ pub const LIST_KEYS: [KeyHelp; 8] = [
             (key(KeyCode::End), Act::End),
         ],
     ),
-    one(
+    row(
         "Enter",
         "open",
         "open the selected log",
@@ -117,15 +92,15 @@ pub const LIST_KEYS: [KeyHelp; 8] = [
     ),
     MARK,
     COMPARE,
-    one(
+    row(
         "s",
         "sort",
         "sort by the next column (start, profile, duration, MSE, faults)",
         &[(ch('s'), Act::Sort)],
     ),
-    one("r", "reverse", "reverse the order", &[(ch('r'), Act::Reverse)]),
+    row("r", "reverse", "reverse the order", &[(ch('r'), Act::Reverse)]),
     // Back from the list is leaving; Esc does it too, unlisted.
-    k(
+    row_also(
         "q",
         "quit",
         "quit",
@@ -136,7 +111,7 @@ pub const LIST_KEYS: [KeyHelp; 8] = [
 ];
 
 pub const RUN_KEYS: [KeyHelp; 11] = [
-    k(
+    row_also(
         "← →",
         "scrub",
         "cursor by 1 % of the window (Shift: by one period)",
@@ -146,15 +121,15 @@ pub const RUN_KEYS: [KeyHelp; 11] = [
             (shifted(KeyCode::Right), Act::FineRight),
         ],
     ),
-    k("+ -", "zoom", "zoom in / out around the cursor", &ZOOM, &ZOOM_TOO),
-    k(
+    row_also("+ -", "zoom", "zoom in / out around the cursor", &ZOOM, &ZOOM_TOO),
+    row_also(
         "Tab",
         "focus",
         "focus chart → events → segments",
         &[(key(KeyCode::Tab), Act::Focus)],
         &[(key(KeyCode::BackTab), Act::FocusBack)],
     ),
-    one(
+    row(
         "↑ ↓ Enter",
         "jump",
         "select an event or segment; Enter jumps to it",
@@ -164,8 +139,8 @@ pub const RUN_KEYS: [KeyHelp; 11] = [
             (key(KeyCode::Enter), Act::Enter),
         ],
     ),
-    k("q Esc", "back", "back to the list", &BACK, &BACK_TOO),
-    one(
+    row_also("q Esc", "back", "back to the list", &BACK, &BACK_TOO),
+    row(
         "PgUp PgDn",
         "page",
         "cursor and window by one window",
@@ -174,20 +149,20 @@ pub const RUN_KEYS: [KeyHelp; 11] = [
             (key(KeyCode::PageDown), Act::PageDown),
         ],
     ),
-    one(
+    row(
         "Home End",
         "ends",
         "cursor to the start / end of the run",
         &[(key(KeyCode::Home), Act::Home), (key(KeyCode::End), Act::End)],
     ),
-    one("0", "whole", "the whole run", &WHOLE),
-    one(
+    row("0", "whole", "the whole run", &WHOLE),
+    row(
         "c Space",
         "mark",
         "mark the run (or the selected segment) for compare",
         &[(ch('c'), Act::Mark), (ch(' '), Act::Mark)],
     ),
-    one(
+    row(
         "C",
         "compare",
         "compare the two marks",
@@ -198,7 +173,7 @@ pub const RUN_KEYS: [KeyHelp; 11] = [
 
 /// The run view's task key, listed only for a run with a task (a plain run's screen
 /// stays as it was).
-pub const TASK_KEY: KeyHelp = one(
+pub const TASK_KEY: KeyHelp = row(
     "t",
     "task",
     "the task: path map and passes (↑ ↓ Enter a pass; t again: back)",
@@ -215,11 +190,11 @@ pub fn run_table(task: bool) -> Vec<KeyHelp> {
 }
 
 pub const COMPARE_KEYS: [KeyHelp; 5] = [
-    one("← →", "pan", "pan by a tenth of the window", &ARROWS),
-    k("+ -", "zoom", "zoom in / out around the middle", &ZOOM, &ZOOM_TOO),
-    one("0", "whole", "both traces whole", &WHOLE),
+    row("← →", "pan", "pan by a tenth of the window", &ARROWS),
+    row_also("+ -", "zoom", "zoom in / out around the middle", &ZOOM, &ZOOM_TOO),
+    row("0", "whole", "both traces whole", &WHOLE),
     HELP,
-    k("q Esc", "back", "back", &BACK, &BACK_TOO),
+    row_also("q Esc", "back", "back", &BACK, &BACK_TOO),
 ];
 
 pub fn table(screen: Screen) -> &'static [KeyHelp] {
