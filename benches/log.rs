@@ -29,7 +29,8 @@ use mcap::records::MessageHeader;
 use mcap::{Compression, WriteOptions};
 use saac_console::cycle::Cycle;
 use saac_console::engine::Pace;
-use saac_console::headless::{self, LogChoice, Options};
+use saac_console::headless;
+use saac_console::run_setup::{self, LogChoice, Options};
 use saac_console::log::encode::CycleEncoder;
 use saac_console::log::schema::{cycle_schema_text, CYCLE_SCHEMA_NAME, CYCLE_TOPIC};
 use saac_console::log::{read_log, LogWriter, RunMeta};
@@ -58,7 +59,7 @@ fn paper_run(dir: &Path) -> (Vec<Cycle>, Vec<u64>, RunMeta) {
         window_s: None,
         task_path: None,
     };
-    let (p, text) = headless::resolve_profile(&opts).expect("profile");
+    let (p, text) = run_setup::resolve_profile(&opts).expect("profile");
     headless::run(&opts, p, &text).expect("run");
     let back = read_log(&log, false).expect("read back");
     (back.cycles, back.cycle_log_times_ns, back.meta.expect("meta"))

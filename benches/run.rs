@@ -5,7 +5,8 @@ use std::path::Path;
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use saac_console::engine::Pace;
-use saac_console::headless::{self, LogChoice, Options};
+use saac_console::headless;
+use saac_console::run_setup::{self, LogChoice, Options};
 
 fn options(log: LogChoice) -> Options {
     Options {
@@ -29,14 +30,14 @@ fn headless_run(c: &mut Criterion) {
         b.iter(|| {
             i += 1;
             let opts = options(LogChoice::File(dir.path().join(format!("{i}.mcap"))));
-            let (p, text) = headless::resolve_profile(&opts).expect("profile");
+            let (p, text) = run_setup::resolve_profile(&opts).expect("profile");
             headless::run(&opts, p, &text).expect("run")
         })
     });
     g.bench_function("no_log", |b| {
         b.iter(|| {
             let opts = options(LogChoice::Off);
-            let (p, text) = headless::resolve_profile(&opts).expect("profile");
+            let (p, text) = run_setup::resolve_profile(&opts).expect("profile");
             headless::run(&opts, p, &text).expect("run")
         })
     });

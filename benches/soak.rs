@@ -7,7 +7,8 @@ use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 use saac_console::engine::Pace;
-use saac_console::headless::{self, LogChoice, Options};
+use saac_console::headless;
+use saac_console::run_setup::{self, LogChoice, Options};
 use saac_console::log::read_log;
 
 /// Resident set size in KiB, from /proc/self/statm (pages × page size).
@@ -40,7 +41,7 @@ fn main() {
         window_s: Some([10.0, seconds]),
         task_path: None,
     };
-    let (p, text) = headless::resolve_profile(&opts).expect("profile");
+    let (p, text) = run_setup::resolve_profile(&opts).expect("profile");
 
     let done = Arc::new(AtomicBool::new(false));
     let samples = Arc::new(Mutex::new(Vec::new()));

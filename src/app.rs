@@ -6,7 +6,8 @@ use crate::cli::{
 use crate::cycle::ControllerKind;
 use crate::engine::command::{parse_command, parse_switch};
 use crate::engine::{signals, Pace};
-use crate::headless::{self, LogChoice, Options};
+use crate::headless;
+use crate::run_setup::{self, LogChoice, Options};
 use crate::profile::{self, ProfileError};
 use crate::report;
 use crate::ui::{self, script, ConsoleOptions};
@@ -186,9 +187,7 @@ fn run_headless(args: RunArgs) -> Result<(), AppError> {
         .transpose()
         .map_err(AppError::usage)?;
     if let Some(d) = args.duration {
-        if !(d.is_finite() && d > 0.0) {
-            return Err(AppError::usage(format!("--duration {d}: must be > 0")));
-        }
+        crate::cli::check_duration(d).map_err(AppError::usage)?;
     }
     let mut opts = Options {
         profile_path: args.profile.clone(),
@@ -203,12 +202,12 @@ fn run_headless(args: RunArgs) -> Result<(), AppError> {
         window_s,
         task_path: args.task.clone(),
     };
-    let (profile, text) = headless::resolve_profile(&opts)?;
+    let (profile, text) = run_setup::resolve_profile(&opts)?;
     // A cell in wall time (a real one, or a streaming sensor) runs at its period unasked.
     if args.pace.is_none() && !crate::cell::open::info(&profile).emulated {
         opts.pace = Pace::Realtime;
     }
-    headless::check_task(&opts, &profile).map_err(|e| AppError::usage(format!("{e:#}")))?;
+    run_setup::check_task(&opts, &profile).map_err(|e| AppError::usage(format!("{e:#}")))?;
     crate::cell::open::check_pace(&profile, opts.pace).map_err(AppError::usage)?;
     // SIGINT/SIGTERM stop the loop at a period boundary; the log is then finished.
     if let Err(e) = signals::install(false) {
@@ -219,14 +218,18 @@ fn run_headless(args: RunArgs) -> Result<(), AppError> {
         ReportFormat::Json => out(&format!("{}\n", result.report.to_json())),
         ReportFormat::Text => out(&result.report.to_text()),
     }
-    signal_exit(result.signal)
+    signal_exit(result.signal, result.report.log.as_deref())
 }
 
-fn signal_exit(signal: Option<i32>) -> Result<(), AppError> {
+/// The exit after the run; `log` is the run's log file, `None` with `--no-log`.
+fn signal_exit(signal: Option<i32>, log: Option<&str>) -> Result<(), AppError> {
     match signal {
         // The shell's convention for "ended by signal N", after a clean finish.
         Some(sig) => Err(AppError {
-            message: format!("stopped by {}; the log is complete", signals::name(sig)),
+            message: match log {
+                Some(path) => format!("stopped by {}; the log is complete: {path}", signals::name(sig)),
+                None => format!("stopped by {}; no log (--no-log)", signals::name(sig)),
+            },
             status: (128 + sig) as u8,
         }),
         None => Ok(()),
@@ -282,7 +285,7 @@ fn run_console(args: RunArgs) -> Result<(), AppError> {
         window_s: None,
         task_path: args.task.clone(),
     };
-    let (profile, text) = headless::resolve_profile(&opts)?;
+    let (profile, text) = run_setup::resolve_profile(&opts)?;
     // SIGHUP too: a terminal that goes away stops the loop (it holds) and the log is finished.
     if let Err(e) = signals::install(true) {
         eprintln!("warning: cannot catch SIGINT/SIGTERM/SIGHUP: {e}");
@@ -292,7 +295,7 @@ fn run_console(args: RunArgs) -> Result<(), AppError> {
         log: opts.log.clone(),
         script,
         offscreen,
-        task: headless::check_task(&opts, &profile).map_err(|e| AppError::usage(format!("{e:#}")))?,
+        task: run_setup::check_task(&opts, &profile).map_err(|e| AppError::usage(format!("{e:#}")))?,
     };
     let o = ui::run(&console_opts, profile, &text).map_err(AppError::runtime)?;
     if let Some(screen) = &o.screen {
@@ -301,7 +304,7 @@ fn run_console(args: RunArgs) -> Result<(), AppError> {
     out(&o.report.to_text());
     // A signal first: a lost terminal after SIGHUP is its consequence.
     if o.signal.is_some() {
-        return signal_exit(o.signal);
+        return signal_exit(o.signal, o.report.log.as_deref());
     }
     if let Some(e) = o.ui_error.or(o.script_error).or(o.connect_error) {
         let saved = o
@@ -316,7 +319,7 @@ fn run_console(args: RunArgs) -> Result<(), AppError> {
     if o.review && o.signal.is_none() && console_opts.offscreen.is_none() {
         crate::ui::review::session::after_console(o.report.log.as_deref())?;
     }
-    signal_exit(o.signal)
+    signal_exit(o.signal, o.report.log.as_deref())
 }
 
 fn report_cmd(args: ReportArgs) -> Result<(), AppError> {
@@ -367,7 +370,7 @@ fn check_profile(path: &std::path::Path) -> Result<(), AppError> {
         window_s: None,
         task_path: None,
     };
-    let task = headless::check_task(&opts, &p).map_err(|e| AppError::usage(format!("{e:#}")))?;
+    let task = run_setup::check_task(&opts, &p).map_err(|e| AppError::usage(format!("{e:#}")))?;
     let resolved = toml::to_string_pretty(&p).map_err(|e| AppError::runtime(e.into()))?;
     println!("# {}: valid", path.display());
     if let Some(t) = task {

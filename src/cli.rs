@@ -143,8 +143,9 @@ pub struct RunArgs {
     /// Controller at start (default: the profile's).
     #[arg(long, value_enum)]
     pub controller: Option<ControllerArg>,
-    /// Run length in seconds of control time (default: the profile's).
-    #[arg(long)]
+    /// Run length in seconds of control time, up to 86400 (default: the profile's).
+    // Hyphen values (not only negative numbers: `-inf` too) reach our bound's message.
+    #[arg(long, allow_hyphen_values = true)]
     pub duration: Option<f64>,
     /// Headless: fast runs as fast as the CPU allows (simulated time); realtime at the
     /// profile's period. The default is fast for a cell whose time runs by the loop (the
@@ -165,7 +166,7 @@ pub struct RunArgs {
     #[arg(long = "command", value_name = "T:CMD[=VALUE]")]
     pub commands: Vec<String>,
     /// Metrics window T0:T1 in seconds (default: the profile's [metrics] window).
-    #[arg(long, value_name = "T0:T1")]
+    #[arg(long, value_name = "T0:T1", allow_hyphen_values = true)]
     pub window: Option<String>,
     /// Report format (headless; default text).
     #[arg(long, value_enum)]
@@ -231,7 +232,7 @@ pub struct ReportArgs {
     #[arg(long, value_name = "OUT")]
     pub csv: Option<PathBuf>,
     /// Metrics window T0:T1 (default: the logged profile's).
-    #[arg(long, value_name = "T0:T1")]
+    #[arg(long, value_name = "T0:T1", allow_hyphen_values = true)]
     pub window: Option<String>,
 }
 
@@ -248,7 +249,24 @@ pub struct ReviewArgs {
     pub offscreen: Option<String>,
 }
 
-/// `10:20` → `[10, 20]`.
+/// The longest run, and the latest end of a window, in seconds: 24 h. A polishing run
+/// lasts minutes and a soak hours; past a day the number is a slip (`1e300` would run
+/// until killed while its log fills the disk).
+pub const MAX_RUN_S: f64 = 86_400.0;
+
+/// `--duration`: more than 0 and at most `MAX_RUN_S` (NaN and infinities are neither).
+pub fn check_duration(d_s: f64) -> Result<(), String> {
+    if d_s > 0.0 && d_s <= MAX_RUN_S {
+        Ok(())
+    } else {
+        Err(format!(
+            // `{:?}`: 1e300 as 1e300, not its 301 digits.
+            "--duration {d_s:?}: must be more than 0 and at most {MAX_RUN_S} s (24 h)"
+        ))
+    }
+}
+
+/// `10:20` → `[10, 20]`, within `[0, MAX_RUN_S]`.
 pub fn parse_window(s: &str) -> Result<[f64; 2], String> {
     let (a, b) = s
         .split_once(':')
@@ -261,8 +279,11 @@ pub fn parse_window(s: &str) -> Result<[f64; 2], String> {
         .trim()
         .parse()
         .map_err(|_| format!("--window {s:?}: {b:?} is not a number"))?;
-    if !(t0.is_finite() && t1.is_finite() && t0 >= 0.0 && t0 < t1) {
-        return Err(format!("--window {s:?}: needs 0 <= T0 < T1"));
+    // Comparisons with NaN are false: a NaN end is refused here too.
+    if !(t0 >= 0.0 && t0 < t1 && t1 <= MAX_RUN_S) {
+        return Err(format!(
+            "--window {s:?}: needs 0 <= T0 < T1 <= {MAX_RUN_S} s (24 h)"
+        ));
     }
     Ok([t0, t1])
 }
@@ -287,8 +308,19 @@ mod tests {
     fn windows() {
         assert_eq!(parse_window("10:20"), Ok([10.0, 20.0]));
         assert_eq!(parse_window(" 8 : 20.5"), Ok([8.0, 20.5]));
-        for bad in ["10", "20:10", "a:2", "-1:2", "1:inf"] {
+        assert_eq!(parse_window("0:86400"), Ok([0.0, MAX_RUN_S]));
+        for bad in ["10", "20:10", "a:2", "-1:2", "1:inf", "0:86400.5", "NaN:1", "0:NaN"] {
             assert!(parse_window(bad).is_err(), "{bad}");
+        }
+    }
+
+    #[test]
+    fn durations() {
+        for ok in [0.005, 20.0, MAX_RUN_S] {
+            assert!(check_duration(ok).is_ok(), "{ok}");
+        }
+        for bad in [0.0, -5.0, 86_400.5, 1e300, f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            assert!(check_duration(bad).is_err(), "{bad}");
         }
     }
 

@@ -22,6 +22,7 @@ pub mod metrics;
 pub mod netft;
 pub mod profile;
 pub mod report;
+pub mod run_setup;
 pub mod review;
 pub mod sim;
 pub mod sweep;

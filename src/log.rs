@@ -17,22 +17,28 @@ pub use meta::RunMeta;
 pub use reader::{read_log, read_log_with_progress, LogContents, LoggedCanFrame, LoggedEvent};
 pub use writer::LogWriter;
 
+/// Each message says its reason itself, so none returns it as its `source()` as well:
+/// a chain printed with `{:#}` would repeat it ("…: No such file…: No such file…").
+/// An MCAP error with the I/O error under it: mcap's own text for an I/O error leaves out
+/// which one.
+pub fn mcap_reason(e: &mcap::McapError) -> String {
+    match e {
+        mcap::McapError::Io(io) => format!("{e}: {io}"),
+        other => other.to_string(),
+    }
+}
+
 #[derive(Debug, thiserror::Error)]
 pub enum LogError {
-    #[error("{}: {source}", path.display())]
-    Io {
-        path: PathBuf,
-        #[source]
-        source: std::io::Error,
-    },
-    #[error("{}: cannot write the log: {source}", path.display())]
+    #[error("{}: {cause}", path.display())]
+    Io { path: PathBuf, cause: std::io::Error },
+    #[error("{}: cannot write the log: {}", path.display(), mcap_reason(cause))]
     Write {
         path: PathBuf,
-        #[source]
-        source: mcap::McapError,
+        cause: mcap::McapError,
     },
     #[error("cannot encode a log message as JSON: {0}")]
-    Encode(#[source] serde_json::Error),
+    Encode(serde_json::Error),
     #[error("{} is not a saac log: {reason}", path.display())]
     NotSaac { path: PathBuf, reason: String },
     /// The file is cut off or corrupt; `offset` is how far reading got.

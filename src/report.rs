@@ -200,6 +200,15 @@ pub fn from_log_full(
 ) -> anyhow::Result<(Report, crate::log::LogContents, crate::profile::Profile)> {
     use anyhow::Context;
     let contents = crate::log::read_log(path, true)?;
+    if contents.cycles.is_empty() {
+        // Figures of no periods would be NaN and zeros. One line: the recovery's note, if
+        // any, is why.
+        let why = contents
+            .recovered_note
+            .as_ref()
+            .map_or_else(String::new, |n| format!(" ({n})"));
+        anyhow::bail!("{}: the log holds no control periods: nothing to report{why}", path.display());
+    }
     if let Some(note) = &contents.recovered_note {
         eprintln!("warning: {}: {note}", path.display());
     }
@@ -221,19 +230,39 @@ pub fn from_log_full(
     for c in &contents.cycles {
         acc.push(c);
     }
-    let warnings = contents
+    let metrics = acc.finish();
+    let mut warnings: Vec<String> = contents
         .events
         .iter()
         .filter(|e| e.name == "warning")
         .map(|e| e.message.clone())
         .collect();
+    if let Some(w) = empty_window(&metrics, &contents.cycles) {
+        eprintln!("warning: {}: {w}", path.display());
+        warnings.push(w);
+    }
     let report = Report {
         profile: profile.name.clone(),
-        metrics: acc.finish(),
+        metrics,
         warnings,
         log: Some(path.display().to_string()),
         segments,
         sensor_noise: NoiseFloor::of(&profile),
     };
     Ok((report, contents, profile))
+}
+
+/// A time window that holds none of the log's periods (e.g. 30:40 on a 20 s run): its
+/// figures are empty, which the report would otherwise show without a word.
+fn empty_window(m: &Metrics, cycles: &[crate::cycle::Cycle]) -> Option<String> {
+    let (Some(first), Some(last)) = (cycles.first(), cycles.last()) else {
+        return None;
+    };
+    if m.window_cycles > 0 || m.window_on_path || m.waited_for_start {
+        return None;
+    }
+    Some(format!(
+        "the window [{}, {}] s holds no periods: the log's periods run from {:.3} to {:.3} s",
+        m.window_s[0], m.window_s[1], first.t_s, last.t_s
+    ))
 }

@@ -12,7 +12,8 @@ use std::sync::Arc;
 use saac_console::arcs::emulator::server::{CellSetup, Emulator};
 use saac_console::cycle::{ControllerKind, Phase};
 use saac_console::engine::Pace;
-use saac_console::headless::{self, LogChoice, Options};
+use saac_console::headless;
+use saac_console::run_setup::{self, LogChoice, Options};
 use saac_console::log::{read_log, LogContents};
 use saac_console::metrics::Metrics;
 use saac_console::profile::{self, Profile};
@@ -256,7 +257,7 @@ fn a_task_on_the_arcs_arm_is_refused_before_the_run() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let (mut p, _) = profile::load(&root.join("profiles/aubo-i5-arcs-emulated.toml")).unwrap();
     let t = saac_console::task::load(&root.join("profiles/tasks/line-soft-patch.toml")).unwrap();
-    let Err(err) = headless::prepare_task(&mut p, &t) else {
+    let Err(err) = run_setup::prepare_task(&mut p, &t) else {
         panic!("a task on the ARCS arm was not refused");
     };
     let err = err.to_string();

@@ -7,7 +7,8 @@ use std::path::Path;
 
 use saac_console::cycle::{Faults, Mode};
 use saac_console::engine::Pace;
-use saac_console::headless::{self, LogChoice, Options};
+use saac_console::headless;
+use saac_console::run_setup::{LogChoice, Options};
 use saac_console::log::{read_log, LogContents};
 use saac_console::profile;
 

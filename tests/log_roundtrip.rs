@@ -206,7 +206,7 @@ fn create_makes_parent_dirs_and_never_overwrites() {
     w.finish().unwrap();
     let before = std::fs::read(&path).unwrap();
     match LogWriter::create(&path, &sample_meta()) {
-        Err(LogError::Io { source, .. }) => assert_eq!(source.kind(), std::io::ErrorKind::AlreadyExists),
+        Err(LogError::Io { cause, .. }) => assert_eq!(cause.kind(), std::io::ErrorKind::AlreadyExists),
         other => panic!(
             "expected AlreadyExists, got {:?}",
             other.map(|w| w.path().to_path_buf())

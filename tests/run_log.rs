@@ -9,7 +9,7 @@ use saac_console::cycle::{Cycle, Mode};
 use saac_console::engine::sink::{RunSink, Store};
 use saac_console::engine::{self, Pace, RunSpec};
 use saac_console::event::Event;
-use saac_console::headless;
+use saac_console::run_setup;
 use saac_console::log::{read_log, LogWriter};
 use saac_console::metrics::MetricsAccumulator;
 use saac_console::profile;
@@ -43,7 +43,7 @@ fn a_run_reads_back_with_identical_periods() {
     let (p, text) = profile::load(&path).unwrap();
     let dir = tempfile::tempdir().unwrap();
     let log = dir.path().join("s4.mcap");
-    let meta = headless::run_meta(
+    let meta = run_setup::run_meta(
         &p,
         &path,
         &text,

@@ -10,6 +10,10 @@ use saac_console::log::read_log;
 const BIN: &str = env!("CARGO_BIN_EXE_saac");
 
 fn start(log: &Path) -> Child {
+    start_with(&["--log".as_ref(), log.as_os_str()])
+}
+
+fn start_with(log_args: &[&std::ffi::OsStr]) -> Child {
     let profile = Path::new(env!("CARGO_MANIFEST_DIR")).join("profiles/spring-plate.toml");
     Command::new(BIN)
         .args([
@@ -24,8 +28,7 @@ fn start(log: &Path) -> Child {
             "--profile",
         ])
         .arg(profile)
-        .arg("--log")
-        .arg(log)
+        .args(log_args)
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
         .spawn()
@@ -60,7 +63,10 @@ fn stop_with(sig: i32, name: &str) {
     let out = child.wait_with_output().unwrap();
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(128 + sig), "{stderr}");
-    assert!(stderr.contains(&format!("stopped by {name}")), "{stderr}");
+    assert!(
+        stderr.contains(&format!("stopped by {name}; the log is complete: {}", log.display())),
+        "{stderr}"
+    );
     let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
 
     // Strict read: summary, indexes, every period the report counted, and the end event.
@@ -89,6 +95,32 @@ fn sigint_during_a_realtime_run_leaves_a_complete_log() {
 #[test]
 fn sigterm_during_a_realtime_run_leaves_a_complete_log() {
     stop_with(libc::SIGTERM, "SIGTERM");
+}
+
+/// A run without a log, stopped by `sig`: it says so, and claims no log.
+fn stop_without_log(sig: i32, name: &str) {
+    let child = start_with(&["--no-log".as_ref()]);
+    // Under way: past the profile's load and the signals' set-up (no log to watch for).
+    std::thread::sleep(Duration::from_millis(1500));
+    kill(&child, sig);
+    let out = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(128 + sig), "{stderr}");
+    assert!(stderr.contains(&format!("stopped by {name}; no log (--no-log)")), "{stderr}");
+    assert!(!stderr.contains("log is complete"), "{stderr}");
+    let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert!(report["log"].is_null());
+    assert!(report["cycles"].as_u64().unwrap() > 20);
+}
+
+#[test]
+fn sigint_during_a_run_without_log_claims_no_log() {
+    stop_without_log(libc::SIGINT, "SIGINT");
+}
+
+#[test]
+fn sigterm_during_a_run_without_log_claims_no_log() {
+    stop_without_log(libc::SIGTERM, "SIGTERM");
 }
 
 #[test]

@@ -7,7 +7,8 @@ use std::path::Path;
 
 use saac_console::cycle::{ControllerKind, Phase};
 use saac_console::engine::Pace;
-use saac_console::headless::{self, LogChoice, Options};
+use saac_console::headless;
+use saac_console::run_setup::{LogChoice, Options};
 use saac_console::log::read_log;
 use saac_console::profile;
 
@@ -61,7 +62,7 @@ fn the_report_gives_the_true_force_figures_and_the_noise_floor() {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("profiles/spring-plate.toml");
     let text = std::fs::read_to_string(&path).unwrap();
     let mut p = profile::parse(&text, &path).unwrap();
-    // `headless::resolve_profile` applies `--controller`; `run` takes the profile as it is.
+    // `run_setup::resolve_profile` applies `--controller`; `run` takes the profile as it is.
     p.control.controller = ControllerKind::Aac;
     let dir = tempfile::tempdir().unwrap();
     let log = dir.path().join("sp.mcap");

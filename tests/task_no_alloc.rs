@@ -25,7 +25,7 @@ impl Cell {
         let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("profiles");
         let (mut p, _) = saac_console::profile::load(&root.join("soft-patch.toml")).unwrap();
         let task = saac_console::task::load(&root.join("tasks/raster-soft-patch.toml")).unwrap();
-        let runner = saac_console::headless::prepare_task(&mut p, &task).unwrap();
+        let runner = saac_console::run_setup::prepare_task(&mut p, &task).unwrap();
         Cell {
             runner,
             core: ControlCore::new(&p, Mode::Run),

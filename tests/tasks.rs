@@ -7,7 +7,8 @@ use std::path::{Path, PathBuf};
 use saac_console::cycle::{ControllerKind, Cycle, Mode, TaskState};
 use saac_console::engine::command::parse_command;
 use saac_console::engine::Pace;
-use saac_console::headless::{self, LogChoice, Options};
+use saac_console::headless;
+use saac_console::run_setup::{self, LogChoice, Options};
 use saac_console::log::read_log;
 use saac_console::metrics::Metrics;
 
@@ -73,7 +74,7 @@ fn run_task(
         window_s: None,
         task_path: task.map(Path::to_path_buf),
     };
-    let (p, text) = headless::resolve_profile(&opts).unwrap();
+    let (p, text) = run_setup::resolve_profile(&opts).unwrap();
     let r = headless::run(&opts, p, &text).unwrap();
     (r.report.metrics, read_log(&log, false).unwrap().cycles)
 }
@@ -321,7 +322,7 @@ fn a_task_the_profile_cannot_run_is_refused_before_the_run() {
         let task = edited_task(dir.path(), "line-soft-patch.toml", &[(from, to)]);
         let t = saac_console::task::load(&task).unwrap();
         let (mut p, _) = saac_console::profile::load(&profiles().join("soft-patch.toml")).unwrap();
-        let Err(err) = headless::prepare_task(&mut p, &t) else {
+        let Err(err) = run_setup::prepare_task(&mut p, &t) else {
             panic!("not refused: {want}");
         };
         let err = err.to_string();
@@ -339,7 +340,7 @@ fn a_task_the_profile_cannot_run_is_refused_before_the_run() {
         window_s: None,
         task_path: None,
     };
-    let Err(err) = headless::check_task(&opts, &p) else {
+    let Err(err) = run_setup::check_task(&opts, &p) else {
         panic!("a --duration with a task was not refused");
     };
     let err = err.to_string();
@@ -347,7 +348,7 @@ fn a_task_the_profile_cannot_run_is_refused_before_the_run() {
     // The CAN link moves the tool axis only: a path there would never be polished.
     let t = saac_console::task::load(&profiles().join("tasks/line-soft-patch.toml")).unwrap();
     let (mut p, _) = saac_console::profile::load(&profiles().join("aubo-i5-emulated.toml")).unwrap();
-    let Err(err) = headless::prepare_task(&mut p, &t) else {
+    let Err(err) = run_setup::prepare_task(&mut p, &t) else {
         panic!("a task on the CAN backend was not refused");
     };
     let err = err.to_string();

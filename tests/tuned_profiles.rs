@@ -87,7 +87,8 @@ fn a_gain_edit_while_tracking_keeps_the_gains_in_force() {
     // loop applies the edit to the gains in force, so k_p and k_d stay where they are
     // (no jump back to the approach's 5 and 0.2), and the schedule ends there.
     use saac_console::engine::command::parse_command;
-    use saac_console::headless::{self, LogChoice, Options};
+    use saac_console::headless;
+    use saac_console::run_setup::{LogChoice, Options};
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("profiles/spring-plate.toml");
     let text = std::fs::read_to_string(&path).unwrap();
     let p = profile::parse(&text, &path).unwrap();

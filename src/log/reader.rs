@@ -54,7 +54,7 @@ pub fn read_log_with_progress(
 ) -> Result<LogContents, LogError> {
     let io_err = |source| LogError::Io {
         path: path.to_path_buf(),
-        source,
+        cause: source,
     };
     let not_saac = |reason: &str| LogError::NotSaac {
         path: path.to_path_buf(),
@@ -239,7 +239,7 @@ impl Finish<'_> {
             },
             Stop::Invalid(reason) => LogError::Invalid { path, reason },
             Stop::NotSaac(reason) => LogError::NotSaac { path, reason },
-            Stop::Io(source) => LogError::Io { path, source },
+            Stop::Io(source) => LogError::Io { path, cause: source },
         }
     }
 }

@@ -37,7 +37,7 @@ pub const ZSTD_LEVEL: u32 = 1;
 fn io_error(path: &Path, source: std::io::Error) -> LogError {
     LogError::Io {
         path: path.to_path_buf(),
-        source,
+        cause: source,
     }
 }
 
@@ -72,7 +72,7 @@ impl LogWriter {
             .map_err(|e| io_error(path, e))?;
         let mcap_err = |source| LogError::Write {
             path: path.to_path_buf(),
-            source,
+            cause: source,
         };
         let mcap = WriteOptions::new()
             .compression(Some(Compression::Zstd))
@@ -147,7 +147,7 @@ impl LogWriter {
         let meta = BTreeMap::from([(SCHEMA_VERSION_KEY.to_string(), SCHEMA_VERSION.to_string())]);
         let mcap_err = |source| LogError::Write {
             path: self.path.clone(),
-            source,
+            cause: source,
         };
         let schema = self
             .mcap
@@ -242,7 +242,7 @@ impl LogWriter {
             .write_to_known_channel(header, &self.json)
             .map_err(|source| LogError::Write {
                 path: self.path.clone(),
-                source,
+                cause: source,
             })
     }
 
@@ -270,7 +270,7 @@ impl LogWriter {
     fn flush_at(&mut self, now: Instant) -> Result<(), LogError> {
         self.mcap.flush().map_err(|source| LogError::Write {
             path: self.path.clone(),
-            source,
+            cause: source,
         })?;
         self.last_flush = now;
         // Once a second is cheap enough for a stat, and exact right after a flush.
@@ -301,14 +301,14 @@ impl LogWriter {
                 name: REPORT_METADATA.to_string(),
                 metadata,
             })
-            .map_err(|source| LogError::Write { path, source })
+            .map_err(|source| LogError::Write { path, cause: source })
     }
 
     pub fn finish(mut self) -> Result<PathBuf, LogError> {
         let path = self.path.clone();
         self.mcap.finish().map_err(|source| LogError::Write {
             path: path.clone(),
-            source,
+            cause: source,
         })?;
         let file = self
             .mcap

@@ -84,11 +84,10 @@ pub enum NetftError {
     Address(String),
     #[error("cannot open a UDP socket for the sensor: {0}")]
     Socket(std::io::Error),
-    #[error("cannot send to the sensor at {addr}: {source}")]
-    Send {
-        addr: SocketAddr,
-        source: std::io::Error,
-    },
+    // `cause`, not `source`: thiserror would make it the `source()` too, and a chain
+    // printed with `{:#}` would show the reason twice.
+    #[error("cannot send to the sensor at {addr}: {cause}")]
+    Send { addr: SocketAddr, cause: std::io::Error },
     #[error("no RDT record from {addr} within {timeout_s} s of the start request: is the sensor on, at that address, and not streaming to another host? (netft.connect_timeout_s)")]
     NoRecord { addr: SocketAddr, timeout_s: f64 },
     #[error("the sensor at {addr} reports status {status:#010x} at start")]
@@ -152,7 +151,7 @@ pub fn send(socket: &UdpSocket, addr: SocketAddr, command: RdtCommand, count: u3
     socket
         .send_to(&Request { command, count }.encode(), addr)
         .map(|_| ())
-        .map_err(|source| NetftError::Send { addr, source })
+        .map_err(|source| NetftError::Send { addr, cause: source })
 }
 
 /// Wait (before the run, blocking) for the next record from `addr`, until `deadline`.

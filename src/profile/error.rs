@@ -2,14 +2,12 @@
 
 use std::path::PathBuf;
 
+/// The I/O reason is in the message, not also a `source()`: a chain printed with `{:#}`
+/// would repeat it.
 #[derive(Debug, thiserror::Error)]
 pub enum ProfileError {
-    #[error("{path}: cannot read: {source}")]
-    Io {
-        path: PathBuf,
-        #[source]
-        source: std::io::Error,
-    },
+    #[error("{path}: cannot read: {cause}")]
+    Io { path: PathBuf, cause: std::io::Error },
     #[error("{path}:{line}: syntax error: {message}")]
     Syntax {
         path: PathBuf,

@@ -11,7 +11,7 @@ use super::Profile;
 pub fn load(path: &Path) -> Result<(Profile, String), ProfileError> {
     let text = std::fs::read_to_string(path).map_err(|source| ProfileError::Io {
         path: path.to_path_buf(),
-        source,
+        cause: source,
     })?;
     let profile = parse(&text, path)?;
     Ok((profile, text))

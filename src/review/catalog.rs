@@ -56,14 +56,19 @@ impl Entry {
         }
     }
 
-    /// `<UTC>-<profile>-<controller>.mcap`, the default name: what it says when the file
-    /// itself cannot (a killed run has no summary).
+    /// `<UTC>-<profile>-<controller>[-<n>].mcap`, the default name: what it says when the
+    /// file itself cannot (a killed run has no summary).
     fn fill_from_name(&mut self) {
         let Some(stem) = self.path.file_stem().and_then(|s| s.to_str()) else {
             return;
         };
         let Some((_, rest)) = stem.split_once('-') else {
             return;
+        };
+        // The number of a run that started in the same second as another of its name.
+        let rest = match rest.rsplit_once('-') {
+            Some((head, n)) if !n.is_empty() && n.bytes().all(|b| b.is_ascii_digit()) => head,
+            _ => rest,
         };
         if let Some((profile, controller)) = rest.rsplit_once('-') {
             self.profile.get_or_insert_with(|| profile.to_string());

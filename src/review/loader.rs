@@ -36,8 +36,8 @@ pub struct Loader {
 /// Why a log cannot be read, without its path (the screen shows the file's name).
 pub fn reason(e: &LogError) -> String {
     match e {
-        LogError::Io { source, .. } => source.to_string(),
-        LogError::Write { source, .. } => source.to_string(),
+        LogError::Io { cause, .. } => cause.to_string(),
+        LogError::Write { cause, .. } => crate::log::mcap_reason(cause),
         LogError::Encode(e) => e.to_string(),
         LogError::NotSaac { reason, .. } => format!("not a saac log: {reason}"),
         LogError::Damaged {

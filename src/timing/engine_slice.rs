@@ -11,7 +11,7 @@ use crate::control::ControlCore;
 use crate::cycle::Mode;
 use crate::engine::sink::{RunSink, Sink};
 use crate::engine::{self, Pace, Record, RunSpec};
-use crate::headless::{self, LogChoice};
+use crate::run_setup::{self, LogChoice};
 use crate::log::LogWriter;
 use crate::metrics::MetricsAccumulator;
 use crate::profile::Profile;
@@ -64,7 +64,7 @@ pub fn slice(
         profile.phase.band_frac,
         profile.control.period_s,
     );
-    let meta = headless::run_meta(
+    let meta = run_setup::run_meta(
         profile,
         profile_path,
         text,
@@ -73,7 +73,7 @@ pub fn slice(
         start_epoch_ns,
         None,
     );
-    let (path, writer) = headless::open_log(&LogChoice::File(log_path.to_path_buf()), profile, &meta)?;
+    let (path, writer) = run_setup::open_log(&LogChoice::File(log_path.to_path_buf()), profile, &meta)?;
     let tap = Tap {
         inner: RunSink::new(metrics, writer),
         errors_us: Vec::with_capacity(periods as usize),
@@ -82,7 +82,7 @@ pub fn slice(
     let failure = out.failure();
     let dropped = out.stats.map_or(0, |s| s.dropped);
     let Tap { inner, errors_us } = out.sink;
-    let report = headless::finish(
+    let report = run_setup::finish(
         &profile.name,
         crate::report::NoiseFloor::of(profile),
         inner,

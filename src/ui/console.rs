@@ -26,7 +26,7 @@ use crate::cycle::Mode;
 use crate::engine::sink::RunSink;
 use crate::engine::{signals, Background, Command, Pace, Record, RunSpec};
 use crate::event::Level;
-use crate::headless::{self, LogChoice};
+use crate::run_setup::{self, LogChoice};
 use crate::log::LogWriter;
 use crate::metrics::MetricsAccumulator;
 use crate::profile::Profile;
@@ -107,10 +107,10 @@ pub fn run(opts: &ConsoleOptions, mut profile: Profile, text: &str) -> anyhow::R
     let backend_name = info.kind;
     let start_epoch_ns = timefmt::now_epoch_ns();
     let runner = match &opts.task {
-        Some(t) => Some(headless::prepare_task(&mut profile, t)?),
+        Some(t) => Some(run_setup::prepare_task(&mut profile, t)?),
         None => None,
     };
-    let meta = headless::run_meta(
+    let meta = run_setup::run_meta(
         &profile,
         &opts.profile_path,
         text,
@@ -119,8 +119,8 @@ pub fn run(opts: &ConsoleOptions, mut profile: Profile, text: &str) -> anyhow::R
         start_epoch_ns,
         opts.task.as_ref(),
     );
-    let (log_path, mut writer) = headless::open_log(&opts.log, &profile, &meta)?;
-    if let (true, Some(w), Some(path)) = (headless::log_frames(&profile), writer.as_mut(), &log_path) {
+    let (log_path, mut writer) = run_setup::open_log(&opts.log, &profile, &meta)?;
+    if let (true, Some(w), Some(path)) = (run_setup::log_frames(&profile), writer.as_mut(), &log_path) {
         w.add_can_channels()
             .with_context(|| format!("cannot add the CAN channels to {}", path.display()))?;
     }
@@ -328,7 +328,7 @@ impl Session {
         spec.start_epoch_ns = pending.start_epoch_ns;
         // The console outlives the task: the operator reads the figures, then quits.
         spec.task = pending.runner;
-        let sink = RunSink::new(metrics, pending.writer).with_segments(headless::segmenter(profile));
+        let sink = RunSink::new(metrics, pending.writer).with_segments(run_setup::segmenter(profile));
         self.bg = Some(Background::spawn(spec, sink)?);
         if self.connect_error.take().is_some() || matches!(self.conn, Conn::Connecting(_)) {
             self.app
@@ -514,7 +514,7 @@ impl Session {
             // The cell never connected: the log keeps why, and the run is a failure.
             let pending = self.pending.take().context("the engine state was lost")?;
             let metrics = self.metrics.take().context("the engine state was lost")?;
-            let report = headless::finish(
+            let report = run_setup::finish(
                 &pending.profile.name,
                 crate::report::NoiseFloor::of(&pending.profile),
                 RunSink::new(metrics, pending.writer),
@@ -554,7 +554,7 @@ impl Session {
         let out = bg.join()?;
         let failure = out.failure();
         let stats = out.stats;
-        let report = headless::finish(
+        let report = run_setup::finish(
             &self.app.config().profile_name,
             self.app.config().sensor_noise,
             out.sink,

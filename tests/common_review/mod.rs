@@ -14,7 +14,7 @@ use saac_console::engine::command::parse_switch;
 use saac_console::engine::sink::{RunSink, Store};
 use saac_console::engine::{self, Pace, RunSpec};
 use saac_console::event::Event;
-use saac_console::headless::{self, LogChoice, Options};
+use saac_console::run_setup::{self, LogChoice, Options};
 use saac_console::log::meta::{PROFILE_MEDIA_TYPE, PROFILE_METADATA, SAAC_METADATA};
 use saac_console::log::schema::{
     cycle_schema_text, CYCLE_SCHEMA_NAME, CYCLE_TOPIC, EVENT_TOPIC, FOXGLOVE_LOG_SCHEMA, LOG_SCHEMA_NAME,
@@ -93,12 +93,12 @@ pub fn logged_task_run(
                 .join(t)
         }),
     };
-    let (mut p, text) = headless::resolve_profile(&opts).unwrap();
+    let (mut p, text) = run_setup::resolve_profile(&opts).unwrap();
     let mut periods = (p.metrics.duration_s / p.control.period_s).round() as u64;
     // As headless::run: a task sets the run up and runs it to its end.
-    let task = headless::resolve_task(&opts, &p).unwrap();
+    let task = run_setup::resolve_task(&opts, &p).unwrap();
     let runner = task.as_ref().map(|t| {
-        let r = headless::prepare_task(&mut p, t).unwrap();
+        let r = run_setup::prepare_task(&mut p, t).unwrap();
         periods = ((2.0 * r.time_left_s() + 20.0) / p.control.period_s).round() as u64;
         r
     });
@@ -112,7 +112,7 @@ pub fn logged_task_run(
     spec.start_epoch_ns = start_ns;
     spec.stop_when_task_over = runner.is_some();
     spec.task = runner;
-    let meta = headless::run_meta(
+    let meta = run_setup::run_meta(
         &p,
         &profile_path,
         &text,
@@ -260,7 +260,7 @@ pub fn hand_written_log(path: &Path, version: &str, cycles: &[serde_json::Value]
 pub fn hand_task_log(path: &Path, task_toml: Option<&str>, cycles: &[Cycle]) {
     let profile = Path::new(env!("CARGO_MANIFEST_DIR")).join("profiles/paper-s1.toml");
     let (p, text) = saac_console::profile::load(&profile).unwrap();
-    let mut meta = headless::run_meta(&p, &profile, &text, "sim", Pace::Fast, START_NS, None);
+    let mut meta = run_setup::run_meta(&p, &profile, &text, "sim", Pace::Fast, START_NS, None);
     meta.task_toml = task_toml.map(str::to_string);
     let mut w = LogWriter::create(path, &meta).unwrap();
     for (i, c) in cycles.iter().enumerate() {

@@ -79,14 +79,12 @@ pub struct Socketcand {
 pub enum ConnectError {
     #[error("cannot resolve {0}")]
     Resolve(String),
+    // The I/O reasons are in the messages, not also `source()`s: printed as a chain
+    // (`{:#}`) they would show twice.
     #[error("cannot start the socketcand I/O thread: {0}")]
-    Runtime(#[source] std::io::Error),
-    #[error("cannot connect to socketcand at {addr}: {source}")]
-    Connect {
-        addr: String,
-        #[source]
-        source: std::io::Error,
-    },
+    Runtime(std::io::Error),
+    #[error("cannot connect to socketcand at {addr}: {cause}")]
+    Connect { addr: String, cause: std::io::Error },
     #[error("socketcand at {addr}: {what}")]
     Handshake { addr: String, what: String },
 }

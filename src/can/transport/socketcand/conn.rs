@@ -145,7 +145,7 @@ pub(super) async fn client(
     let mut stream = match connected {
         Ok(s) => s,
         Err(source) => {
-            let _ = ready.send(Err(ConnectError::Connect { addr, source }));
+            let _ = ready.send(Err(ConnectError::Connect { addr, cause: source }));
             return;
         }
     };
