@@ -67,6 +67,26 @@ fn the_list_at_both_sizes() {
     }
 }
 
+/// 120 columns, where the start time and the profile used to be cut ("2026-06", "paper-s"):
+/// the file column (named under the table) gives way first.
+#[test]
+fn the_list_at_120_columns_shows_start_times_and_profiles_whole() {
+    let (_tmp, dir) = fixture();
+    let r = open(&dir);
+    let shot = screen(&r, 120, 30);
+    let t = text(&shot);
+    for whole in [
+        "2026-06-12 17:07:01Z",
+        "2026-06-12 17:05:01Z",
+        "paper-s1 ",
+        "paper-s4 ",
+        "aac→saac",
+    ] {
+        assert!(t.contains(whole), "{whole}: {t}");
+    }
+    insta::assert_snapshot!("list_120x30", shot);
+}
+
 #[test]
 fn the_list_names_why_a_log_cannot_be_opened() {
     let (_tmp, dir) = fixture();

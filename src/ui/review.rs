@@ -13,6 +13,7 @@ mod cursor;
 mod events_list;
 mod help;
 pub mod keys;
+mod list_columns;
 mod list_view;
 mod run_view;
 mod runs;

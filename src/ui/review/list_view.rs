@@ -7,13 +7,19 @@ use ratatui::style::{Color, Modifier, Style};
 use ratatui::text::{Line, Span};
 use ratatui::widgets::{Block, Cell, Paragraph, Row, Table, TableState, Widget};
 
+use super::list_columns::{self, Column, Form};
 use super::Review;
 use crate::review::catalog::{Entry, SortKey, Status};
 use crate::timefmt;
 use crate::ui::view::fmt;
 
-/// From this width on the table has every column.
-const WIDE: u16 = 120;
+const LIST_SPACING: u16 = 1;
+
+/// The order in which the list's columns (as `list_columns` gives them) give way when the
+/// table is too narrow, least useful first: the file (the line under the table names the
+/// selected one), the largest error, the faults' names (their count stays), the long
+/// headers, then the short start time; the start and the profile stay whole the longest.
+const GIVE_WAY: [usize; 13] = [10, 9, 5, 2, 4, 6, 7, 3, 0, 2, 6, 7, 4];
 
 /// `20.0 s`, `4:05`, `1:00:00`.
 pub fn duration(d: Option<f64>) -> String {
@@ -79,8 +85,107 @@ impl Review {
             .map(|i| if i == 0 { 'A' } else { 'B' })
     }
 
+    /// Every column of the list, each in its forms, fullest first.
+    fn list_columns(&self, head: &dyn Fn(&str, SortKey) -> String) -> Vec<Column> {
+        let es = &self.list.entries;
+        let each = |f: &dyn Fn(&Entry) -> String| es.iter().map(f).collect::<Vec<_>>();
+        let red = Style::new().fg(Color::Red);
+        let faults = |text: &dyn Fn(&Entry) -> String| {
+            es.iter()
+                .map(|e| {
+                    if e.faults.is_empty() {
+                        ("—".to_string(), Style::new())
+                    } else {
+                        (text(e), red)
+                    }
+                })
+                .collect()
+        };
+        let file_name = |e: &Entry| {
+            e.path
+                .file_name()
+                .map_or_else(String::new, |n| n.to_string_lossy().into_owned())
+        };
+        let two = |full: &str, short: &str, cells: Vec<String>, droppable| Column {
+            forms: vec![Form::plain(full, cells.clone()), Form::plain(short, cells)],
+            droppable,
+        };
+        let one = |form: Form, droppable| Column {
+            forms: vec![form],
+            droppable,
+        };
+        vec![
+            Column {
+                forms: vec![
+                    Form::plain(head("start (UTC)", SortKey::Start), each(&|e| start(e, true))),
+                    Form::plain(head("start UTC", SortKey::Start), each(&|e| start(e, false))),
+                ],
+                droppable: false,
+            },
+            one(
+                Form {
+                    head: head("profile", SortKey::Profile),
+                    // A log that says nothing of itself is known by its file name.
+                    cells: es
+                        .iter()
+                        .map(|e| match &e.profile {
+                            Some(p) => (p.clone(), Style::new()),
+                            None => (file_name(e), Style::new().fg(Color::DarkGray)),
+                        })
+                        .collect(),
+                },
+                false,
+            ),
+            two(
+                "backend",
+                "bk",
+                each(&|e| e.backend.clone().unwrap_or_else(|| "—".into())),
+                true,
+            ),
+            Column {
+                forms: vec![
+                    Form::plain(
+                        head("duration", SortKey::Duration),
+                        each(&|e| duration(e.duration_s)),
+                    ),
+                    Form::plain(head("dur", SortKey::Duration), each(&|e| duration(e.duration_s))),
+                ],
+                droppable: false,
+            },
+            two("controllers", "ctrl", each(&|e| e.controllers.join("→")), true),
+            Column {
+                forms: vec![
+                    Form {
+                        head: head("faults", SortKey::Faults),
+                        cells: faults(&|e| e.faults.join(",")),
+                    },
+                    Form {
+                        head: head("flt", SortKey::Faults),
+                        cells: faults(&|e| e.faults.len().to_string()),
+                    },
+                ],
+                droppable: false,
+            },
+            two(
+                "contact s",
+                "contact",
+                each(&|e| fmt::opt(e.t_contact_s, 3)),
+                true,
+            ),
+            two("settle s", "settle", each(&|e| fmt::opt(e.t_settle_s, 3)), true),
+            one(
+                Form::plain(head("MSE N²", SortKey::Mse), each(&|e| sci(e.mse_n2))),
+                false,
+            ),
+            one(
+                Form::plain("max|e_f| N", each(&|e| fmt::opt(e.max_abs_error_n, 4))),
+                true,
+            ),
+            one(Form::plain("file", each(&file_name)), true),
+        ]
+    }
+
     pub(crate) fn render_list(&self, area: Rect, buf: &mut Buffer) {
-        let wide = area.width >= WIDE;
         let [title, table, detail] =
             Layout::vertical([Constraint::Length(1), Constraint::Min(3), Constraint::Length(2)]).areas(area);
         let l = &self.list;
@@ -99,95 +204,57 @@ impl Review {
         ]))
         .render(title, buf);
 
-        let head = |name: &'static str, key: Option<SortKey>| {
-            let text = match key {
-                Some(k) if k == l.sort => format!("{name}{arrow}"),
-                _ => name.to_string(),
-            };
-            Cell::from(text)
+        let head = |name: &str, key: SortKey| {
+            if key == l.sort {
+                format!("{name}{arrow}")
+            } else {
+                name.to_string()
+            }
         };
-        // Narrow: short names over narrow columns.
-        let name = |w: &'static str, n: &'static str| if wide { w } else { n };
-        let mut header = vec![
-            Cell::from(""),
-            head(name("start (UTC)", "start UTC"), Some(SortKey::Start)),
-            head("profile", Some(SortKey::Profile)),
-            head(name("backend", "bk"), None),
-            head(name("duration", "dur"), Some(SortKey::Duration)),
-            head(name("controllers", "ctrl"), None),
-            head(name("faults", "flt"), Some(SortKey::Faults)),
-            head(name("contact s", "contact"), None),
-            head(name("settle s", "settle"), None),
-            head("MSE N²", Some(SortKey::Mse)),
-        ];
-        if wide {
-            header.push(head("max|e_f| N", None));
-            header.push(head("file", None));
-        }
+        let columns = self.list_columns(&head);
+        // Inside the borders, less the mark column and the highlight symbol.
+        let room = table.width.saturating_sub(2 + 2 + 1 + LIST_SPACING);
+        let choice = list_columns::fit(&columns, &GIVE_WAY, room, LIST_SPACING);
+        let shown: Vec<(&Form, u16)> = columns
+            .iter()
+            .zip(&choice)
+            .filter_map(|(c, ch)| ch.map(|(form, w)| (&c.forms[form], w)))
+            .collect();
+        let header =
+            std::iter::once(Cell::from("")).chain(shown.iter().map(|(f, _)| Cell::from(f.head.clone())));
         let rows: Vec<Row> = l
             .entries
             .iter()
-            .map(|e| {
+            .enumerate()
+            .map(|(row, e)| {
                 let mark = self.mark_letter(e).map_or(" ".to_string(), |c| c.to_string());
-                let faults = if e.faults.is_empty() {
-                    Cell::from("—")
-                } else if wide {
-                    Cell::from(e.faults.join(",")).style(Style::new().fg(Color::Red))
-                } else {
-                    Cell::from(e.faults.len().to_string()).style(Style::new().fg(Color::Red))
-                };
-                let mut cells = vec![
-                    Cell::from(Line::from(vec![
-                        Span::styled(mark, Style::new().fg(Color::Cyan)),
-                        status_mark(&e.status),
-                    ])),
-                    Cell::from(start(e, wide)),
-                    // A log that says nothing of itself is known by its file name.
-                    match &e.profile {
-                        Some(p) => Cell::from(p.clone()),
-                        None => Cell::from(
-                            e.path
-                                .file_name()
-                                .map_or_else(String::new, |n| n.to_string_lossy().into_owned()),
-                        )
-                        .style(Style::new().fg(Color::DarkGray)),
-                    },
-                    Cell::from(e.backend.clone().unwrap_or_else(|| "—".into())),
-                    Cell::from(duration(e.duration_s)),
-                    Cell::from(e.controllers.join("→")),
-                    faults,
-                    Cell::from(fmt::opt(e.t_contact_s, 3)),
-                    Cell::from(fmt::opt(e.t_settle_s, 3)),
-                    Cell::from(sci(e.mse_n2)),
-                ];
-                if wide {
-                    cells.push(Cell::from(fmt::opt(e.max_abs_error_n, 4)));
-                    cells.push(Cell::from(
-                        e.path
-                            .file_name()
-                            .map_or_else(String::new, |n| n.to_string_lossy().into_owned()),
-                    ));
-                }
-                Row::new(cells)
+                let mark = Cell::from(Line::from(vec![
+                    Span::styled(mark, Style::new().fg(Color::Cyan)),
+                    status_mark(&e.status),
+                ]));
+                let cells = shown.iter().map(|(f, _)| {
+                    let (text, style) = &f.cells[row];
+                    Cell::from(text.clone()).style(*style)
+                });
+                Row::new(std::iter::once(mark).chain(cells))
             })
             .collect();
-        let widths: Vec<Constraint> = if wide {
-            [2, 20, 16, 7, 9, 14, 18, 9, 8, 9, 10]
-                .into_iter()
-                .map(Constraint::Length)
-                .chain([Constraint::Min(10)])
-                .collect()
-        } else {
-            [2, 11, 12, 3, 7, 9, 3, 7, 6, 8]
-                .into_iter()
-                .map(Constraint::Length)
-                .collect()
-        };
+        // The last column takes what is left over.
+        let last = shown.len().saturating_sub(1);
+        let widths: Vec<Constraint> = std::iter::once(Constraint::Length(2))
+            .chain(shown.iter().enumerate().map(|(i, &(_, w))| {
+                if i == last {
+                    Constraint::Min(w)
+                } else {
+                    Constraint::Length(w)
+                }
+            }))
+            .collect();
         let mut state = TableState::default().with_selected((!l.entries.is_empty()).then_some(l.selected));
         ratatui::widgets::StatefulWidget::render(
             Table::new(rows, widths)
                 .header(Row::new(header).style(Style::new().fg(Color::Gray)))
-                .column_spacing(1)
+                .column_spacing(LIST_SPACING)
                 .row_highlight_style(Style::new().add_modifier(Modifier::REVERSED))
                 .highlight_symbol("▸")
                 .block(Block::bordered()),
