@@ -5,7 +5,8 @@
 //! `--once` when the client leaves).
 //!
 //! The peer's Python: `SAAC_AUBO_PYTHON`, else `.venv-aubo/bin/python` at the repo's root
-//! (.ci/run makes it). Without one the test is skipped with a message, but fails on CI.
+//! (.ci/run makes it). Without one (at build time: build.rs) the test is ignored; on CI,
+//! and wherever it runs, a Python without pyaubo_sdk fails it.
 
 use std::io::{BufRead, BufReader, Read};
 use std::path::{Path, PathBuf};
@@ -14,12 +15,9 @@ use std::time::{Duration, Instant};
 
 const BIN: &str = env!("CARGO_BIN_EXE_saac");
 
-fn on_ci() -> bool {
-    std::env::var("CI").is_ok_and(|v| !v.is_empty() && v != "false" && v != "0")
-}
-
-/// A Python that imports pyaubo_sdk, or `None` (then skip, or fail on CI).
-fn peer_python(root: &Path) -> Option<PathBuf> {
+/// The Python that imports pyaubo_sdk; without one the test fails (build.rs has it
+/// ignored where there was none when it was built).
+fn peer_python(root: &Path) -> PathBuf {
     let candidate = match std::env::var_os("SAAC_AUBO_PYTHON") {
         Some(p) => PathBuf::from(p),
         None => root.join(".venv-aubo/bin/python"),
@@ -28,19 +26,13 @@ fn peer_python(root: &Path) -> Option<PathBuf> {
         .args(["-c", "import pyaubo_sdk"])
         .output()
         .is_ok_and(|o| o.status.success());
-    if ok {
-        return Some(candidate);
-    }
-    let why = format!(
+    assert!(
+        ok,
         "{} cannot import pyaubo_sdk (set SAAC_AUBO_PYTHON to a Python with pyaubo-sdk, or \
          python3 -m venv .venv-aubo && .venv-aubo/bin/pip install pyaubo-sdk)",
         candidate.display()
     );
-    if on_ci() {
-        panic!("CI is set but {why}");
-    }
-    eprintln!("skipped: {why}");
-    None
+    candidate
 }
 
 fn json(line: &str) -> serde_json::Value {
@@ -56,11 +48,13 @@ fn floats(v: &serde_json::Value) -> Vec<f64> {
 }
 
 #[test]
+#[cfg_attr(
+    not(saac_peer_aubo),
+    ignore = "needs .venv-aubo with pyaubo-sdk (as .ci/run makes it) or SAAC_AUBO_PYTHON; then touch build.rs"
+)]
 fn aubos_sdk_drives_the_emulated_cabinet_and_reads_what_it_holds() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let Some(python) = peer_python(root) else {
-        return;
-    };
+    let python = peer_python(root);
     let mut emu = Command::new(BIN)
         .args(["emulate", "--listen", "127.0.0.1:0", "--once", "--profile"])
         .arg(root.join("profiles/aubo-i5-arcs-emulated.toml"))

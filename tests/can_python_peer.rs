@@ -2,8 +2,9 @@
 //! `saac emulate`, enables the CiA 402 drives, sends SYNC and RPDOs and receives TPDOs;
 //! cantools encodes and decodes them with
 //! profiles/aubo-i5.dbc (tests/python/can_peer.py). What it decoded must be what the
-//! emulator holds (printed by `--once` when the client leaves). Skipped with a message
-//! where the packages are missing, except on CI (.ci/run installs them).
+//! emulator holds (printed by `--once` when the client leaves). Ignored where the
+//! packages were missing when it was built (build.rs), except on CI (.ci/run installs
+//! them), where a missing one fails it.
 
 use std::path::Path;
 use std::process::Command;
@@ -11,20 +12,6 @@ use std::process::Command;
 mod common_emulate;
 
 use common_emulate::{json, Once};
-
-fn python_can_available() -> bool {
-    let ok = Command::new("python3")
-        .args(["-c", "import can, cantools"])
-        .output()
-        .is_ok_and(|o| o.status.success());
-    if !ok && std::env::var_os("CI").is_some() {
-        panic!("CI is set but python3 cannot import can and cantools (pip install python-can cantools)");
-    }
-    if !ok {
-        eprintln!("skipped: python-can or cantools not installed (pip install python-can cantools)");
-    }
-    ok
-}
 
 fn floats(v: &serde_json::Value) -> Vec<f64> {
     v.as_array()
@@ -35,10 +22,11 @@ fn floats(v: &serde_json::Value) -> Vec<f64> {
 }
 
 #[test]
+#[cfg_attr(
+    not(saac_peer_python_can),
+    ignore = "needs python3 with can and cantools (pip install python-can cantools); then touch build.rs"
+)]
 fn python_can_and_cantools_read_what_the_emulator_holds() {
-    if !python_can_available() {
-        return;
-    }
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let emu = Once::start(&root.join("profiles/aubo-i5-emulated.toml"));
     let port = emu.port.as_str();

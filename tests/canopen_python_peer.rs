@@ -4,7 +4,8 @@
 //! the EDS as the drive serves it, brings the drive to OPERATION ENABLED with
 //! `BaseNode402`, sets CSP, and sends SYNC without a counter at 200 Hz for 2 s with the
 //! target in RPDO1. Every SYNC must be answered with a TPDO, and the drive must follow the
-//! target. Skipped with a message where `canopen` is missing, except on CI.
+//! target. Ignored where `canopen` was missing when it was built (build.rs), except on
+//! CI, where a missing one fails it.
 
 use std::path::Path;
 use std::process::Command;
@@ -13,27 +14,12 @@ mod common_emulate;
 
 use common_emulate::{json, Once};
 
-fn canopen_available() -> bool {
-    let ok = Command::new("python3")
-        .args(["-c", "import canopen, can"])
-        .output()
-        .is_ok_and(|o| o.status.success());
-    let ci = std::env::var("CI").is_ok_and(|v| !v.is_empty() && v != "false" && v != "0");
-    assert!(
-        ok || !ci,
-        "CI is set but python3 cannot import canopen (pip install canopen)"
-    );
-    if !ok {
-        eprintln!("skipped: python canopen not installed (pip install canopen)");
-    }
-    ok
-}
-
 #[test]
+#[cfg_attr(
+    not(saac_peer_canopen),
+    ignore = "needs python3 with canopen (pip install canopen); then touch build.rs"
+)]
 fn python_canopen_enables_a_drive_and_it_follows_csp_targets_on_sync_without_a_counter() {
-    if !canopen_available() {
-        return;
-    }
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     // The shipped emulated cell: its joints are CiA 402 drives.
     let emu = Once::start(&root.join("profiles/aubo-i5-emulated.toml"));

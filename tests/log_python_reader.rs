@@ -1,5 +1,6 @@
 //! The log read by an independent implementation: the PyPI `mcap` package, through
-//! tests/python/check_mcap.py.
+//! tests/python/check_mcap.py. Ignored where python3 could not import mcap and zstandard
+//! when it was built (build.rs), except on CI (which installs them), where that fails.
 
 #[path = "common_log/mod.rs"]
 mod common;
@@ -10,22 +11,6 @@ use std::process::{Command, Output};
 use common::*;
 
 const SCRIPT: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/python/check_mcap.py");
-
-/// Whether python3 can import mcap and zstandard. Without them the test is skipped,
-/// except on CI (which installs them), where that is a failure.
-fn python_mcap_available() -> bool {
-    let ok = Command::new("python3")
-        .args(["-c", "import mcap.reader, zstandard"])
-        .output()
-        .is_ok_and(|o| o.status.success());
-    if !ok && std::env::var_os("CI").is_some() {
-        panic!("CI is set but python3 cannot import mcap and zstandard (pip install mcap zstandard)");
-    }
-    if !ok {
-        eprintln!("skipped: python mcap not installed (pip install mcap zstandard)");
-    }
-    ok
-}
 
 fn check(path: &Path, periods: Option<usize>) -> Output {
     let mut cmd = Command::new("python3");
@@ -45,10 +30,11 @@ fn text(o: &Output) -> String {
 }
 
 #[test]
+#[cfg_attr(
+    not(saac_peer_mcap),
+    ignore = "needs python3 with mcap and zstandard (pip install mcap zstandard); then touch build.rs"
+)]
 fn python_mcap_reads_the_log() {
-    if !python_mcap_available() {
-        return;
-    }
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("run.mcap");
     write_run(&path, &synthetic_cycles(2500), &synthetic_events(), 600)
@@ -80,10 +66,11 @@ fn python_mcap_reads_the_log() {
 }
 
 #[test]
+#[cfg_attr(
+    not(saac_peer_mcap),
+    ignore = "needs python3 with mcap and zstandard (pip install mcap zstandard); then touch build.rs"
+)]
 fn python_mcap_reads_a_log_with_no_periods() {
-    if !python_mcap_available() {
-        return;
-    }
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("empty_run.mcap");
     write_run(&path, &[], &[], 0).finish().unwrap();
@@ -93,10 +80,11 @@ fn python_mcap_reads_a_log_with_no_periods() {
 }
 
 #[test]
+#[cfg_attr(
+    not(saac_peer_mcap),
+    ignore = "needs python3 with mcap and zstandard (pip install mcap zstandard); then touch build.rs"
+)]
 fn python_mcap_reads_a_polishing_task_log() {
-    if !python_mcap_available() {
-        return;
-    }
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("task.mcap");
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));

@@ -3,7 +3,8 @@
 //! scaled by the profile's counts, must be the wrench the emulator held, to one count.
 //!
 //! NetFT always uses port 49152, so the emulator binds 127.0.0.7:49152 (all of 127/8 is
-//! loopback). Without `NetFT` the test is skipped with a message, but fails on CI.
+//! loopback). Ignored where `NetFT` was missing when it was built (build.rs), except on
+//! CI, where a missing one fails it.
 
 use std::net::UdpSocket;
 use std::process::Command;
@@ -12,28 +13,23 @@ use std::time::Duration;
 use saac_console::io::latest;
 use saac_console::netft::emulator::{EmulatorSetup, RdtEmulator};
 
-fn on_ci() -> bool {
-    std::env::var("CI").is_ok_and(|v| !v.is_empty() && v != "false" && v != "0")
-}
-
-fn python() -> Option<String> {
+fn python() -> String {
     let py = std::env::var("SAAC_NETFT_PYTHON").unwrap_or_else(|_| "python3".into());
     let ok = Command::new(&py)
         .args(["-c", "import NetFT"])
         .output()
         .is_ok_and(|o| o.status.success());
-    if ok {
-        return Some(py);
-    }
-    let why = format!("{py} cannot import NetFT (pip install NetFT==2.0.1)");
-    assert!(!on_ci(), "CI is set but {why}");
-    eprintln!("skipped: {why}");
-    None
+    assert!(ok, "{py} cannot import NetFT (pip install NetFT==2.0.1)");
+    py
 }
 
 #[test]
+#[cfg_attr(
+    not(saac_peer_netft),
+    ignore = "needs python3 (or SAAC_NETFT_PYTHON) with NetFT (pip install NetFT==2.0.1); then touch build.rs"
+)]
 fn pypi_netft_reads_the_wrench_the_emulator_holds_to_one_count() {
-    let Some(py) = python() else { return };
+    let py = python();
     // OnRobot HEX's calibration: 10,000 counts/N, 100,000 counts/N·m.
     let (cpf, cpt) = (1e4, 1e5);
     let wrench = [1.25, -2.5, 12.3456, 0.125, -0.0625, 0.03125];

@@ -9,10 +9,10 @@ use saac_console::cycle::{Cycle, Mode};
 use saac_console::engine::sink::{RunSink, Store};
 use saac_console::engine::{self, Pace, RunSpec};
 use saac_console::event::Event;
-use saac_console::run_setup;
 use saac_console::log::{read_log, LogWriter};
 use saac_console::metrics::MetricsAccumulator;
 use saac_console::profile;
+use saac_console::run_setup;
 use saac_console::sim::Simulator;
 
 const BIN: &str = env!("CARGO_BIN_EXE_saac");
@@ -218,19 +218,11 @@ fn without_log_a_run_writes_to_logs_with_time_profile_and_controller() {
 }
 
 #[test]
+#[cfg_attr(
+    not(saac_peer_mcap),
+    ignore = "needs python3 with mcap and zstandard (pip install mcap zstandard); then touch build.rs"
+)]
 fn an_independent_reader_finds_one_message_per_period_in_a_real_run() {
-    let ok = Command::new("python3")
-        .args(["-c", "import mcap.reader, zstandard"])
-        .output()
-        .is_ok_and(|o| o.status.success());
-    if !ok {
-        assert!(
-            std::env::var_os("CI").is_none(),
-            "CI is set but python3 cannot import mcap (pip install mcap zstandard)"
-        );
-        eprintln!("skipped: python mcap not installed (pip install mcap zstandard)");
-        return;
-    }
     let dir = tempfile::tempdir().unwrap();
     let log = dir.path().join("exp.mcap");
     let prof = profile_path("paper-experiment.toml");

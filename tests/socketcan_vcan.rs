@@ -1,31 +1,20 @@
 //! SocketCAN end to end on a virtual bus (`vcan0`). Runs only where the kernel has CAN and
-//! the interface is up (`modprobe vcan; ip link add vcan0 type vcan; ip link set vcan0 up`);
-//! elsewhere it says why it did not run, and passes.
+//! the interface is up (`modprobe vcan; ip link add vcan0 type vcan; ip link set vcan0 up`)
+//! when it is built (build.rs); elsewhere, CI included (a container cannot make one), it is
+//! ignored.
 
-use std::path::Path;
 use std::time::{Duration, Instant};
 
 use saac_console::can::frame::CanFrame;
 use saac_console::can::transport::socketcan::SocketCan;
 use saac_console::can::transport::{BusEvent, Transport};
 
-fn vcan0_missing() -> Option<String> {
-    if !Path::new("/sys/class/net/vcan0").exists() {
-        return Some(
-            "no vcan0 interface on this machine (a kernel without CAN support has no AF_CAN and no vcan; \
-             where it has: modprobe vcan; ip link add vcan0 type vcan; ip link set vcan0 up)"
-                .into(),
-        );
-    }
-    None
-}
-
 #[test]
+#[cfg_attr(
+    not(saac_vcan),
+    ignore = "needs a vcan0 interface (modprobe vcan; ip link add vcan0 type vcan; ip link set vcan0 up); then touch build.rs"
+)]
 fn frames_cross_vcan0_and_reads_time_out() {
-    if let Some(why) = vcan0_missing() {
-        eprintln!("socketcan_vcan: NOT RUN: {why}");
-        return;
-    }
     let mut a = SocketCan::open("vcan0").expect("open vcan0");
     let mut b = SocketCan::open("vcan0").expect("open vcan0 again");
     let f = CanFrame::new(0x181, &[0x4e, 0x61, 0xbc, 0, 1, 0, 0x11]).unwrap();
