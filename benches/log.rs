@@ -30,10 +30,10 @@ use mcap::{Compression, WriteOptions};
 use saac_console::cycle::Cycle;
 use saac_console::engine::Pace;
 use saac_console::headless;
-use saac_console::run_setup::{self, LogChoice, Options};
 use saac_console::log::encode::CycleEncoder;
 use saac_console::log::schema::{cycle_schema_text, CYCLE_SCHEMA_NAME, CYCLE_TOPIC};
 use saac_console::log::{read_log, LogWriter, RunMeta};
+use saac_console::run_setup::{self, LogChoice, Options};
 
 /// CPU time of the whole process (zstd worker threads included), seconds.
 fn cpu_s() -> f64 {

@@ -8,8 +8,8 @@ use std::time::{Duration, Instant};
 
 use saac_console::engine::Pace;
 use saac_console::headless;
-use saac_console::run_setup::{self, LogChoice, Options};
 use saac_console::log::read_log;
+use saac_console::run_setup::{self, LogChoice, Options};
 
 /// Resident set size in KiB, from /proc/self/statm (pages × page size).
 fn rss_kib() -> u64 {

@@ -7,9 +7,9 @@ use crate::cycle::ControllerKind;
 use crate::engine::command::{parse_command, parse_switch};
 use crate::engine::{signals, Pace};
 use crate::headless;
-use crate::run_setup::{self, LogChoice, Options};
 use crate::profile::{self, ProfileError};
 use crate::report;
+use crate::run_setup::{self, LogChoice, Options};
 use crate::ui::{self, script, ConsoleOptions};
 use std::io::IsTerminal;
 

@@ -309,7 +309,16 @@ mod tests {
         assert_eq!(parse_window("10:20"), Ok([10.0, 20.0]));
         assert_eq!(parse_window(" 8 : 20.5"), Ok([8.0, 20.5]));
         assert_eq!(parse_window("0:86400"), Ok([0.0, MAX_RUN_S]));
-        for bad in ["10", "20:10", "a:2", "-1:2", "1:inf", "0:86400.5", "NaN:1", "0:NaN"] {
+        for bad in [
+            "10",
+            "20:10",
+            "a:2",
+            "-1:2",
+            "1:inf",
+            "0:86400.5",
+            "NaN:1",
+            "0:NaN",
+        ] {
             assert!(parse_window(bad).is_err(), "{bad}");
         }
     }
@@ -319,7 +328,15 @@ mod tests {
         for ok in [0.005, 20.0, MAX_RUN_S] {
             assert!(check_duration(ok).is_ok(), "{ok}");
         }
-        for bad in [0.0, -5.0, 86_400.5, 1e300, f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+        for bad in [
+            0.0,
+            -5.0,
+            86_400.5,
+            1e300,
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        ] {
             assert!(check_duration(bad).is_err(), "{bad}");
         }
     }

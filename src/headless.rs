@@ -78,7 +78,8 @@ pub fn run(opts: &Options, mut profile: Profile, text: &str) -> anyhow::Result<R
     let (log_path, mut writer) = run_setup::open_log(&opts.log, &profile, &meta)?;
     if let (true, Some(w)) = (log_frames, writer.as_mut()) {
         // The error names the file.
-        w.add_can_channels().context("cannot add the CAN channels to the log")?;
+        w.add_can_channels()
+            .context("cannot add the CAN channels to the log")?;
     }
     let out = engine::run(
         spec,

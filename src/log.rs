@@ -33,10 +33,7 @@ pub enum LogError {
     #[error("{}: {cause}", path.display())]
     Io { path: PathBuf, cause: std::io::Error },
     #[error("{}: cannot write the log: {}", path.display(), mcap_reason(cause))]
-    Write {
-        path: PathBuf,
-        cause: mcap::McapError,
-    },
+    Write { path: PathBuf, cause: mcap::McapError },
     #[error("cannot encode a log message as JSON: {0}")]
     Encode(serde_json::Error),
     #[error("{} is not a saac log: {reason}", path.display())]

@@ -207,7 +207,10 @@ pub fn from_log_full(
             .recovered_note
             .as_ref()
             .map_or_else(String::new, |n| format!(" ({n})"));
-        anyhow::bail!("{}: the log holds no control periods: nothing to report{why}", path.display());
+        anyhow::bail!(
+            "{}: the log holds no control periods: nothing to report{why}",
+            path.display()
+        );
     }
     if let Some(note) = &contents.recovered_note {
         eprintln!("warning: {}: {note}", path.display());

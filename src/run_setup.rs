@@ -53,7 +53,11 @@ const DEFAULT_LOG_NAME_TRIES: u32 = 1000;
 /// The run's log in `dir` under its default name, numbered past any file of that name
 /// (the name has 1 s resolution): creating it is the check, so two runs at once never
 /// take the same file.
-pub fn create_default_log(dir: &Path, profile: &Profile, meta: &RunMeta) -> anyhow::Result<(PathBuf, LogWriter)> {
+pub fn create_default_log(
+    dir: &Path,
+    profile: &Profile,
+    meta: &RunMeta,
+) -> anyhow::Result<(PathBuf, LogWriter)> {
     let name = |n| default_log_name(meta.start_epoch_ns, &profile.name, profile.control.controller, n);
     for n in 1..=DEFAULT_LOG_NAME_TRIES {
         let path = dir.join(name(n));
@@ -133,8 +137,7 @@ pub fn open_log(
             return Ok((Some(path), Some(writer)));
         }
     };
-    let writer = LogWriter::create(&path, meta)
-        .context("cannot create the log")?;
+    let writer = LogWriter::create(&path, meta).context("cannot create the log")?;
     Ok((Some(path), Some(writer)))
 }
 
@@ -242,7 +245,8 @@ pub fn finish(
         sensor_noise,
     };
     if let (Some(mut w), Some(_)) = (downstream, log_path) {
-        w.write_report(&report.to_json()).context("cannot finish the log")?;
+        w.write_report(&report.to_json())
+            .context("cannot finish the log")?;
         w.finish().context("cannot finish the log")?;
     }
     Ok(report)

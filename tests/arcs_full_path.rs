@@ -13,10 +13,10 @@ use saac_console::arcs::emulator::server::{CellSetup, Emulator};
 use saac_console::cycle::{ControllerKind, Phase};
 use saac_console::engine::Pace;
 use saac_console::headless;
-use saac_console::run_setup::{self, LogChoice, Options};
 use saac_console::log::{read_log, LogContents};
 use saac_console::metrics::Metrics;
 use saac_console::profile::{self, Profile};
+use saac_console::run_setup::{self, LogChoice, Options};
 
 const S1: &str = "profiles/paper-s1.toml";
 

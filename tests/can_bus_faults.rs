@@ -8,9 +8,9 @@ use std::path::Path;
 use saac_console::cycle::{Faults, Mode};
 use saac_console::engine::Pace;
 use saac_console::headless;
-use saac_console::run_setup::{LogChoice, Options};
 use saac_console::log::{read_log, LogContents};
 use saac_console::profile;
+use saac_console::run_setup::{LogChoice, Options};
 
 /// Faults start at 6 s (period 1200), while tracking; 5 ms periods; 9 s runs.
 const AT_N: usize = 1200;

@@ -14,10 +14,10 @@ use saac_console::can::emulator;
 use saac_console::cycle::{ControllerKind, Phase};
 use saac_console::engine::Pace;
 use saac_console::headless;
-use saac_console::run_setup::{LogChoice, Options};
 use saac_console::log::{read_log, LogContents};
 use saac_console::metrics::Metrics;
 use saac_console::profile::{self, Profile};
+use saac_console::run_setup::{LogChoice, Options};
 
 const S1: &str = "profiles/paper-s1.toml";
 

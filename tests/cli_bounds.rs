@@ -26,9 +26,15 @@ fn refused(args: &[&str], want: &str) {
 }
 
 fn headless(extra: &[&str]) -> Vec<String> {
-    let mut a: Vec<String> = ["run", "--headless", "--no-log", "--profile", "profiles/paper-s2.toml"]
-        .map(String::from)
-        .to_vec();
+    let mut a: Vec<String> = [
+        "run",
+        "--headless",
+        "--no-log",
+        "--profile",
+        "profiles/paper-s2.toml",
+    ]
+    .map(String::from)
+    .to_vec();
     a.extend(extra.iter().map(|s| s.to_string()));
     a
 }
@@ -39,10 +45,18 @@ fn a_run_duration_outside_0_to_24_h_is_refused_with_the_bound() {
         let args = headless(&["--duration", d]);
         let args: Vec<&str> = args.iter().map(String::as_str).collect();
         let shown = d.parse::<f64>().unwrap();
-        refused(&args, &format!("--duration {shown:?}: must be more than 0 and at most 86400 s (24 h)"));
+        refused(
+            &args,
+            &format!("--duration {shown:?}: must be more than 0 and at most 86400 s (24 h)"),
+        );
     }
     // A length inside the bounds runs.
-    let o = saac(&headless(&["--duration", "0.1"]).iter().map(String::as_str).collect::<Vec<_>>());
+    let o = saac(
+        &headless(&["--duration", "0.1"])
+            .iter()
+            .map(String::as_str)
+            .collect::<Vec<_>>(),
+    );
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
 }
 

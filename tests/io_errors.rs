@@ -41,8 +41,20 @@ fn a_log_that_cannot_be_created_says_why_once() {
     let log = log.to_str().unwrap();
     let profile = Path::new(env!("CARGO_MANIFEST_DIR")).join("profiles/paper-s2.toml");
     fails_with(
-        &["run", "--headless", "--duration", "0.1", "--profile", profile.to_str().unwrap(), "--log", log],
-        &format!("cannot create the log: {}: Not a directory (os error 20)", folder.display()),
+        &[
+            "run",
+            "--headless",
+            "--duration",
+            "0.1",
+            "--profile",
+            profile.to_str().unwrap(),
+            "--log",
+            log,
+        ],
+        &format!(
+            "cannot create the log: {}: Not a directory (os error 20)",
+            folder.display()
+        ),
     );
 }
 
@@ -63,7 +75,10 @@ fn a_log_that_exists_already_says_why_once() {
             "--log",
             log.to_str().unwrap(),
         ],
-        &format!("cannot create the log: {}: File exists (os error 17)", log.display()),
+        &format!(
+            "cannot create the log: {}: File exists (os error 17)",
+            log.display()
+        ),
     );
 }
 
@@ -71,6 +86,9 @@ fn a_log_that_exists_already_says_why_once() {
 fn a_missing_profile_says_why_once() {
     let o = saac(&["check-profile", "no-such-profile.toml"]);
     let err = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(err, "error: no-such-profile.toml: cannot read: No such file or directory (os error 2)\n");
+    assert_eq!(
+        err,
+        "error: no-such-profile.toml: cannot read: No such file or directory (os error 2)\n"
+    );
     assert_ne!(o.status.code(), Some(0));
 }

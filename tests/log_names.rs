@@ -20,7 +20,15 @@ fn profile_path() -> std::path::PathBuf {
 /// A short headless run in `dir` without `--log`: the log its report names.
 fn run_default_log(dir: &Path) -> String {
     let o = Command::new(BIN)
-        .args(["run", "--headless", "--duration", "0.2", "--report", "json", "--profile"])
+        .args([
+            "run",
+            "--headless",
+            "--duration",
+            "0.2",
+            "--report",
+            "json",
+            "--profile",
+        ])
         .arg(profile_path())
         .current_dir(dir)
         .output()
@@ -35,7 +43,15 @@ fn logs_opened_for_the_same_start_time_are_different_files() {
     let (p, text) = profile::load(&profile_path()).unwrap();
     let dir = tempfile::tempdir().unwrap();
     // One start time for all three: the worst case, whatever this machine's speed.
-    let meta = run_setup::run_meta(&p, &profile_path(), &text, "sim", Pace::Fast, 1_781_283_901_000_000_000, None);
+    let meta = run_setup::run_meta(
+        &p,
+        &profile_path(),
+        &text,
+        "sim",
+        Pace::Fast,
+        1_781_283_901_000_000_000,
+        None,
+    );
     let logs = dir.path().join("logs");
     let mut paths = Vec::new();
     let mut writers = Vec::new();
@@ -44,7 +60,10 @@ fn logs_opened_for_the_same_start_time_are_different_files() {
         paths.push(path);
         writers.push(writer);
     }
-    let names: Vec<_> = paths.iter().map(|p| p.file_name().unwrap().to_str().unwrap().to_string()).collect();
+    let names: Vec<_> = paths
+        .iter()
+        .map(|p| p.file_name().unwrap().to_str().unwrap().to_string())
+        .collect();
     assert_eq!(
         names,
         [
@@ -84,6 +103,10 @@ fn runs_started_together_without_log_all_succeed() {
             .current_dir(dir.path())
             .output()
             .unwrap();
-        assert!(o.status.success(), "{log}: {}", String::from_utf8_lossy(&o.stderr));
+        assert!(
+            o.status.success(),
+            "{log}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
     }
 }

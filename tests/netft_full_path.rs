@@ -25,12 +25,12 @@ use saac_console::cycle::{ControllerKind, Phase};
 use saac_console::engine::pacer::{monotonic_ns, sleep_until_ns};
 use saac_console::engine::Pace;
 use saac_console::headless;
-use saac_console::run_setup::{LogChoice, Options};
 use saac_console::log::{read_log, LogContents};
 use saac_console::metrics::Metrics;
 use saac_console::netft::emulator::{EmulatorSetup, RdtEmulator};
 use saac_console::netft::feed::WrenchFeed;
 use saac_console::profile::{self, Profile};
+use saac_console::run_setup::{LogChoice, Options};
 
 const S1: &str = "profiles/paper-s1.toml";
 /// The bound on the age of the record a period uses.

@@ -26,7 +26,15 @@ fn profile_path() -> PathBuf {
 /// A finished log of a real profile that holds no period.
 fn log_without_periods(path: &Path) {
     let (p, text) = profile::load(&profile_path()).unwrap();
-    let meta = run_setup::run_meta(&p, &profile_path(), &text, "sim", Pace::Fast, 1_781_283_901_000_000_000, None);
+    let meta = run_setup::run_meta(
+        &p,
+        &profile_path(),
+        &text,
+        "sim",
+        Pace::Fast,
+        1_781_283_901_000_000_000,
+        None,
+    );
     LogWriter::create(path, &meta).unwrap().finish().unwrap();
 }
 
@@ -44,7 +52,10 @@ fn a_log_of_no_periods_is_an_error_of_one_line() {
     let dir = tempfile::tempdir().unwrap();
     let log = dir.path().join("empty.mcap");
     log_without_periods(&log);
-    let want = format!("{}: the log holds no control periods: nothing to report", log.display());
+    let want = format!(
+        "{}: the log holds no control periods: nothing to report",
+        log.display()
+    );
     for format in [&[][..], &["--json"][..], &["--markdown"][..]] {
         let mut args = vec!["report", log.to_str().unwrap()];
         args.extend(format);
@@ -62,7 +73,13 @@ fn a_cut_log_that_recovers_no_periods_is_an_error_of_one_line_with_the_reason() 
     let cut = dir.path().join("cut.mcap");
     std::fs::write(&cut, &bytes[..bytes.len() - 40]).unwrap();
     let o = saac(&["report", cut.to_str().unwrap()]);
-    one_line_error(&o, &format!("{}: the log holds no control periods: nothing to report (", cut.display()));
+    one_line_error(
+        &o,
+        &format!(
+            "{}: the log holds no control periods: nothing to report (",
+            cut.display()
+        ),
+    );
     // The recovery's note is in that line, not a warning line of its own.
     assert!(!String::from_utf8_lossy(&o.stderr).contains("warning"));
 }
@@ -73,7 +90,16 @@ fn a_window_past_the_run_is_a_warning_in_the_report_and_on_stderr() {
     let log = dir.path().join("run.mcap");
     let log = log.to_str().unwrap();
     let profile = profile_path();
-    let run = saac(&["run", "--headless", "--duration", "2", "--profile", profile.to_str().unwrap(), "--log", log]);
+    let run = saac(&[
+        "run",
+        "--headless",
+        "--duration",
+        "2",
+        "--profile",
+        profile.to_str().unwrap(),
+        "--log",
+        log,
+    ]);
     assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
 
     let want = "the window [3, 4] s holds no periods: the log's periods run from 0.000 to 1.995 s";
@@ -82,7 +108,10 @@ fn a_window_past_the_run_is_a_warning_in_the_report_and_on_stderr() {
     let r: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(r["window_cycles"], 0);
     assert_eq!(r["warnings"], serde_json::json!([want]));
-    assert_eq!(String::from_utf8_lossy(&o.stderr), format!("warning: {log}: {want}\n"));
+    assert_eq!(
+        String::from_utf8_lossy(&o.stderr),
+        format!("warning: {log}: {want}\n")
+    );
 
     let text = saac(&["report", log, "--window", "3:4"]);
     assert!(String::from_utf8_lossy(&text.stdout).contains(&format!("warning                {want}")));
@@ -91,5 +120,9 @@ fn a_window_past_the_run_is_a_warning_in_the_report_and_on_stderr() {
     let inside = saac(&["report", log, "--json", "--window", "1:2"]);
     let r: serde_json::Value = serde_json::from_slice(&inside.stdout).unwrap();
     assert_eq!(r["warnings"], serde_json::json!([]));
-    assert!(inside.stderr.is_empty(), "{}", String::from_utf8_lossy(&inside.stderr));
+    assert!(
+        inside.stderr.is_empty(),
+        "{}",
+        String::from_utf8_lossy(&inside.stderr)
+    );
 }

@@ -64,7 +64,10 @@ fn stop_with(sig: i32, name: &str) {
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(128 + sig), "{stderr}");
     assert!(
-        stderr.contains(&format!("stopped by {name}; the log is complete: {}", log.display())),
+        stderr.contains(&format!(
+            "stopped by {name}; the log is complete: {}",
+            log.display()
+        )),
         "{stderr}"
     );
     let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
@@ -106,7 +109,10 @@ fn stop_without_log(sig: i32, name: &str) {
     let out = child.wait_with_output().unwrap();
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(128 + sig), "{stderr}");
-    assert!(stderr.contains(&format!("stopped by {name}; no log (--no-log)")), "{stderr}");
+    assert!(
+        stderr.contains(&format!("stopped by {name}; no log (--no-log)")),
+        "{stderr}"
+    );
     assert!(!stderr.contains("log is complete"), "{stderr}");
     let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert!(report["log"].is_null());

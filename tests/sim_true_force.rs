@@ -8,9 +8,9 @@ use std::path::Path;
 use saac_console::cycle::{ControllerKind, Phase};
 use saac_console::engine::Pace;
 use saac_console::headless;
-use saac_console::run_setup::{LogChoice, Options};
 use saac_console::log::read_log;
 use saac_console::profile;
+use saac_console::run_setup::{LogChoice, Options};
 
 #[test]
 fn the_log_carries_the_true_force_behind_each_reading() {

@@ -8,9 +8,9 @@ use saac_console::cycle::{ControllerKind, Cycle, Mode, TaskState};
 use saac_console::engine::command::parse_command;
 use saac_console::engine::Pace;
 use saac_console::headless;
-use saac_console::run_setup::{self, LogChoice, Options};
 use saac_console::log::read_log;
 use saac_console::metrics::Metrics;
+use saac_console::run_setup::{self, LogChoice, Options};
 
 fn profiles() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("profiles")

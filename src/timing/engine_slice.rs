@@ -11,10 +11,10 @@ use crate::control::ControlCore;
 use crate::cycle::Mode;
 use crate::engine::sink::{RunSink, Sink};
 use crate::engine::{self, Pace, Record, RunSpec};
-use crate::run_setup::{self, LogChoice};
 use crate::log::LogWriter;
 use crate::metrics::MetricsAccumulator;
 use crate::profile::Profile;
+use crate::run_setup::{self, LogChoice};
 use crate::sim::Simulator;
 
 pub struct EngineSlice {

@@ -9,10 +9,10 @@ use std::path::Path;
 use saac_console::cycle::{Faults, Mode};
 use saac_console::engine::Pace;
 use saac_console::headless;
-use saac_console::run_setup::{LogChoice, Options};
 use saac_console::log::{read_log, LogContents};
 use saac_console::netft::client::{self, NetftStats, StreamProbe};
 use saac_console::profile;
+use saac_console::run_setup::{LogChoice, Options};
 
 pub const S1: &str = "profiles/paper-s1.toml";
 /// paper-s1.toml: control.period_s.

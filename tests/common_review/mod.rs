@@ -14,7 +14,6 @@ use saac_console::engine::command::parse_switch;
 use saac_console::engine::sink::{RunSink, Store};
 use saac_console::engine::{self, Pace, RunSpec};
 use saac_console::event::Event;
-use saac_console::run_setup::{self, LogChoice, Options};
 use saac_console::log::meta::{PROFILE_MEDIA_TYPE, PROFILE_METADATA, SAAC_METADATA};
 use saac_console::log::schema::{
     cycle_schema_text, CYCLE_SCHEMA_NAME, CYCLE_TOPIC, EVENT_TOPIC, FOXGLOVE_LOG_SCHEMA, LOG_SCHEMA_NAME,
@@ -23,6 +22,7 @@ use saac_console::log::schema::{
 use saac_console::log::{LogWriter, RunMeta};
 use saac_console::metrics::MetricsAccumulator;
 use saac_console::report::Report;
+use saac_console::run_setup::{self, LogChoice, Options};
 use saac_console::sim::Simulator;
 use saac_console::ui::review::Review;
 
