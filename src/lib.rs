@@ -29,6 +29,7 @@ pub mod profile;
 pub mod report;
 pub mod review;
 pub mod rt;
+pub mod run_setup;
 pub mod sim;
 pub mod sweep;
 pub mod task;

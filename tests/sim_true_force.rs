@@ -6,10 +6,11 @@
 use std::path::Path;
 
 use saac_console::cycle::{ControllerKind, Phase};
-use saac_console::headless::{self, LogChoice, Options};
+use saac_console::headless;
 use saac_console::log::read_log;
 use saac_console::pacer::Pace;
 use saac_console::profile;
+use saac_console::run_setup::{LogChoice, Options};
 
 #[test]
 fn the_log_carries_the_true_force_behind_each_reading() {
@@ -61,7 +62,7 @@ fn the_report_gives_the_true_force_figures_and_the_noise_floor() {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("profiles/spring-plate.toml");
     let text = std::fs::read_to_string(&path).unwrap();
     let mut p = profile::parse(&text, &path).unwrap();
-    // `headless::resolve_profile` applies `--controller`; `run` takes the profile as it is.
+    // `run_setup::resolve_profile` applies `--controller`; `run` takes the profile as it is.
     p.control.controller = ControllerKind::Aac;
     let dir = tempfile::tempdir().unwrap();
     let log = dir.path().join("sp.mcap");
