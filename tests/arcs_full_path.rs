@@ -11,14 +11,12 @@ use std::sync::Arc;
 
 use saac_console::arcs::emulator::server::{CellSetup, Emulator};
 use saac_console::cycle::{ControllerKind, Phase};
-use saac_console::headless;
-use saac_console::log::{read_log, LogContents};
-use saac_console::metrics::Metrics;
 use saac_console::pacer::Pace;
-use saac_console::profile::{self, Profile};
-use saac_console::run_setup::{self, LogChoice, Options};
+use saac_console::profile;
+use saac_console::run_setup;
 
-const S1: &str = "profiles/paper-s1.toml";
+mod common_path;
+use common_path::{print_figures, run_s1, s1_text, same_figures, same_phases, Run, S1};
 
 /// The S1 cell behind an emulated cabinet on `port`; the work origin is raised so that
 /// the start pose (x = 0, 0.2 m above the plate of S1) is inside the arm's reach.
@@ -29,69 +27,10 @@ fn arcs_tables(port: u16) -> String {
     )
 }
 
-struct Run {
-    metrics: Metrics,
-    log: LogContents,
-}
-
-fn run(text: &str, controller: ControllerKind, dir: &Path, name: &str, pace: Pace) -> Run {
-    run_script(text, controller, dir, name, pace, vec![])
-}
-
-fn run_script(
-    text: &str,
-    controller: ControllerKind,
-    dir: &Path,
-    name: &str,
-    pace: Pace,
-    script: Vec<saac_console::engine::Scheduled>,
-) -> Run {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(S1);
-    let mut p: Profile = profile::parse(text, &path).unwrap_or_else(|e| panic!("{e}"));
-    p.control.controller = controller;
-    let log = dir.join(format!("{name}.mcap"));
-    let opts = Options {
-        profile_path: path,
-        controller: Some(controller),
-        duration_s: None,
-        pace,
-        log: LogChoice::File(log.clone()),
-        script,
-        window_s: None,
-        task_path: None,
-    };
-    let r = headless::run(&opts, p, text).unwrap_or_else(|e| panic!("{name}: {e:#}"));
-    let back = read_log(&log, false).unwrap();
-    assert!(back.complete, "{name}: log complete");
-    Run {
-        metrics: r.report.metrics,
-        log: back,
-    }
-}
-
-fn phases(log: &LogContents) -> Vec<(Phase, u64)> {
-    let mut v: Vec<(Phase, u64)> = Vec::new();
-    for c in &log.cycles {
-        if v.last().is_none_or(|(p, _)| *p != c.phase) {
-            v.push((c.phase, c.n));
-        }
-    }
-    v
-}
-
-fn within(name: &str, got: f64, want: f64, rel: f64) {
-    let err = (got - want).abs() / want.abs().max(1e-300);
-    assert!(
-        err <= rel,
-        "{name}: ARCS {got} vs simulator {want} ({:.2} %)",
-        err * 100.0
-    );
-}
-
 fn compare(controller: ControllerKind, pace: Pace) -> (Run, Run, u64) {
     let dir = tempfile::tempdir().unwrap();
-    let base = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join(S1)).unwrap();
-    let sim = run(&base, controller, dir.path(), "sim", Pace::Fast);
+    let base = s1_text();
+    let sim = run_s1(&base, controller, (dir.path(), "sim"), Pace::Fast, vec![]);
 
     let listener = TcpListener::bind("127.0.0.1:0").unwrap();
     let port = listener.local_addr().unwrap().port();
@@ -99,31 +38,15 @@ fn compare(controller: ControllerKind, pace: Pace) -> (Run, Run, u64) {
     let p = profile::parse(&text, Path::new(S1)).unwrap();
     let cell = CellSetup::new(&p, p.arcs.as_ref().unwrap(), &p.arm);
     let emu = Emulator::start(listener, cell, true, Arc::new(AtomicBool::new(false))).unwrap();
-    let arcs = run(&text, controller, dir.path(), "arcs", pace);
+    let arcs = run_s1(&text, controller, (dir.path(), "arcs"), pace, vec![]);
     let end = emu.wait().unwrap().expect("the console was served");
     let servo_periods = end.servo_periods;
 
-    let (s, c) = (&sim.metrics, &arcs.metrics);
-    eprintln!(
-        "S1 {controller} at {pace:?} pace: contact {:?} / {:?} s, settle {:?} / {:?} s, overshoot {:.4e} / {:.4e} N, \
-         MSE {:.4e} / {:.4e} N², mean |e| {:.4e} / {:.4e} N, max |e| {:.4e} / {:.4e} N, k̂ {:.3} / {:.3}, \
-         x̂ {:.6} / {:.6} (simulator / ARCS); {servo_periods} servoJoints",
-        s.t_contact_s,
-        c.t_contact_s,
-        s.t_settle_s,
-        c.t_settle_s,
-        s.overshoot_n,
-        c.overshoot_n,
-        s.mse_n2.unwrap_or(f64::NAN),
-        c.mse_n2.unwrap_or(f64::NAN),
-        s.mean_abs_error_n.unwrap_or(f64::NAN),
-        c.mean_abs_error_n.unwrap_or(f64::NAN),
-        s.max_abs_error_n.unwrap_or(f64::NAN),
-        c.max_abs_error_n.unwrap_or(f64::NAN),
-        s.k_hat_final,
-        c.k_hat_final,
-        s.x_hat_final,
-        c.x_hat_final,
+    print_figures(
+        &format!("S1 {controller} at {pace:?} pace ({servo_periods} servoJoints)"),
+        "ARCS",
+        &sim.metrics,
+        &arcs.metrics,
     );
     (sim, arcs, servo_periods)
 }
@@ -132,43 +55,8 @@ fn assert_same_run(sim: &Run, arcs: &Run) {
     let (s, c) = (&sim.metrics, &arcs.metrics);
     assert!(c.faults.is_empty(), "ARCS run faults: {:?}", c.faults);
     assert_eq!(c.cycles, s.cycles);
-    let (ps, pc) = (phases(&sim.log), phases(&arcs.log));
-    assert_eq!(
-        ps.iter().map(|(p, _)| *p).collect::<Vec<_>>(),
-        pc.iter().map(|(p, _)| *p).collect::<Vec<_>>(),
-        "phase sequence"
-    );
-    for ((_, a), (_, b)) in ps.iter().zip(&pc) {
-        assert!(
-            a.abs_diff(*b) <= 1,
-            "phase change at period {a} (simulator) vs {b} (ARCS)"
-        );
-    }
-    within(
-        "t_contact_s",
-        c.t_contact_s.unwrap(),
-        s.t_contact_s.unwrap(),
-        0.05,
-    );
-    within("t_settle_s", c.t_settle_s.unwrap(), s.t_settle_s.unwrap(), 0.05);
-    within("mse_n2", c.mse_n2.unwrap(), s.mse_n2.unwrap(), 0.05);
-    within(
-        "mean_abs_error_n",
-        c.mean_abs_error_n.unwrap(),
-        s.mean_abs_error_n.unwrap(),
-        0.05,
-    );
-    within(
-        "max_abs_error_n",
-        c.max_abs_error_n.unwrap(),
-        s.max_abs_error_n.unwrap(),
-        0.05,
-    );
-    within("k_hat_final", c.k_hat_final, s.k_hat_final, 0.05);
-    within("x_hat_final", c.x_hat_final, s.x_hat_final, 0.05);
-    if s.overshoot_n > 1e-3 {
-        within("overshoot_n", c.overshoot_n, s.overshoot_n, 0.05);
-    }
+    same_phases("ARCS", sim, arcs, 1, false);
+    same_figures("ARCS", s, c, 0.05);
     let msgs: Vec<_> = arcs.log.events.iter().map(|e| e.message.as_str()).collect();
     assert!(msgs.contains(&"link servo on"), "{msgs:#?}");
 }
@@ -204,7 +92,7 @@ fn s1_aac_through_the_arcs_path_matches_the_simulator() {
 fn a_cleared_device_error_puts_servo_mode_back_on() {
     use saac_console::engine::command::parse_command;
     let dir = tempfile::tempdir().unwrap();
-    let base = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join(S1)).unwrap();
+    let base = s1_text();
     let listener = TcpListener::bind("127.0.0.1:0").unwrap();
     let port = listener.local_addr().unwrap().port();
     let text =
@@ -216,11 +104,10 @@ fn a_cleared_device_error_puts_servo_mode_back_on() {
         parse_command("5:clear").unwrap(),
         parse_command("5.5:start").unwrap(),
     ];
-    let r = run_script(
+    let r = run_s1(
         &text,
         ControllerKind::Saac,
-        dir.path(),
-        "rearm",
+        (dir.path(), "rearm"),
         Pace::Fast,
         script,
     );

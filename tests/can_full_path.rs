@@ -11,15 +11,12 @@ use std::net::TcpListener;
 use std::path::Path;
 
 use saac_console::can::emulator;
-use saac_console::cycle::{ControllerKind, Phase};
-use saac_console::headless;
-use saac_console::log::{read_log, LogContents};
-use saac_console::metrics::Metrics;
+use saac_console::cycle::ControllerKind;
 use saac_console::pacer::Pace;
-use saac_console::profile::{self, Profile};
-use saac_console::run_setup::{LogChoice, Options};
+use saac_console::profile;
 
-const S1: &str = "profiles/paper-s1.toml";
+mod common_path;
+use common_path::{print_figures, run_s1, s1_text, same_figures, same_phases, within, Run, S1};
 
 fn can_table(port: u16, fine: bool, cia402: bool) -> String {
     let scaling = if fine {
@@ -38,97 +35,28 @@ fn can_table(port: u16, fine: bool, cia402: bool) -> String {
     )
 }
 
-struct Run {
-    metrics: Metrics,
-    log: LogContents,
-}
-
-fn run(text: &str, controller: ControllerKind, dir: &Path, name: &str) -> Run {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(S1);
-    let p: Profile = profile::parse(text, &path).unwrap_or_else(|e| panic!("{e}"));
-    let log = dir.join(format!("{name}.mcap"));
-    let opts = Options {
-        profile_path: path,
-        controller: Some(controller),
-        duration_s: None,
-        pace: Pace::Fast,
-        log: LogChoice::File(log.clone()),
-        script: vec![],
-        window_s: None,
-        task_path: None,
-    };
-    let mut p = p;
-    p.control.controller = controller;
-    let r = headless::run(&opts, p, text).unwrap_or_else(|e| panic!("{name}: {e:#}"));
-    let back = read_log(&log, false).unwrap();
-    assert!(back.complete, "{name}: log complete");
-    Run {
-        metrics: r.report.metrics,
-        log: back,
-    }
-}
-
-/// The phase sequence with the period each phase starts.
-fn phases(log: &LogContents) -> Vec<(Phase, u64)> {
-    let mut v: Vec<(Phase, u64)> = Vec::new();
-    for c in &log.cycles {
-        if v.last().is_none_or(|(p, _)| *p != c.phase) {
-            v.push((c.phase, c.n));
-        }
-    }
-    v
-}
-
-fn within(name: &str, got: f64, want: f64, rel: f64) {
-    let err = (got - want).abs() / want.abs().max(1e-300);
-    assert!(
-        err <= rel,
-        "{name}: CAN {got} vs simulator {want} ({:.2} %)",
-        err * 100.0
-    );
-}
-
 /// The S1 run on the emulator, `fine` or shipped scaling, next to the simulator's.
 fn compare(controller: ControllerKind, fine: bool, cia402: bool) -> (Run, Run) {
     let dir = tempfile::tempdir().unwrap();
-    let base = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join(S1)).unwrap();
-    let sim = run(&base, controller, dir.path(), "sim");
+    let base = s1_text();
+    let sim = run_s1(&base, controller, (dir.path(), "sim"), Pace::Fast, vec![]);
 
     let listener = TcpListener::bind("127.0.0.1:0").unwrap();
     let port = listener.local_addr().unwrap().port();
     let text = base + &can_table(port, fine, cia402);
     let p = profile::parse(&text, Path::new(S1)).unwrap();
     let server = std::thread::spawn(move || emulator::run_server(&listener, &p, true, &|| false));
-    let can = run(&text, controller, dir.path(), "can");
+    let can = run_s1(&text, controller, (dir.path(), "can"), Pace::Fast, vec![]);
     let snapshot = server.join().unwrap().unwrap().unwrap();
     // CiA 402: one more at the end, which makes the drives' disable take effect.
     assert_eq!(snapshot.syncs, 4000 + u64::from(cia402), "one SYNC per period");
 
-    let m = |r: &Run| r.metrics.clone();
-    let (s, c) = (m(&sim), m(&can));
-    eprintln!(
-        "S1 {controller} ({} scaling, {}): contact {:?} / {:?} s, settle {:?} / {:?} s, overshoot {:.4e} / {:.4e} N, \
-         MSE {:.4e} / {:.4e} N², mean |e| {:.4e} / {:.4e} N, max |e| {:.4e} / {:.4e} N, k̂ {:.3} / {:.3}, \
-         x̂ {:.6} / {:.6} (simulator / CAN)",
+    let what = format!(
+        "S1 {controller} ({} scaling, {})",
         if fine { "fine" } else { "shipped" },
-        if cia402 { "CiA 402" } else { "saac mapping" },
-        s.t_contact_s,
-        c.t_contact_s,
-        s.t_settle_s,
-        c.t_settle_s,
-        s.overshoot_n,
-        c.overshoot_n,
-        s.mse_n2.unwrap_or(f64::NAN),
-        c.mse_n2.unwrap_or(f64::NAN),
-        s.mean_abs_error_n.unwrap_or(f64::NAN),
-        c.mean_abs_error_n.unwrap_or(f64::NAN),
-        s.max_abs_error_n.unwrap_or(f64::NAN),
-        c.max_abs_error_n.unwrap_or(f64::NAN),
-        s.k_hat_final,
-        c.k_hat_final,
-        s.x_hat_final,
-        c.x_hat_final,
+        if cia402 { "CiA 402" } else { "saac mapping" }
     );
+    print_figures(&what, "CAN", &sim.metrics, &can.metrics);
     (sim, can)
 }
 
@@ -185,44 +113,9 @@ fn assert_same_figures(sim: &Run, can: &Run, lag_periods: u64) {
     let (s, c) = (&sim.metrics, &can.metrics);
     assert!(c.faults.is_empty(), "CAN run faults: {:?}", c.faults);
     assert_eq!(c.cycles, s.cycles);
-    // The same phases, each starting in the same period.
-    let (ps, pc) = (phases(&sim.log), phases(&can.log));
-    assert_eq!(
-        ps.iter().map(|(p, _)| *p).collect::<Vec<_>>(),
-        pc.iter().map(|(p, _)| *p).collect::<Vec<_>>(),
-        "phase sequence"
-    );
-    for ((_, a), (_, b)) in ps.iter().zip(&pc) {
-        assert!(
-            *b >= *a && b - a <= lag_periods,
-            "phase change at period {a} (simulator) vs {b} (CAN)"
-        );
-    }
-    within(
-        "t_contact_s",
-        c.t_contact_s.unwrap(),
-        s.t_contact_s.unwrap(),
-        0.05,
-    );
-    within("t_settle_s", c.t_settle_s.unwrap(), s.t_settle_s.unwrap(), 0.05);
-    within("mse_n2", c.mse_n2.unwrap(), s.mse_n2.unwrap(), 0.05);
-    within(
-        "mean_abs_error_n",
-        c.mean_abs_error_n.unwrap(),
-        s.mean_abs_error_n.unwrap(),
-        0.05,
-    );
-    within(
-        "max_abs_error_n",
-        c.max_abs_error_n.unwrap(),
-        s.max_abs_error_n.unwrap(),
-        0.05,
-    );
-    within("k_hat_final", c.k_hat_final, s.k_hat_final, 0.05);
-    within("x_hat_final", c.x_hat_final, s.x_hat_final, 0.05);
-    if s.overshoot_n > 1e-3 {
-        within("overshoot_n", c.overshoot_n, s.overshoot_n, 0.05);
-    }
+    // The same phases, each starting in the same period (CiA 402: up to lag later).
+    same_phases("CAN", sim, can, lag_periods, true);
+    same_figures("CAN", s, c, 0.05);
 }
 
 #[test]
@@ -250,11 +143,8 @@ fn s1_saac_with_the_shipped_scaling_keeps_the_phases() {
     let (sim, can) = compare(ControllerKind::Saac, false, false);
     let (s, c) = (&sim.metrics, &can.metrics);
     assert!(c.faults.is_empty(), "{:?}", c.faults);
-    within(
-        "t_contact_s",
-        c.t_contact_s.unwrap(),
-        s.t_contact_s.unwrap(),
-        0.05,
-    );
-    within("t_settle_s", c.t_settle_s.unwrap(), s.t_settle_s.unwrap(), 0.05);
+    let w =
+        |name, got: Option<f64>, want: Option<f64>| within("CAN", name, got.unwrap(), want.unwrap(), 0.05);
+    w("t_contact_s", c.t_contact_s, s.t_contact_s);
+    w("t_settle_s", c.t_settle_s, s.t_settle_s);
 }

@@ -2,17 +2,9 @@
 //! our words (exit status 2), never clap's "unexpected argument" for a negative number.
 
 use std::path::Path;
-use std::process::{Command, Output};
 
-const BIN: &str = env!("CARGO_BIN_EXE_saac");
-
-fn saac(args: &[&str]) -> Output {
-    Command::new(BIN)
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .unwrap()
-}
+mod common_cli;
+use common_cli::saac;
 
 /// A refusal: status 2, one line on stderr that holds `want`, and no run.
 fn refused(args: &[&str], want: &str) {

@@ -2,17 +2,9 @@
 //! types nor the printing of their chain repeat it.
 
 use std::path::Path;
-use std::process::{Command, Output};
 
-const BIN: &str = env!("CARGO_BIN_EXE_saac");
-
-fn saac(args: &[&str]) -> Output {
-    Command::new(BIN)
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .unwrap()
-}
+mod common_cli;
+use common_cli::saac;
 
 /// The command fails with status 1 and exactly `want` on stderr.
 fn fails_with(args: &[&str], want: &str) {

@@ -2,22 +2,15 @@
 //! error of one line (exit 1), and a window that holds no periods is a warning.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 
 use saac_console::log::LogWriter;
 use saac_console::pacer::Pace;
 use saac_console::profile;
 use saac_console::run_setup;
 
-const BIN: &str = env!("CARGO_BIN_EXE_saac");
-
-fn saac(args: &[&str]) -> Output {
-    Command::new(BIN)
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .unwrap()
-}
+mod common_cli;
+use common_cli::saac;
 
 fn profile_path() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("profiles/paper-s2.toml")

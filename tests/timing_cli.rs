@@ -2,17 +2,9 @@
 //! refusals. No assert on the figures themselves: this machine's clock is noisy.
 
 use std::path::Path;
-use std::process::{Command, Output};
 
-const BIN: &str = env!("CARGO_BIN_EXE_saac");
-
-fn saac(args: &[&str]) -> Output {
-    Command::new(BIN)
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .unwrap()
-}
+mod common_cli;
+use common_cli::saac;
 
 fn check_loop(j: &serde_json::Value, name: &str, expected: u64) {
     let l = &j[name];
