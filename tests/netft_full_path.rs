@@ -21,25 +21,16 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 
 use saac_console::arcs::emulator::server::{CellSetup, Emulator};
-use saac_console::cycle::{ControllerKind, Phase};
-use saac_console::headless;
-use saac_console::log::{read_log, LogContents};
-use saac_console::metrics::Metrics;
+use saac_console::cycle::ControllerKind;
 use saac_console::netft::emulator::{EmulatorSetup, RdtEmulator};
 use saac_console::netft::feed::WrenchFeed;
-use saac_console::pacer::Pace;
-use saac_console::pacer::{monotonic_ns, sleep_until_ns};
+use saac_console::pacer::{monotonic_ns, sleep_until_ns, Pace};
 use saac_console::profile::{self, Profile};
-use saac_console::run_setup::{LogChoice, Options};
 
-const S1: &str = "profiles/paper-s1.toml";
+mod common_path;
+use common_path::{phases, run_s1, Run, S1};
 /// The bound on the age of the record a period uses.
 const MAX_AGE_US: f64 = 2000.0;
-
-struct Run {
-    metrics: Metrics,
-    log: LogContents,
-}
 
 /// S1, with the safe reactions to a late loop or stale feedback widened to 100 ms (and the
 /// RDT link's `stale_s` below): this
@@ -47,44 +38,14 @@ struct Run {
 /// measures it), which is the reactions' own tests' business (tests/deadline_burst.rs,
 /// tests/netft_faults.rs), not this data-path comparison's.
 fn s1_text() -> String {
-    std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join(S1)).unwrap()
-        + "\n[safety]\nstale_periods = 20\nmissed_deadline_burst = 20\n"
+    common_path::s1_text() + "\n[safety]\nstale_periods = 20\nmissed_deadline_burst = 20\n"
 }
 
 /// One real-time run at a time.
 static ONE_AT_A_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
 
 fn run(text: &str, dir: &Path, name: &str, pace: Pace) -> Run {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(S1);
-    let p: Profile = profile::parse(text, &path).unwrap_or_else(|e| panic!("{name}: {e}"));
-    let log = dir.join(format!("{name}.mcap"));
-    let opts = Options {
-        profile_path: path,
-        controller: Some(ControllerKind::Saac),
-        duration_s: None,
-        pace,
-        log: LogChoice::File(log.clone()),
-        script: vec![],
-        window_s: None,
-        task_path: None,
-    };
-    let r = headless::run(&opts, p, text).unwrap_or_else(|e| panic!("{name}: {e:#}"));
-    let back = read_log(&log, false).unwrap();
-    assert!(back.complete, "{name}: log complete");
-    Run {
-        metrics: r.report.metrics,
-        log: back,
-    }
-}
-
-fn phases(log: &LogContents) -> Vec<(Phase, u64)> {
-    let mut v: Vec<(Phase, u64)> = Vec::new();
-    for c in &log.cycles {
-        if v.last().is_none_or(|(p, _)| *p != c.phase) {
-            v.push((c.phase, c.n));
-        }
-    }
-    v
+    run_s1(text, ControllerKind::Saac, (dir, name), pace, vec![])
 }
 
 fn within(what: &str, name: &str, got: f64, want: f64) {
