@@ -6,6 +6,22 @@ use std::path::Path;
 mod common_cli;
 use common_cli::saac;
 
+/// A short headless S2 run logging to `log` fails with exactly `want`.
+fn run_logging_to(log: &str, want: &str) {
+    let profile = Path::new(env!("CARGO_MANIFEST_DIR")).join("profiles/paper-s2.toml");
+    let args = [
+        "run",
+        "--headless",
+        "--duration",
+        "0.1",
+        "--profile",
+        profile.to_str().unwrap(),
+        "--log",
+        log,
+    ];
+    fails_with(&args, want);
+}
+
 /// The command fails with status 1 and exactly `want` on stderr.
 fn fails_with(args: &[&str], want: &str) {
     let o = saac(args);
@@ -31,18 +47,8 @@ fn a_log_that_cannot_be_created_says_why_once() {
     let folder = file.join("logs");
     let log = folder.join("run.mcap");
     let log = log.to_str().unwrap();
-    let profile = Path::new(env!("CARGO_MANIFEST_DIR")).join("profiles/paper-s2.toml");
-    fails_with(
-        &[
-            "run",
-            "--headless",
-            "--duration",
-            "0.1",
-            "--profile",
-            profile.to_str().unwrap(),
-            "--log",
-            log,
-        ],
+    run_logging_to(
+        log,
         &format!(
             "cannot create the log: {}: Not a directory (os error 20)",
             folder.display()
@@ -55,18 +61,8 @@ fn a_log_that_exists_already_says_why_once() {
     let dir = tempfile::tempdir().unwrap();
     let log = dir.path().join("run.mcap");
     std::fs::write(&log, "").unwrap();
-    let profile = Path::new(env!("CARGO_MANIFEST_DIR")).join("profiles/paper-s2.toml");
-    fails_with(
-        &[
-            "run",
-            "--headless",
-            "--duration",
-            "0.1",
-            "--profile",
-            profile.to_str().unwrap(),
-            "--log",
-            log.to_str().unwrap(),
-        ],
+    run_logging_to(
+        log.to_str().unwrap(),
         &format!(
             "cannot create the log: {}: File exists (os error 17)",
             log.display()

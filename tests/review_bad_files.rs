@@ -8,15 +8,12 @@
 mod common_review;
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 use common_review::{
     early_schema_cycles, foreign_mcap, hand_written_log, logged_run, screen, text, START_NS,
 };
 use saac_console::log::schema::CYCLE_TOPIC;
 use saac_console::ui::review::{Review, Screen};
-
-const BIN: &str = env!("CARGO_BIN_EXE_saac");
 
 /// Opens `path` as Enter does, waits for the load, and returns the review and its screen.
 fn open(path: &Path) -> (Review, String) {
@@ -234,14 +231,6 @@ fn saac_review_on_a_bad_file_prints_one_line() {
         ("camera.mcap", "not a saac log"),
         ("missing.mcap", "No such file"),
     ] {
-        let out = Command::new(BIN)
-            .arg("review")
-            .arg(d.join(name))
-            .output()
-            .unwrap();
-        let err = String::from_utf8_lossy(&out.stderr);
-        assert_eq!(out.status.code(), Some(1), "{name}: {err}");
-        assert_eq!(err.lines().count(), 1, "{name}: {err}");
-        assert!(err.contains(why) && !err.contains("panicked"), "{name}: {err}");
+        common_review::fails_in_one_line("review", &d.join(name), why);
     }
 }

@@ -29,24 +29,6 @@ fn run(dir: &Path, profile: &str, extra: &[&str]) -> std::path::PathBuf {
     log
 }
 
-fn foreign_mcap(path: &Path) {
-    let mut w = mcap::Writer::new(std::io::BufWriter::new(std::fs::File::create(path).unwrap())).unwrap();
-    let ch = w
-        .add_channel(0, "/camera/info", "json", &Default::default())
-        .unwrap();
-    w.write_to_known_channel(
-        &mcap::records::MessageHeader {
-            channel_id: ch,
-            sequence: 0,
-            log_time: 1,
-            publish_time: 1,
-        },
-        b"{}",
-    )
-    .unwrap();
-    w.finish().unwrap();
-}
-
 #[test]
 fn the_list_reads_summaries_and_names_every_bad_file() {
     let dir = tempfile::tempdir().unwrap();
@@ -66,7 +48,7 @@ fn the_list_reads_summaries_and_names_every_bad_file() {
         (0..5000u32).map(|i| (i * 7919 % 251) as u8).collect::<Vec<_>>(),
     )
     .unwrap();
-    foreign_mcap(&d.join("foreign.mcap"));
+    common_review::foreign_mcap(&d.join("foreign.mcap"));
     std::fs::write(d.join("notes.txt"), b"not a log").unwrap();
 
     let entries = catalog::scan(d).unwrap();
@@ -156,22 +138,14 @@ fn report_on_bad_files_says_one_line_and_never_panics() {
     let d = dir.path();
     std::fs::write(d.join("empty.mcap"), b"").unwrap();
     std::fs::write(d.join("text.mcap"), b"hello, this is not MCAP at all").unwrap();
-    foreign_mcap(&d.join("foreign.mcap"));
+    common_review::foreign_mcap(&d.join("foreign.mcap"));
     for (name, why) in [
         ("empty.mcap", "empty"),
         ("text.mcap", "not an MCAP"),
         ("foreign.mcap", "not a saac log"),
         ("missing.mcap", "No such file"),
     ] {
-        let out = Command::new(BIN)
-            .arg("report")
-            .arg(d.join(name))
-            .output()
-            .unwrap();
-        let err = String::from_utf8_lossy(&out.stderr);
-        assert_eq!(out.status.code(), Some(1), "{name}: {err}");
-        assert_eq!(err.lines().count(), 1, "{name}: {err}");
-        assert!(err.contains(why) && !err.contains("panicked"), "{name}: {err}");
+        common_review::fails_in_one_line("report", &d.join(name), why);
     }
 }
 

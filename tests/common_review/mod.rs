@@ -167,6 +167,21 @@ pub fn keys(r: &mut Review, script: &str, w: u16, h: u16) -> String {
     saac_console::ui::review::session::run(r, &opts).unwrap().unwrap()
 }
 
+/// `saac SUBCOMMAND FILE` fails (status 1) with one line on stderr that holds `why`, and
+/// no panic.
+pub fn fails_in_one_line(subcommand: &str, file: &Path, why: &str) {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_saac"))
+        .arg(subcommand)
+        .arg(file)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    let name = file.display();
+    assert_eq!(out.status.code(), Some(1), "{name}: {err}");
+    assert_eq!(err.lines().count(), 1, "{name}: {err}");
+    assert!(err.contains(why) && !err.contains("panicked"), "{name}: {err}");
+}
+
 /// A complete MCAP of another program.
 pub fn foreign_mcap(path: &Path) {
     let mut w = mcap::Writer::new(std::io::BufWriter::new(std::fs::File::create(path).unwrap())).unwrap();
