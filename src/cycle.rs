@@ -3,9 +3,12 @@
 //! The control thread makes one `Cycle` per period; the logger writes it, the console
 //! draws it, review reads it back and the metrics are computed on a slice of them.
 
+mod parts;
+
 use serde::{Deserialize, Serialize};
 
 use crate::json_f64;
+pub use parts::{BackendPart, CorePart, TaskPart, TimingPart};
 
 /// Which force-control law drives the admittance model.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, Default)]

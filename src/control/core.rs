@@ -11,7 +11,7 @@ use super::limits::CommandLimiter;
 use super::phase::PhaseDetector;
 use super::ramp::Ramp;
 use super::schedule::GainSchedule;
-use crate::cycle::{ControllerKind, Cycle, Faults, Mode, Phase};
+use crate::cycle::{BackendPart, ControllerKind, CorePart, Cycle, Faults, Mode, Phase, TaskPart, TimingPart};
 use crate::profile::{self, Gains, Profile, SafetyParams};
 
 /// What the robot and the sensor said this period.
@@ -73,6 +73,14 @@ struct Params {
     bad_data_hold_periods: u64,
     /// `safety.limit_hits_to_hold`, at least 1 (0 would mean holding before any hit).
     limit_hits_to_hold: u32,
+}
+
+/// What the law computed besides the command, for the period's record.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Law {
+    f_hat_n: f64,
+    eps_n: f64,
+    de_f: f64,
 }
 
 /// Where the bad-data reaction (hold, then retract) stands.
@@ -398,11 +406,72 @@ impl ControlCore {
         bad
     }
 
-    /// One control period at time `t_s` with this period's feedback.
+    /// One control period of the core alone, as a whole record: no task, no backend
+    /// part, untimed (a loop of its own: tests, benches, sweeps).
     pub fn step(&mut self, t_s: f64, fb: Feedback) -> Cycle {
+        Cycle::assemble(
+            self.step_part(t_s, fb),
+            TaskPart::NONE,
+            BackendPart::NONE,
+            TimingPart::UNTIMED,
+        )
+    }
+
+    /// One control period at time `t_s` with this period's feedback: the core's part of
+    /// the period's record.
+    pub fn step_part(&mut self, t_s: f64, fb: Feedback) -> CorePart {
         let period_s = self.params.period_s;
         let f_n = fb.f_n - self.tare_offset_n;
-        let bad = self.check(&fb, f_n);
+        let good = self.react_to_feedback(&fb, f_n);
+        let used = self.last_good;
+        let f_d_n = self.f_d.step(period_s);
+        let e_f_n = f_d_n - used.f_n;
+
+        // The gains of this period follow the phase the last period ended in.
+        self.schedule
+            .step(self.phase.phase(), self.phase.in_phase_s, period_s);
+        let gains = self.schedule.gains(&self.gains);
+        let (x_prop_m, law) = self.propose(used, f_d_n, e_f_n, &gains);
+        let (x_c_m, limited) = self.limit(x_prop_m);
+        let phase = if good {
+            self.phase.step(used.f_n, f_d_n, period_s)
+        } else {
+            self.phase.phase()
+        };
+
+        let part = CorePart {
+            n: self.n,
+            t_s,
+            f_d_n,
+            f_e_n: f_n,
+            f_hat_n: law.f_hat_n,
+            e_f_n,
+            de_f_n_per_s: law.de_f,
+            x_m: fb.x_m,
+            x_c_m,
+            x_d_m: self.x_d_m,
+            e_m: self.admittance.e_m,
+            de_m_per_s: self.admittance.de_m_per_s,
+            k_hat_n_per_m: self.estimator.k_hat_n_per_m,
+            x_hat_m: self.estimator.x_hat_m,
+            eps_n: law.eps_n,
+            phase,
+            mode: self.mode,
+            controller: self.controller,
+            faults: self.faults,
+            limited,
+            k_p: gains.k_p,
+            k_d_s: gains.k_d_s,
+            b_n_s_per_m: gains.b_n_s_per_m,
+        };
+        self.n += 1;
+        part
+    }
+
+    /// The safe reactions to this period's feedback (`f_n` after tare); true if it is
+    /// good, and then it becomes the last good feedback.
+    fn react_to_feedback(&mut self, fb: &Feedback, f_n: f64) -> bool {
+        let bad = self.check(fb, f_n);
         let good = !bad.intersects(Faults::BAD_FORCE.union(Faults::BAD_POSITION));
         if !bad.is_empty() {
             self.faults.insert(bad);
@@ -431,76 +500,90 @@ impl ControlCore {
             self.last_good = Feedback { x_m: fb.x_m, f_n };
             self.tare_sample(f_n);
         }
-        let used = self.last_good;
-        let f_d_n = self.f_d.step(period_s);
-        let e_f_n = f_d_n - used.f_n;
+        good
+    }
 
-        // The gains of this period follow the phase the last period ended in.
-        self.schedule
-            .step(self.phase.phase(), self.phase.in_phase_s, period_s);
-        let gains = self.schedule.gains(&self.gains);
-        let mut f_hat_n = self.estimator.predict(used.x_m);
-        let mut eps_n = f_hat_n - used.f_n;
-        let mut de_f = self.de_f.value();
+    /// The position the mode asks for this period, before the limits.
+    fn propose(&mut self, used: Feedback, f_d_n: f64, e_f_n: f64, gains: &Gains) -> (f64, Law) {
+        let f_hat_n = self.estimator.predict(used.x_m);
+        let mut law = Law {
+            f_hat_n,
+            eps_n: f_hat_n - used.f_n,
+            de_f: self.de_f.value(),
+        };
         let x_prop_m = match self.mode {
-            Mode::Run => {
-                let de_in = match self.de_f_input {
-                    crate::profile::DerivativeInput::Measured => e_f_n,
-                    // f_hat_n is still the prediction from the estimates before this update.
-                    crate::profile::DerivativeInput::Estimate => f_d_n - f_hat_n,
-                };
-                de_f = self.de_f.step(de_in, period_s);
-                if !self.estimator_frozen() {
-                    let before = self.estimator;
-                    let upd = self.estimator.update(used.x_m, used.f_n, &gains, period_s);
-                    f_hat_n = upd.f_hat_n;
-                    eps_n = upd.eps_n;
-                    if upd.clamped {
-                        // The update that hit the clamp is dropped: the estimates freeze at
-                        // their last in-range values (a NaN replaced by a range end would
-                        // give an absurd x_d), and AC takes the x_d those gave.
-                        self.estimator = before;
-                        self.fall_back_to_ac();
-                    }
-                }
-                self.x_d_m = self.reference();
-                let u_n = match self.controller {
-                    ControllerKind::Ac | ControllerKind::Aac => e_f_n,
-                    ControllerKind::Saac => gains.k_p * e_f_n + gains.k_d_s * de_f,
-                };
-                self.admittance.step(u_n, &gains, period_s);
-                if !(self.admittance.e_m.is_finite() && self.admittance.de_m_per_s.is_finite()) {
-                    // An overflow (absurd but accepted input or gains) would stay NaN for
-                    // good: restart the model at rest on the command that is out.
-                    self.admittance.de_m_per_s = 0.0;
-                    self.rebase();
-                }
-                self.x_d_m - self.admittance.e_m
-            }
-            Mode::Retract => {
-                let x = self.limiter.last_m();
-                // Slow down in time to stop at the safe height within the acceleration
-                // limit, instead of sailing past it.
-                let left_m = (self.params.safe_x_m - x).max(0.0);
-                // Braking by a·T a period from v covers v²/2a + v·T/2: the largest v that
-                // still stops within `left_m` solves v² + aT·v − 2a·left = 0.
-                let v = self
-                    .limiter
-                    .a_max()
-                    .map_or(self.params.retract_speed_m_per_s, |a| {
-                        let at = a * period_s;
-                        let v_stop = 0.5 * (-at + (at * at + 8.0 * a * left_m).sqrt());
-                        self.params.retract_speed_m_per_s.min(v_stop)
-                    });
-                let up = v * period_s;
-                if x < self.params.safe_x_m && !self.limiter.bound_down(period_s) {
-                    (x + up).min(self.params.safe_x_m)
-                } else {
-                    x
-                }
-            }
+            Mode::Run => self.run_law(used, f_d_n, e_f_n, gains, &mut law),
+            Mode::Retract => self.retract_target(),
             Mode::Hold | Mode::Idle => self.limiter.last_m(),
         };
+        (x_prop_m, law)
+    }
+
+    /// The force law's step (AC, AAC, SAAC) with the estimator's update.
+    fn run_law(&mut self, used: Feedback, f_d_n: f64, e_f_n: f64, gains: &Gains, law: &mut Law) -> f64 {
+        let period_s = self.params.period_s;
+        let de_in = match self.de_f_input {
+            crate::profile::DerivativeInput::Measured => e_f_n,
+            // f_hat_n is still the prediction from the estimates before this update.
+            crate::profile::DerivativeInput::Estimate => f_d_n - law.f_hat_n,
+        };
+        law.de_f = self.de_f.step(de_in, period_s);
+        if !self.estimator_frozen() {
+            let before = self.estimator;
+            let upd = self.estimator.update(used.x_m, used.f_n, gains, period_s);
+            law.f_hat_n = upd.f_hat_n;
+            law.eps_n = upd.eps_n;
+            if upd.clamped {
+                // The update that hit the clamp is dropped: the estimates freeze at
+                // their last in-range values (a NaN replaced by a range end would
+                // give an absurd x_d), and AC takes the x_d those gave.
+                self.estimator = before;
+                self.fall_back_to_ac();
+            }
+        }
+        self.x_d_m = self.reference();
+        let u_n = match self.controller {
+            ControllerKind::Ac | ControllerKind::Aac => e_f_n,
+            ControllerKind::Saac => gains.k_p * e_f_n + gains.k_d_s * law.de_f,
+        };
+        self.admittance.step(u_n, gains, period_s);
+        if !(self.admittance.e_m.is_finite() && self.admittance.de_m_per_s.is_finite()) {
+            // An overflow (absurd but accepted input or gains) would stay NaN for
+            // good: restart the model at rest on the command that is out.
+            self.admittance.de_m_per_s = 0.0;
+            self.rebase();
+        }
+        self.x_d_m - self.admittance.e_m
+    }
+
+    /// A retract's next position: up at the retract speed, braking in time.
+    fn retract_target(&self) -> f64 {
+        let period_s = self.params.period_s;
+        let x = self.limiter.last_m();
+        // Slow down in time to stop at the safe height within the acceleration
+        // limit, instead of sailing past it.
+        let left_m = (self.params.safe_x_m - x).max(0.0);
+        // Braking by a·T a period from v covers v²/2a + v·T/2: the largest v that
+        // still stops within `left_m` solves v² + aT·v − 2a·left = 0.
+        let v = self
+            .limiter
+            .a_max()
+            .map_or(self.params.retract_speed_m_per_s, |a| {
+                let at = a * period_s;
+                let v_stop = 0.5 * (-at + (at * at + 8.0 * a * left_m).sqrt());
+                self.params.retract_speed_m_per_s.min(v_stop)
+            });
+        let up = v * period_s;
+        if x < self.params.safe_x_m && !self.limiter.bound_down(period_s) {
+            (x + up).min(self.params.safe_x_m)
+        } else {
+            x
+        }
+    }
+
+    /// The command after the limits, and the limits that acted; a run of hits holds.
+    fn limit(&mut self, x_prop_m: f64) -> (f64, Faults) {
+        let period_s = self.params.period_s;
         // A retract that finds the arm moving down too fast to turn round under the
         // acceleration limit stops it at once, like a hold, rather than press on.
         let stop = match self.mode {
@@ -535,57 +618,7 @@ impl ControlCore {
             // Out of Run the derivative restarts, so a resume sees no spike in ė_f.
             self.de_f.reset();
         }
-        let phase = if good {
-            self.phase.step(used.f_n, f_d_n, period_s)
-        } else {
-            self.phase.phase()
-        };
-
-        let cycle = Cycle {
-            n: self.n,
-            t_s,
-            f_d_n,
-            f_e_n: f_n,
-            f_hat_n,
-            e_f_n,
-            de_f_n_per_s: de_f,
-            x_m: fb.x_m,
-            x_c_m,
-            x_d_m: self.x_d_m,
-            e_m: self.admittance.e_m,
-            de_m_per_s: self.admittance.de_m_per_s,
-            k_hat_n_per_m: self.estimator.k_hat_n_per_m,
-            x_hat_m: self.estimator.x_hat_m,
-            eps_n,
-            phase,
-            mode: self.mode,
-            controller: self.controller,
-            faults: self.faults,
-            limited,
-            period_error_us: 0.0,
-            compute_us: 0.0,
-            read_us: 0.0,
-            step_us: 0.0,
-            write_us: 0.0,
-            sensor_age_us: 0.0,
-            sensor_rate_hz: 0.0,
-            sensor_lost: 0,
-            dropped: 0,
-            viewer_dropped: 0,
-            lateral_x_m: 0.0,
-            lateral_y_m: 0.0,
-            task: crate::cycle::TaskState::None,
-            pass: 0,
-            task_done_m: 0.0,
-            task_left_s: 0.0,
-            // The backend's to give (the simulator): the engine fills it in.
-            true_f_n: f64::NAN,
-            k_p: gains.k_p,
-            k_d_s: gains.k_d_s,
-            b_n_s_per_m: gains.b_n_s_per_m,
-        };
-        self.n += 1;
-        cycle
+        (x_c_m, limited)
     }
 
     fn tare_sample(&mut self, f_n: f64) {

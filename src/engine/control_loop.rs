@@ -8,12 +8,12 @@ mod watch;
 
 use super::command::Command;
 use super::pacer::{monotonic_ns, Pace, Pacer};
-use super::task_runner::{TaskOutput, TaskRunner};
+use super::task_runner::TaskRunner;
 use super::{rt, signals, Record, RunSpec};
 use crate::backend::Backend;
 use crate::cell::device::LinkStatus;
 use crate::control::{ControlCore, CoreCommand, Feedback};
-use crate::cycle::{Cycle, Faults, Mode};
+use crate::cycle::{BackendPart, Cycle, Faults, Mode, TaskPart, TimingPart};
 use crate::event::EventKind;
 use inputs::{Inputs, MAX_COMMANDS_PER_PERIOD};
 use out::Out;
@@ -189,12 +189,12 @@ impl Loop {
         let read_start_ns = monotonic_ns();
         let fb = self.read_feedback();
         let step_start_ns = monotonic_ns();
-        let task_out = self.step_task();
-        let mut cycle = self.core.step(tick.t_s, fb);
-        self.add_backend_part(&mut cycle);
-        add_task_part(&mut cycle, task_out);
+        let task = self.step_task();
+        let core = self.core.step_part(tick.t_s, fb);
+        // Read before the write moves the simulator on: the force behind this reading.
+        let backend = self.backend_part();
         let write_start_ns = monotonic_ns();
-        self.write_command(cycle.x_c_m);
+        self.write_command(core.x_c_m);
         self.pass_on_backend_news(&tick);
         let stamps = Stamps {
             read_start_ns,
@@ -202,7 +202,8 @@ impl Loop {
             write_start_ns,
             write_end_ns: monotonic_ns(),
         };
-        self.add_timing_part(&mut cycle, &tick, &stamps);
+        let timing = self.timing_part(&tick, &stamps);
+        let cycle = Cycle::assemble(core, task, backend, timing);
         self.out.push(Record::Cycle {
             cycle,
             log_time_ns: tick.log_time_ns,
@@ -343,22 +344,26 @@ impl Loop {
     }
 
     /// The task moves the tool across the part before the force loop's step.
-    fn step_task(&mut self) -> Option<TaskOutput> {
-        let o = self.task.as_mut()?.step(&mut self.core, self.period_s);
+    fn step_task(&mut self) -> TaskPart {
+        let Some(runner) = self.task.as_mut() else {
+            return TaskPart::NONE;
+        };
+        let o = runner.step(&mut self.core, self.period_s);
         // Refused before the run on a backend without lateral motion; still a fault.
         if self.backend.set_lateral(o.lateral_m).is_err() {
             self.raise_once(Faults::BACKEND);
         }
-        Some(o)
+        o.part()
     }
 
-    fn add_backend_part(&self, cycle: &mut Cycle) {
-        // Read before the write moves the simulator on: the force behind this reading.
-        cycle.true_f_n = self.backend.true_force_n().unwrap_or(f64::NAN);
-        if let Some(h) = self.backend.sensor() {
-            cycle.sensor_age_us = h.age_us;
-            cycle.sensor_rate_hz = h.rate_hz;
-            cycle.sensor_lost = h.lost;
+    /// What the cell knows and the core does not.
+    fn backend_part(&self) -> BackendPart {
+        let sensor = self.backend.sensor();
+        BackendPart {
+            true_f_n: self.backend.true_force_n().unwrap_or(f64::NAN),
+            sensor_age_us: sensor.map_or(0.0, |h| h.age_us),
+            sensor_rate_hz: sensor.map_or(0.0, |h| h.rate_hz),
+            sensor_lost: sensor.map_or(0, |h| h.lost),
         }
     }
 
@@ -394,17 +399,22 @@ impl Loop {
         }
     }
 
-    fn add_timing_part(&self, cycle: &mut Cycle, tick: &Tick, s: &Stamps) {
+    /// Measured last, just before the hand-off, so that `compute_us` covers the period.
+    fn timing_part(&self, tick: &Tick, s: &Stamps) -> TimingPart {
         let us = |ns: u64| ns as f64 / 1e3;
-        if self.pace == Pace::Realtime {
-            cycle.period_error_us = us(tick.late_ns);
+        TimingPart {
+            // Simulated time has no deadline to miss.
+            period_error_us: match self.pace {
+                Pace::Realtime => us(tick.late_ns),
+                Pace::Fast => 0.0,
+            },
+            read_us: us(s.step_start_ns.saturating_sub(s.read_start_ns)),
+            step_us: us(s.write_start_ns.saturating_sub(s.step_start_ns)),
+            write_us: us(s.write_end_ns.saturating_sub(s.write_start_ns)),
+            compute_us: us(monotonic_ns().saturating_sub(tick.wake_ns)),
+            dropped: self.out.dropped,
+            viewer_dropped: self.out.viewer_dropped,
         }
-        cycle.read_us = us(s.step_start_ns.saturating_sub(s.read_start_ns));
-        cycle.step_us = us(s.write_start_ns.saturating_sub(s.step_start_ns));
-        cycle.write_us = us(s.write_end_ns.saturating_sub(s.write_start_ns));
-        cycle.compute_us = us(monotonic_ns().saturating_sub(tick.wake_ns));
-        cycle.dropped = self.out.dropped;
-        cycle.viewer_dropped = self.out.viewer_dropped;
     }
 
     fn finish(mut self) -> LoopStats {
@@ -419,16 +429,5 @@ impl Loop {
             stopped: self.stop,
             signal: self.signal,
         }
-    }
-}
-
-fn add_task_part(cycle: &mut Cycle, task_out: Option<TaskOutput>) {
-    if let Some(o) = task_out {
-        cycle.lateral_x_m = o.lateral_m[0];
-        cycle.lateral_y_m = o.lateral_m[1];
-        cycle.task = o.state;
-        cycle.pass = o.pass;
-        cycle.task_done_m = o.done_m;
-        cycle.task_left_s = o.left_s;
     }
 }

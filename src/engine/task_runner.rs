@@ -4,8 +4,8 @@
 //! tool dwells and lifts off. Built before the run starts; nothing here allocates after.
 
 use crate::control::{ControlCore, CoreCommand};
-use crate::cycle::{Mode, Phase, TaskState};
-use crate::task::motion::Motion;
+use crate::cycle::{Mode, Phase, TaskPart, TaskState};
+use crate::task::motion::{Motion, Progress};
 use crate::task::path::strokes;
 use crate::task::spec::{Along, ForceSchedule, Invalid, Task};
 
@@ -39,6 +39,20 @@ pub struct TaskOutput {
     pub pass: u32,
     pub done_m: f64,
     pub left_s: f64,
+}
+
+impl TaskOutput {
+    /// The task's part of the period's record.
+    pub fn part(&self) -> TaskPart {
+        TaskPart {
+            lateral_x_m: self.lateral_m[0],
+            lateral_y_m: self.lateral_m[1],
+            task: self.state,
+            pass: self.pass,
+            task_done_m: self.done_m,
+            task_left_s: self.left_s,
+        }
+    }
 }
 
 pub struct TaskRunner {
@@ -130,6 +144,41 @@ impl TaskRunner {
             // The approach presses at the schedule's first force, so the path starts on it.
             let _ = core.command(CoreCommand::SetForce(self.force.at(0.0)));
         }
+        let running_loop = core.mode() == Mode::Run;
+        let in_contact = core.phase() != Phase::Free;
+        self.advance(core, period_s);
+        let moving = matches!(self.state, TaskState::Running | TaskState::Paused);
+        let p = self.follow_path(core, period_s, moving);
+        // The dwell counts only while the loop presses; a hold (the operator's, a fault's)
+        // stops it, and the task never overrides a hold with its lift-off.
+        if self.state == TaskState::Dwell && running_loop && in_contact {
+            self.dwell_left_s -= period_s;
+            if self.dwell_left_s <= 1e-12 {
+                self.state = TaskState::Lift;
+                let _ = core.command(CoreCommand::Retract);
+            }
+        } else if self.state == TaskState::Lift {
+            self.state = TaskState::Done;
+        }
+        TaskOutput {
+            lateral_m: p.lateral_m,
+            state: self.state,
+            // A pass is counted only while the path is under way, not in the approach or dwell.
+            pass: if moving {
+                p.pass.map_or(0, |i| i as u32 + 1)
+            } else {
+                0
+            },
+            done_m: p.done_m,
+            left_s: match self.state {
+                TaskState::Aborted | TaskState::Done => 0.0,
+                _ => self.motion.time_left_s() + self.dwell_left_s.max(0.0),
+            },
+        }
+    }
+
+    /// The approach, pause and resume transitions of this period.
+    fn advance(&mut self, core: &mut ControlCore, period_s: f64) {
         let tracking = core.phase() == Phase::Tracking;
         let in_contact = core.phase() != Phase::Free;
         let running_loop = core.mode() == Mode::Run;
@@ -173,8 +222,11 @@ impl TaskRunner {
             }
             _ => {}
         }
+    }
+
+    /// The path's progress this period, and the force the schedule gives there.
+    fn follow_path(&mut self, core: &mut ControlCore, period_s: f64, moving: bool) -> Progress {
         let go = self.state == TaskState::Running;
-        let moving = matches!(self.state, TaskState::Running | TaskState::Paused);
         let p = if moving {
             self.motion.step(period_s, go)
         } else {
@@ -197,31 +249,6 @@ impl TaskRunner {
                 self.state = TaskState::Dwell;
             }
         }
-        // The dwell counts only while the loop presses; a hold (the operator's, a fault's)
-        // stops it, and the task never overrides a hold with its lift-off.
-        if self.state == TaskState::Dwell && running_loop && in_contact {
-            self.dwell_left_s -= period_s;
-            if self.dwell_left_s <= 1e-12 {
-                self.state = TaskState::Lift;
-                let _ = core.command(CoreCommand::Retract);
-            }
-        } else if self.state == TaskState::Lift {
-            self.state = TaskState::Done;
-        }
-        TaskOutput {
-            lateral_m: p.lateral_m,
-            state: self.state,
-            // A pass is counted only while the path is under way, not in the approach or dwell.
-            pass: if moving {
-                p.pass.map_or(0, |i| i as u32 + 1)
-            } else {
-                0
-            },
-            done_m: p.done_m,
-            left_s: match self.state {
-                TaskState::Aborted | TaskState::Done => 0.0,
-                _ => self.motion.time_left_s() + self.dwell_left_s.max(0.0),
-            },
-        }
+        p
     }
 }
