@@ -162,6 +162,7 @@ pub struct RunArgs {
     #[arg(long = "switch", value_name = "T:CTRL")]
     pub switches: Vec<String>,
     /// Operator command at a time: T:CMD[=VALUE], e.g. 12:fd=15, 15:retract. Repeatable.
+    /// One the loop refuses is a warning in the report; the run goes on and exits 0.
     #[arg(long = "command", value_name = "T:CMD[=VALUE]")]
     pub commands: Vec<String>,
     /// Metrics window T0:T1 in seconds (default: the profile's [metrics] window).

@@ -15,7 +15,7 @@ use crate::backend::Backend;
 use crate::control::ControlCore;
 use crate::cycle::Cycle;
 use crate::event::Event;
-pub use command::{Command, Scheduled};
+pub use command::{Command, Confirmation, Scheduled};
 pub use control_loop::LoopStats;
 pub use pacer::Pace;
 pub use sink::Sink;
@@ -32,6 +32,11 @@ pub enum Record {
     },
     Event {
         event: Event,
+        log_time_ns: u64,
+    },
+    /// An operator command the loop applied or refused (logged as its `event()`).
+    Command {
+        confirmation: Confirmation,
         log_time_ns: u64,
     },
     /// A CAN frame, both ways (when `can.log_frames` is on).

@@ -221,10 +221,12 @@ pub fn from_log_full(
     for c in &contents.cycles {
         acc.push(c);
     }
+    // A refused command too; the log keeps only its name ("refused fd"), not the value
+    // and reason the run's own report gives.
     let warnings = contents
         .events
         .iter()
-        .filter(|e| e.name == "warning")
+        .filter(|e| e.name == "warning" || e.name == "refused")
         .map(|e| e.message.clone())
         .collect();
     let report = Report {

@@ -261,3 +261,39 @@ fn an_independent_reader_finds_one_message_per_period_in_a_real_run() {
         String::from_utf8_lossy(&out.stderr)
     );
 }
+
+/// A scripted command the loop refuses is a warning of the report, with its value, time
+/// and reason (and of `saac report` on the log, by name); the run goes on and exits 0.
+#[test]
+fn a_refused_command_is_a_warning_of_the_report() {
+    let dir = tempfile::tempdir().unwrap();
+    let log = dir.path().join("run.mcap");
+    let prof = profile_path("spring-plate.toml");
+    let args = [
+        "run",
+        "--headless",
+        "--profile",
+        prof.to_str().unwrap(),
+        "--duration",
+        "4",
+        "--command",
+        "3:fd=1e9",
+        "--log",
+        log.to_str().unwrap(),
+        "--report",
+        "json",
+    ];
+    let run = run_json(&args, dir.path());
+    assert_eq!(
+        run["warnings"],
+        serde_json::json!(["refused fd=1000000000 at 3.000 s: f_d must be below the force limit"])
+    );
+    // The log keeps the refusal's name only (its format is unchanged).
+    let report = run_json(&["report", log.to_str().unwrap(), "--json"], dir.path());
+    assert_eq!(report["warnings"], serde_json::json!(["refused fd"]));
+    // The log's event text is the same as before confirmations were typed.
+    let back = read_log(&log, false).unwrap();
+    let refused: Vec<_> = back.events.iter().filter(|e| e.name == "refused").collect();
+    assert_eq!(refused.len(), 1, "{refused:?}");
+    assert_eq!((refused[0].level, refused[0].message.as_str()), (3, "refused fd"));
+}

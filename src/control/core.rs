@@ -46,7 +46,7 @@ pub enum CoreCommand {
 }
 
 /// Why a command was refused.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
 pub enum Refused {
     /// A fixed reason, so that a refusal allocates nothing on the control thread.
     #[error("{0}")]

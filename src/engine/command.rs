@@ -2,9 +2,9 @@
 //! script (`--switch T:CTRL`, `--command T:CMD[=VALUE]`).
 
 use super::task_runner::TaskCommand;
-use crate::control::CoreCommand;
+use crate::control::{CoreCommand, Refused};
 use crate::cycle::ControllerKind;
-use crate::event::Label;
+use crate::event::{Event, EventKind, Label};
 use crate::profile::Gains;
 
 /// One of the live-tunable gains.
@@ -81,6 +81,41 @@ impl Command {
             Command::Task(t) => (t.name(), None),
             Command::Stop => ("stop", None),
         }
+    }
+}
+
+/// What the loop made of an operator command at a period boundary, with the command
+/// itself: the console matches on it to confirm what it sent. The log writes it as the
+/// event `event()` gives, so the log's text does not depend on this type.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Confirmation {
+    /// The period at which it was applied (or refused).
+    pub t_s: f64,
+    pub command: Command,
+    /// Why it was refused; `None` when it took effect.
+    pub refused: Option<Refused>,
+}
+
+impl Confirmation {
+    /// The event for the log and the event list: `command NAME[=V]`, `refused NAME`, or
+    /// a mark's own event.
+    pub fn event(&self) -> Event {
+        let (name, value) = self.command.describe();
+        let kind = match (self.command, self.refused) {
+            (Command::Mark(label), _) => EventKind::Mark(label),
+            (_, None) => EventKind::Command { name, value },
+            (_, Some(_)) => EventKind::Refused { name },
+        };
+        Event { t_s: self.t_s, kind }
+    }
+
+    /// The refusal in a line for the run's warnings: what, when and why (allocates: off
+    /// the control thread). `None` when the command took effect.
+    pub fn refusal(&self) -> Option<String> {
+        let why = self.refused?;
+        let (name, value) = self.command.describe();
+        let what = value.map_or_else(|| name.to_string(), |v| format!("{name}={v}"));
+        Some(format!("refused {what} at {:.3} s: {why}", self.t_s))
     }
 }
 

@@ -6,13 +6,13 @@ mod inputs;
 mod out;
 mod watch;
 
-use super::command::Command;
+use super::command::{Command, Confirmation};
 use super::pacer::{monotonic_ns, Pace, Pacer};
 use super::task_runner::TaskRunner;
 use super::{rt, signals, Record, RunSpec};
 use crate::backend::Backend;
 use crate::cell::device::LinkStatus;
-use crate::control::{ControlCore, CoreCommand, Feedback};
+use crate::control::{ControlCore, CoreCommand, Feedback, Refused};
 use crate::cycle::{BackendPart, Cycle, Faults, Mode, TaskPart, TimingPart};
 use crate::event::EventKind;
 use inputs::{Inputs, MAX_COMMANDS_PER_PERIOD};
@@ -276,15 +276,12 @@ impl Loop {
         }
     }
 
-    /// Apply one operator command; returns true for Stop.
+    /// Apply one operator command and confirm it (or its refusal); returns true for Stop.
     fn apply(&mut self, cmd: Command, tick: &Tick) -> bool {
-        let (name, value) = cmd.describe();
         let result = match cmd {
             Command::Task(t) => match self.task.as_mut().map(|r| r.command(t, &mut self.core)) {
                 Some(true) => Ok(()),
-                _ => Err(crate::control::Refused::Invalid(
-                    "no task, or not in a state for that",
-                )),
+                _ => Err(Refused::Invalid("no task, or not in a state for that")),
             },
             Command::Core(c) => self.core.command(c),
             // On the gains in force: the operator takes over from what the schedule was running.
@@ -292,17 +289,14 @@ impl Loop {
                 let gains = g.set(self.core.gains_in_force(), v);
                 self.core.command(CoreCommand::SetGains(gains))
             }
-            Command::Mark(label) => {
-                self.out.event(tick.t_s, EventKind::Mark(label), tick.log_time_ns);
-                return false;
-            }
-            Command::Stop => Ok(()),
+            Command::Mark(_) | Command::Stop => Ok(()),
         };
-        let kind = match result {
-            Ok(()) => EventKind::Command { name, value },
-            Err(_) => EventKind::Refused { name },
+        let confirmation = Confirmation {
+            t_s: tick.t_s,
+            command: cmd,
+            refused: result.err(),
         };
-        self.out.event(tick.t_s, kind, tick.log_time_ns);
+        self.out.confirm(confirmation, tick.log_time_ns);
         matches!(cmd, Command::Stop)
     }
 

@@ -1,6 +1,7 @@
 //! Where the periods go off the control thread: the metrics, the log, a viewer.
 
-use super::Record;
+use super::{Command, Record};
+use crate::control::CoreCommand;
 use crate::cycle::Cycle;
 use crate::event::{self, Event, EventKind};
 use crate::metrics::segments::Segmenter;
@@ -97,20 +98,25 @@ impl<D: Store> Sink for RunSink<D> {
             }
             Record::Event { event, log_time_ns } => {
                 self.events += 1;
-                match event.kind {
-                    EventKind::Warning(w) => self.warnings.push(w.to_string()),
-                    // The loop sends it before the period that applies it: the cut is there.
-                    EventKind::Command {
-                        name: "fd",
-                        value: Some(f),
-                    } => {
-                        if let Some(s) = self.segments.as_mut() {
-                            s.set_point(f);
-                        }
-                    }
-                    _ => {}
+                if let EventKind::Warning(w) = event.kind {
+                    self.warnings.push(w.to_string());
                 }
                 self.downstream.event(event, *log_time_ns)
+            }
+            Record::Command {
+                confirmation: c,
+                log_time_ns,
+            } => {
+                self.events += 1;
+                // A scripted command the loop refused: the run is not the one asked for.
+                self.warnings.extend(c.refusal());
+                // The loop sends it before the period that applies it: the cut is there.
+                if let (Command::Core(CoreCommand::SetForce(f)), None) = (c.command, c.refused) {
+                    if let Some(s) = self.segments.as_mut() {
+                        s.set_point(f);
+                    }
+                }
+                self.downstream.event(&c.event(), *log_time_ns)
             }
             Record::Frame { frame, log_time_ns } => self.downstream.frame(frame, *log_time_ns),
         }

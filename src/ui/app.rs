@@ -9,8 +9,10 @@ use super::history::History;
 use super::phase::ShownPhase;
 use super::segment::{Figures, LiveSegments};
 use crate::cell::device::LinkStatus;
+use crate::control::{CoreCommand, Refused};
 use crate::cycle::{ControllerKind, Cycle, Mode, Phase, TaskState};
-use crate::engine::command::{Command, Gain};
+use crate::engine::command::{Command, Confirmation};
+use crate::engine::task_runner::TaskCommand;
 use crate::engine::Record;
 use crate::event::{self, Event, EventKind, Level};
 use crate::metrics::passes::{PassAccumulator, PassMetrics};
@@ -122,7 +124,7 @@ pub struct App {
     pub(crate) run: MetricsAccumulator,
     /// The run cut into segments as the report and the review cut it.
     pub(crate) segments: LiveSegments,
-    /// Gains and f_d as last asked for (the loop's events confirm or revert them).
+    /// Gains and f_d as last asked for (the loop's confirmations keep or revert them).
     pub(crate) gains: Gains,
     pub(crate) f_d_target_n: f64,
     f_d_confirmed_n: f64,
@@ -217,6 +219,7 @@ impl App {
         match r {
             Record::Cycle { cycle, .. } => self.ingest_cycle(cycle),
             Record::Event { event, .. } => self.ingest_event(event),
+            Record::Command { confirmation, .. } => self.ingest_confirmation(confirmation),
             // Raw CAN frames are for the log, not the live view.
             Record::Frame { .. } => {}
         }
@@ -255,38 +258,6 @@ impl App {
 
     fn ingest_event(&mut self, e: &Event) {
         match e.kind {
-            EventKind::Command {
-                name: "fd",
-                value: Some(v),
-            } => {
-                self.f_d_confirmed_n = v;
-                self.f_d_target_n = v;
-                self.segments.set_point(v);
-            }
-            EventKind::Command { name, value: Some(v) } => {
-                if let Some((g, _)) = Gain::ALL.iter().find(|(_, n)| *n == name) {
-                    self.gains_confirmed = g.set(self.gains_confirmed, v);
-                    self.gains = g.set(self.gains, v);
-                }
-            }
-            EventKind::Refused { name } => {
-                if name == "task_pause" {
-                    self.task_held = false;
-                }
-                if name == "fd" {
-                    self.f_d_target_n = self.f_d_confirmed_n;
-                } else if Gain::ALL.iter().any(|(_, n)| *n == name) {
-                    self.gains = self.gains_confirmed;
-                }
-                let hint = match name {
-                    "start" | "controller_aac" | "controller_saac" if self.faults_latched() => {
-                        ": faults are latched, clear them first (c)"
-                    }
-                    "tare" => ": only in free space or before the first start",
-                    _ => "",
-                };
-                self.note = Some((Level::Warning, format!("the loop refused {name}{hint}")));
-            }
             EventKind::Warning(w) if !self.warnings.iter().any(|x| x == w) => {
                 self.warnings.push(w.to_string());
             }
@@ -302,6 +273,35 @@ impl App {
             _ => {}
         }
         self.push_event(e);
+    }
+
+    /// What the loop made of a command: the console's view follows what it took, and goes
+    /// back to it on a refusal, which the note line explains.
+    fn ingest_confirmation(&mut self, c: &Confirmation) {
+        match (c.command, c.refused) {
+            (Command::Core(CoreCommand::SetForce(v)), None) => {
+                self.f_d_confirmed_n = v;
+                self.f_d_target_n = v;
+                self.segments.set_point(v);
+            }
+            (Command::Gain(g, v), None) => {
+                self.gains_confirmed = g.set(self.gains_confirmed, v);
+                self.gains = g.set(self.gains, v);
+            }
+            (cmd, Some(why)) => {
+                match cmd {
+                    Command::Task(TaskCommand::Pause) => self.task_held = false,
+                    Command::Core(CoreCommand::SetForce(_)) => self.f_d_target_n = self.f_d_confirmed_n,
+                    Command::Gain(..) => self.gains = self.gains_confirmed,
+                    _ => {}
+                }
+                let key = if why == Refused::Faulted { " (c)" } else { "" };
+                let name = cmd.describe().0;
+                self.note = Some((Level::Warning, format!("the loop refused {name}: {why}{key}")));
+            }
+            _ => {}
+        }
+        self.push_event(&c.event());
     }
 
     fn push_event(&mut self, e: &Event) {

@@ -218,9 +218,9 @@ impl App {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::control::Refused;
     use crate::cycle::{ControllerKind, Cycle, Phase};
-    use crate::engine::Record;
-    use crate::event::{Event, EventKind};
+    use crate::engine::{Confirmation, Record};
     use crate::profile::Gains;
     use crate::ui::app::AppConfig;
 
@@ -268,9 +268,14 @@ mod tests {
         });
     }
 
-    fn event(app: &mut App, kind: EventKind) {
-        app.ingest(&Record::Event {
-            event: Event { t_s: 1.0, kind },
+    /// The loop's word on `command`: applied, or refused for `refused`.
+    fn confirm(app: &mut App, command: Command, refused: Option<Refused>) {
+        app.ingest(&Record::Command {
+            confirmation: Confirmation {
+                t_s: 1.0,
+                command,
+                refused,
+            },
             log_time_ns: 0,
         });
     }
@@ -347,14 +352,12 @@ mod tests {
             ]
         );
         cycle(&mut app, 0, Mode::Run, Phase::Tracking, 0.0);
-        event(
+        confirm(&mut app, Command::Core(CoreCommand::SetForce(11.0)), None);
+        confirm(
             &mut app,
-            EventKind::Command {
-                name: "fd",
-                value: Some(11.0),
-            },
+            Command::Core(CoreCommand::SetForce(12.0)),
+            Some(Refused::Invalid("f_d must be below the force limit")),
         );
-        event(&mut app, EventKind::Refused { name: "fd" });
         // The refusal goes back to what the loop last took.
         assert_eq!(app.f_d_target_n, 11.0);
         // A new segment starts at the next period of the loop.
@@ -374,6 +377,50 @@ mod tests {
             .note
             .as_ref()
             .is_some_and(|(_, t)| t.contains("must be a finite force > 0")));
+    }
+
+    #[test]
+    fn a_refused_command_says_why_on_the_note_line_and_in_the_event_list() {
+        let mut app = App::new(cfg());
+        cycle(&mut app, 0, Mode::Run, Phase::Tracking, 0.0);
+        confirm(
+            &mut app,
+            Command::Core(CoreCommand::SetForce(1e9)),
+            Some(Refused::Invalid("f_d must be below the force limit")),
+        );
+        assert_eq!(
+            app.note,
+            Some((
+                Level::Warning,
+                "the loop refused fd: f_d must be below the force limit".to_string()
+            ))
+        );
+        assert_eq!(app.f_d_target_n, 10.0, "back to what the loop last took");
+        assert_eq!(app.events.back().map(|e| e.text.as_str()), Some("refused fd"));
+        // Latched faults name the key that clears them.
+        confirm(
+            &mut app,
+            Command::Core(CoreCommand::Start),
+            Some(Refused::Faulted),
+        );
+        assert_eq!(
+            app.note.as_ref().map(|(_, t)| t.as_str()),
+            Some("the loop refused start: faults are latched: clear them first (c)")
+        );
+        // A gain the loop took is the gain from then on; a refused one goes back to it.
+        confirm(
+            &mut app,
+            Command::Gain(crate::engine::command::Gain::Kp, 4.0),
+            None,
+        );
+        assert_eq!(app.gains.k_p, 4.0);
+        app.gains.k_p = 9.0;
+        confirm(
+            &mut app,
+            Command::Gain(crate::engine::command::Gain::Kp, 9.0),
+            Some(Refused::Invalid("bad gain")),
+        );
+        assert_eq!(app.gains.k_p, 4.0);
     }
 
     #[test]

@@ -47,6 +47,13 @@ impl Out {
         });
     }
 
+    pub fn confirm(&mut self, confirmation: super::super::Confirmation, log_time_ns: u64) {
+        self.push(Record::Command {
+            confirmation,
+            log_time_ns,
+        });
+    }
+
     /// Into the log ring. A full ring drops the record at realtime pace and counts it;
     /// fast pace waits for room: simulated time can wait for the log, real time cannot.
     fn push_log(&mut self, mut r: Record) {
