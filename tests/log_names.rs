@@ -78,7 +78,7 @@ fn logs_opened_for_the_same_start_time_are_different_files() {
     // The list reads a numbered name as the plain one (for a killed run, it has only
     // the name): the same profile and controller.
     let cut = logs.join("20260612T170501Z-paper-s2-saac-12.mcap");
-    std::fs::write(&cut, [&mcap::MAGIC[..], b"cut off"].concat()).unwrap();
+    std::fs::write(&cut, [mcap::MAGIC, b"cut off"].concat()).unwrap();
     let e = catalog::entry(&cut);
     assert_eq!(e.status, catalog::Status::Incomplete);
     assert_eq!(e.profile.as_deref(), Some("paper-s2"));
