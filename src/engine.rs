@@ -109,8 +109,9 @@ pub enum EngineError {
     ControlPanicked(String),
     #[error("the log thread panicked: {0}")]
     SinkPanicked(String),
-    #[error("log: {0}")]
-    Sink(String),
+    /// The log stopped taking records: the rest of the run is not in it.
+    #[error("the log lost the rest of the run")]
+    Sink(#[source] sink::SinkError),
 }
 
 /// How a run ended. The sink comes back even when something failed, so that the
@@ -122,16 +123,17 @@ pub struct RunOutcome<S> {
     /// The control thread's panic message.
     pub control_panic: Option<String>,
     /// The first error (or panic) of the sink; later records were dropped.
-    pub sink_error: Option<String>,
+    pub sink_error: Option<sink::SinkError>,
 }
 
 impl<S> RunOutcome<S> {
-    /// The first failure as an error, after the caller has saved what it could.
-    pub fn failure(&self) -> Option<EngineError> {
+    /// The first failure as an error (taken out: an I/O error is not `Clone`), after the
+    /// caller has saved what it could. Print it with its sources (`{:#}` of anyhow).
+    pub fn take_failure(&mut self) -> Option<EngineError> {
         if let Some(p) = &self.control_panic {
             return Some(EngineError::ControlPanicked(p.clone()));
         }
-        self.sink_error.clone().map(EngineError::Sink)
+        self.sink_error.take().map(EngineError::Sink)
     }
 }
 
@@ -143,7 +145,11 @@ fn panic_text(p: Box<dyn std::any::Any + Send>) -> String {
 }
 
 /// Hand everything queued to the sink; returns whether there was anything.
-fn drain<S: Sink>(consumer: &mut rtrb::Consumer<Record>, sink: &mut S, error: &mut Option<String>) -> bool {
+fn drain<S: Sink>(
+    consumer: &mut rtrb::Consumer<Record>,
+    sink: &mut S,
+    error: &mut Option<sink::SinkError>,
+) -> bool {
     let mut got = false;
     while let Ok(r) = consumer.pop() {
         got = true;
@@ -153,7 +159,7 @@ fn drain<S: Sink>(consumer: &mut rtrb::Consumer<Record>, sink: &mut S, error: &m
             match std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| sink.record(&r))) {
                 Ok(Ok(())) => {}
                 Ok(Err(e)) => *error = Some(e),
-                Err(p) => *error = Some(format!("the log writer panicked: {}", panic_text(p))),
+                Err(p) => *error = Some(sink::SinkError::Panicked(panic_text(p))),
             }
         }
     }

@@ -123,8 +123,8 @@ pub fn simulate(profile: &Profile) -> Result<crate::metrics::Metrics, engine::En
         profile.phase.band_frac,
         profile.control.period_s,
     );
-    let out = engine::run(spec, RunSink::new(acc, crate::engine::sink::NoStore))?;
-    match out.failure() {
+    let mut out = engine::run(spec, RunSink::new(acc, crate::engine::sink::NoStore))?;
+    match out.take_failure() {
         Some(e) => Err(e),
         None => Ok(out.sink.metrics.finish()),
     }
@@ -249,12 +249,12 @@ pub fn run(opts: &Options, mut profile: Profile, text: &str) -> anyhow::Result<R
         w.add_can_channels()
             .with_context(|| format!("cannot add the CAN channels to {}", path.display()))?;
     }
-    let out = engine::run(
+    let mut out = engine::run(
         spec,
         RunSink::new(metrics, writer).with_segments(segmenter(&profile)),
     )?;
     // Finish the log before reporting any failure: a failed run keeps its record.
-    let failure = out.failure();
+    let failure = out.take_failure();
     let signal = out.stats.and_then(|s| s.signal);
     let report = finish(
         &profile.name,
@@ -266,7 +266,8 @@ pub fn run(opts: &Options, mut profile: Profile, text: &str) -> anyhow::Result<R
         let saved = log_path
             .as_ref()
             .map_or_else(String::new, |p| format!(" (log saved: {})", p.display()));
-        anyhow::bail!("{f}{saved}");
+        // With its sources: a typed error says what failed, its source why.
+        anyhow::bail!("{:#}{saved}", anyhow::Error::new(f));
     }
     Ok(RunResult { report, signal })
 }

@@ -7,7 +7,7 @@ use std::time::Duration;
 use saac_console::backend::{Backend, BackendError};
 use saac_console::control::{ControlCore, Feedback};
 use saac_console::cycle::{Cycle, Faults, Mode};
-use saac_console::engine::sink::{RunSink, Store};
+use saac_console::engine::sink::{RunSink, Store, StoreError};
 use saac_console::engine::{self, Pace, RunSpec};
 use saac_console::event::{Event, EventKind};
 use saac_console::metrics::MetricsAccumulator;
@@ -48,11 +48,11 @@ struct Keep {
 }
 
 impl Store for Keep {
-    fn cycle(&mut self, c: &Cycle, _: u64) -> Result<(), String> {
+    fn cycle(&mut self, c: &Cycle, _: u64) -> Result<(), StoreError> {
         self.cycles.push(*c);
         Ok(())
     }
-    fn event(&mut self, e: &Event, _: u64) -> Result<(), String> {
+    fn event(&mut self, e: &Event, _: u64) -> Result<(), StoreError> {
         if let EventKind::Warning(w) = e.kind {
             self.warnings.push(w.to_string());
         }

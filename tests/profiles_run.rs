@@ -5,7 +5,7 @@ use std::path::Path;
 
 use saac_console::control::ControlCore;
 use saac_console::cycle::{ControllerKind, Cycle, Mode, Phase};
-use saac_console::engine::sink::{RunSink, Store};
+use saac_console::engine::sink::{RunSink, Store, StoreError};
 use saac_console::engine::{self, Pace, RunSpec};
 use saac_console::event::Event;
 use saac_console::metrics::MetricsAccumulator;
@@ -16,11 +16,11 @@ use saac_console::sim::Simulator;
 struct Keep(Vec<Cycle>);
 
 impl Store for Keep {
-    fn cycle(&mut self, c: &Cycle, _: u64) -> Result<(), String> {
+    fn cycle(&mut self, c: &Cycle, _: u64) -> Result<(), StoreError> {
         self.0.push(*c);
         Ok(())
     }
-    fn event(&mut self, _: &Event, _: u64) -> Result<(), String> {
+    fn event(&mut self, _: &Event, _: u64) -> Result<(), StoreError> {
         Ok(())
     }
 }

@@ -6,7 +6,7 @@ use std::process::Command;
 
 use saac_console::control::ControlCore;
 use saac_console::cycle::{Cycle, Mode};
-use saac_console::engine::sink::{RunSink, Store};
+use saac_console::engine::sink::{RunSink, Store, StoreError};
 use saac_console::engine::{self, Pace, RunSpec};
 use saac_console::event::Event;
 use saac_console::headless;
@@ -28,12 +28,12 @@ struct Tee {
 }
 
 impl Store for Tee {
-    fn cycle(&mut self, c: &Cycle, t: u64) -> Result<(), String> {
+    fn cycle(&mut self, c: &Cycle, t: u64) -> Result<(), StoreError> {
         self.cycles.push(*c);
-        self.writer.write_cycle(c, t).map_err(|e| e.to_string())
+        self.writer.write_cycle(c, t).map_err(StoreError::from)
     }
-    fn event(&mut self, e: &Event, t: u64) -> Result<(), String> {
-        self.writer.write_event(e, t).map_err(|e| e.to_string())
+    fn event(&mut self, e: &Event, t: u64) -> Result<(), StoreError> {
+        self.writer.write_event(e, t).map_err(StoreError::from)
     }
 }
 

@@ -8,7 +8,7 @@ use std::path::Path;
 use saac_console::backend::Backend;
 use saac_console::control::ControlCore;
 use saac_console::cycle::{Cycle, Faults, Mode, Phase};
-use saac_console::engine::sink::{RunSink, Store};
+use saac_console::engine::sink::{RunSink, Store, StoreError};
 use saac_console::engine::{self, Pace, RunSpec};
 use saac_console::event::Event;
 use saac_console::metrics::MetricsAccumulator;
@@ -52,11 +52,11 @@ fn fault(kind: &str, duration_s: f64, value: Option<f64>) -> String {
 struct Recorder(Vec<Cycle>);
 
 impl Store for Recorder {
-    fn cycle(&mut self, c: &Cycle, _: u64) -> Result<(), String> {
+    fn cycle(&mut self, c: &Cycle, _: u64) -> Result<(), StoreError> {
         self.0.push(*c);
         Ok(())
     }
-    fn event(&mut self, _: &Event, _: u64) -> Result<(), String> {
+    fn event(&mut self, _: &Event, _: u64) -> Result<(), StoreError> {
         Ok(())
     }
 }

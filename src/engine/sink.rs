@@ -7,11 +7,29 @@ use crate::event::{self, Event, EventKind};
 use crate::metrics::segments::Segmenter;
 use crate::metrics::MetricsAccumulator;
 
+/// Why a store could not keep a record.
+#[derive(Debug, thiserror::Error)]
+pub enum StoreError {
+    /// The log file refused it; the log's error names the file and the reason.
+    #[error(transparent)]
+    Log(#[from] crate::log::LogError),
+}
+
+/// Why a sink stopped taking records (the run goes on; later records are dropped).
+#[derive(Debug, thiserror::Error)]
+pub enum SinkError {
+    #[error(transparent)]
+    Store(#[from] StoreError),
+    /// The sink panicked, with its message.
+    #[error("the log writer panicked: {0}")]
+    Panicked(String),
+}
+
 /// A consumer of the control thread's records. Runs off the control thread.
 pub trait Sink {
-    fn record(&mut self, r: &Record) -> Result<(), String>;
+    fn record(&mut self, r: &Record) -> Result<(), SinkError>;
     /// Called when the ring is empty (time-based work such as flushing).
-    fn idle(&mut self) -> Result<(), String> {
+    fn idle(&mut self) -> Result<(), SinkError> {
         Ok(())
     }
 }
@@ -31,13 +49,13 @@ pub struct RunSink<D> {
 
 /// Something that stores cycles and events (the MCAP writer, or nothing).
 pub trait Store {
-    fn cycle(&mut self, c: &Cycle, log_time_ns: u64) -> Result<(), String>;
-    fn event(&mut self, e: &Event, log_time_ns: u64) -> Result<(), String>;
+    fn cycle(&mut self, c: &Cycle, log_time_ns: u64) -> Result<(), StoreError>;
+    fn event(&mut self, e: &Event, log_time_ns: u64) -> Result<(), StoreError>;
     /// A CAN frame (only when the profile logs them).
-    fn frame(&mut self, _f: &crate::backend::LoggedFrame, _log_time_ns: u64) -> Result<(), String> {
+    fn frame(&mut self, _f: &crate::backend::LoggedFrame, _log_time_ns: u64) -> Result<(), StoreError> {
         Ok(())
     }
-    fn idle(&mut self) -> Result<(), String> {
+    fn idle(&mut self) -> Result<(), StoreError> {
         Ok(())
     }
 }
@@ -46,10 +64,10 @@ pub trait Store {
 pub struct NoStore;
 
 impl Store for NoStore {
-    fn cycle(&mut self, _: &Cycle, _: u64) -> Result<(), String> {
+    fn cycle(&mut self, _: &Cycle, _: u64) -> Result<(), StoreError> {
         Ok(())
     }
-    fn event(&mut self, _: &Event, _: u64) -> Result<(), String> {
+    fn event(&mut self, _: &Event, _: u64) -> Result<(), StoreError> {
         Ok(())
     }
 }
@@ -73,8 +91,10 @@ impl<D: Store> RunSink<D> {
     }
 }
 
-impl<D: Store> Sink for RunSink<D> {
-    fn record(&mut self, r: &Record) -> Result<(), String> {
+impl<D: Store> RunSink<D> {
+    /// The metrics and segments take every record; the store gets it with the events
+    /// derived from consecutive cycles.
+    fn store(&mut self, r: &Record) -> Result<(), StoreError> {
         match r {
             Record::Cycle { cycle, log_time_ns } => {
                 self.metrics.push(cycle);
@@ -121,8 +141,69 @@ impl<D: Store> Sink for RunSink<D> {
             Record::Frame { frame, log_time_ns } => self.downstream.frame(frame, *log_time_ns),
         }
     }
+}
 
-    fn idle(&mut self) -> Result<(), String> {
-        self.downstream.idle()
+impl<D: Store> Sink for RunSink<D> {
+    fn record(&mut self, r: &Record) -> Result<(), SinkError> {
+        Ok(self.store(r)?)
+    }
+
+    fn idle(&mut self) -> Result<(), SinkError> {
+        Ok(self.downstream.idle()?)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::engine::EngineError;
+    use crate::log::LogError;
+
+    /// A log that refuses everything.
+    struct Refusing;
+
+    fn refused() -> StoreError {
+        LogError::Invalid {
+            path: "run.mcap".into(),
+            reason: "no room".into(),
+        }
+        .into()
+    }
+
+    impl Store for Refusing {
+        fn cycle(&mut self, _: &Cycle, _: u64) -> Result<(), StoreError> {
+            Err(refused())
+        }
+        fn event(&mut self, _: &Event, _: u64) -> Result<(), StoreError> {
+            Err(refused())
+        }
+    }
+
+    #[test]
+    fn a_store_error_stays_typed_and_prints_each_reason_once() {
+        let mut sink = RunSink::new(MetricsAccumulator::new([0.0, 1.0], 0.1, 0.005), Refusing);
+        let e = sink
+            .record(&Record::Event {
+                event: Event {
+                    t_s: 0.0,
+                    kind: EventKind::RunStarted,
+                },
+                log_time_ns: 0,
+            })
+            .unwrap_err();
+        assert!(matches!(
+            e,
+            SinkError::Store(StoreError::Log(LogError::Invalid { .. }))
+        ));
+        let chain = format!("{:#}", anyhow::Error::new(EngineError::Sink(e)));
+        assert_eq!(
+            chain,
+            "the log lost the rest of the run: run.mcap: invalid saac log: no room"
+        );
+        let panicked = EngineError::Sink(SinkError::Panicked("boom".into()));
+        assert_eq!(
+            format!("{:#}", anyhow::Error::new(panicked)),
+            "the log lost the rest of the run: the log writer panicked: boom"
+        );
     }
 }

@@ -9,7 +9,7 @@ use anyhow::Context;
 use crate::backend::Backend;
 use crate::control::ControlCore;
 use crate::cycle::Mode;
-use crate::engine::sink::{RunSink, Sink};
+use crate::engine::sink::{RunSink, Sink, SinkError};
 use crate::engine::{self, Pace, Record, RunSpec};
 use crate::headless::{self, LogChoice};
 use crate::log::LogWriter;
@@ -32,13 +32,13 @@ struct Tap {
 }
 
 impl Sink for Tap {
-    fn record(&mut self, r: &Record) -> Result<(), String> {
+    fn record(&mut self, r: &Record) -> Result<(), SinkError> {
         if let Record::Cycle { cycle, .. } = r {
             self.errors_us.push(cycle.period_error_us);
         }
         self.inner.record(r)
     }
-    fn idle(&mut self) -> Result<(), String> {
+    fn idle(&mut self) -> Result<(), SinkError> {
         self.inner.idle()
     }
 }
@@ -78,8 +78,8 @@ pub fn slice(
         inner: RunSink::new(metrics, writer),
         errors_us: Vec::with_capacity(periods as usize),
     };
-    let out = engine::run(spec, tap).context("the engine's slice")?;
-    let failure = out.failure();
+    let mut out = engine::run(spec, tap).context("the engine's slice")?;
+    let failure = out.take_failure();
     let dropped = out.stats.map_or(0, |s| s.dropped);
     let Tap { inner, errors_us } = out.sink;
     let report = headless::finish(
@@ -89,7 +89,7 @@ pub fn slice(
         path.as_deref(),
     )?;
     if let Some(f) = failure {
-        anyhow::bail!("the engine's slice: {f}");
+        return Err(anyhow::Error::new(f).context("the engine's slice"));
     }
     Ok(EngineSlice {
         errors_us,

@@ -551,8 +551,8 @@ impl Session {
                 std::thread::sleep(Duration::from_millis(5));
             }
         }
-        let out = bg.join()?;
-        let failure = out.failure();
+        let mut out = bg.join()?;
+        let failure = out.take_failure();
         let stats = out.stats;
         let report = headless::finish(
             &self.app.config().profile_name,
@@ -570,7 +570,7 @@ impl Session {
                 review: self.app.review_after,
                 connect_error: None,
             },
-            failure.map(|f| f.to_string()),
+            failure.map(|f| format!("{:#}", anyhow::Error::new(f))),
         ))
     }
 }

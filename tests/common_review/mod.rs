@@ -11,7 +11,7 @@ use ratatui::Terminal;
 use saac_console::control::ControlCore;
 use saac_console::cycle::{ControllerKind, Cycle, Mode};
 use saac_console::engine::command::parse_switch;
-use saac_console::engine::sink::{RunSink, Store};
+use saac_console::engine::sink::{RunSink, Store, StoreError};
 use saac_console::engine::{self, Pace, RunSpec};
 use saac_console::event::Event;
 use saac_console::headless::{self, LogChoice, Options};
@@ -35,7 +35,7 @@ pub const MINUTE_NS: u64 = 60_000_000_000;
 struct Steady(LogWriter);
 
 impl Store for Steady {
-    fn cycle(&mut self, c: &Cycle, log_time_ns: u64) -> Result<(), String> {
+    fn cycle(&mut self, c: &Cycle, log_time_ns: u64) -> Result<(), StoreError> {
         let c = Cycle {
             compute_us: 0.0,
             read_us: 0.0,
@@ -44,10 +44,10 @@ impl Store for Steady {
             period_error_us: 0.0,
             ..*c
         };
-        self.0.write_cycle(&c, log_time_ns).map_err(|e| e.to_string())
+        self.0.write_cycle(&c, log_time_ns).map_err(StoreError::from)
     }
-    fn event(&mut self, e: &Event, log_time_ns: u64) -> Result<(), String> {
-        self.0.write_event(e, log_time_ns).map_err(|e| e.to_string())
+    fn event(&mut self, e: &Event, log_time_ns: u64) -> Result<(), StoreError> {
+        self.0.write_event(e, log_time_ns).map_err(StoreError::from)
     }
 }
 
@@ -123,8 +123,8 @@ pub fn logged_task_run(
     );
     let writer = LogWriter::create(&path, &meta).unwrap();
     let acc = MetricsAccumulator::new(p.metrics.window, p.phase.band_frac, p.control.period_s);
-    let out = engine::run(spec, RunSink::new(acc, Steady(writer))).unwrap();
-    assert!(out.failure().is_none());
+    let mut out = engine::run(spec, RunSink::new(acc, Steady(writer))).unwrap();
+    assert!(out.take_failure().is_none());
     let RunSink {
         metrics,
         downstream,
