@@ -11,7 +11,6 @@ use super::pacer::{monotonic_ns, Pace, Pacer};
 use super::task_runner::TaskRunner;
 use super::{rt, signals, Record, RunSpec};
 use crate::backend::Backend;
-use crate::cell::device::LinkStatus;
 use crate::control::{ControlCore, CoreCommand, Feedback, Refused};
 use crate::cycle::{BackendPart, Cycle, Faults, Mode, TaskPart, TimingPart};
 use crate::event::EventKind;
@@ -84,7 +83,8 @@ struct Loop {
     had_faults: bool,
     /// The mode and fault state the backend was last told of.
     last_mode: (Mode, bool),
-    link: Option<LinkStatus>,
+    /// The link state last seen, as its event (so the loop names no cell type).
+    link: Option<EventKind>,
     stop: bool,
     signal: Option<i32>,
     n: u64,
@@ -135,7 +135,7 @@ impl Loop {
         let mut l = Loop {
             deadline: DeadlineWatch::new(safety.missed_deadline_burst, backend.deadline_critical()),
             feedback: FeedbackWatch::new(safety.stale_periods, start_fb),
-            link: backend.link(),
+            link: backend.link().map(EventKind::Link),
             core,
             backend,
             task,
@@ -161,7 +161,7 @@ impl Loop {
             l.out.event(0.0, EventKind::Warning(w), t0_ns);
         }
         if let Some(link) = l.link {
-            l.out.event(0.0, EventKind::Link(link), t0_ns);
+            l.out.event(0.0, link, t0_ns);
         }
         l
     }
@@ -384,11 +384,11 @@ impl Loop {
                 None => break,
             }
         }
-        let now_link = self.backend.link();
+        let now_link = self.backend.link().map(EventKind::Link);
         if now_link != self.link {
             self.link = now_link;
             if let Some(l) = now_link {
-                self.out.event(tick.t_s, EventKind::Link(l), log_time_ns);
+                self.out.event(tick.t_s, l, log_time_ns);
             }
         }
     }
