@@ -263,11 +263,26 @@ fn empty_window(m: &Metrics, cycles: &[crate::cycle::Cycle]) -> Option<String> {
     let (Some(first), Some(last)) = (cycles.first(), cycles.last()) else {
         return None;
     };
-    if m.window_cycles > 0 || m.window_on_path || m.waited_for_start {
-        return None;
-    }
-    Some(format!(
-        "the window [{}, {}] s holds no periods: the log's periods run from {:.3} to {:.3} s",
-        m.window_s[0], m.window_s[1], first.t_s, last.t_s
-    ))
+    window_missed(m).then(|| {
+        format!(
+            "the window [{}, {}] s holds no periods: the log's periods run from {:.3} to {:.3} s",
+            m.window_s[0], m.window_s[1], first.t_s, last.t_s
+        )
+    })
+}
+
+/// The same for a run's own report: its window missed the whole run.
+pub fn empty_window_of_run(m: &Metrics) -> Option<String> {
+    (m.cycles > 0 && window_missed(m)).then(|| {
+        format!(
+            "the window [{}, {}] s holds no periods: the run lasted {:.3} s",
+            m.window_s[0], m.window_s[1], m.duration_s
+        )
+    })
+}
+
+/// A fixed window that took no period (a task's window is its path; a console run that
+/// waited for Start has none).
+fn window_missed(m: &Metrics) -> bool {
+    m.window_cycles == 0 && !m.window_on_path && !m.waited_for_start
 }

@@ -233,12 +233,16 @@ pub fn finish(
         metrics,
         segments,
         downstream,
-        warnings,
+        mut warnings,
         ..
     } = sink;
+    let metrics = metrics.finish();
+    if let Some(w) = crate::report::empty_window_of_run(&metrics) {
+        warnings.push(w);
+    }
     let report = Report {
         profile: profile_name.to_string(),
-        metrics: metrics.finish(),
+        metrics,
         warnings,
         log: log_path.map(|p| p.display().to_string()),
         segments: segments.map_or_else(Vec::new, |s| s.finish()),

@@ -119,3 +119,36 @@ fn a_window_past_the_run_is_a_warning_in_the_report_and_on_stderr() {
         String::from_utf8_lossy(&inside.stderr)
     );
 }
+
+#[test]
+fn a_run_whose_window_misses_it_says_so_in_its_report() {
+    let profile = profile_path();
+    let args = [
+        "run",
+        "--headless",
+        "--no-log",
+        "--duration",
+        "2",
+        "--window",
+        "3:4",
+    ];
+    let o = saac(&[&args[..], &["--profile", profile.to_str().unwrap()]].concat());
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let out = String::from_utf8_lossy(&o.stdout);
+    // 400 periods of 5 ms.
+    let want = "the window [3, 4] s holds no periods: the run lasted 2.000 s";
+    assert!(out.contains(&format!("warning                {want}")), "{out}");
+    // A window inside the run: no such warning.
+    let inside = saac(&[
+        "run",
+        "--headless",
+        "--no-log",
+        "--duration",
+        "2",
+        "--window",
+        "1:2",
+        "--profile",
+        profile.to_str().unwrap(),
+    ]);
+    assert!(!String::from_utf8_lossy(&inside.stdout).contains("holds no periods"));
+}

@@ -12,7 +12,6 @@ use super::{signals, Record, RunSpec};
 use crate::backend::Backend;
 use crate::control::{ControlCore, CoreCommand, Feedback, Refused};
 use crate::cycle::{BackendPart, Cycle, Faults, Mode, TaskPart, TimingPart};
-use crate::device::LinkStatus;
 use crate::event::EventKind;
 use crate::pacer::{monotonic_ns, Pace, Pacer};
 use crate::rt;
