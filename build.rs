@@ -54,6 +54,15 @@ fn main() {
             println!("cargo::rustc-cfg={cfg}");
         }
     }
+    // tmux drives the console as a person would; .ci/run installs it.
+    println!("cargo::rustc-check-cfg=cfg(saac_peer_tmux)");
+    let tmux = Command::new("tmux")
+        .arg("-V")
+        .output()
+        .is_ok_and(|o| o.status.success());
+    if tmux || ci {
+        println!("cargo::rustc-cfg=saac_peer_tmux");
+    }
     // A virtual CAN bus needs the kernel's vcan and root to make it, which .ci/run cannot
     // do in a container: present or not, CI or not.
     println!("cargo::rustc-check-cfg=cfg(saac_vcan)");

@@ -39,11 +39,12 @@ fn profile_on_port(dir: &Path, shipped: &str, old_addr: &str, port: u16) -> Path
     assert!(text.contains("[realtime]\n"), "{shipped} asks for no real time");
     let text = text
         .replace(old_addr, &format!("127.0.0.1:{port}"))
-        .replace("missing_periods = 3 ", "missing_periods = 12 ")
-        // The cabinet's replies come from an emulator at normal priority (a CI run: three
-        // late in a row at 1.3 s, LATE, and TRACKING never came).
-        .replace("late_periods = 3 ", "late_periods = 12 ")
-        + "\n[safety]\nmissed_deadline_burst = 12\nstale_periods = 12\n";
+        .replace("missing_periods = 3 ", "missing_periods = 40 ")
+        // The cabinet's replies come from an emulator at normal priority. CI runs: three
+        // late in a row at 1.3 s, then twelve at 1.7 s (the host took 66 % of the CPUs), so
+        // LATE, and TRACKING never came. 40 periods is 200 ms.
+        .replace("late_periods = 3 ", "late_periods = 40 ")
+        + "\n[safety]\nmissed_deadline_burst = 40\nstale_periods = 40\n";
     let path = dir.join(shipped);
     std::fs::write(&path, text).unwrap();
     path
@@ -113,9 +114,7 @@ fn end_to_end(name: &str, shipped: &str, old_addr: &str, label: &str) {
         log.display(),
         status.display()
     );
-    let Some(tmux) = Tmux::start(name, &command, dir.path()) else {
-        return;
-    };
+    let tmux = Tmux::start(name, &command, dir.path());
     // The status bar names the cell and its link.
     let screen = tmux.wait_for(&format!("{label} 127.0.0.1:{port}"), 20);
     assert!(screen.contains("connect"), "{screen}");
@@ -182,16 +181,28 @@ fn end_to_end(name: &str, shipped: &str, old_addr: &str, label: &str) {
 }
 
 #[test]
+#[cfg_attr(
+    not(saac_peer_tmux),
+    ignore = "needs tmux (apt-get install tmux, as .ci/run does); then touch build.rs"
+)]
 fn the_console_drives_the_can_cell_and_holds_when_it_goes() {
     end_to_end("can", "aubo-i5-emulated.toml", "127.0.0.1:29536", "can");
 }
 
 #[test]
+#[cfg_attr(
+    not(saac_peer_tmux),
+    ignore = "needs tmux (apt-get install tmux, as .ci/run does); then touch build.rs"
+)]
 fn the_console_drives_the_arcs_cabinet_and_holds_when_it_goes() {
     end_to_end("arcs", "aubo-i5-arcs-emulated.toml", "127.0.0.1:30004", "arcs");
 }
 
 #[test]
+#[cfg_attr(
+    not(saac_peer_tmux),
+    ignore = "needs tmux (apt-get install tmux, as .ci/run does); then touch build.rs"
+)]
 fn a_refused_connection_is_on_screen_in_the_log_and_exits_1() {
     let dir = tempfile::tempdir().unwrap();
     let port = free_port();
@@ -204,9 +215,7 @@ fn a_refused_connection_is_on_screen_in_the_log_and_exits_1() {
         log.display(),
         status.display()
     );
-    let Some(tmux) = Tmux::start("refused", &command, dir.path()) else {
-        return;
-    };
+    let tmux = Tmux::start("refused", &command, dir.path());
     let screen = tmux.wait_for("cannot connect", 20);
     assert!(
         screen.contains(&format!("arcs 127.0.0.1:{port} lost")),
@@ -235,6 +244,10 @@ fn a_refused_connection_is_on_screen_in_the_log_and_exits_1() {
 /// shows the sensor's stream, tracks, and holds when the cell goes (the sensor's silence
 /// is STALE_FEEDBACK, the cabinet's is a lost link).
 #[test]
+#[cfg_attr(
+    not(saac_peer_tmux),
+    ignore = "needs tmux (apt-get install tmux, as .ci/run does); then touch build.rs"
+)]
 fn the_console_drives_the_arcs_cabinet_with_an_rdt_sensor_and_holds_when_it_goes() {
     let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
     let dir = tempfile::tempdir().unwrap();
@@ -257,9 +270,7 @@ fn the_console_drives_the_arcs_cabinet_with_an_rdt_sensor_and_holds_when_it_goes
         log.display(),
         status.display()
     );
-    let Some(tmux) = Tmux::start("arcs-netft", &command, dir.path()) else {
-        return;
-    };
+    let tmux = Tmux::start("arcs-netft", &command, dir.path());
     let label = format!("arcs+netft 127.0.0.1:{arcs_port} + 127.0.0.1:{rdt_port}");
     tmux.wait_for(&label, 20);
     tmux.wait_for("connected: s starts the force loop", 20);

@@ -15,6 +15,10 @@ use common_tmux::*;
 use saac_console::cycle::Mode;
 
 #[test]
+#[cfg_attr(
+    not(saac_peer_tmux),
+    ignore = "needs tmux (apt-get install tmux, as .ci/run does); then touch build.rs"
+)]
 fn keys_drive_the_cell_and_the_log_has_it_all() {
     let dir = tempfile::tempdir().unwrap();
     let log = dir.path().join("run.mcap");
@@ -25,9 +29,7 @@ fn keys_drive_the_cell_and_the_log_has_it_all() {
         log.display(),
         status.display()
     );
-    let Some(tmux) = Tmux::start("keys", &command, dir.path()) else {
-        return;
-    };
+    let tmux = Tmux::start("keys", &command, dir.path());
     tmux.wait_for("not started", 20);
     tmux.keys("s");
     tmux.wait_for("TRACKING", 40);
@@ -94,6 +96,10 @@ fn keys_drive_the_cell_and_the_log_has_it_all() {
 }
 
 #[test]
+#[cfg_attr(
+    not(saac_peer_tmux),
+    ignore = "needs tmux (apt-get install tmux, as .ci/run does); then touch build.rs"
+)]
 fn a_closed_terminal_stops_the_loop_and_leaves_a_complete_log() {
     let dir = tempfile::tempdir().unwrap();
     let log = dir.path().join("run.mcap");
@@ -103,9 +109,7 @@ fn a_closed_terminal_stops_the_loop_and_leaves_a_complete_log() {
         profile().display(),
         log.display()
     );
-    let Some(tmux) = Tmux::start("hup", &command, dir.path()) else {
-        return;
-    };
+    let tmux = Tmux::start("hup", &command, dir.path());
     tmux.wait_for("not started", 20);
     let pid = tmux.pane_pid();
     tmux.keys("s");
@@ -128,6 +132,10 @@ fn a_closed_terminal_stops_the_loop_and_leaves_a_complete_log() {
 }
 
 #[test]
+#[cfg_attr(
+    not(saac_peer_tmux),
+    ignore = "needs tmux (apt-get install tmux, as .ci/run does); then touch build.rs"
+)]
 fn a_panic_of_the_ui_restores_the_terminal_and_finishes_the_log() {
     let dir = tempfile::tempdir().unwrap();
     let log = dir.path().join("run.mcap");
@@ -141,9 +149,7 @@ fn a_panic_of_the_ui_restores_the_terminal_and_finishes_the_log() {
         stty.display(),
         status.display()
     );
-    let Some(tmux) = Tmux::start("panic", &command, dir.path()) else {
-        return;
-    };
+    let tmux = Tmux::start("panic", &command, dir.path());
     let code = wait_file(&status, 30);
     assert_eq!(code.trim(), "1", "a failed run exits with 1");
     // Out of raw mode: canonical input and echo are back.

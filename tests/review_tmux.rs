@@ -15,6 +15,10 @@ use saac_console::cycle::ControllerKind;
 const BIN: &str = env!("CARGO_BIN_EXE_saac");
 
 #[test]
+#[cfg_attr(
+    not(saac_peer_tmux),
+    ignore = "needs tmux (apt-get install tmux, as .ci/run does); then touch build.rs"
+)]
 fn an_engineer_reviews_and_compares_in_a_terminal() {
     let tmp = tempfile::tempdir().unwrap();
     let d = tmp.path();
@@ -34,9 +38,7 @@ fn an_engineer_reviews_and_compares_in_a_terminal() {
         d.display(),
         done.display()
     );
-    let Some(t) = Tmux::start("compare", &command, d) else {
-        return;
-    };
+    let t = Tmux::start("compare", &command, d);
     t.wait_for("saac review", 20);
     t.wait_for("2 logs", 20);
     t.keys("Enter");

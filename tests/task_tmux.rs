@@ -21,6 +21,10 @@ fn shipped(rel: &str) -> String {
 }
 
 #[test]
+#[cfg_attr(
+    not(saac_peer_tmux),
+    ignore = "needs tmux (apt-get install tmux, as .ci/run does); then touch build.rs"
+)]
 fn a_short_task_runs_to_completion_in_the_console() {
     let dir = tempfile::tempdir().unwrap();
     let log = dir.path().join("task.mcap");
@@ -32,9 +36,7 @@ fn a_short_task_runs_to_completion_in_the_console() {
         log.display(),
         status.display()
     );
-    let Some(tmux) = Tmux::start("task", &command, dir.path()) else {
-        return;
-    };
+    let tmux = Tmux::start("task", &command, dir.path());
     let first = tmux.wait_for("ready: s starts", 20);
     assert!(first.contains("task: line-soft-patch"), "{first}");
     assert!(first.contains("path (top view)"), "{first}");

@@ -1,6 +1,6 @@
 //! A terminal program tested as a person uses it: the binary in a detached tmux server of
 //! its own (own socket, no user configuration), keys typed with `send-keys`, the screen
-//! read with `capture-pane`. Without tmux: fails on CI (CI set), skips elsewhere.
+//! read with `capture-pane`. Without tmux: fails on CI (CI set), ignored elsewhere (build.rs).
 #![allow(dead_code)] // each test file uses its own part
 
 use std::path::Path;
@@ -13,20 +13,14 @@ pub struct Tmux {
 }
 
 impl Tmux {
-    /// None when tmux is not installed (and CI is not set).
-    pub fn start(name: &str, command: &str, cwd: &Path) -> Option<Tmux> {
+    /// The tests that call this are ignored without tmux (build.rs's `saac_peer_tmux`),
+    /// except on CI, where a missing tmux fails here.
+    pub fn start(name: &str, command: &str, cwd: &Path) -> Tmux {
         let have = Command::new("tmux")
             .arg("-V")
             .output()
             .is_ok_and(|o| o.status.success());
-        if !have {
-            assert!(
-                std::env::var_os("CI").is_none(),
-                "CI is set but tmux is not installed"
-            );
-            eprintln!("skipped: tmux is not installed");
-            return None;
-        }
+        assert!(have, "tmux is not installed (.ci/run installs it)");
         let t = Tmux {
             socket: format!("saac-test-{name}-{}", std::process::id()),
         };
@@ -48,7 +42,7 @@ impl Tmux {
             "tmux: {}",
             String::from_utf8_lossy(&out.stderr)
         );
-        Some(t)
+        t
     }
 
     pub fn run(&self, args: &[&str]) -> Output {
