@@ -426,15 +426,7 @@ mod gains_tests {
 
     #[test]
     fn the_allocation_free_check_agrees_with_the_detailed_one() {
-        let ok = Gains {
-            m_kg: 5.0,
-            b_n_s_per_m: 600.0,
-            k_n_per_m: 1000.0,
-            k_p: 3.0,
-            k_d_s: 0.1,
-            alpha: 1.0,
-            beta: 1.0,
-        };
+        let ok = Gains::EXAMPLE;
         let bad_values = [0.0, -1.0, f64::NAN, f64::INFINITY, -0.0, 1e-300];
         for i in 0..7 {
             for v in bad_values {
