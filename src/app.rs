@@ -13,6 +13,7 @@ use crate::run_setup::{self, LogChoice, Options};
 use crate::ui::{self, script, ConsoleOptions};
 use std::io::IsTerminal;
 
+mod plot;
 mod review;
 
 /// A failure for the user: one line, and the process's exit status.
@@ -75,6 +76,7 @@ pub fn dispatch(cli: Cli) -> Result<(), AppError> {
         Some(Cmd::Run(args)) => run(args),
         Some(Cmd::Report(args)) => report_cmd(args),
         Some(Cmd::Review(args)) => review::command(&args),
+        Some(Cmd::Plot(args)) => plot::command(&args),
         Some(Cmd::Emulate(args)) => emulate(args),
         Some(Cmd::Timing(args)) => timing(args),
         Some(Cmd::Sweep(args)) => sweep(args),

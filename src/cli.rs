@@ -55,6 +55,9 @@ pub enum Cmd {
     Report(ReportArgs),
     /// Browse logged runs: the list of logs, a run's charts with a cursor, compares.
     Review(ReviewArgs),
+    /// Draw logged runs as an SVG or PNG figure: force, position, estimates, a task's
+    /// force-error map; several logs overlaid.
+    Plot(PlotArgs),
     /// Play the profile's AUBO-i5 cell, driven by the simulator, at the addresses it names:
     /// the cabinet's ARCS interface, or the CAN joints and F/T sensor on socketcand.
     Emulate(EmulateArgs),
@@ -235,6 +238,36 @@ pub struct ReportArgs {
     /// Metrics window T0:T1 (default: the logged profile's).
     #[arg(long, value_name = "T0:T1", allow_hyphen_values = true)]
     pub window: Option<String>,
+}
+
+#[derive(Debug, Args)]
+pub struct PlotArgs {
+    /// The MCAP logs, overlaid in this order.
+    #[arg(required = true, value_name = "LOG")]
+    pub logs: Vec<PathBuf>,
+    /// The figure: FILE.svg (vector) or FILE.png.
+    #[arg(long, value_name = "FILE")]
+    pub out: PathBuf,
+    /// Time window T0:T1 in seconds, on the aligned axis (default: the runs whole).
+    #[arg(long, value_name = "T0:T1", allow_hyphen_values = true)]
+    pub window: Option<String>,
+    /// Where each log's t = 0 is: its start, or its first contact.
+    #[arg(long, value_enum, default_value = "start")]
+    pub align: AlignArg,
+    /// Panels or signals, comma-separated: force, position, estimates, task, or signal
+    /// names (f_e_n, f_d_n, band, f_hat_n, x_m, x_c_m, x_d_m, x_hat_m, k_hat_n_per_m);
+    /// default: all that have data.
+    #[arg(long, value_name = "LIST")]
+    pub signals: Option<String>,
+    /// Figure size in px, WxH (default: 1200 wide, 240 px a panel).
+    #[arg(long, value_name = "WxH")]
+    pub size: Option<String>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum AlignArg {
+    Start,
+    Contact,
 }
 
 #[derive(Debug, Args)]

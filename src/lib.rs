@@ -25,6 +25,7 @@ pub mod metrics;
 pub mod netft;
 pub mod pacer;
 pub mod panic_message;
+pub mod plot;
 pub mod profile;
 pub mod report;
 pub mod review;

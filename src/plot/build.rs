@@ -1,0 +1,310 @@
+//! From runs held in memory (periods, events, the band) and the options to a `Figure`.
+//! Nothing here reads a file: `saac plot` loads its logs (`plot::logs`), the review hands
+//! over its loaded runs, a simulation its periods.
+//!
+//! Long windows are drawn from the review's min/max overview (`review::overview`): for
+//! each run the raw periods when there are at most 16 a pixel column, else the finest
+//! level of buckets that fits, each bucket as its minimum and its maximum, so a spike of
+//! one period survives as a bucket's extreme.
+
+use super::chart::{Data, Figure, Marker, Panel, Series};
+use super::signals::{Group, Signal};
+use super::{shades, style, task_map, PlotError};
+use crate::cycle::{self, Cycle, Phase};
+use crate::review::overview::Overview;
+
+/// An event to mark: its run time (not yet aligned), its name, its foxglove level.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EventMark {
+    pub t_s: f64,
+    pub label: String,
+    pub level: u8,
+}
+
+/// One run to draw.
+#[derive(Debug, Clone)]
+pub struct RunInput<'a> {
+    /// The legend's name of the run (`saac plot`: file name and controllers).
+    pub label: String,
+    /// In time order.
+    pub cycles: &'a [Cycle],
+    /// The run's overview when the caller has one (the review); else built here.
+    pub overview: Option<&'a Overview>,
+    pub events: Vec<EventMark>,
+    /// The tracking band's half-width as a fraction of f_d.
+    pub band_frac: f64,
+    /// The run's task as TOML (a log's "task" record): the map's extent and path.
+    pub task_toml: Option<&'a str>,
+    /// Run time that becomes t = 0, instead of what `Options::align` says.
+    pub align_s: Option<f64>,
+}
+
+impl<'a> RunInput<'a> {
+    /// A run with nothing but its periods (band ±5 %).
+    pub fn new(label: impl Into<String>, cycles: &'a [Cycle]) -> RunInput<'a> {
+        RunInput {
+            label: label.into(),
+            cycles,
+            overview: None,
+            events: Vec::new(),
+            band_frac: 0.05,
+            task_toml: None,
+            align_s: None,
+        }
+    }
+}
+
+/// Where each run's t = 0 is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Align {
+    /// Its first period.
+    #[default]
+    Start,
+    /// Its first period out of the free phase (its start if it never touched).
+    Contact,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct Options {
+    pub title: String,
+    pub subtitle: String,
+    /// On the aligned axis; `None`: every run whole.
+    pub window_s: Option<[f64; 2]>,
+    pub align: Align,
+    /// `None`: every signal some run has data for in the window.
+    pub signals: Option<Vec<Signal>>,
+    /// `None`: 1200 wide, 240 px a time panel and 400 a map, plus the header.
+    pub size_px: Option<(u32, u32)>,
+    /// A vertical marker (the review's cursor), on the aligned axis.
+    pub cursor_s: Option<f64>,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Options {
+            title: String::new(),
+            subtitle: String::new(),
+            window_s: None,
+            align: Align::Start,
+            signals: None,
+            size_px: None,
+            cursor_s: None,
+        }
+    }
+}
+
+/// The default width, px.
+pub const WIDTH_PX: u32 = 1200;
+
+/// Run time that becomes t = 0 for `r`.
+pub fn offset_s(r: &RunInput, align: Align) -> Option<f64> {
+    if let Some(a) = r.align_s {
+        return Some(a);
+    }
+    let first = r.cycles.first()?;
+    Some(match align {
+        Align::Start => first.t_s,
+        Align::Contact => r
+            .cycles
+            .iter()
+            .find(|c| c.phase != Phase::Free)
+            .map_or(first.t_s, |c| c.t_s),
+    })
+}
+
+fn has_data(s: Signal, cycles: &[Cycle]) -> bool {
+    cycles.iter().any(|c| s.value(c).is_finite())
+}
+
+/// The figure of `runs` (drawn in that order, the first one's phases shaded).
+pub fn build(runs: &[RunInput], opts: &Options) -> Result<Figure, PlotError> {
+    if runs.is_empty() {
+        return Err(PlotError::Usage("nothing to plot: no run".into()));
+    }
+    let mut offsets = Vec::new();
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for r in runs {
+        let (Some(off), Some(first), Some(last)) =
+            (offset_s(r, opts.align), r.cycles.first(), r.cycles.last())
+        else {
+            return Err(PlotError::Data(format!("{}: no periods to plot", r.label)));
+        };
+        lo = lo.min(first.t_s - off);
+        hi = hi.max(last.t_s - off);
+        offsets.push(off);
+    }
+    let [t0, t1] = opts.window_s.unwrap_or([lo, hi]);
+    // The window of each run in its own time.
+    let windows: Vec<&[Cycle]> = runs
+        .iter()
+        .zip(&offsets)
+        .map(|(r, off)| cycle::window(r.cycles, t0 + off, t1 + off))
+        .collect();
+    if windows.iter().all(|w| w.is_empty()) {
+        return Err(PlotError::Data(format!(
+            "the window {t0}–{t1} s holds no period of any run (they span {lo:.3}–{hi:.3} s{})",
+            if opts.align == Align::Contact {
+                " from contact"
+            } else {
+                ""
+            }
+        )));
+    }
+    // One period alone still gets a time axis.
+    let x_range = if t1 > t0 { [t0, t1] } else { [t0, t0 + 1e-3] };
+    let task_maps: Vec<Option<(String, super::chart::Map)>> = runs
+        .iter()
+        .zip(&windows)
+        .map(|(r, w)| task_map::of(r.task_toml, w, r.band_frac))
+        .collect();
+    let signals: Vec<Signal> = match &opts.signals {
+        Some(s) => s.clone(),
+        None => Signal::ALL
+            .into_iter()
+            .filter(|&s| match s {
+                Signal::TaskMap => task_maps.iter().any(Option::is_some),
+                _ => windows.iter().any(|w| has_data(s, w)),
+            })
+            .collect(),
+    };
+    let time_groups: Vec<Group> = [Group::Force, Group::Position, Group::Stiffness, Group::Surface]
+        .into_iter()
+        .filter(|g| signals.iter().any(|s| s.group() == *g))
+        .collect();
+    let maps = signals.contains(&Signal::TaskMap);
+    let n_maps = if maps {
+        task_maps.iter().flatten().count()
+    } else {
+        0
+    };
+    let (width_px, height_px) = opts.size_px.unwrap_or((
+        WIDTH_PX,
+        50 + 240 * time_groups.len().max(1) as u32 + 400 * n_maps as u32,
+    ));
+    // Pixel columns of a time panel's data (less the axis and the legend), a fourth of
+    // which is the overview's "columns" of 64 samples: 16 samples a pixel column.
+    let columns = (width_px as usize * 3 / 5 / 4).max(1);
+    let built: Vec<Option<Overview>> = runs
+        .iter()
+        .map(|r| r.overview.is_none().then(|| Overview::of(r.cycles)))
+        .collect();
+    let samples: Vec<&[Cycle]> = runs
+        .iter()
+        .zip(&built)
+        .zip(&offsets)
+        .map(|((r, own), off)| {
+            let o = r.overview.or(own.as_ref());
+            o.map_or(&[][..], |o| o.samples(r.cycles, t0 + off, t1 + off, columns))
+        })
+        .collect();
+    let mut markers = Vec::new();
+    for (k, (r, off)) in runs.iter().zip(&offsets).enumerate() {
+        for e in &r.events {
+            let x = e.t_s - off;
+            if x >= x_range[0] && x <= x_range[1] {
+                let colour = match (runs.len(), e.level >= 3) {
+                    (1, true) => style::EVENT_WARN,
+                    (1, false) => style::EVENT_INFO,
+                    _ => style::lighter(style::run_colour(k)),
+                };
+                markers.push(Marker {
+                    x,
+                    label: e.label.clone(),
+                    colour,
+                });
+            }
+        }
+    }
+    if let Some(c) = opts.cursor_s {
+        markers.push(Marker {
+            x: c,
+            label: format!("cursor {c:.3} s"),
+            colour: style::CURSOR,
+        });
+    }
+    let shades = windows
+        .first()
+        .map_or_else(Vec::new, |w| shades::phases(w, offsets[0]));
+    let mut panels = Vec::new();
+    for g in time_groups {
+        let (title, y_label) = match g {
+            Group::Force => ("force", "force, N"),
+            Group::Position => ("position", "position, m"),
+            Group::Stiffness => ("estimated stiffness k_hat_e", "stiffness, N/m"),
+            _ => ("estimated surface x_hat_e", "surface, m"),
+        };
+        let mut p = Panel::new(title, y_label);
+        for (k, (r, s)) in runs.iter().zip(&samples).enumerate() {
+            for &sig in signals.iter().filter(|s| s.group() == g) {
+                p.series.push(series(sig, r, k, runs.len(), s, offsets[k]));
+            }
+        }
+        p.shades = shades.clone();
+        p.markers = markers.clone();
+        panels.push(p);
+    }
+    if maps {
+        for (r, m) in runs.iter().zip(task_maps) {
+            if let Some((title, map)) = m {
+                let mut p = Panel::new(
+                    format!("{title} · {}: mean |e_f| where the tool pressed", r.label),
+                    "lateral y, m",
+                );
+                p.map = Some(map);
+                panels.push(p);
+            }
+        }
+    }
+    if panels.is_empty() {
+        return Err(PlotError::Data(
+            "nothing to plot: no run has the signals asked for".into(),
+        ));
+    }
+    Ok(Figure {
+        title: opts.title.clone(),
+        subtitle: opts.subtitle.clone(),
+        x_label: match (opts.align, runs.iter().any(|r| r.align_s.is_some())) {
+            (_, true) | (Align::Contact, _) => "time from contact, s".into(),
+            (Align::Start, false) => "time, s".into(),
+        },
+        x_range,
+        shade_title: match runs {
+            [_, _, ..] if !shades.is_empty() => format!("phases of {}:", runs[0].label),
+            _ => String::new(),
+        },
+        panels,
+        width_px,
+        height_px,
+    })
+}
+
+fn series(sig: Signal, r: &RunInput, k: usize, runs: usize, samples: &[Cycle], off: f64) -> Series {
+    let name = match sig {
+        Signal::Band => format!("f_d ± {} %", super::draw::tick(r.band_frac * 100.0)),
+        s => s.name().to_string(),
+    };
+    let label = if runs > 1 {
+        format!("{name} · {}", r.label)
+    } else {
+        name
+    };
+    let data = if sig == Signal::Band {
+        let b = r.band_frac;
+        Data::Band(
+            samples
+                .iter()
+                .map(|c| {
+                    let (a, z) = (c.f_d_n * (1.0 - b), c.f_d_n * (1.0 + b));
+                    (c.t_s - off, a.min(z), a.max(z))
+                })
+                .collect(),
+        )
+    } else {
+        Data::Line(samples.iter().map(|c| (c.t_s - off, sig.value(c))).collect())
+    };
+    Series {
+        label,
+        data,
+        style: style::of(sig, k, runs),
+    }
+}
