@@ -32,6 +32,7 @@ mod draw;
 mod draw_map;
 pub mod font;
 pub mod logs;
+mod paint;
 pub mod render;
 pub mod shades;
 pub mod signals;

@@ -280,7 +280,7 @@ pub fn build(runs: &[RunInput], opts: &Options) -> Result<Figure, PlotError> {
 
 fn series(sig: Signal, r: &RunInput, k: usize, runs: usize, samples: &[Cycle], off: f64) -> Series {
     let name = match sig {
-        Signal::Band => format!("f_d ± {} %", super::draw::tick(r.band_frac * 100.0)),
+        Signal::Band => format!("f_d ± {} %", super::paint::tick(r.band_frac * 100.0)),
         s => s.name().to_string(),
     };
     let label = if runs > 1 {

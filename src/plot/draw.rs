@@ -4,37 +4,21 @@
 //! carries the x axis's label; event labels go on the top one.
 
 use plotters::coord::types::RangedCoordf64;
-use plotters::coord::Shift;
 use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 
 use super::chart::{Dash, Data, Figure, Panel, Rgb, Series};
 use super::draw_map::map_panel;
-use super::font::FAMILY;
+use super::paint::{colour, err, padded, text_style, tick, Area, Y_LABELS_PX};
 use super::PlotError;
 
-pub(super) type Area<DB> = DrawingArea<DB, Shift>;
 type Chart<'a, 'b, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
 
 /// Header height, px.
 const HEADER_PX: u32 = 50;
-/// Room for the y axis's tick labels and description, px.
-pub(super) const Y_LABELS_PX: u32 = 78;
 const LEGEND_LINE_PX: i32 = 15;
 /// A map panel's height against a time panel's.
 const MAP_WEIGHT: f64 = 1.6;
-
-pub(super) fn err<E: std::error::Error + Send + Sync>(e: DrawingAreaErrorKind<E>) -> PlotError {
-    PlotError::Draw(e.to_string())
-}
-
-pub(super) fn colour(c: Rgb) -> RGBColor {
-    RGBColor(c.0, c.1, c.2)
-}
-
-pub(super) fn text_style(size: u32, c: Rgb) -> TextStyle<'static> {
-    (FAMILY, size).into_font().color(&colour(c))
-}
 
 const INK: Rgb = Rgb(30, 30, 30);
 const GREY: Rgb = Rgb(110, 110, 110);
@@ -131,42 +115,6 @@ fn legend_width<DB: DrawingBackend>(root: &Area<DB>, fig: &Figure) -> Result<u32
         widest = widest.max(root.estimate_text_size(&s.label, &style).map_err(err)?.0);
     }
     Ok((widest + 44).min(fig.width_px / 3))
-}
-
-/// `lo..hi` with a margin; a flat or empty extent gets a unit's room.
-pub(super) fn padded(e: Option<(f64, f64)>) -> (f64, f64) {
-    match e {
-        Some((lo, hi)) if hi > lo => {
-            let m = (hi - lo) * 0.06;
-            (lo - m, hi + m)
-        }
-        Some((v, _)) => {
-            let m = if v == 0.0 { 1.0 } else { v.abs() * 0.1 };
-            (v - m, v + m)
-        }
-        None => (0.0, 1.0),
-    }
-}
-
-/// Ticks as a person writes them: few digits, no trailing zeros.
-pub(super) fn tick(v: f64) -> String {
-    let a = v.abs();
-    let s = if a == 0.0 {
-        "0".to_string()
-    } else if !(1e-3..1e6).contains(&a) {
-        format!("{v:.1e}")
-    } else if a >= 100.0 {
-        format!("{v:.0}")
-    } else if a >= 1.0 {
-        format!("{v:.2}")
-    } else {
-        format!("{v:.4}")
-    };
-    if s.contains('.') && !s.contains('e') {
-        s.trim_end_matches('0').trim_end_matches('.').to_string()
-    } else {
-        s
-    }
 }
 
 fn time_panel<DB: DrawingBackend>(

@@ -5,7 +5,7 @@
 use plotters::prelude::*;
 
 use super::chart::{Map, Panel, Rgb};
-use super::draw::{colour, err, padded, text_style, tick, Area, Y_LABELS_PX};
+use super::paint::{colour, err, padded, text_style, tick, Area, Y_LABELS_PX};
 use super::PlotError;
 
 const STOPS: [(f64, Rgb); 4] = [

@@ -6,7 +6,7 @@ use std::path::Path;
 use plotters::prelude::*;
 
 use super::chart::{Figure, MAX_SIZE_PX, MIN_SIZE_PX};
-use super::{draw, font, PlotError};
+use super::{draw, font, paint, PlotError};
 
 /// The formats `write` knows, by extension.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -58,7 +58,7 @@ pub fn render_svg(fig: &Figure) -> Result<String, PlotError> {
     {
         let root = SVGBackend::with_string(&mut text, (fig.width_px, fig.height_px)).into_drawing_area();
         draw::figure(&root, fig)?;
-        root.present().map_err(draw::err)?;
+        root.present().map_err(paint::err)?;
     }
     Ok(text)
 }
@@ -71,7 +71,7 @@ pub fn render_png(fig: &Figure) -> Result<Vec<u8>, PlotError> {
     {
         let root = BitMapBackend::with_buffer(&mut rgb, (w, h)).into_drawing_area();
         draw::figure(&root, fig)?;
-        root.present().map_err(draw::err)?;
+        root.present().map_err(paint::err)?;
     }
     let mut out = Vec::new();
     let png_err = |e: png::EncodingError| PlotError::Draw(format!("cannot encode the PNG: {e}"));
