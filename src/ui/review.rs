@@ -11,6 +11,7 @@
 mod compare_view;
 mod cursor;
 mod events_list;
+mod export_view;
 mod help;
 pub mod keys;
 mod list_columns;

@@ -33,6 +33,8 @@ pub enum Act {
     Help,
     /// The run's task: its path map and passes.
     Task,
+    /// The view as an SVG next to the log.
+    Export,
     Back,
     /// Ctrl-C: leave at once.
     Quit,
@@ -63,6 +65,12 @@ const COMPARE: KeyHelp = row(
     &[(ch('C'), Act::Compare)],
 );
 const HELP: KeyHelp = row("?", "help", "this help", &[(ch('?'), Act::Help)]);
+const EXPORT: KeyHelp = row(
+    "e",
+    "export",
+    "write this view as SVG next to the log (<log>-<t0>-<t1>.svg)",
+    &[(ch('e'), Act::Export)],
+);
 const ZOOM: [(Key, Act); 2] = [(ch('+'), Act::ZoomIn), (ch('-'), Act::ZoomOut)];
 /// `+` and `-` without Shift.
 const ZOOM_TOO: [(Key, Act); 2] = [(ch('='), Act::ZoomIn), (ch('_'), Act::ZoomOut)];
@@ -110,7 +118,7 @@ pub const LIST_KEYS: [KeyHelp; 8] = [
     HELP,
 ];
 
-pub const RUN_KEYS: [KeyHelp; 11] = [
+pub const RUN_KEYS: [KeyHelp; 12] = [
     row_also(
         "← →",
         "scrub",
@@ -168,6 +176,7 @@ pub const RUN_KEYS: [KeyHelp; 11] = [
         "compare the two marks",
         &[(ch('C'), Act::Compare)],
     ),
+    EXPORT,
     HELP,
 ];
 
@@ -189,10 +198,11 @@ pub fn run_table(task: bool) -> Vec<KeyHelp> {
     t
 }
 
-pub const COMPARE_KEYS: [KeyHelp; 5] = [
+pub const COMPARE_KEYS: [KeyHelp; 6] = [
     row("← →", "pan", "pan by a tenth of the window", &ARROWS),
     row_also("+ -", "zoom", "zoom in / out around the middle", &ZOOM, &ZOOM_TOO),
     row("0", "whole", "both traces whole", &WHOLE),
+    EXPORT,
     HELP,
     row_also("q Esc", "back", "back", &BACK, &BACK_TOO),
 ];

@@ -2,6 +2,7 @@
 
 use std::path::{Path, PathBuf};
 
+use super::export_view;
 use super::keys::Act;
 use super::scrub::Scrub;
 use super::{CompareView, Focus, Review, RunView, View};
@@ -329,12 +330,50 @@ impl Review {
             }
             Act::Compare => self.open_compare(),
             Act::Back => self.back(),
+            Act::Export => self.export_run(),
             Act::Task => {
                 if let Some(text) = no_task {
                     self.note(Level::Info, text);
                 }
             }
             _ => {}
+        }
+    }
+
+    /// `e` in the run view: its window and cursor as an SVG; the note says where.
+    fn export_run(&mut self) {
+        let Some(View::Run(v)) = self.stack.last() else {
+            return;
+        };
+        let Some(run) = self.runs.get(&v.path) else {
+            return;
+        };
+        let done = export_view::run_view(run, v.scrub.window, v.scrub.cursor);
+        self.exported(done);
+    }
+
+    /// `e` in the compare: both sides over its window.
+    fn export_compare(&mut self) {
+        let Some(View::Compare(v)) = self.stack.last() else {
+            return;
+        };
+        let done = match (
+            self.compare_whole(v),
+            self.runs.get(&v.marks[0].path),
+            self.runs.get(&v.marks[1].path),
+        ) {
+            (Some(whole), Some(a), Some(b)) => {
+                export_view::compare_view([(a, &v.marks[0]), (b, &v.marks[1])], v.window.unwrap_or(whole))
+            }
+            _ => Err("the runs are still loading: export once they are in".into()),
+        };
+        self.exported(done);
+    }
+
+    fn exported(&mut self, done: Result<PathBuf, String>) {
+        match done {
+            Ok(p) => self.note(Level::Info, format!("exported {}", p.display())),
+            Err(e) => self.note(Level::Error, format!("cannot export: {e}")),
         }
     }
 
@@ -355,6 +394,9 @@ impl Review {
     fn compare_act(&mut self, a: Act) {
         if a == Act::Back {
             return self.back();
+        }
+        if a == Act::Export {
+            return self.export_compare();
         }
         let Some(View::Compare(v)) = self.stack.last() else {
             return;
