@@ -80,6 +80,7 @@ pub fn dispatch(cli: Cli) -> Result<(), AppError> {
         Some(Cmd::Emulate(args)) => emulate(args),
         Some(Cmd::Timing(args)) => timing(args),
         Some(Cmd::Sweep(args)) => sweep(args),
+        Some(Cmd::Figures(args)) => figures(&args),
         Some(Cmd::CheckProfile { profile }) => check_profile(&profile),
     }
 }
@@ -131,6 +132,17 @@ fn sweep(args: crate::cli::SweepArgs) -> Result<(), AppError> {
         args.svg.as_deref(),
     )
     .map_err(AppError::runtime)?;
+    out(&text);
+    Ok(())
+}
+
+fn figures(args: &crate::cli::FiguresArgs) -> Result<(), AppError> {
+    let written =
+        crate::figures::write_all(&args.profiles, &args.out).map_err(|e| AppError::runtime(e.into()))?;
+    let mut text = String::new();
+    for p in &written {
+        text.push_str(&format!("wrote {}\n", p.display()));
+    }
     out(&text);
     Ok(())
 }

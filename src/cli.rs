@@ -66,6 +66,9 @@ pub enum Cmd {
     /// A grid of simulated runs over gains (or the plate's stiffness, Δx_e, f_d) on one
     /// profile, on all cores: a table (CSV, JSON) and a heat map (terminal, SVG).
     Sweep(SweepArgs),
+    /// Regenerate the paper's figures (S1–S4 and the experiment, AAC against SAAC) from
+    /// the shipped profiles: SVG files and a markdown table beside the paper's figures.
+    Figures(FiguresArgs),
     /// Validate a profile and print the resolved parameters.
     CheckProfile {
         /// The profile file.
@@ -204,6 +207,16 @@ pub struct EmulateArgs {
     /// `netft.rate_hz`.
     #[arg(long)]
     pub rdt_rate_hz: Option<f64>,
+}
+
+#[derive(Debug, Args)]
+pub struct FiguresArgs {
+    /// The folder to write into (made if missing; files of the same names are replaced).
+    #[arg(long, default_value = "docs/figures")]
+    pub out: PathBuf,
+    /// Where the paper's profiles are.
+    #[arg(long, default_value = "profiles")]
+    pub profiles: PathBuf,
 }
 
 #[derive(Debug, Args)]

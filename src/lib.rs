@@ -16,6 +16,7 @@ pub mod device;
 pub mod emulate;
 pub mod engine;
 pub mod event;
+pub mod figures;
 pub mod headless;
 pub mod io;
 pub mod json_f64;
