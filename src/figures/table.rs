@@ -50,6 +50,26 @@ pub fn markdown(cases: &[Case], runs: &[Vec<SimRun>]) -> String {
     s
 }
 
+/// What a figure shows that its axes do not say.
+fn caption(file: &str) -> Option<&'static str> {
+    Some(match file {
+        f if f.ends_with("-estimates.svg") => {
+            "With Table I's α = β = 1, k̂_e hardly leaves k̂_e(0) = 1500 N/m: its update (eq. 17) is \
+             α·x·ε, with x ≈ −0.27 m and ε a fraction of a newton for well under a second. x̂_e takes up \
+             the difference and settles a few millimetres past x_e, where k̂_e (x̂_e − x) = f_e: the force \
+             prediction converges, the pair (k̂_e, x̂_e) need not, as the paper allows."
+        }
+        "s4-error.svg" => {
+            "SAAC's error band lies inside AAC's: the stiffness's 50 N/m swing at π/4 rad/s reaches the force \
+             through the admittance, and the pre-PD term halves what is left."
+        }
+        f if f.ends_with("-force.svg") => {
+            "The vertical lines are where each run settled: from then on the force stays within the grey band."
+        }
+        _ => return None,
+    })
+}
+
 /// The whole page: how it was made, the table, then each figure.
 pub fn page(cases: &[Case], runs: &[Vec<SimRun>], figures: &[(String, Figure)]) -> String {
     let mut s = String::from(
@@ -68,6 +88,9 @@ pub fn page(cases: &[Case], runs: &[Vec<SimRun>], figures: &[(String, Figure)]) 
     s.push('\n');
     for (file, fig) in figures {
         let _ = writeln!(s, "## {}\n\n![{}]({file})\n", fig.title, fig.title);
+        if let Some(c) = caption(file) {
+            let _ = writeln!(s, "{c}\n");
+        }
     }
     s
 }
