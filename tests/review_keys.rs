@@ -237,3 +237,70 @@ fn the_task_key_selects_and_shows_a_pass() {
     let t = keys(&mut r, "t\n", 80, 24);
     assert!(t.contains("cursor (N") && t.contains("segments"), "{t}");
 }
+
+/// The SVG's `<text>` contents.
+fn svg_texts(path: &Path) -> Vec<String> {
+    let svg = std::fs::read_to_string(path).unwrap();
+    let doc = roxmltree::Document::parse(&svg).expect("the export is XML");
+    doc.descendants()
+        .filter(|n| n.has_tag_name("text"))
+        .map(|n| n.text().unwrap_or("").trim().to_string())
+        .collect()
+}
+
+#[test]
+fn e_exports_the_run_view_and_the_compare_as_svg_beside_the_log() {
+    let tmp = tempfile::tempdir().unwrap();
+    fixture(tmp.path());
+    let mut r = Review::open_file(&tmp.path().join("s1-saac.mcap")).unwrap();
+    // The whole run (4000 periods of 5 ms: 0 to 19.995 s), the cursor moved 1 % in.
+    let t = keys(&mut r, "right\ne\n", 120, 30);
+    let first = tmp.path().join("s1-saac-0-19.995.svg");
+    assert!(first.exists(), "{t}");
+    assert!(
+        t.contains("exported") && t.contains("s1-saac-0-19.995.svg"),
+        "{t}"
+    );
+    let texts = svg_texts(&first);
+    let cursor = r.cursor().unwrap();
+    let cursor_label = format!("cursor {:.3} s", cursor as f64 * 0.005);
+    assert!(
+        cursor > 0 && texts.contains(&cursor_label),
+        "{cursor_label}: {texts:?}"
+    );
+    assert!(texts.iter().any(|x| x == "force, N") && texts.iter().any(|x| x == "position, m"));
+    assert!(texts.iter().any(|x| x == "paper-s1 — saac"), "{texts:?}");
+    // Again: a new name, the first file kept as it was.
+    let before = std::fs::read(&first).unwrap();
+    let t = keys(&mut r, "e\n", 120, 30);
+    assert!(tmp.path().join("s1-saac-0-19.995-2.svg").exists(), "{t}");
+    assert_eq!(std::fs::read(&first).unwrap(), before);
+    // The help lists the key.
+    let t = keys(&mut r, "?\n", 120, 40);
+    assert!(t.contains("write this view as SVG"), "{t}");
+    keys(&mut r, "?\n", 120, 30);
+
+    // A compare of S1 AAC and SAAC: both whole, t = 0 at each contact (0.375 s for SAAC).
+    let mut r = Review::open_dir(tmp.path()).unwrap();
+    let t = keys(&mut r, "down\nc\ndown\nc\nC\ne\n", 120, 30);
+    assert_eq!(r.screen(), Screen::Compare, "{t}");
+    let made: Vec<String> = std::fs::read_dir(tmp.path())
+        .unwrap()
+        .filter_map(|e| e.ok()?.file_name().into_string().ok())
+        .filter(|n| n.contains("-vs-"))
+        .collect();
+    assert_eq!(made.len(), 1, "{made:?}");
+    assert!(
+        made[0].starts_with("s1-aac-vs-s1-saac-m") && made[0].ends_with(".svg"),
+        "{made:?}"
+    );
+    assert!(t.contains("exported"), "{t}");
+    let texts = svg_texts(&tmp.path().join(&made[0]));
+    for want in [
+        "f_e · s1-aac.mcap (aac)",
+        "f_e · s1-saac.mcap (saac)",
+        "time from contact, s",
+    ] {
+        assert!(texts.iter().any(|x| x == want), "{want}: {texts:?}");
+    }
+}
