@@ -31,6 +31,7 @@ pub mod chart;
 mod draw;
 mod draw_map;
 pub mod font;
+mod glyphs;
 pub mod logs;
 mod paint;
 pub mod render;

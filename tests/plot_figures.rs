@@ -336,6 +336,6 @@ fn a_task_run_gets_its_force_error_map() {
     }
     assert!(t.iter().any(|x| x.starts_with("task: logged positions")), "{t:?}");
     // Each cell's mean |e_f| is (0.2 + 1) / 2 = 0.6 N (both passes over the same line):
-    // the scale's top is that value.
+    // the scale's top is that value (the band, 5 % of 10 N, is less).
     assert!(t.iter().any(|x| x == "0.6"), "{t:?}");
 }

@@ -9,7 +9,7 @@ use plotters::prelude::*;
 
 use super::chart::{Dash, Data, Figure, Panel, Rgb, Series};
 use super::draw_map::map_panel;
-use super::paint::{colour, err, padded, text_style, tick, Area, Y_LABELS_PX};
+use super::paint::{colour, err, padded, text_style, tick_in, Area, Y_LABELS_PX};
 use super::PlotError;
 
 type Chart<'a, 'b, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
@@ -133,7 +133,7 @@ fn time_panel<DB: DrawingBackend>(
         .margin_right(10)
         .margin_left(4)
         .caption(&p.title, text_style(13, INK))
-        .x_label_area_size(if bottom { 42 } else { 22 })
+        .x_label_area_size(if bottom { 46 } else { 22 })
         .y_label_area_size(Y_LABELS_PX)
         .build_cartesian_2d(x0..x1, y0..y1)
         .map_err(err)?;
@@ -142,15 +142,16 @@ fn time_panel<DB: DrawingBackend>(
         (a < b).then(|| Rectangle::new([(a, y0), (b, y1)], colour(s.colour).filled()))
     });
     chart.draw_series(shades).map_err(err)?;
-    let fmt = |v: &f64| tick(*v);
+    let fmt_x = |v: &f64| tick_in(*v, x1 - x0);
+    let fmt_y = |v: &f64| tick_in(*v, y1 - y0);
     chart
         .configure_mesh()
         .x_desc(if bottom { fig.x_label.as_str() } else { "" })
         .y_desc(p.y_label.as_str())
         .x_labels(10)
         .y_labels(5)
-        .x_label_formatter(&fmt)
-        .y_label_formatter(&fmt)
+        .x_label_formatter(&fmt_x)
+        .y_label_formatter(&fmt_y)
         .label_style(text_style(11, INK))
         .axis_desc_style(text_style(12, INK))
         .bold_line_style(RGBColor(200, 200, 200).mix(0.6).stroke_width(1))

@@ -5,7 +5,7 @@
 use plotters::prelude::*;
 
 use super::chart::{Map, Panel, Rgb};
-use super::paint::{colour, err, padded, text_style, tick, Area, Y_LABELS_PX};
+use super::paint::{colour, err, padded, text_style, tick_in, Area, Y_LABELS_PX};
 use super::PlotError;
 
 const STOPS: [(f64, Rgb); 4] = [
@@ -52,22 +52,24 @@ pub(super) fn map_panel<DB: DrawingBackend>(
         .margin_right(10)
         .margin_left(4)
         .caption(&p.title, text_style(13, Rgb(30, 30, 30)))
-        .x_label_area_size(42)
+        .x_label_area_size(48)
         .y_label_area_size(Y_LABELS_PX)
         .build_cartesian_2d(x0..x1, y0..y1)
         .map_err(err)?;
-    let fmt = |v: &f64| tick(*v);
+    let fmt_x = |v: &f64| tick_in(*v, x1 - x0);
+    let fmt_y = |v: &f64| tick_in(*v, y1 - y0);
     chart
         .configure_mesh()
         .x_desc(m.x_label.as_str())
         .y_desc(p.y_label.as_str())
         .x_labels(6)
         .y_labels(5)
-        .x_label_formatter(&fmt)
-        .y_label_formatter(&fmt)
+        .x_label_formatter(&fmt_x)
+        .y_label_formatter(&fmt_y)
         .label_style(text_style(11, Rgb(30, 30, 30)))
         .axis_desc_style(text_style(12, Rgb(30, 30, 30)))
         .bold_line_style(RGBColor(225, 225, 225).stroke_width(1))
+        .max_light_lines(1)
         .light_line_style(RGBColor(245, 245, 245).stroke_width(1))
         .draw()
         .map_err(err)?;
@@ -119,8 +121,12 @@ fn colour_bar<DB: DrawingBackend>(side: &Area<DB>, m: &Map) -> Result<(), PlotEr
         text_style(11, ink),
     ))
     .map_err(err)?;
-    side.draw(&Text::new(tick(m.value_max), (28, top - 5), text_style(11, ink)))
-        .map_err(err)?;
+    side.draw(&Text::new(
+        tick_in(m.value_max, m.value_max),
+        (28, top - 5),
+        text_style(11, ink),
+    ))
+    .map_err(err)?;
     side.draw(&Text::new("0", (28, bottom - 6), text_style(11, ink)))
         .map_err(err)?;
     Ok(())

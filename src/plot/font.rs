@@ -23,3 +23,9 @@ pub fn register() -> Result<(), PlotError> {
         Err(PlotError::Draw("the embedded font does not load".into()))
     }
 }
+
+/// The font itself, for the PNG's text (`glyphs`).
+pub fn face() -> Result<ab_glyph::FontRef<'static>, PlotError> {
+    ab_glyph::FontRef::try_from_slice(DEJAVU_SANS)
+        .map_err(|_| PlotError::Draw("the embedded font does not load".into()))
+}

@@ -39,23 +39,51 @@ pub fn padded(e: Option<(f64, f64)>) -> (f64, f64) {
     }
 }
 
-/// Ticks as a person writes them: few digits, no trailing zeros.
-pub fn tick(v: f64) -> String {
+/// Ticks as a person writes them: as many decimals as ticks `span` apart need (about
+/// a fifth of the axis, plus one for steps of 2.5), trailing zeros trimmed.
+pub fn tick_in(v: f64, span: f64) -> String {
     let a = v.abs();
-    let s = if a == 0.0 {
-        "0".to_string()
-    } else if !(1e-3..1e6).contains(&a) {
-        format!("{v:.1e}")
-    } else if a >= 100.0 {
-        format!("{v:.0}")
-    } else if a >= 1.0 {
-        format!("{v:.2}")
+    if a != 0.0 && !(1e-4..1e7).contains(&a) {
+        return format!("{v:.2e}");
+    }
+    let step = span / 5.0;
+    let decimals = if step.is_finite() && step > 0.0 {
+        ((-step.log10()).ceil().max(0.0) as usize + 1).min(8)
     } else {
-        format!("{v:.4}")
+        4
     };
-    if s.contains('.') && !s.contains('e') {
+    let s = format!("{v:.decimals$}");
+    let s = if s.contains('.') {
         s.trim_end_matches('0').trim_end_matches('.').to_string()
     } else {
         s
+    };
+    if s == "-0" {
+        "0".into()
+    } else {
+        s
+    }
+}
+
+/// A single value (a colour bar's end, a band's percentage): four significant digits.
+pub fn tick(v: f64) -> String {
+    tick_in(v, v.abs().max(1e-12) * 5e-3)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ticks() {
+        assert_eq!(tick_in(1999.2, 1.2), "1999.2");
+        assert_eq!(tick_in(1999.25, 1.2), "1999.25");
+        assert_eq!(tick_in(-0.255, 0.03), "-0.255");
+        assert_eq!(tick_in(20.0, 30.0), "20");
+        assert_eq!(tick_in(2.5, 30.0), "2.5");
+        assert_eq!(tick_in(-0.0, 1.0), "0");
+        assert_eq!(tick(5.0), "5");
+        assert_eq!(tick(0.6000000000000001), "0.6");
+        assert_eq!(tick(9.2874), "9.2874");
     }
 }

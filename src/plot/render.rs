@@ -6,6 +6,7 @@ use std::path::Path;
 use plotters::prelude::*;
 
 use super::chart::{Figure, MAX_SIZE_PX, MIN_SIZE_PX};
+use super::glyphs::Glyphs;
 use super::{draw, font, paint, PlotError};
 
 /// The formats `write` knows, by extension.
@@ -69,7 +70,8 @@ pub fn render_png(fig: &Figure) -> Result<Vec<u8>, PlotError> {
     let (w, h) = (fig.width_px, fig.height_px);
     let mut rgb = vec![0u8; w as usize * h as usize * 3];
     {
-        let root = BitMapBackend::with_buffer(&mut rgb, (w, h)).into_drawing_area();
+        let backend = Glyphs::new(BitMapBackend::with_buffer(&mut rgb, (w, h)), font::face()?);
+        let root = backend.into_drawing_area();
         draw::figure(&root, fig)?;
         root.present().map_err(paint::err)?;
     }
