@@ -7,7 +7,7 @@
 //! level of buckets that fits, each bucket as its minimum and its maximum, so a spike of
 //! one period survives as a bucket's extreme.
 
-use super::chart::{Data, Figure, Marker, Panel, Series};
+use super::chart::{Data, Figure, Marker, Panel, Series, Shade};
 use super::signals::{Group, Signal};
 use super::{shades, style, task_map, PlotError};
 use crate::cycle::{self, Cycle, Phase};
@@ -121,18 +121,7 @@ pub fn build(runs: &[RunInput], opts: &Options) -> Result<Figure, PlotError> {
     if runs.is_empty() {
         return Err(PlotError::Usage("nothing to plot: no run".into()));
     }
-    let mut offsets = Vec::new();
-    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-    for r in runs {
-        let (Some(off), Some(first), Some(last)) =
-            (offset_s(r, opts.align), r.cycles.first(), r.cycles.last())
-        else {
-            return Err(PlotError::Data(format!("{}: no periods to plot", r.label)));
-        };
-        lo = lo.min(first.t_s - off);
-        hi = hi.max(last.t_s - off);
-        offsets.push(off);
-    }
+    let (offsets, lo, hi) = aligned(runs, opts.align)?;
     let [t0, t1] = opts.window_s.unwrap_or([lo, hi]);
     // The window of each run in its own time.
     let windows: Vec<&[Cycle]> = runs
@@ -184,65 +173,20 @@ pub fn build(runs: &[RunInput], opts: &Options) -> Result<Figure, PlotError> {
     // Pixel columns of a time panel's data (less the axis and the legend), a fourth of
     // which is the overview's "columns" of 64 samples: 16 samples a pixel column.
     let columns = (width_px as usize * 3 / 5 / 4).max(1);
-    let built: Vec<Option<Overview>> = runs
-        .iter()
-        .map(|r| r.overview.is_none().then(|| Overview::of(r.cycles)))
-        .collect();
-    let samples: Vec<&[Cycle]> = runs
-        .iter()
-        .zip(&built)
-        .zip(&offsets)
-        .map(|((r, own), off)| {
-            let o = r.overview.or(own.as_ref());
-            o.map_or(&[][..], |o| o.samples(r.cycles, t0 + off, t1 + off, columns))
-        })
-        .collect();
-    let mut markers = Vec::new();
-    for (k, (r, off)) in runs.iter().zip(&offsets).enumerate() {
-        for e in &r.events {
-            let x = e.t_s - off;
-            if x >= x_range[0] && x <= x_range[1] {
-                let colour = match (runs.len(), e.level >= 3) {
-                    (1, true) => style::EVENT_WARN,
-                    (1, false) => style::EVENT_INFO,
-                    _ => style::lighter(style::run_colour(k)),
-                };
-                markers.push(Marker {
-                    x,
-                    label: e.label.clone(),
-                    colour,
-                });
-            }
-        }
-    }
-    if let Some(c) = opts.cursor_s {
-        markers.push(Marker {
-            x: c,
-            label: format!("cursor {c:.3} s"),
-            colour: style::CURSOR,
-        });
-    }
+    let built = built_overviews(runs);
+    let samples = decimated(runs, &built, &offsets, [t0, t1], columns);
+    let markers = markers(runs, &offsets, x_range, opts.cursor_s);
     let shades = windows
         .first()
         .map_or_else(Vec::new, |w| shades::phases(w, offsets[0]));
-    let mut panels = Vec::new();
-    for g in time_groups {
-        let (title, y_label) = match g {
-            Group::Force => ("force", "force, N"),
-            Group::Position => ("position", "position, m"),
-            Group::Stiffness => ("estimated stiffness k_hat_e", "stiffness, N/m"),
-            _ => ("estimated surface x_hat_e", "surface, m"),
-        };
-        let mut p = Panel::new(title, y_label);
-        for (k, (r, s)) in runs.iter().zip(&samples).enumerate() {
-            for &sig in signals.iter().filter(|s| s.group() == g) {
-                p.series.push(series(sig, r, k, runs.len(), s, offsets[k]));
-            }
-        }
-        p.shades = shades.clone();
-        p.markers = markers.clone();
-        panels.push(p);
-    }
+    let mut panels = time_panels(
+        runs,
+        &offsets,
+        &samples,
+        &signals,
+        &time_groups,
+        (&shades, &markers),
+    );
     if maps {
         for (r, m) in runs.iter().zip(task_maps) {
             if let Some((title, map)) = m {
@@ -276,6 +220,108 @@ pub fn build(runs: &[RunInput], opts: &Options) -> Result<Figure, PlotError> {
         width_px,
         height_px,
     })
+}
+
+/// Each run's offset (run time of its t = 0) and the aligned span of them all.
+fn aligned(runs: &[RunInput], align: Align) -> Result<(Vec<f64>, f64, f64), PlotError> {
+    let mut offsets = Vec::new();
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for r in runs {
+        let (Some(off), Some(first), Some(last)) = (offset_s(r, align), r.cycles.first(), r.cycles.last())
+        else {
+            return Err(PlotError::Data(format!("{}: no periods to plot", r.label)));
+        };
+        lo = lo.min(first.t_s - off);
+        hi = hi.max(last.t_s - off);
+        offsets.push(off);
+    }
+    Ok((offsets, lo, hi))
+}
+
+/// The runs' events in the window, coloured by level (one run) or by run, and the cursor.
+fn markers(runs: &[RunInput], offsets: &[f64], x_range: [f64; 2], cursor_s: Option<f64>) -> Vec<Marker> {
+    let mut markers = Vec::new();
+    for (k, (r, off)) in runs.iter().zip(offsets).enumerate() {
+        for e in &r.events {
+            let x = e.t_s - off;
+            if x >= x_range[0] && x <= x_range[1] {
+                let colour = match (runs.len(), e.level >= 3) {
+                    (1, true) => style::EVENT_WARN,
+                    (1, false) => style::EVENT_INFO,
+                    _ => style::lighter(style::run_colour(k)),
+                };
+                markers.push(Marker {
+                    x,
+                    label: e.label.clone(),
+                    colour,
+                });
+            }
+        }
+    }
+    if let Some(c) = cursor_s {
+        markers.push(Marker {
+            x: c,
+            label: format!("cursor {c:.3} s"),
+            colour: style::CURSOR,
+        });
+    }
+    markers
+}
+
+/// The overviews `build` makes for runs that come without one.
+fn built_overviews(runs: &[RunInput]) -> Vec<Option<Overview>> {
+    runs.iter()
+        .map(|r| r.overview.is_none().then(|| Overview::of(r.cycles)))
+        .collect()
+}
+
+/// Each run's samples of the window `[t0, t1]` (aligned): its overview's min/max buckets,
+/// or its raw periods when they are few enough for `columns`.
+fn decimated<'a>(
+    runs: &[RunInput<'a>],
+    built: &'a [Option<Overview>],
+    offsets: &[f64],
+    [t0, t1]: [f64; 2],
+    columns: usize,
+) -> Vec<&'a [Cycle]> {
+    runs.iter()
+        .zip(built)
+        .zip(offsets)
+        .map(|((r, own), off)| {
+            let o = r.overview.or(own.as_ref());
+            o.map_or(&[][..], |o| o.samples(r.cycles, t0 + off, t1 + off, columns))
+        })
+        .collect()
+}
+
+/// A panel per group of signals, every run's series in it, the shades and markers on each.
+fn time_panels(
+    runs: &[RunInput],
+    offsets: &[f64],
+    samples: &[&[Cycle]],
+    signals: &[Signal],
+    groups: &[Group],
+    (shades, markers): (&[Shade], &[Marker]),
+) -> Vec<Panel> {
+    let mut panels = Vec::new();
+    for &g in groups {
+        let (title, y_label) = match g {
+            Group::Force => ("force", "force, N"),
+            Group::Position => ("position", "position, m"),
+            Group::Stiffness => ("estimated stiffness k_hat_e", "stiffness, N/m"),
+            _ => ("estimated surface x_hat_e", "surface, m"),
+        };
+        let mut p = Panel::new(title, y_label);
+        for (k, (r, s)) in runs.iter().zip(samples).enumerate() {
+            for &sig in signals.iter().filter(|s| s.group() == g) {
+                p.series.push(series(sig, r, k, runs.len(), s, offsets[k]));
+            }
+        }
+        p.shades = shades.to_vec();
+        p.markers = markers.to_vec();
+        panels.push(p);
+    }
+    panels
 }
 
 fn series(sig: Signal, r: &RunInput, k: usize, runs: usize, samples: &[Cycle], off: f64) -> Series {
