@@ -97,30 +97,32 @@ pub fn write(fig: &Figure, path: &Path) -> Result<(), PlotError> {
     write_new(path, &bytes, true)
 }
 
-/// Writes `bytes` to `path` through a temporary file; with `replace` false an existing
-/// file is an error and stays as it was.
+/// Writes `bytes` to `path`. With `replace`, through a temporary file beside it renamed
+/// over it (a reader never sees half a figure); without, only under a name that is free
+/// (`create_new`: an existing file is an `AlreadyExists` error and stays as it was).
 pub fn write_new(path: &Path, bytes: &[u8], replace: bool) -> Result<(), PlotError> {
+    use std::io::Write;
     let io = |cause: std::io::Error| PlotError::Io {
         path: path.to_path_buf(),
         cause,
     };
+    if !replace {
+        let mut f = std::fs::OpenOptions::new()
+            .write(true)
+            .create_new(true)
+            .open(path)
+            .map_err(io)?;
+        return f.write_all(bytes).and_then(|()| f.sync_all()).map_err(|e| {
+            let _ = std::fs::remove_file(path);
+            io(e)
+        });
+    }
     let name = path
         .file_name()
         .map_or_else(|| "plot".into(), |n| n.to_string_lossy().into_owned());
     let tmp = path.with_file_name(format!(".{name}.{}.tmp", std::process::id()));
     std::fs::write(&tmp, bytes).map_err(io)?;
-    let placed = if replace {
-        std::fs::rename(&tmp, path)
-    } else {
-        // A hard link fails if the name is taken: no race with another writer.
-        std::fs::hard_link(&tmp, path)
-    };
-    let _ = if replace {
-        Ok(())
-    } else {
-        std::fs::remove_file(&tmp)
-    };
-    placed.map_err(|e| {
+    std::fs::rename(&tmp, path).map_err(|e| {
         let _ = std::fs::remove_file(&tmp);
         io(e)
     })
