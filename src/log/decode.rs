@@ -123,6 +123,39 @@ impl Decoder {
         Ok(())
     }
 
+    /// A decoder for one chunk of the same file: it knows the file's schemas and channels
+    /// (from the summary) and nothing else yet. Strict: a fault sends the whole read back
+    /// to the sequential reader, which says where it is.
+    pub fn fork(&self) -> Decoder {
+        Decoder {
+            schemas: self.schemas.clone(),
+            channels: self.channels.clone(),
+            cycle_channel: self.cycle_channel,
+            event_channel: self.event_channel,
+            can_channels: self.can_channels.clone(),
+            ..Decoder::default()
+        }
+    }
+
+    /// Takes the periods, events and frames of the chunk `other` decoded, after its own.
+    pub fn absorb(&mut self, other: Decoder) {
+        self.cycles.extend(other.cycles);
+        self.cycle_log_times_ns.extend(other.cycle_log_times_ns);
+        self.events.extend(other.events);
+        self.can_frames.extend(other.can_frames);
+        self.problems.extend(other.problems);
+    }
+
+    /// The definitions of `primed` (schemas, channels), for the file-level decoder that
+    /// saw only the records outside the chunks.
+    pub fn take_definitions(&mut self, primed: &Decoder) {
+        self.schemas.clone_from(&primed.schemas);
+        self.channels.clone_from(&primed.channels);
+        self.cycle_channel = primed.cycle_channel;
+        self.event_channel = primed.event_channel;
+        self.can_channels.clone_from(&primed.can_channels);
+    }
+
     /// Some channel was defined (a file cut short that has channels but none of ours
     /// is another program's: ours defines /saac/cycle first).
     pub fn saw_channels(&self) -> bool {

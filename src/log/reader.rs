@@ -16,8 +16,8 @@ use crate::cycle::Cycle;
 
 /// No record of a saac log comes near this; it bounds what a corrupt length can make the
 /// reader allocate.
-const RECORD_LIMIT_BYTES: usize = 64 * 1024 * 1024;
-const READ_BUFFER_BYTES: usize = 256 * 1024;
+pub(super) const RECORD_LIMIT_BYTES: usize = 64 * 1024 * 1024;
+pub(super) const READ_BUFFER_BYTES: usize = 256 * 1024;
 
 /// No `PartialEq`: cycles hold NaN, so `==` would call equal logs different.
 #[derive(Debug, Clone)]
@@ -120,7 +120,7 @@ fn drive(
 }
 
 /// Reads until `buf` is full or the file ends; returns the count.
-fn read_full(src: &mut impl Read, buf: &mut [u8]) -> std::io::Result<usize> {
+pub(super) fn read_full(src: &mut impl Read, buf: &mut [u8]) -> std::io::Result<usize> {
     let mut got = 0;
     while got < buf.len() {
         match src.read(&mut buf[got..]) {
@@ -133,15 +133,15 @@ fn read_full(src: &mut impl Read, buf: &mut [u8]) -> std::io::Result<usize> {
     Ok(got)
 }
 
-struct Finish<'a> {
-    path: &'a Path,
-    len: u64,
-    offset: u64,
-    tolerant: bool,
+pub(super) struct Finish<'a> {
+    pub path: &'a Path,
+    pub len: u64,
+    pub offset: u64,
+    pub tolerant: bool,
 }
 
 impl Finish<'_> {
-    fn contents(&self, d: Decoder, outcome: Result<(), Stop>) -> Result<LogContents, LogError> {
+    pub(super) fn contents(&self, d: Decoder, outcome: Result<(), Stop>) -> Result<LogContents, LogError> {
         let complete = outcome.is_ok();
         let mut notes = Vec::new();
         match outcome {

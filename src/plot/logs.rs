@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use super::build::{EventMark, RunInput};
 use super::PlotError;
 use crate::cycle::Cycle;
-use crate::log::{read_log, LogContents};
+use crate::log::{read_log_parallel, LogContents};
 use crate::review::run::{place_events, Settings};
 use crate::timefmt::readable_utc;
 
@@ -54,7 +54,7 @@ pub fn load(path: &Path) -> Result<LoadedRun, PlotError> {
             path.display()
         )));
     }
-    let contents = read_log(path, true).map_err(|e| PlotError::Data(e.to_string()))?;
+    let contents = read_log_parallel(path, true).map_err(|e| PlotError::Data(e.to_string()))?;
     if contents.cycles.is_empty() {
         let why = contents
             .recovered_note
