@@ -69,6 +69,7 @@ pub fn dispatch(cli: Cli) -> Result<(), AppError> {
                 keys: c.keys,
                 offscreen: c.offscreen,
                 task: c.task,
+                live: c.live,
             };
             run(args)
         }
@@ -211,11 +212,12 @@ fn run_headless(args: RunArgs) -> Result<(), AppError> {
     }
     run_setup::check_task(&opts, &profile).map_err(|e| AppError::usage(format!("{e:#}")))?;
     crate::cell::open::check_pace(&profile, opts.pace).map_err(AppError::usage)?;
+    let live = live_listener(args.live.as_deref())?;
     // SIGINT/SIGTERM stop the loop at a period boundary; the log is then finished.
     if let Err(e) = signals::install(false) {
         eprintln!("warning: cannot catch SIGINT/SIGTERM: {e}");
     }
-    let result = headless::run(&opts, profile, &text).map_err(AppError::runtime)?;
+    let result = headless::run_live(&opts, profile, &text, live).map_err(AppError::runtime)?;
     match args.report.unwrap_or(ReportFormat::Text) {
         ReportFormat::Json => out(&format!("{}\n", result.report.to_json())),
         ReportFormat::Text => out(&result.report.to_text()),
@@ -236,6 +238,26 @@ fn signal_exit(signal: Option<i32>, log: Option<&str>) -> Result<(), AppError> {
         }),
         None => Ok(()),
     }
+}
+
+/// `--live`'s listener, bound before the run starts (a taken port is a one-line error),
+/// with the warning for an address others can reach.
+fn live_listener(addr: Option<&str>) -> Result<Option<std::net::TcpListener>, AppError> {
+    let Some(text) = addr else {
+        return Ok(None);
+    };
+    let listener = crate::live::bind(text).map_err(|e| match e {
+        crate::live::LiveError::Address { .. } => AppError::usage(e.to_string()),
+        other => AppError::runtime(other.into()),
+    })?;
+    if let Some(w) = listener
+        .local_addr()
+        .ok()
+        .and_then(crate::live::exposure_warning)
+    {
+        eprintln!("{w}");
+    }
+    Ok(Some(listener))
 }
 
 fn run_console(args: RunArgs) -> Result<(), AppError> {
@@ -292,7 +314,9 @@ fn run_console(args: RunArgs) -> Result<(), AppError> {
     if let Err(e) = signals::install(true) {
         eprintln!("warning: cannot catch SIGINT/SIGTERM/SIGHUP: {e}");
     }
+    let live = live_listener(args.live.as_deref())?.map(std::sync::Arc::new);
     let console_opts = ConsoleOptions {
+        live,
         profile_path: args.profile.clone(),
         log: opts.log.clone(),
         script,

@@ -45,6 +45,12 @@ pub struct ConsoleArgs {
     /// A polishing task file (default: the profile's `task`, if any).
     #[arg(long, value_name = "FILE")]
     pub task: Option<PathBuf>,
+    /// Serve the run live over the Foxglove WebSocket protocol (docs/live.md) at ADDR;
+    /// `--live` alone: 127.0.0.1:8765, port 0: any free port (the address is printed as
+    /// `live: ws://ADDR` on stderr). Anyone who can reach the port sees the run: a
+    /// non-loopback address must be given explicitly, and is warned about.
+    #[arg(long, value_name = "ADDR", num_args = 0..=1, default_missing_value = crate::live::DEFAULT_ADDR)]
+    pub live: Option<String>,
 }
 
 #[derive(Debug, Subcommand)]
@@ -181,6 +187,12 @@ pub struct RunArgs {
     /// A polishing task file (default: the profile's `task`, if any).
     #[arg(long)]
     pub task: Option<PathBuf>,
+    /// Serve the run live over the Foxglove WebSocket protocol (docs/live.md) at ADDR;
+    /// `--live` alone: 127.0.0.1:8765, port 0: any free port (the address is printed as
+    /// `live: ws://ADDR` on stderr). Anyone who can reach the port sees the run: a
+    /// non-loopback address must be given explicitly, and is warned about.
+    #[arg(long, value_name = "ADDR", num_args = 0..=1, default_missing_value = crate::live::DEFAULT_ADDR)]
+    pub live: Option<String>,
 }
 
 #[derive(Debug, Args)]

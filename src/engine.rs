@@ -71,6 +71,9 @@ pub struct RunSpec {
     pub estop: Option<rtrb::Consumer<Command>>,
     /// Rings to viewers (the console): they get every record, or lose some if they lag.
     pub viewers: Vec<rtrb::Producer<Record>>,
+    /// Viewer rings that take the logged CAN frames as well (the live view serves
+    /// `/can/tx` and `/can/rx`); counted in `viewer_dropped` like the others.
+    pub frame_viewers: Vec<rtrb::Producer<Record>>,
     /// Stop on SIGINT/SIGTERM (see `signals::install`).
     pub watch_signals: bool,
     /// A polishing task, run from the first period.
@@ -93,6 +96,7 @@ impl RunSpec {
             commands: None,
             estop: None,
             viewers: Vec::new(),
+            frame_viewers: Vec::new(),
             watch_signals: false,
             task: None,
             stop_when_task_over: false,

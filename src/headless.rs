@@ -41,7 +41,17 @@ pub fn simulate(profile: &Profile) -> Result<crate::metrics::Metrics, engine::En
 }
 
 /// Run the profile's simulator headless and report.
-pub fn run(opts: &Options, mut profile: Profile, text: &str) -> anyhow::Result<RunResult> {
+pub fn run(opts: &Options, profile: Profile, text: &str) -> anyhow::Result<RunResult> {
+    run_live(opts, profile, text, None)
+}
+
+/// [`run`], served live on `live` (`--live`: the listener is bound before).
+pub fn run_live(
+    opts: &Options,
+    mut profile: Profile,
+    text: &str,
+    live: Option<std::net::TcpListener>,
+) -> anyhow::Result<RunResult> {
     let start_epoch_ns = timefmt::now_epoch_ns();
     let task = run_setup::resolve_task(opts, &profile)?;
     let mut periods = (profile.metrics.duration_s / profile.control.period_s).round() as u64;
@@ -90,10 +100,25 @@ pub fn run(opts: &Options, mut profile: Profile, text: &str) -> anyhow::Result<R
         w.add_can_channels()
             .context("cannot add the CAN channels to the log")?;
     }
-    let mut out = engine::run(
+    let live = match live {
+        Some(l) => {
+            let (server, ring) = run_setup::start_live(l, &meta, &profile, crate::live::stderr_notes())?;
+            // One line a test (or a script) can read the port from.
+            eprintln!("{}", server.url_line());
+            spec.frame_viewers.push(ring);
+            Some(server)
+        }
+        None => None,
+    };
+    let out = engine::run(
         spec,
         RunSink::new(metrics, writer).with_segments(run_setup::segmenter(&profile)),
-    )?;
+    );
+    // The ring's producer went with the control thread: the clients get the last records.
+    if let Some(server) = live {
+        server.finish();
+    }
+    let mut out = out?;
     // Finish the log before reporting any failure: a failed run keeps its record.
     let failure = out.take_failure();
     let signal = out.stats.and_then(|s| s.signal);

@@ -19,6 +19,7 @@ pub mod event;
 pub mod headless;
 pub mod io;
 pub mod json_f64;
+pub mod live;
 pub mod log;
 pub mod log_store;
 pub mod metrics;

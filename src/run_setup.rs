@@ -255,3 +255,22 @@ pub fn finish(
     }
     Ok(report)
 }
+
+/// The run's live view on `listener` (`--live`), telling its clients what the log's
+/// "saac" record says of the run; its ring goes into `RunSpec::frame_viewers`.
+pub fn start_live(
+    listener: std::net::TcpListener,
+    meta: &RunMeta,
+    profile: &Profile,
+    notes: crate::live::Notes,
+) -> anyhow::Result<(crate::live::LiveServer, rtrb::Producer<crate::engine::Record>)> {
+    let setup = crate::live::Setup {
+        name: format!("saac-console {} ({})", meta.program_version, meta.profile_name),
+        metadata: meta.saac_record(),
+        session_id: meta.start_epoch_ns.to_string(),
+        can_frames: log_frames(profile),
+        avoid_cpu: profile.realtime.cpu,
+        notes,
+    };
+    Ok(crate::live::LiveServer::start(listener, setup)?)
+}

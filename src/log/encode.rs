@@ -1,3 +1,6 @@
+//! The JSON of every log message, one function each (the log writer and the live view
+//! both call them, so a live message is byte for byte the log's).
+//!
 //! The `/saac/cycle` JSON of one period, written by hand: byte for byte what
 //! `serde_json::to_writer(&cycle)` writes (tests check it), at a fraction of the cost.
 //!
@@ -6,7 +9,46 @@
 //! machinery for the enum names) is what this saves, and a field that did not change
 //! since the last period reuses its text instead of being formatted again.
 
+use super::schema::{CanFrameMsg, FoxgloveLog, FoxgloveTime, EVENT_FILE};
+use crate::backend::LoggedFrame;
 use crate::cycle::{ControllerKind, Cycle, Faults, Mode, Phase, TaskState};
+use crate::event::{Event, Level};
+
+/// The `/saac/event` JSON (foxglove.Log) of one line at `log_time_ns` (ns since the Unix
+/// epoch): what the log writes for an event, and the live view sends.
+pub fn message_json(
+    level: Level,
+    name: &str,
+    message: String,
+    log_time_ns: u64,
+    out: &mut Vec<u8>,
+) -> Result<(), serde_json::Error> {
+    let msg = FoxgloveLog {
+        timestamp: FoxgloveTime::from_epoch_ns(log_time_ns),
+        level: level as u8,
+        message,
+        name: name.to_string(),
+        file: EVENT_FILE.to_string(),
+        line: 0,
+    };
+    serde_json::to_writer(out, &msg)
+}
+
+/// [`message_json`] of an event.
+pub fn event_json(e: &Event, log_time_ns: u64, out: &mut Vec<u8>) -> Result<(), serde_json::Error> {
+    message_json(e.level(), e.name(), e.message(), log_time_ns, out)
+}
+
+/// The `/can/tx` or `/can/rx` JSON of one frame (which one: `f.rx`).
+pub fn frame_json(f: &LoggedFrame, out: &mut Vec<u8>) -> Result<(), serde_json::Error> {
+    let msg = CanFrameMsg {
+        t_us: f.t_us,
+        id: f.frame.id(),
+        dlc: f.frame.dlc() as u8,
+        data: f.frame.data().to_vec(),
+    };
+    serde_json::to_writer(out, &msg)
+}
 
 /// Room for one value's text: zmij's buffer (24 bytes) holds the longest `f64`; a `u64`
 /// takes 20, `"-inf"` 6, the longest name with its quotes 10.

@@ -10,15 +10,14 @@ use std::time::{Duration, Instant};
 use mcap::records::{MessageHeader, Metadata};
 use mcap::{Attachment, Compression, McapError, WriteOptions, Writer};
 
-use super::encode::CycleEncoder;
+use super::encode::{self, CycleEncoder};
 use super::meta::{
     RunMeta, PROFILE_MEDIA_TYPE, PROFILE_METADATA, REPORT_METADATA, SAAC_METADATA, TASK_METADATA,
 };
 use super::schema::{
-    cycle_schema_text, CanFrameMsg, FoxgloveLog, FoxgloveTime, CAN_FRAME_SCHEMA, CAN_RX_TOPIC,
-    CAN_SCHEMA_NAME, CAN_TX_TOPIC, CYCLE_SCHEMA_NAME, CYCLE_TOPIC, EVENT_FILE, EVENT_TOPIC,
-    FOXGLOVE_LOG_SCHEMA, LOG_SCHEMA_NAME, MESSAGE_ENCODING, SCHEMA_ENCODING, SCHEMA_VERSION,
-    SCHEMA_VERSION_KEY,
+    cycle_schema_text, CAN_FRAME_SCHEMA, CAN_RX_TOPIC, CAN_SCHEMA_NAME, CAN_TX_TOPIC,
+    CYCLE_SCHEMA_NAME, CYCLE_TOPIC, EVENT_TOPIC, FOXGLOVE_LOG_SCHEMA, LOG_SCHEMA_NAME,
+    MESSAGE_ENCODING, SCHEMA_ENCODING, SCHEMA_VERSION, SCHEMA_VERSION_KEY,
 };
 use super::LogError;
 use crate::cycle::Cycle;
@@ -171,14 +170,8 @@ impl LogWriter {
             return Ok(());
         };
         let k = usize::from(f.rx);
-        let msg = CanFrameMsg {
-            t_us: f.t_us,
-            id: f.frame.id(),
-            dlc: f.frame.dlc() as u8,
-            data: f.frame.data().to_vec(),
-        };
         self.json.clear();
-        serde_json::to_writer(&mut self.json, &msg).map_err(LogError::Encode)?;
+        encode::frame_json(f, &mut self.json).map_err(LogError::Encode)?;
         let header = MessageHeader {
             channel_id: channels[k],
             sequence: self.can_sequence[k],
@@ -217,16 +210,8 @@ impl LogWriter {
         message: String,
         log_time_ns: u64,
     ) -> Result<(), LogError> {
-        let msg = FoxgloveLog {
-            timestamp: FoxgloveTime::from_epoch_ns(log_time_ns),
-            level: level as u8,
-            message,
-            name: name.to_string(),
-            file: EVENT_FILE.to_string(),
-            line: 0,
-        };
         self.json.clear();
-        serde_json::to_writer(&mut self.json, &msg).map_err(LogError::Encode)?;
+        encode::message_json(level, name, message, log_time_ns, &mut self.json).map_err(LogError::Encode)?;
         let header = MessageHeader {
             channel_id: self.event_channel,
             sequence: self.event_sequence,

@@ -57,6 +57,8 @@ pub struct ConsoleOptions {
     pub offscreen: Option<(u16, u16)>,
     /// A polishing task: it starts with the operator's Start and runs on TRACKING.
     pub task: Option<Task>,
+    /// `--live`: the listener, bound before the run.
+    pub live: Option<std::sync::Arc<std::net::TcpListener>>,
 }
 
 /// How a console run ended.
@@ -94,6 +96,8 @@ struct Pending {
     runner: Option<crate::engine::task_runner::TaskRunner>,
     writer: Option<LogWriter>,
     start_epoch_ns: u64,
+    /// The live view's ring (`--live`), for the engine's frame viewers.
+    live_ring: Option<rtrb::Producer<Record>>,
 }
 
 /// Run the console on the profile's cell until the operator quits or a signal stops it.
@@ -141,7 +145,10 @@ pub fn run(opts: &ConsoleOptions, mut profile: Profile, text: &str) -> anyhow::R
     let (view_tx, view_rx) = rtrb::RingBuffer::<Record>::new(VIEW_RING);
     let (estop_tx, estop_rx) = rtrb::RingBuffer::<Command>::new(ESTOP_RING);
     let is_sim = profile.cell.is_sim();
+    let (live, live_ring, live_notes) = start_live(opts, &meta, &profile, &mut app)?;
     let mut session = Session {
+        live,
+        live_notes,
         app: {
             if !is_sim {
                 app.set_link(LinkStatus::Connecting);
@@ -159,6 +166,7 @@ pub fn run(opts: &ConsoleOptions, mut profile: Profile, text: &str) -> anyhow::R
             runner,
             writer,
             start_epoch_ns,
+            live_ring,
         }),
         metrics: Some(metrics),
         connect_error: None,
@@ -202,7 +210,40 @@ pub fn run(opts: &ConsoleOptions, mut profile: Profile, text: &str) -> anyhow::R
     })
 }
 
+/// The live view of `--live`: the server, its ring for the engine, and its lines (the
+/// address goes on the note line and stderr now, a dropped client later).
+#[allow(clippy::type_complexity)]
+fn start_live(
+    opts: &ConsoleOptions,
+    meta: &crate::log::RunMeta,
+    profile: &Profile,
+    app: &mut App,
+) -> anyhow::Result<(
+    Option<crate::live::LiveServer>,
+    Option<rtrb::Producer<Record>>,
+    Option<mpsc::Receiver<String>>,
+)> {
+    let Some(listener) = &opts.live else {
+        return Ok((None, None, None));
+    };
+    let listener = listener.try_clone().context("--live: the listener")?;
+    let (tx, rx) = mpsc::channel::<String>();
+    let tx = std::sync::Mutex::new(tx);
+    let notes: crate::live::Notes = std::sync::Arc::new(move |line| {
+        if let Ok(tx) = tx.lock() {
+            let _ = tx.send(line);
+        }
+    });
+    let (server, ring) = run_setup::start_live(listener, meta, profile, notes)?;
+    eprintln!("{}", server.url_line());
+    app.set_note(Level::Info, server.url_line());
+    Ok((Some(server), Some(ring), Some(rx)))
+}
+
 struct Session {
+    /// The live view (`--live`) and its lines (a dropped client), for the note line.
+    live: Option<crate::live::LiveServer>,
+    live_notes: Option<mpsc::Receiver<String>>,
     app: App,
     cmd_tx: rtrb::Producer<Command>,
     view_rx: rtrb::Consumer<Record>,
@@ -300,6 +341,13 @@ impl Session {
         }
     }
 
+    /// The live view's lines on the note line, the newest shown.
+    fn poll_live(&mut self) {
+        while let Some(line) = self.live_notes.as_ref().and_then(|rx| rx.try_recv().ok()) {
+            self.app.set_note(Level::Warning, line);
+        }
+    }
+
     /// Start the engine on a connected cell.
     fn start_engine(&mut self, backend: Box<dyn crate::backend::Backend>) -> anyhow::Result<()> {
         let pending = self.pending.take().context("the engine was already started")?;
@@ -319,6 +367,7 @@ impl Session {
         spec.commands = Some(cmd_rx);
         spec.estop = Some(estop_rx);
         spec.viewers = vec![view_tx];
+        spec.frame_viewers.extend(pending.live_ring);
         spec.watch_signals = true;
         spec.rt = profile.realtime;
         spec.start_epoch_ns = pending.start_epoch_ns;
@@ -350,6 +399,7 @@ impl Session {
             }
             self.script_step(input);
             self.poll_connect();
+            self.poll_live();
             // Sent before drawing: the E-stop does not wait for a frame.
             self.send_commands();
             if self.bg.is_none() && (self.app.quit_state() != Quit::Running || signals::requested().is_some())
@@ -531,7 +581,12 @@ impl Session {
                 std::thread::sleep(Duration::from_millis(5));
             }
         }
-        let mut out = bg.join()?;
+        let joined = bg.join();
+        // The control thread is gone: the live view sends the last records and closes.
+        if let Some(live) = self.live.take() {
+            live.finish();
+        }
+        let mut out = joined?;
         let failure = out.take_failure();
         let stats = out.stats;
         let report = run_setup::finish(

@@ -1,4 +1,5 @@
-//! The loop's hand-off: every record to the log ring, periods and events to the viewers.
+//! The loop's hand-off: every record to the log ring, periods and events to the viewers,
+//! frames too to the frame viewers.
 
 use super::super::{Pace, Record};
 use crate::event::{Event, EventKind};
@@ -6,6 +7,8 @@ use crate::event::{Event, EventKind};
 pub(super) struct Out {
     log: rtrb::Producer<Record>,
     viewers: Vec<rtrb::Producer<Record>>,
+    /// Viewers that take the frames too (the live view).
+    frame_viewers: Vec<rtrb::Producer<Record>>,
     pace: Pace,
     /// Records the log ring could not take (realtime only).
     pub dropped: u64,
@@ -14,10 +17,16 @@ pub(super) struct Out {
 }
 
 impl Out {
-    pub fn new(log: rtrb::Producer<Record>, viewers: Vec<rtrb::Producer<Record>>, pace: Pace) -> Self {
+    pub fn new(
+        log: rtrb::Producer<Record>,
+        viewers: Vec<rtrb::Producer<Record>>,
+        frame_viewers: Vec<rtrb::Producer<Record>>,
+        pace: Pace,
+    ) -> Self {
         Out {
             log,
             viewers,
+            frame_viewers,
             pace,
             dropped: 0,
             viewer_dropped: 0,
@@ -27,17 +36,25 @@ impl Out {
     /// A period or an event, for the log and the viewers.
     pub fn push(&mut self, r: Record) {
         self.push_log(r);
-        // A viewer that falls behind loses periods, never the loop's time.
-        for v in &mut self.viewers {
-            if v.push(r).is_err() && !v.is_abandoned() {
-                self.viewer_dropped += 1;
-            }
+        for v in self.viewers.iter_mut().chain(self.frame_viewers.iter_mut()) {
+            Self::push_viewer(v, r, &mut self.viewer_dropped);
         }
     }
 
-    /// A frame for the log only (viewers draw periods, not frames).
+    /// A viewer that falls behind loses records, never the loop's time.
+    fn push_viewer(v: &mut rtrb::Producer<Record>, r: Record, dropped: &mut u64) {
+        if v.push(r).is_err() && !v.is_abandoned() {
+            *dropped += 1;
+        }
+    }
+
+    /// A frame for the log and the frame viewers (the console draws periods, not frames).
     pub fn push_frame(&mut self, frame: crate::backend::LoggedFrame, log_time_ns: u64) {
-        self.push_log(Record::Frame { frame, log_time_ns });
+        let r = Record::Frame { frame, log_time_ns };
+        self.push_log(r);
+        for v in &mut self.frame_viewers {
+            Self::push_viewer(v, r, &mut self.viewer_dropped);
+        }
     }
 
     pub fn event(&mut self, t_s: f64, kind: EventKind, log_time_ns: u64) {
