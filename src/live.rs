@@ -154,7 +154,10 @@ impl LiveServer {
     pub fn finish(mut self) {
         let deadline = Instant::now() + FINISH_WAIT;
         if let Some(d) = self.drain.take() {
-            let _ = self.rt.block_on(tokio::time::timeout(FINISH_WAIT, d));
+            // The timer is made inside the runtime (it needs its time driver).
+            let _ = self
+                .rt
+                .block_on(async move { tokio::time::timeout(FINISH_WAIT, d).await });
         }
         while Instant::now() < deadline && self.fanout.queued() > 0 {
             std::thread::sleep(Duration::from_millis(5));
