@@ -47,6 +47,10 @@ fn main() {
             imports(&env_or("SAAC_NETFT_PYTHON", "python3"), "import NetFT"),
         ),
         ("saac_peer_aubo", imports(&aubo_python, "import pyaubo_sdk")),
+        (
+            "saac_peer_websockets",
+            imports("python3", "import websockets.asyncio.client, mcap.reader, zstandard"),
+        ),
     ];
     for (cfg, present) in python_peers {
         println!("cargo::rustc-check-cfg=cfg({cfg})");
