@@ -49,7 +49,10 @@ fn main() {
         ("saac_peer_aubo", imports(&aubo_python, "import pyaubo_sdk")),
         (
             "saac_peer_websockets",
-            imports("python3", "import websockets.asyncio.client, mcap.reader, zstandard"),
+            imports(
+                "python3",
+                "import websockets.asyncio.client, mcap.reader, zstandard",
+            ),
         ),
     ];
     for (cfg, present) in python_peers {

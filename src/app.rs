@@ -250,11 +250,7 @@ fn live_listener(addr: Option<&str>) -> Result<Option<std::net::TcpListener>, Ap
         crate::live::LiveError::Address { .. } => AppError::usage(e.to_string()),
         other => AppError::runtime(other.into()),
     })?;
-    if let Some(w) = listener
-        .local_addr()
-        .ok()
-        .and_then(crate::live::exposure_warning)
-    {
+    if let Some(w) = listener.local_addr().ok().and_then(crate::live::exposure_warning) {
         eprintln!("{w}");
     }
     Ok(Some(listener))

@@ -105,7 +105,10 @@ pub struct LiveServer {
 
 impl LiveServer {
     /// Starts serving on `listener`; the producer is the ring for `RunSpec::frame_viewers`.
-    pub fn start(listener: TcpListener, setup: Setup) -> Result<(LiveServer, rtrb::Producer<Record>), LiveError> {
+    pub fn start(
+        listener: TcpListener,
+        setup: Setup,
+    ) -> Result<(LiveServer, rtrb::Producer<Record>), LiveError> {
         let addr = listener.local_addr().map_err(LiveError::Runtime)?;
         let rt = IoRuntime::new("saac-live", 1, setup.avoid_cpu).map_err(LiveError::Runtime)?;
         let channels = topics::channels(setup.can_frames);

@@ -84,7 +84,9 @@ async fn connect_with(url: &str, protocol: Option<&str>) -> Result<Ws, WsError> 
     }
     let host = url.trim_start_matches("ws://");
     let stream = TcpStream::connect(host).await.unwrap();
-    tokio_tungstenite::client_async(req, stream).await.map(|(ws, _)| ws)
+    tokio_tungstenite::client_async(req, stream)
+        .await
+        .map(|(ws, _)| ws)
 }
 
 /// A client that offered the subprotocol, past serverInfo and advertise.
@@ -175,7 +177,10 @@ fn server_info_then_advertise_with_the_logs_topics() {
             .collect();
         assert_eq!(
             topics,
-            [(1, "/saac/cycle", "saac.Cycle"), (2, "/saac/event", "foxglove.Log")]
+            [
+                (1, "/saac/cycle", "saac.Cycle"),
+                (2, "/saac/event", "foxglove.Log")
+            ]
         );
         assert_eq!(
             adv["channels"][0]["schema"].as_str().unwrap(),
@@ -193,7 +198,10 @@ fn bad_messages_get_a_status_and_the_connection_stays() {
             ("{not json", 2),
             ("[1, 2]", 2),
             (r#"{"op": "subscribe", "subscriptions": "all"}"#, 2),
-            (r#"{"op": "subscribe", "subscriptions": [{"id": 1, "channelId": 99}]}"#, 2),
+            (
+                r#"{"op": "subscribe", "subscriptions": [{"id": 1, "channelId": 99}]}"#,
+                2,
+            ),
             (r#"{"op": "getParameters", "parameterNames": []}"#, 1),
             (r#"{"op": "unsubscribe", "subscriptionIds": [42]}"#, 1),
         ] {
@@ -376,7 +384,15 @@ fn the_end_of_the_run_sends_the_last_records_and_closes() {
 fn a_taken_port_and_a_bad_address_are_one_line_errors_before_the_run() {
     let taken = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
     let addr = taken.local_addr().unwrap().to_string();
-    let o = common_cli::saac(&["run", "--headless", "--duration", "1", "--no-log", "--live", &addr]);
+    let o = common_cli::saac(&[
+        "run",
+        "--headless",
+        "--duration",
+        "1",
+        "--no-log",
+        "--live",
+        &addr,
+    ]);
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(1), "{err}");
     assert!(err.contains(&format!("--live {addr}: cannot listen:")), "{err}");
@@ -412,9 +428,20 @@ fn a_non_loopback_address_warns_and_the_bound_port_is_printed() {
     let port: u16 = line.rsplit(':').next().unwrap().parse().unwrap();
     assert_ne!(port, 0);
     // Loopback: no warning.
-    let o = common_cli::saac(&["run", "--headless", "--duration", "0.5", "--no-log", "--live", "127.0.0.1:0"]);
+    let o = common_cli::saac(&[
+        "run",
+        "--headless",
+        "--duration",
+        "0.5",
+        "--no-log",
+        "--live",
+        "127.0.0.1:0",
+    ]);
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(o.status.success(), "{err}");
     assert!(!err.contains("warning"), "{err}");
-    assert!(err.lines().any(|l| l.starts_with("live: ws://127.0.0.1:")), "{err}");
+    assert!(
+        err.lines().any(|l| l.starts_with("live: ws://127.0.0.1:")),
+        "{err}"
+    );
 }

@@ -91,7 +91,11 @@ fn attempt(dir: &Path, k: u32) -> Value {
     );
     // The reading one got every period from its subscription to the run's last.
     let last: Value = serde_json::from_str(cycles.last().unwrap()[1].as_str().unwrap()).unwrap();
-    assert_eq!(last["n"].as_u64(), Some(PERIODS - 1), "the last period reached the client");
+    assert_eq!(
+        last["n"].as_u64(),
+        Some(PERIODS - 1),
+        "the last period reached the client"
+    );
     assert!(cycles.len() as u64 >= PERIODS / 2, "{} cycles", cycles.len());
     assert_eq!(live["server_info"]["metadata"]["profile_name"], "spring-plate");
 
@@ -118,7 +122,10 @@ fn pypi_websockets_sees_the_logs_cycles_live_and_a_stuck_client_is_dropped() {
         .args(["-c", "import websockets.asyncio.client, mcap.reader, zstandard"])
         .output()
         .is_ok_and(|o| o.status.success());
-    assert!(ok, "python3 cannot import websockets, mcap, zstandard (pip install websockets mcap zstandard)");
+    assert!(
+        ok,
+        "python3 cannot import websockets, mcap, zstandard (pip install websockets mcap zstandard)"
+    );
     let dir = tempfile::tempdir().unwrap();
     for k in 0..3 {
         let t = attempt(dir.path(), k);

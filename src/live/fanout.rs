@@ -46,7 +46,10 @@ impl std::fmt::Display for SubscribeError {
             SubscribeError::UnknownChannel(c) => write!(f, "no channel {c}"),
             SubscribeError::IdInUse(id) => write!(f, "subscription id {id} is in use"),
             SubscribeError::ChannelTaken(c) => {
-                write!(f, "channel {c} is subscribed already (one subscription a channel)")
+                write!(
+                    f,
+                    "channel {c} is subscribed already (one subscription a channel)"
+                )
             }
         }
     }
@@ -218,8 +221,10 @@ mod tests {
         let mut stuck = f.join(addr()).unwrap();
         let mut live = f.join(addr()).unwrap();
         assert!(f.join(addr()).is_none(), "the cap");
-        f.subscribe(stuck.id, Subscription { id: 5, channel_id: 1 }).unwrap();
-        f.subscribe(live.id, Subscription { id: 6, channel_id: 1 }).unwrap();
+        f.subscribe(stuck.id, Subscription { id: 5, channel_id: 1 })
+            .unwrap();
+        f.subscribe(live.id, Subscription { id: 6, channel_id: 1 })
+            .unwrap();
         assert_eq!(
             f.subscribe(live.id, Subscription { id: 6, channel_id: 2 }),
             Err(SubscribeError::IdInUse(6))
@@ -248,7 +253,8 @@ mod tests {
         assert!(!f.unsubscribe(live.id, 6));
         assert_eq!(f.wanted(), 0);
         // A frame carries the subscriber's own id.
-        f.subscribe(live.id, Subscription { id: 9, channel_id: 2 }).unwrap();
+        f.subscribe(live.id, Subscription { id: 9, channel_id: 2 })
+            .unwrap();
         f.send(2, 3, b"x");
         let Ok(Message::Binary(b)) = live.rx.try_recv() else {
             panic!("a binary message");

@@ -104,7 +104,9 @@ pub fn parse_client(text: &str) -> Result<ClientOp, String> {
         }
         "unsubscribe" => array(&v, "subscriptionIds")?
             .iter()
-            .map(|id| as_u32(id).ok_or_else(|| "subscriptionIds[] must be integers from 0 to 2^32-1".to_string()))
+            .map(|id| {
+                as_u32(id).ok_or_else(|| "subscriptionIds[] must be integers from 0 to 2^32-1".to_string())
+            })
             .collect::<Result<_, String>>()
             .map(ClientOp::Unsubscribe),
         other => Ok(ClientOp::Unknown(other.to_string())),
@@ -164,7 +166,14 @@ mod tests {
         let keys: Vec<&str> = c.as_object().unwrap().keys().map(String::as_str).collect();
         assert_eq!(
             keys,
-            ["encoding", "id", "schema", "schemaEncoding", "schemaName", "topic"]
+            [
+                "encoding",
+                "id",
+                "schema",
+                "schemaEncoding",
+                "schemaName",
+                "topic"
+            ]
         );
         assert_eq!(c["id"], 1);
         assert_eq!(c["topic"], "/saac/cycle");
@@ -184,13 +193,18 @@ mod tests {
         assert_eq!(v["metadata"]["profile"], "spring-plate");
         assert_eq!(v["sessionId"], "42");
         let s: Value = serde_json::from_str(&status(StatusLevel::Error, "bad")).unwrap();
-        assert_eq!(s, serde_json::json!({"op": "status", "level": 2, "message": "bad"}));
+        assert_eq!(
+            s,
+            serde_json::json!({"op": "status", "level": 2, "message": "bad"})
+        );
     }
 
     #[test]
     fn client_ops_parse_and_bad_ones_say_why() {
         assert_eq!(
-            parse_client(r#"{"op":"subscribe","subscriptions":[{"id":0,"channelId":3},{"id":9,"channelId":1}]}"#),
+            parse_client(
+                r#"{"op":"subscribe","subscriptions":[{"id":0,"channelId":3},{"id":9,"channelId":1}]}"#
+            ),
             Ok(ClientOp::Subscribe(vec![
                 Subscription { id: 0, channel_id: 3 },
                 Subscription { id: 9, channel_id: 1 }

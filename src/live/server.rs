@@ -96,13 +96,17 @@ fn choose_subprotocol(req: &Request, mut res: Response) -> Result<Response, Erro
 }
 
 async fn serve(stream: TcpStream, addr: SocketAddr, fanout: Fanout, hello: &Hello) {
-    let handshake = tokio_tungstenite::accept_hdr_async_with_config(stream, choose_subprotocol, Some(config()));
+    let handshake =
+        tokio_tungstenite::accept_hdr_async_with_config(stream, choose_subprotocol, Some(config()));
     // A wrong subprotocol, garbage instead of HTTP, a silent peer: nothing to serve.
     let Ok(Ok(mut ws)) = tokio::time::timeout(HANDSHAKE_TIMEOUT, handshake).await else {
         return;
     };
     let Some(end) = fanout.join(addr) else {
-        let reason = format!("saac live view: {} clients connected already; try later", hello.max_clients);
+        let reason = format!(
+            "saac live view: {} clients connected already; try later",
+            hello.max_clients
+        );
         close(&mut ws, CloseCode::Again, reason).await;
         return;
     };
@@ -173,7 +177,10 @@ async fn client(ws: &mut WebSocketStream<TcpStream>, mut end: ClientEnd, fanout:
 /// The status to answer a client's text message with, if any.
 pub fn reply_to(fanout: &Fanout, id: u64, text: &str) -> Option<String> {
     match protocol::parse_client(text) {
-        Err(why) => Some(protocol::status(StatusLevel::Error, &format!("bad message: {why}"))),
+        Err(why) => Some(protocol::status(
+            StatusLevel::Error,
+            &format!("bad message: {why}"),
+        )),
         Ok(ClientOp::Unknown(op)) => Some(protocol::status(
             StatusLevel::Warning,
             &format!("op {op:?} is not supported (this server only takes subscribe and unsubscribe)"),
@@ -183,9 +190,8 @@ pub fn reply_to(fanout: &Fanout, id: u64, text: &str) -> Option<String> {
                 .into_iter()
                 .filter_map(|s| fanout.subscribe(id, s).err().map(|e| e.to_string()))
                 .collect();
-            (!refused.is_empty()).then(|| {
-                protocol::status(StatusLevel::Error, &format!("subscribe: {}", refused.join("; ")))
-            })
+            (!refused.is_empty())
+                .then(|| protocol::status(StatusLevel::Error, &format!("subscribe: {}", refused.join("; "))))
         }
         Ok(ClientOp::Unsubscribe(ids)) => {
             let unknown: Vec<String> = ids

@@ -7,9 +7,8 @@ use crate::engine::Record;
 use crate::event;
 use crate::log::encode::{self, CycleEncoder};
 use crate::log::schema::{
-    cycle_schema_text, CAN_FRAME_SCHEMA, CAN_RX_TOPIC, CAN_SCHEMA_NAME, CAN_TX_TOPIC,
-    CYCLE_SCHEMA_NAME, CYCLE_TOPIC, EVENT_TOPIC, FOXGLOVE_LOG_SCHEMA, LOG_SCHEMA_NAME,
-    MESSAGE_ENCODING, SCHEMA_ENCODING,
+    cycle_schema_text, CAN_FRAME_SCHEMA, CAN_RX_TOPIC, CAN_SCHEMA_NAME, CAN_TX_TOPIC, CYCLE_SCHEMA_NAME,
+    CYCLE_TOPIC, EVENT_TOPIC, FOXGLOVE_LOG_SCHEMA, LOG_SCHEMA_NAME, MESSAGE_ENCODING, SCHEMA_ENCODING,
 };
 
 /// A live channel's id (fixed for the run: a client caches schemas by id).
@@ -130,10 +129,15 @@ mod tests {
         let topics: Vec<_> = c.iter().map(|c| (c.id, c.topic, c.schema_name)).collect();
         assert_eq!(
             topics,
-            [(1, "/saac/cycle", "saac.Cycle"), (2, "/saac/event", "foxglove.Log")]
+            [
+                (1, "/saac/cycle", "saac.Cycle"),
+                (2, "/saac/event", "foxglove.Log")
+            ]
         );
         assert_eq!(c[0].schema, cycle_schema_text());
-        assert!(c.iter().all(|c| c.encoding == "json" && c.schema_encoding == "jsonschema"));
+        assert!(c
+            .iter()
+            .all(|c| c.encoding == "json" && c.schema_encoding == "jsonschema"));
         let can = channels(true);
         assert_eq!(can[2].topic, "/can/tx");
         assert_eq!(can[3].topic, "/can/rx");
