@@ -36,9 +36,27 @@ const FINISH_WAIT: Duration = Duration::from_millis(300);
 /// Where the server's lines go (a dropped client): stderr, or the console's note line.
 pub type Notes = Arc<dyn Fn(String) + Send + Sync>;
 
-/// Notes to stderr (a headless run).
+/// Notes to stderr (a headless run), from a thread of their own: a stderr pipe that
+/// stops taking lines blocks that thread, never the drain.
 pub fn stderr_notes() -> Notes {
-    Arc::new(|line| eprintln!("{line}"))
+    let (tx, rx) = std::sync::mpsc::channel::<String>();
+    let printer = std::thread::Builder::new()
+        .name("saac-live-notes".into())
+        .spawn(move || {
+            for line in rx {
+                eprintln!("{line}");
+            }
+        });
+    let tx = std::sync::Mutex::new(tx);
+    Arc::new(move |line| {
+        match (&printer, tx.lock()) {
+            (Ok(_), Ok(tx)) => {
+                let _ = tx.send(line);
+            }
+            // No thread: the line is still said, at the drain's risk.
+            _ => eprintln!("{line}"),
+        }
+    })
 }
 
 #[derive(Debug, thiserror::Error)]

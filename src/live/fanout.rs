@@ -183,16 +183,21 @@ impl Fanout {
                 Err(mpsc::error::TrySendError::Closed(_)) => dropped.push((c.id, c.addr, false)),
             }
         }
+        let mut lines = Vec::new();
         for (id, addr, full) in dropped {
             if let Some(i) = g.clients.iter().position(|c| c.id == id) {
                 let c = g.clients.swap_remove(i);
                 c.kick.notify_one();
                 if full {
-                    (self.notes)(format!(
+                    lines.push(format!(
                         "live: dropped client {addr}: its queue of {CLIENT_QUEUE} messages is full (it stopped reading)"
                     ));
                 }
             }
+        }
+        drop(g);
+        for line in lines {
+            (self.notes)(line);
         }
     }
 
