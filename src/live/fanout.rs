@@ -4,6 +4,7 @@
 
 use std::collections::BTreeMap;
 use std::net::SocketAddr;
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex, MutexGuard};
 
 use tokio::sync::{mpsc, Notify};
@@ -11,8 +12,11 @@ use tokio_tungstenite::tungstenite::Message;
 
 use super::protocol::{self, Subscription};
 
-/// Messages a client's queue holds: 2.5 s of periods at 200 Hz (less with CAN frames).
-pub const CLIENT_QUEUE: usize = 512;
+/// A client's queue, in bytes of Message Data: about 4 s of periods at 200 Hz (about 2 s
+/// with a CAN run's frames); 8 MiB for 8 clients at most.
+pub const CLIENT_QUEUE_BYTES: usize = 1 << 20;
+/// And in messages, the channel's own bound (a CAN frame's message is under 100 bytes).
+pub const CLIENT_QUEUE_MESSAGES: usize = 16384;
 
 /// What the drain keeps of one client.
 struct Entry {
@@ -21,6 +25,8 @@ struct Entry {
     tx: mpsc::Sender<Message>,
     /// Told when the client is dropped, so that its task stops even in a blocked send.
     kick: Arc<Notify>,
+    /// Bytes in its queue (its task takes them off as it sends).
+    queued: Arc<AtomicUsize>,
     /// Channel id → subscription id.
     subs: BTreeMap<u32, u32>,
 }
@@ -30,6 +36,20 @@ pub struct ClientEnd {
     pub id: u64,
     pub rx: mpsc::Receiver<Message>,
     pub kick: Arc<Notify>,
+    queued: Arc<AtomicUsize>,
+}
+
+impl ClientEnd {
+    /// The next message of the queue, its bytes off the count.
+    pub async fn next(&mut self) -> Option<Message> {
+        let m = self.rx.recv().await?;
+        self.took(&m);
+        Some(m)
+    }
+
+    fn took(&self, m: &Message) {
+        self.queued.fetch_sub(m.len(), Ordering::Relaxed);
+    }
 }
 
 /// Why `subscribe` refused a subscription, for a status.
@@ -93,8 +113,9 @@ impl Fanout {
         if g.clients.len() >= self.max_clients {
             return None;
         }
-        let (tx, rx) = mpsc::channel(CLIENT_QUEUE);
+        let (tx, rx) = mpsc::channel(CLIENT_QUEUE_MESSAGES);
         let kick = Arc::new(Notify::new());
+        let queued = Arc::new(AtomicUsize::new(0));
         g.next_id += 1;
         let id = g.next_id;
         g.clients.push(Entry {
@@ -102,9 +123,10 @@ impl Fanout {
             addr,
             tx,
             kick: kick.clone(),
+            queued: queued.clone(),
             subs: BTreeMap::new(),
         });
-        Some(ClientEnd { id, rx, kick })
+        Some(ClientEnd { id, rx, kick, queued })
     }
 
     /// The client went away (or its task ended).
@@ -116,12 +138,12 @@ impl Fanout {
         self.lock().clients.len()
     }
 
-    /// Messages waiting in the clients' queues.
+    /// Bytes waiting in the clients' queues.
     pub fn queued(&self) -> usize {
         self.lock()
             .clients
             .iter()
-            .map(|c| c.tx.max_capacity() - c.tx.capacity())
+            .map(|c| c.queued.load(Ordering::Relaxed))
             .sum()
     }
 
@@ -176,8 +198,15 @@ impl Fanout {
                 continue;
             };
             let frame = protocol::message_data(sub, log_time_ns, payload);
+            let len = frame.len();
+            if c.queued.load(Ordering::Relaxed) + len > CLIENT_QUEUE_BYTES {
+                dropped.push((c.id, c.addr, true));
+                continue;
+            }
             match c.tx.try_send(Message::binary(frame)) {
-                Ok(()) => {}
+                Ok(()) => {
+                    c.queued.fetch_add(len, Ordering::Relaxed);
+                }
                 Err(mpsc::error::TrySendError::Full(_)) => dropped.push((c.id, c.addr, true)),
                 // Its task ended; `leave` is on its way.
                 Err(mpsc::error::TrySendError::Closed(_)) => dropped.push((c.id, c.addr, false)),
@@ -190,7 +219,8 @@ impl Fanout {
                 c.kick.notify_one();
                 if full {
                     lines.push(format!(
-                        "live: dropped client {addr}: its queue of {CLIENT_QUEUE} messages is full (it stopped reading)"
+                        "live: dropped client {addr}: its queue is full ({} KiB unsent: it stopped reading)",
+                        CLIENT_QUEUE_BYTES / 1024
                     ));
                 }
             }
@@ -212,7 +242,13 @@ impl Fanout {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use std::sync::atomic::{AtomicUsize, Ordering};
+
+    /// What the client's task does, without a runtime.
+    fn take(c: &mut ClientEnd) -> Option<Message> {
+        let m = c.rx.try_recv().ok()?;
+        c.took(&m);
+        Some(m)
+    }
 
     fn addr() -> SocketAddr {
         "127.0.0.1:1".parse().unwrap()
@@ -239,21 +275,27 @@ mod tests {
             Err(SubscribeError::UnknownChannel(3))
         );
         assert_eq!(f.wanted(), 1 << 1);
-        let sent = AtomicUsize::new(0);
-        for t in 0..=CLIENT_QUEUE as u64 {
-            f.send(1, t, b"{}");
+        // 1 KiB a message: the stuck one's queue is full after 1 MiB of them.
+        let payload = vec![b'0'; 1024];
+        let frame_len = protocol::MESSAGE_DATA_HEADER_BYTES + payload.len();
+        let mut t = 0;
+        while f.len() == 2 {
+            f.send(1, t, &payload);
+            t += 1;
             // The live client reads.
-            while live.rx.try_recv().is_ok() {
-                sent.fetch_add(1, Ordering::Relaxed);
-            }
+            while take(&mut live).is_some() {}
         }
-        assert_eq!(f.len(), 1);
-        assert_eq!(sent.load(Ordering::Relaxed), CLIENT_QUEUE + 1);
+        assert_eq!(t, (CLIENT_QUEUE_BYTES / frame_len) as u64 + 1);
         let notes = notes.lock().unwrap();
         assert_eq!(notes.len(), 1);
         assert!(notes[0].contains("dropped client 127.0.0.1:1"), "{}", notes[0]);
         // The stuck one holds its full queue, and was kicked.
-        assert_eq!(stuck.rx.len(), CLIENT_QUEUE);
+        assert_eq!(stuck.rx.len(), CLIENT_QUEUE_BYTES / frame_len);
+        assert_eq!(
+            live.queued.load(Ordering::Relaxed),
+            0,
+            "what it read is off its count"
+        );
         assert!(f.unsubscribe(live.id, 6));
         assert!(!f.unsubscribe(live.id, 6));
         assert_eq!(f.wanted(), 0);
@@ -261,7 +303,7 @@ mod tests {
         f.subscribe(live.id, Subscription { id: 9, channel_id: 2 })
             .unwrap();
         f.send(2, 3, b"x");
-        let Ok(Message::Binary(b)) = live.rx.try_recv() else {
+        let Some(Message::Binary(b)) = take(&mut live) else {
             panic!("a binary message");
         };
         assert_eq!(&b[..], &protocol::message_data(9, 3, b"x")[..]);

@@ -145,7 +145,7 @@ async fn client(ws: &mut WebSocketStream<TcpStream>, mut end: ClientEnd, fanout:
                 close(ws, CloseCode::Away, "saac live view: closed by the server".into()).await;
                 return;
             }
-            m = end.rx.recv() => {
+            m = end.next() => {
                 let Some(m) = m else { return };
                 if !send(ws, &kick, m).await {
                     return;
