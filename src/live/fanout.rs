@@ -47,6 +47,13 @@ impl ClientEnd {
         Some(m)
     }
 
+    /// The next message if one waits (no runtime needed: tests and benches).
+    pub fn try_next(&mut self) -> Option<Message> {
+        let m = self.rx.try_recv().ok()?;
+        self.took(&m);
+        Some(m)
+    }
+
     fn took(&self, m: &Message) {
         self.queued.fetch_sub(m.len(), Ordering::Relaxed);
     }
@@ -243,11 +250,8 @@ impl Fanout {
 mod tests {
     use super::*;
 
-    /// What the client's task does, without a runtime.
     fn take(c: &mut ClientEnd) -> Option<Message> {
-        let m = c.rx.try_recv().ok()?;
-        c.took(&m);
-        Some(m)
+        c.try_next()
     }
 
     fn addr() -> SocketAddr {

@@ -20,6 +20,9 @@ use super::protocol::{self, ClientOp, StatusLevel, SUBPROTOCOL};
 pub const MAX_CLIENT_MESSAGE_BYTES: usize = 64 * 1024;
 /// A connection that has not finished its handshake by then is closed.
 const HANDSHAKE_TIMEOUT: Duration = Duration::from_secs(5);
+/// Handshakes at once; more connections are closed at once (a flood of silent ones
+/// cannot hold the server's descriptors for `HANDSHAKE_TIMEOUT` each).
+const MAX_HANDSHAKES: usize = 64;
 /// How long a close frame may take to go out to a client that is being dropped.
 const CLOSE_TIMEOUT: Duration = Duration::from_millis(200);
 /// The kernel's send buffer a client gets: a client that stops reading fills it and
@@ -34,6 +37,7 @@ pub struct Hello {
 }
 
 pub async fn accept_loop(listener: TcpListener, fanout: Fanout, hello: std::sync::Arc<Hello>) {
+    let handshakes = std::sync::Arc::new(tokio::sync::Semaphore::new(MAX_HANDSHAKES));
     loop {
         let (stream, addr) = match listener.accept().await {
             Ok(s) => s,
@@ -43,10 +47,13 @@ pub async fn accept_loop(listener: TcpListener, fanout: Fanout, hello: std::sync
                 continue;
             }
         };
+        let Ok(permit) = handshakes.clone().try_acquire_owned() else {
+            continue;
+        };
         let _ = stream.set_nodelay(true);
         small_send_buffer(&stream);
         let (fanout, hello) = (fanout.clone(), hello.clone());
-        tokio::spawn(async move { serve(stream, addr, fanout, &hello).await });
+        tokio::spawn(async move { serve(stream, addr, fanout, &hello, permit).await });
     }
 }
 
@@ -95,13 +102,20 @@ fn choose_subprotocol(req: &Request, mut res: Response) -> Result<Response, Erro
     Err(refusal)
 }
 
-async fn serve(stream: TcpStream, addr: SocketAddr, fanout: Fanout, hello: &Hello) {
+async fn serve(
+    stream: TcpStream,
+    addr: SocketAddr,
+    fanout: Fanout,
+    hello: &Hello,
+    handshake_permit: tokio::sync::OwnedSemaphorePermit,
+) {
     let handshake =
         tokio_tungstenite::accept_hdr_async_with_config(stream, choose_subprotocol, Some(config()));
     // A wrong subprotocol, garbage instead of HTTP, a silent peer: nothing to serve.
     let Ok(Ok(mut ws)) = tokio::time::timeout(HANDSHAKE_TIMEOUT, handshake).await else {
         return;
     };
+    drop(handshake_permit);
     let Some(end) = fanout.join(addr) else {
         let reason = format!(
             "saac live view: {} clients connected already; try later",
