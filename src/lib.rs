@@ -20,6 +20,7 @@ pub mod figures;
 pub mod headless;
 pub mod io;
 pub mod json_f64;
+pub mod live;
 pub mod log;
 pub mod log_store;
 pub mod metrics;

@@ -7,6 +7,7 @@ mod bounds;
 mod decode;
 pub mod encode;
 pub mod meta;
+pub mod parallel;
 pub mod reader;
 pub mod schema;
 pub mod writer;
@@ -14,6 +15,7 @@ pub mod writer;
 use std::path::PathBuf;
 
 pub use meta::RunMeta;
+pub use parallel::read_log_parallel;
 pub use reader::{read_log, read_log_with_progress, LogContents, LoggedCanFrame, LoggedEvent};
 pub use writer::LogWriter;
 
