@@ -39,7 +39,8 @@ struct Pass {
     offset: u64,
 }
 
-fn read_sound(path: &Path) -> Option<LogContents> {
+/// The parallel read alone: `None` for any log it leaves to the sequential reader.
+pub fn read_sound(path: &Path) -> Option<LogContents> {
     let pass = first_pass(path).ok()?;
     // Without the summary's definitions no chunk can be decoded on its own.
     pass.primed.cycle_channel?;
