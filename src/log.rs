@@ -4,6 +4,7 @@
 //! carries events as foxglove.Log, both JSON in zstd chunks, so Foxglove opens the file as is.
 
 mod bounds;
+pub mod cycle_json;
 mod decode;
 pub mod encode;
 pub mod meta;

@@ -214,7 +214,7 @@ impl Decoder {
             ))),
             Some(Topic::Cycle) => {
                 // The hot path: straight into the struct, no intermediate Value.
-                let c: Cycle = serde_json::from_slice(&data).map_err(|e| {
+                let c: Cycle = super::cycle_json::decode(&data).map_err(|e| {
                     Stop::damage(format!(
                         "{CYCLE_TOPIC} message {} does not decode: {e}",
                         self.cycles.len()

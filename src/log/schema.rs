@@ -296,7 +296,7 @@ const FIELDS: [Field; 40] = [
     field("b_n_s_per_m", Kind::Real, "Admittance damping b in force, N·s/m"),
 ];
 
-fn all_phases() -> [Phase; 3] {
+pub(crate) fn all_phases() -> [Phase; 3] {
     // Exhaustive on purpose: a new variant stops compiling here until it is listed.
     match Phase::Free {
         Phase::Free | Phase::Contact | Phase::Tracking => {}
@@ -304,14 +304,14 @@ fn all_phases() -> [Phase; 3] {
     [Phase::Free, Phase::Contact, Phase::Tracking]
 }
 
-fn all_modes() -> [Mode; 4] {
+pub(crate) fn all_modes() -> [Mode; 4] {
     match Mode::Run {
         Mode::Idle | Mode::Run | Mode::Hold | Mode::Retract => {}
     }
     [Mode::Idle, Mode::Run, Mode::Hold, Mode::Retract]
 }
 
-fn all_tasks() -> [TaskState; 8] {
+pub(crate) fn all_tasks() -> [TaskState; 8] {
     use TaskState::*;
     match None {
         None | Approach | Running | Paused | Dwell | Lift | Done | Aborted => {}

@@ -43,6 +43,10 @@ pub fn padded(e: Option<(f64, f64)>) -> (f64, f64) {
 /// a fifth of the axis, plus one for steps of 2.5), trailing zeros trimmed.
 pub fn tick_in(v: f64, span: f64) -> String {
     let a = v.abs();
+    // A tick at 0 that the axis's arithmetic left at 1e-17 is 0.
+    if span.is_finite() && a < span.abs() * 1e-9 {
+        return "0".into();
+    }
     if a != 0.0 && !(1e-4..1e7).contains(&a) {
         return format!("{v:.2e}");
     }
@@ -82,6 +86,8 @@ mod tests {
         assert_eq!(tick_in(20.0, 30.0), "20");
         assert_eq!(tick_in(2.5, 30.0), "2.5");
         assert_eq!(tick_in(-0.0, 1.0), "0");
+        assert_eq!(tick_in(-5.551115123125783e-17, 0.8), "0");
+        assert_eq!(tick_in(2e-5, 1e-4), "2.00e-5");
         assert_eq!(tick(5.0), "5");
         assert_eq!(tick(0.6000000000000001), "0.6");
         assert_eq!(tick(9.2874), "9.2874");
