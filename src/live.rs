@@ -184,7 +184,11 @@ impl LiveServer {
             std::thread::sleep(Duration::from_millis(5));
         }
         self.fanout.close_all();
-        // Time for the close frames (each client's task gives its own up after 200 ms).
-        std::thread::sleep(Duration::from_millis(50));
+        // Each client's task sends its last messages and its close frame (giving the close
+        // up after 200 ms); the runtime goes once they are done, or at the deadline.
+        let deadline = Instant::now() + FINISH_WAIT;
+        while Instant::now() < deadline && self.fanout.serving() > 0 {
+            std::thread::sleep(Duration::from_millis(5));
+        }
     }
 }

@@ -86,6 +86,8 @@ impl std::fmt::Display for SubscribeError {
 struct Inner {
     clients: Vec<Entry>,
     next_id: u64,
+    /// Client tasks still sending (joined, and not yet past their close).
+    serving: usize,
 }
 
 /// Shared by the accept loop, the clients' tasks and the drain; each holds the lock for
@@ -120,6 +122,7 @@ impl Fanout {
         if g.clients.len() >= self.max_clients {
             return None;
         }
+        g.serving += 1;
         let (tx, rx) = mpsc::channel(CLIENT_QUEUE_MESSAGES);
         let kick = Arc::new(Notify::new());
         let queued = Arc::new(AtomicUsize::new(0));
@@ -138,7 +141,9 @@ impl Fanout {
 
     /// The client went away (or its task ended).
     pub fn leave(&self, id: u64) {
-        self.lock().clients.retain(|c| c.id != id);
+        let mut g = self.lock();
+        g.clients.retain(|c| c.id != id);
+        g.serving = g.serving.saturating_sub(1);
     }
 
     pub fn len(&self) -> usize {
@@ -238,11 +243,16 @@ impl Fanout {
         }
     }
 
-    /// Every client is told to close (the run ended).
+    /// The run ended: every client's queue is closed, so that its task sends what is
+    /// queued and then closes (a kick would cut a send short and reset the connection).
     pub fn close_all(&self) {
-        for c in self.lock().clients.drain(..) {
-            c.kick.notify_one();
-        }
+        // Dropping the entries drops the queues' senders.
+        self.lock().clients.clear();
+    }
+
+    /// Client tasks that have not yet finished (`finish` waits for their close frames).
+    pub fn serving(&self) -> usize {
+        self.lock().serving
     }
 }
 

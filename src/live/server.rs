@@ -155,12 +155,16 @@ async fn client(ws: &mut WebSocketStream<TcpStream>, mut end: ClientEnd, fanout:
     loop {
         tokio::select! {
             _ = kick.notified() => {
-                // Dropped by the fan-out (its queue was full) or the run ended.
+                // Dropped by the fan-out: its queue was full.
                 close(ws, CloseCode::Away, "saac live view: closed by the server".into()).await;
                 return;
             }
             m = end.next() => {
-                let Some(m) = m else { return };
+                // The queue closed and is empty: the run ended.
+                let Some(m) = m else {
+                    close(ws, CloseCode::Away, "saac live view: the run ended".into()).await;
+                    return;
+                };
                 if !send(ws, &kick, m).await {
                     return;
                 }
