@@ -8,6 +8,7 @@
 //! `-0` as +0.0), any other shape gives `None`, and serde_json reads the message as it
 //! always did. Tests check the two agree bit for bit.
 
+use super::encode::with_cycle_fields;
 use super::schema::{all_modes, all_phases, all_tasks};
 use crate::cycle::{ControllerKind, Cycle, Faults, Mode, Phase, TaskState};
 
@@ -62,12 +63,33 @@ impl<'a> Text<'a> {
         T::try_from(std::str::from_utf8(v).ok()?.parse::<u64>().ok()?).ok()
     }
 
-    fn name<T: Copy>(&mut self, all: &[T], name: fn(T) -> &'static str) -> Option<T> {
+    fn name<T: Named>(&mut self) -> Option<T> {
         let v = self.value();
-        let inner = v.strip_prefix(b"\"")?.strip_suffix(b"\"")?;
-        all.iter().copied().find(|&t| name(t).as_bytes() == inner)
+        T::named(v.strip_prefix(b"\"")?.strip_suffix(b"\"")?)
     }
 }
+
+/// A string field's value by its name, from the schema's lists of variants.
+trait Named: Sized {
+    fn named(name: &[u8]) -> Option<Self>;
+}
+
+macro_rules! named {
+    ($($t:ty => $all:expr),*) => {$(
+        impl Named for $t {
+            fn named(name: &[u8]) -> Option<Self> {
+                $all.into_iter().find(|v| v.name().as_bytes() == name)
+            }
+        }
+    )*};
+}
+
+named!(
+    Phase => all_phases(),
+    Mode => all_modes(),
+    ControllerKind => ControllerKind::ALL,
+    TaskState => all_tasks()
+);
 
 /// A JSON number with a fraction or an exponent: `-?(0|[1-9]d*)(.d+)?([eE][+-]?d+)?`.
 fn is_json_float(v: &[u8]) -> bool {
@@ -105,7 +127,7 @@ fn is_json_float(v: &[u8]) -> bool {
     fraction_or_exponent && i == v.len()
 }
 
-/// Reads the fields in `Cycle`'s declaration order, the encoder's: `name: how`.
+/// Reads the fields `with_cycle_fields` lists, in its order (the encoder's).
 macro_rules! read_fields {
     ($t:expr; $first:ident: $first_how:ident, $($name:ident: $how:ident,)*) => {{
         $t.key(concat!("{\"", stringify!($first), "\":"))?;
@@ -120,58 +142,14 @@ macro_rules! read_fields {
     (@value $t:expr, real) => { $t.real()? };
     (@value $t:expr, count) => { $t.count()? };
     (@value $t:expr, bits) => { Faults($t.count()?) };
-    (@value $t:expr, phase) => { $t.name(&all_phases(), Phase::name)? };
-    (@value $t:expr, mode) => { $t.name(&all_modes(), Mode::name)? };
-    (@value $t:expr, controller) => { $t.name(&ControllerKind::ALL, ControllerKind::name)? };
-    (@value $t:expr, task) => { $t.name(&all_tasks(), TaskState::name)? };
+    (@value $t:expr, name) => { $t.name()? };
 }
 
 /// The encoder's text, or `None`.
 pub fn fast(bytes: &[u8]) -> Option<Cycle> {
     let mut t = Text { b: bytes, i: 0 };
-    // The struct literal names every field: a new one fails to compile here until read.
-    read_fields!(t;
-        n: count,
-        t_s: real,
-        f_d_n: real,
-        f_e_n: real,
-        f_hat_n: real,
-        e_f_n: real,
-        de_f_n_per_s: real,
-        x_m: real,
-        x_c_m: real,
-        x_d_m: real,
-        e_m: real,
-        de_m_per_s: real,
-        k_hat_n_per_m: real,
-        x_hat_m: real,
-        eps_n: real,
-        phase: phase,
-        mode: mode,
-        controller: controller,
-        faults: bits,
-        limited: bits,
-        period_error_us: real,
-        compute_us: real,
-        read_us: real,
-        step_us: real,
-        write_us: real,
-        sensor_age_us: real,
-        sensor_rate_hz: real,
-        sensor_lost: count,
-        dropped: count,
-        viewer_dropped: count,
-        lateral_x_m: real,
-        lateral_y_m: real,
-        task: task,
-        pass: count,
-        task_done_m: real,
-        task_left_s: real,
-        true_f_n: real,
-        k_p: real,
-        k_d_s: real,
-        b_n_s_per_m: real,
-    )
+    // The struct literal names every field: a field missing from the list fails to compile.
+    with_cycle_fields!(read_fields!(t))
 }
 
 #[cfg(test)]

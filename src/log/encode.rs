@@ -184,36 +184,12 @@ impl Fields<'_> {
     }
 }
 
-/// One line per field, in `Cycle`'s declaration order (serde's order): `name: how`.
-macro_rules! cycle_fields {
-    ($c:expr, $f:expr; $first:ident: $first_how:ident, $($name:ident: $how:ident,)*) => {{
-        $f.$first_how(concat!("{\"", stringify!($first), "\":"), $c.$first);
-        $($f.$how(concat!(",\"", stringify!($name), "\":"), $c.$name);)*
-        $f.out.push(b'}');
-    }};
-}
-
-/// Encodes cycles; keeps the text of the last one's fields. One per log writer.
-#[derive(Default)]
-pub struct CycleEncoder {
-    cache: Vec<Text>,
-}
-
-impl CycleEncoder {
-    pub fn new() -> Self {
-        Self::default()
-    }
-
-    /// Appends the JSON of `c` to `out`.
-    pub fn encode(&mut self, c: &Cycle, out: &mut Vec<u8>) {
-        // One reservation for the whole message, not one per field.
-        out.reserve(1024);
-        let mut f = Fields {
-            out,
-            cache: &mut self.cache,
-            next: 0,
-        };
-        cycle_fields!(c, f;
+/// Every field of `Cycle` in its declaration order (serde's, the log's), with how its text
+/// is written: the one list `CycleEncoder` writes by and `cycle_json` reads by. Calls
+/// `$m!(ARGS; name: how, …)`.
+macro_rules! with_cycle_fields {
+    ($m:ident!($($args:tt)*)) => {
+        $m!($($args)*;
             n: count,
             t_s: real,
             f_d_n: real,
@@ -254,7 +230,41 @@ impl CycleEncoder {
             k_p: real,
             k_d_s: real,
             b_n_s_per_m: real,
-        );
+        )
+    };
+}
+pub(crate) use with_cycle_fields;
+
+/// Writes the fields `with_cycle_fields` lists.
+macro_rules! cycle_fields {
+    ($c:expr, $f:expr; $first:ident: $first_how:ident, $($name:ident: $how:ident,)*) => {{
+        $f.$first_how(concat!("{\"", stringify!($first), "\":"), $c.$first);
+        $($f.$how(concat!(",\"", stringify!($name), "\":"), $c.$name);)*
+        $f.out.push(b'}');
+    }};
+}
+
+/// Encodes cycles; keeps the text of the last one's fields. One per log writer.
+#[derive(Default)]
+pub struct CycleEncoder {
+    cache: Vec<Text>,
+}
+
+impl CycleEncoder {
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Appends the JSON of `c` to `out`.
+    pub fn encode(&mut self, c: &Cycle, out: &mut Vec<u8>) {
+        // One reservation for the whole message, not one per field.
+        out.reserve(1024);
+        let mut f = Fields {
+            out,
+            cache: &mut self.cache,
+            next: 0,
+        };
+        with_cycle_fields!(cycle_fields!(c, f));
     }
 }
 
