@@ -3,7 +3,6 @@
 
 use crate::cycle::{ControllerKind, Cycle};
 use crate::plot::chart::{Dash, Data, Figure, Marker, Panel, Rgb, Series, Style};
-use crate::review::overview::Overview;
 
 use super::cases::{Case, S4_ERROR_SPAN_S};
 use super::simulate::SimRun;
@@ -46,16 +45,16 @@ fn name(c: ControllerKind) -> String {
 
 /// `f` of the periods in `span`: the review's min/max overview of them for the figure's
 /// width (a paper run's 4000 periods are few enough to be drawn whole).
-fn points(cycles: &[Cycle], span: (f64, f64), f: fn(&Cycle) -> f64) -> Vec<(f64, f64)> {
-    Overview::of(cycles)
-        .samples(cycles, span.0, span.1, WIDTH_PX as usize)
+fn points(r: &SimRun, span: (f64, f64), f: fn(&Cycle) -> f64) -> Vec<(f64, f64)> {
+    r.overview
+        .samples(&r.cycles, span.0, span.1, WIDTH_PX as usize)
         .iter()
         .map(|c| (c.t_s, f(c)))
         .collect()
 }
 
-fn line(cycles: &[Cycle], span: (f64, f64), f: fn(&Cycle) -> f64) -> Data {
-    Data::Line(points(cycles, span, f))
+fn line(r: &SimRun, span: (f64, f64), f: fn(&Cycle) -> f64) -> Data {
+    Data::Line(points(r, span, f))
 }
 
 fn figure(title: String, subtitle: String, span: (f64, f64), panels: Vec<Panel>) -> Figure {
@@ -86,7 +85,7 @@ pub fn force(case: &Case, runs: &[SimRun]) -> Figure {
     let mut p = Panel::new("contact force f_e", "force, N");
     if let Some(r) = runs.first() {
         let band = r.profile.phase.band_frac;
-        let lo_hi: Vec<(f64, f64, f64)> = points(&r.cycles, span, |c| c.f_d_n)
+        let lo_hi: Vec<(f64, f64, f64)> = points(r, span, |c| c.f_d_n)
             .into_iter()
             .map(|(t, f_d)| (t, f_d * (1.0 - band), f_d * (1.0 + band)))
             .collect();
@@ -97,14 +96,14 @@ pub fn force(case: &Case, runs: &[SimRun]) -> Figure {
         });
         p.series.push(Series {
             label: "f_d".into(),
-            data: line(&r.cycles, span, |c| c.f_d_n),
+            data: line(r, span, |c| c.f_d_n),
             style: dashed(BLACK),
         });
     }
     for r in runs {
         p.series.push(Series {
             label: name(r.controller),
-            data: line(&r.cycles, span, |c| c.f_e_n),
+            data: line(r, span, |c| c.f_e_n),
             style: solid(colour(r.controller)),
         });
         if let (Some(c), Some(s)) = (r.metrics.t_contact_s, r.metrics.t_settle_from_start_s) {
@@ -135,7 +134,7 @@ pub fn estimates(case: &Case, runs: &[SimRun]) -> Figure {
     let mut x = Panel::new("rest-position estimate x̂_e", "position, m");
     if let Some(r) = runs.first() {
         let sim = &r.profile.sim;
-        let true_k: Vec<(f64, f64)> = points(&r.cycles, span, |c| c.t_s)
+        let true_k: Vec<(f64, f64)> = points(r, span, |c| c.t_s)
             .into_iter()
             .map(|(t, _)| (t, sim.stiffness.at(t)))
             .collect();
@@ -153,12 +152,12 @@ pub fn estimates(case: &Case, runs: &[SimRun]) -> Figure {
     for r in runs {
         k.series.push(Series {
             label: name(r.controller),
-            data: line(&r.cycles, span, |c| c.k_hat_n_per_m),
+            data: line(r, span, |c| c.k_hat_n_per_m),
             style: solid(colour(r.controller)),
         });
         x.series.push(Series {
             label: name(r.controller),
-            data: line(&r.cycles, span, |c| c.x_hat_m),
+            data: line(r, span, |c| c.x_hat_m),
             style: solid(colour(r.controller)),
         });
     }
@@ -185,7 +184,7 @@ pub fn error(case: &Case, runs: &[SimRun]) -> Figure {
             .map_or_else(String::new, |m| format!(", max |e_f| {m:.3} N"));
         p.series.push(Series {
             label: format!("{}{max}{mse}", name(r.controller)),
-            data: line(&r.cycles, span, |c| c.e_f_n),
+            data: line(r, span, |c| c.e_f_n),
             style: solid(colour(r.controller)),
         });
     }

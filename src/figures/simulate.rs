@@ -10,6 +10,7 @@ use crate::engine::{self, Pace, RunSpec};
 use crate::event::Event;
 use crate::metrics::{Metrics, MetricsAccumulator};
 use crate::profile::{self, Profile};
+use crate::review::overview::Overview;
 use crate::sim::Simulator;
 
 /// A simulated run, whole.
@@ -17,6 +18,8 @@ pub struct SimRun {
     pub profile: Profile,
     pub controller: ControllerKind,
     pub cycles: Vec<Cycle>,
+    /// The review's min/max overview of `cycles`, for drawing them.
+    pub overview: Overview,
     pub events: Vec<Event>,
     pub metrics: Metrics,
 }
@@ -87,6 +90,7 @@ pub fn run(profile: &Profile, controller: ControllerKind) -> Result<SimRun, SimE
     Ok(SimRun {
         profile: p,
         controller,
+        overview: Overview::of(&keep.cycles),
         cycles: keep.cycles,
         events: keep.events,
         metrics,
