@@ -146,3 +146,32 @@ fn a_task_on_the_arcs_cabinet_does_not_allocate() {
     let mut b = saac_console::cell::open::open(&p, Pace::Fast).unwrap();
     assert_no_allocation("ARCS", b.as_mut(), &p);
 }
+
+/// A receive that must wait for its frame, on a thread that never waited before (the
+/// control thread's first wait in a task, under load): std's blocking receive registers a
+/// waiter, whose first registration allocates; the in-process bus must not.
+#[test]
+fn a_first_waiting_receive_on_the_in_process_bus_does_not_allocate() {
+    use saac_console::can::transport::{inproc, Transport};
+    use std::time::{Duration, Instant};
+    let (mut console, mut emulator) = inproc::pair();
+    let frame = saac_console::can_frame::CanFrame::new(0x181, &[1, 2]).unwrap();
+    let sender = std::thread::spawn(move || {
+        std::thread::sleep(Duration::from_millis(30));
+        emulator.send(&frame).unwrap();
+        emulator
+    });
+    let waiter = std::thread::spawn(move || {
+        allocations(|| {
+            let soon = Instant::now() + Duration::from_millis(2);
+            let none = console.recv(soon).unwrap();
+            let later = Instant::now() + Duration::from_secs(5);
+            (none, console.recv(later).unwrap())
+        })
+    });
+    let (n, (none, got)) = waiter.join().unwrap();
+    let _emulator = sender.join().unwrap();
+    assert!(none.is_none());
+    assert!(got.is_some(), "the frame came");
+    assert_eq!(n, 0, "{n} allocations in a waiting receive");
+}

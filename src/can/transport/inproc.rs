@@ -1,15 +1,21 @@
 //! An in-process bus between two ends (the console and an emulator), over bounded
 //! channels: sending allocates nothing, and a full bus drops the frame as a real one would
-//! fail to send it.
+//! fail to send it. Receiving polls with short sleeps rather than std's blocking receive,
+//! whose first wait on a thread registers a waiter and allocates (twice): that showed as
+//! allocations on the control thread under load.
 
-use std::sync::mpsc::{sync_channel, Receiver, RecvTimeoutError, SyncSender, TrySendError};
-use std::time::Instant;
+use std::sync::mpsc::{sync_channel, Receiver, SyncSender, TryRecvError, TrySendError};
+use std::time::{Duration, Instant};
 
 use super::{BusEvent, Transport, TransportError};
 use crate::can_frame::CanFrame;
 
 /// Frames in flight each way; a period has 16.
 const CAPACITY: usize = 4096;
+
+/// The longest nap between two looks at an empty bus: a frame waits at most this long
+/// past its arrival (a tenth of a millisecond, against a 5 ms period).
+const NAP: Duration = Duration::from_micros(100);
 
 pub struct InprocEnd {
     tx: SyncSender<BusEvent>,
@@ -44,11 +50,17 @@ impl Transport for InprocEnd {
     }
 
     fn recv(&mut self, deadline: Instant) -> Result<Option<BusEvent>, TransportError> {
-        let wait = deadline.saturating_duration_since(Instant::now());
-        match self.rx.recv_timeout(wait) {
-            Ok(e) => Ok(Some(e)),
-            Err(RecvTimeoutError::Timeout) => Ok(None),
-            Err(RecvTimeoutError::Disconnected) => Err(TransportError::Closed),
+        loop {
+            match self.rx.try_recv() {
+                Ok(e) => return Ok(Some(e)),
+                Err(TryRecvError::Disconnected) => return Err(TransportError::Closed),
+                Err(TryRecvError::Empty) => {}
+            }
+            let left = deadline.saturating_duration_since(Instant::now());
+            if left.is_zero() {
+                return Ok(None);
+            }
+            std::thread::sleep(left.min(NAP));
         }
     }
 }
