@@ -1,7 +1,8 @@
 //! Benchmarks: one control step, one simulator period (ideal spring and spring plate),
 //! and a whole 20 s closed-loop S1 run without logging.
 
-#[path = "../tests/common/mod.rs"]
+#[allow(dead_code)] // the bench uses a part of the tests' helpers
+#[path = "../tests/it/common.rs"]
 mod common;
 
 use std::hint::black_box;

@@ -3,7 +3,8 @@
 //! second; the same with a polishing task's panel and map. Also the cost of taking in
 //! a second of periods from the viewer ring.
 
-#[path = "../tests/common_ui/mod.rs"]
+#[allow(dead_code)] // the bench uses a part of the tests' helpers
+#[path = "../tests/it/common_ui.rs"]
 mod common_ui;
 
 use common_ui::{app, records, task_app, Story};
