@@ -1,6 +1,9 @@
 //! saac-console: force-tracking admittance control (AC, AAC, SAAC) for an AUBO-i5
 //! polishing cell, after Liu and Li, Robotica 41 (2023) 1991–2011.
 
+// The pure core, under the paths it had before it became its own crate.
+pub use saac_core::{control, cycle, json_f64, metrics, sim, task, transit, validate};
+
 pub mod app;
 pub mod arcs;
 pub mod arm;
@@ -10,8 +13,6 @@ pub mod can_frame;
 pub mod canopen;
 pub mod cell;
 pub mod cli;
-pub mod control;
-pub mod cycle;
 pub mod device;
 pub mod emulate;
 pub mod engine;
@@ -19,11 +20,9 @@ pub mod event;
 pub mod figures;
 pub mod headless;
 pub mod io;
-pub mod json_f64;
 pub mod live;
 pub mod log;
 pub mod log_store;
-pub mod metrics;
 pub mod netft;
 pub mod pacer;
 pub mod panic_message;
@@ -34,11 +33,7 @@ pub mod review;
 pub mod rt;
 pub mod run_setup;
 pub mod setup;
-pub mod sim;
 pub mod sweep;
-pub mod task;
 pub mod timefmt;
 pub mod timing;
-pub mod transit;
 pub mod ui;
-pub mod validate;

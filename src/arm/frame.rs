@@ -101,6 +101,7 @@ impl WorkFrame {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::arm::kinematics::Arm;
     use std::f64::consts::FRAC_PI_2;
 
     #[test]
@@ -157,5 +158,42 @@ mod tests {
         let q = rotation_from_rows(&z90).unwrap();
         let want = Rotation3::from_axis_angle(&Vector3::z_axis(), FRAC_PI_2);
         assert!((q.matrix() - want.matrix()).amax() < 1e-15);
+    }
+
+    // The profile's default work frame and seed, on the core's kinematics.
+    #[test]
+    fn the_default_work_frame_is_reachable_and_regular() {
+        let c = ArmParams::default();
+        let a = Arm::aubo_i5(c.tool.tcp_m, c.joint_limit_rad, c.min_singular_value);
+        let w = WorkFrame::of(&c);
+        let mut seed = c.q_seed_rad;
+        // The polishing stroke: 5 cm below to 10 cm above the origin, in 5 mm steps.
+        for i in -10..=20 {
+            let x = f64::from(i) * 0.005;
+            let q = a.ik(&w.pose(x), &seed).unwrap_or_else(|e| panic!("x = {x}: {e}"));
+            let back = a.tcp(&q);
+            assert!((w.x_m(&back) - x).abs() < 1e-10);
+            assert!(a.sigma_min(&q) > 0.05, "x = {x}: σ_min {}", a.sigma_min(&q));
+            seed = q;
+        }
+        // The seed is the IK solution at x = 0 (to 1e-3 rad), so the arm starts on its branch.
+        let q0 = a.ik(&w.pose(0.0), &c.q_seed_rad).unwrap();
+        for (s, q) in c.q_seed_rad.iter().zip(q0) {
+            assert!((s - q).abs() < 1e-3, "seed {s} vs {q}");
+        }
+    }
+
+    /// Prints the IK solution at the default work origin, to choose `q_seed_rad`.
+    #[test]
+    #[ignore]
+    fn print_the_default_seed() {
+        let c = ArmParams::default();
+        let a = Arm::aubo_i5(c.tool.tcp_m, c.joint_limit_rad, 0.0);
+        let w = WorkFrame::of(&c);
+        let r = a.ik(&w.pose(0.0), &c.q_seed_rad);
+        println!("{r:?}");
+        if let Ok(q) = r {
+            println!("sigma_min {}", a.sigma_min(&q));
+        }
     }
 }

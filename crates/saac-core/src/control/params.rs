@@ -149,9 +149,9 @@ pub struct Gains {
 
 impl Gains {
     /// A valid set the unit tests share: S1's admittance (Table I: m 5, b 600, k 1000), k_p 3,
-    /// k_d 0.1 and α = β = 1.
-    #[cfg(test)]
-    pub(crate) const EXAMPLE: Gains = Gains {
+    /// k_d 0.1 and α = β = 1. Not `cfg(test)`: the console's unit tests use it too, and a
+    /// dependency is built without `cfg(test)`.
+    pub const EXAMPLE: Gains = Gains {
         m_kg: 5.0,
         b_n_s_per_m: 600.0,
         k_n_per_m: 1000.0,

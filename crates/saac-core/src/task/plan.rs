@@ -62,8 +62,9 @@ mod tests {
     use super::*;
 
     fn shipped(name: &str) -> Task {
+        // The shipped tasks are the workspace's, two levels up.
         let p = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("profiles/tasks")
+            .join("../../profiles/tasks")
             .join(name);
         crate::task::load(&p).unwrap()
     }

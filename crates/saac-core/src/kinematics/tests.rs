@@ -5,7 +5,6 @@ use nalgebra::{Matrix4, Vector3};
 use proptest::prelude::*;
 
 use super::*;
-use crate::arm::frame::WorkFrame;
 
 fn arm() -> Arm {
     Arm::aubo_i5([0.0; 3], 175f64.to_radians(), 0.02)
@@ -65,7 +64,8 @@ fn known_poses_match_aubos_closed_form() {
         [FRAC_PI_2, 0.0, 0.0, 0.0, 0.0, 0.0],
         [0.3, -0.5, 1.2, 0.4, 1.0, -0.7],
         [-2.0, 1.1, -0.3, 2.5, -1.4, 3.0],
-        crate::profile::arm::ArmParams::default().q_seed_rad,
+        // The default profile's seed (`profile::arm`, above the core).
+        [-0.0038, 1.3732, 1.0985, -1.8455, FRAC_PI_2, 1.567],
     ];
     for q in poses {
         let d = max_diff(&arm().flange(&q).to_homogeneous(), &aubo_forward(&q));
@@ -93,27 +93,6 @@ fn the_jacobian_is_the_derivative_of_the_pose() {
     }
 }
 
-#[test]
-fn the_default_work_frame_is_reachable_and_regular() {
-    let c = crate::profile::arm::ArmParams::default();
-    let a = Arm::aubo_i5(c.tool.tcp_m, c.joint_limit_rad, c.min_singular_value);
-    let w = WorkFrame::of(&c);
-    let mut seed = c.q_seed_rad;
-    // The polishing stroke: 5 cm below to 10 cm above the origin, in 5 mm steps.
-    for i in -10..=20 {
-        let x = f64::from(i) * 0.005;
-        let q = a.ik(&w.pose(x), &seed).unwrap_or_else(|e| panic!("x = {x}: {e}"));
-        let back = a.tcp(&q);
-        assert!((w.x_m(&back) - x).abs() < 1e-10);
-        assert!(a.sigma_min(&q) > 0.05, "x = {x}: σ_min {}", a.sigma_min(&q));
-        seed = q;
-    }
-    // The seed is the IK solution at x = 0 (to 1e-3 rad), so the arm starts on its branch.
-    let q0 = a.ik(&w.pose(0.0), &c.q_seed_rad).unwrap();
-    for (s, q) in c.q_seed_rad.iter().zip(q0) {
-        assert!((s - q).abs() < 1e-3, "seed {s} vs {q}");
-    }
-}
 
 #[test]
 fn singular_poses_are_refused() {
@@ -160,19 +139,5 @@ proptest! {
         for (g, w) in got.iter().zip(q) {
             prop_assert!((g - w).abs() < 1e-6, "{:?} vs {:?}", got, q);
         }
-    }
-}
-
-/// Prints the IK solution at the default work origin, to choose `q_seed_rad`.
-#[test]
-#[ignore]
-fn print_the_default_seed() {
-    let c = crate::profile::arm::ArmParams::default();
-    let a = Arm::aubo_i5(c.tool.tcp_m, c.joint_limit_rad, 0.0);
-    let w = WorkFrame::of(&c);
-    let r = a.ik(&w.pose(0.0), &c.q_seed_rad);
-    println!("{r:?}");
-    if let Ok(q) = r {
-        println!("sigma_min {}", a.sigma_min(&q));
     }
 }
