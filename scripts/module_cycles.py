@@ -1,5 +1,6 @@
 #!/usr/bin/env python3
-"""Checks that the crate's module graph has no cycle.
+"""Checks that each crate's module graph has no cycle: the root package's (`src/`) and
+each workspace crate's (`crates/*/src/`), one at a time (between crates Cargo forbids one).
 
 The graph is drawn at each level of the module tree: for the children of one
 module (the crate's top-level modules, or the files under `src/task/`), an edge
@@ -17,11 +18,12 @@ import sys
 from collections import defaultdict
 from pathlib import Path
 
-SRC = Path(__file__).resolve().parent.parent / "src"
+ROOT = Path(__file__).resolve().parent.parent
+SRCS = [ROOT / "src"] + sorted(p for p in (ROOT / "crates").glob("*/src") if p.is_dir())
 
 
-def module_of(path):
-    rel = path.relative_to(SRC).with_suffix("")
+def module_of(path, src):
+    rel = path.relative_to(src).with_suffix("")
     parts = list(rel.parts)
     if parts in (["lib"], ["main"]):
         return ()
@@ -116,9 +118,17 @@ def paths_in(text):
 
 
 def main():
-    files = sorted(SRC.rglob("*.rs"))
-    modules = {module_of(f) for f in files}
-    texts = {module_of(f): strip_comments(f.read_text()) for f in files}
+    worst = 0
+    for src in SRCS:
+        print(f"{src.relative_to(ROOT)}: ", end="")
+        worst = max(worst, check(src))
+    return worst
+
+
+def check(src):
+    files = sorted(src.rglob("*.rs"))
+    modules = {module_of(f, src) for f in files}
+    texts = {module_of(f, src): strip_comments(f.read_text()) for f in files}
 
     # Re-exports: (module, name) -> the module the name comes from.
     reexports = {}

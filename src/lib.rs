@@ -2,7 +2,7 @@
 //! polishing cell, after Liu and Li, Robotica 41 (2023) 1991–2011.
 
 // The pure core, under the paths it had before it became its own crate.
-pub use saac_core::{control, cycle, json_f64, metrics, sim, task, transit, validate};
+pub use saac_core::{control, cycle, json_f64, sim, task, transit, validate};
 
 pub mod app;
 pub mod arcs;
@@ -23,6 +23,7 @@ pub mod io;
 pub mod live;
 pub mod log;
 pub mod log_store;
+pub mod metrics;
 pub mod netft;
 pub mod pacer;
 pub mod panic_message;

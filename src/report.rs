@@ -222,7 +222,7 @@ pub fn from_log_full(
         .with_context(|| format!("{}: the log has no profile metadata", path.display()))?;
     let profile = crate::profile::parse(&toml_text, std::path::Path::new("(logged profile)"))?;
     let window = window_s.unwrap_or(profile.metrics.window);
-    let segments = crate::review::segments::of_log(
+    let segments = crate::metrics::segments::of_log(
         &contents,
         profile.phase.band_frac,
         profile.control.period_s,
