@@ -4,6 +4,9 @@
     python3 scripts/long_functions.py [--max 80] [--top N] src/engine src/control
 
 Exit 1 if any is over the limit. Test modules (`mod tests`) count like any other code.
+A folder under `src/` also means the same folder under each workspace crate's `crates/*/src/`
+(`src/control` is `crates/saac-core/src/control` since the core became its own crate); a
+folder found nowhere is an error, so that a moved module is not checked as empty.
 """
 
 import re
@@ -41,6 +44,16 @@ def functions(path):
         i += 1
 
 
+def folders(folder):
+    """The folder, and its namesakes in the workspace's crates, that exist."""
+    path = Path(folder)
+    found = [path] if path.is_dir() else []
+    if path.parts[:1] == ("src",):
+        rest = Path(*path.parts[1:])
+        found += sorted(p for p in Path("crates").glob(f"*/src/{rest}") if p.is_dir())
+    return found
+
+
 def main():
     args = sys.argv[1:]
     limit, top = 80, 5
@@ -54,7 +67,12 @@ def main():
         del args[k : k + 2]
     found = []
     for folder in args or ["src"]:
-        for path in sorted(Path(folder).rglob("*.rs")):
+        where = folders(folder)
+        if not where:
+            print(f"{folder}: no such folder (nor under crates/*/)")
+            return 2
+        paths = sorted({p for w in where for p in w.rglob("*.rs")})
+        for path in paths:
             found.extend((n, name, path, line) for name, line, n in functions(path))
     found.sort(reverse=True)
     for n, name, path, line in found[:top]:

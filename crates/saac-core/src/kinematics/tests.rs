@@ -93,7 +93,6 @@ fn the_jacobian_is_the_derivative_of_the_pose() {
     }
 }
 
-
 #[test]
 fn singular_poses_are_refused() {
     let a = arm();
