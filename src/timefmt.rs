@@ -1,44 +1,20 @@
-//! UTC timestamps for file names and reports, without a date library.
+//! UTC timestamps for file names and reports, by the `jiff` date library.
 
-/// Days since 1970-01-01 to (year, month, day), proleptic Gregorian (H. Hinnant's
-/// `civil_from_days`).
-fn civil_from_days(z: i64) -> (i64, u32, u32) {
-    let z = z + 719_468;
-    let era = z.div_euclid(146_097);
-    let doe = z.rem_euclid(146_097);
-    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
-    let y = yoe + era * 400;
-    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
-    let mp = (5 * doy + 2) / 153;
-    let d = (doy - (153 * mp + 2) / 5 + 1) as u32;
-    let m = if mp < 10 { mp + 3 } else { mp - 9 } as u32;
-    (if m <= 2 { y + 1 } else { y }, m, d)
+use jiff::Timestamp;
+
+/// `epoch_ns` as a timestamp; every u64 of ns (up to the year 2554) is in jiff's range.
+fn timestamp(epoch_ns: u64) -> Timestamp {
+    Timestamp::from_nanosecond(i128::from(epoch_ns)).unwrap_or(Timestamp::UNIX_EPOCH)
 }
 
 /// `20261212T170501Z` for a time in ns since the Unix epoch.
 pub fn compact_utc(epoch_ns: u64) -> String {
-    let secs = (epoch_ns / 1_000_000_000) as i64;
-    let (y, mo, d) = civil_from_days(secs.div_euclid(86_400));
-    let s = secs.rem_euclid(86_400);
-    format!(
-        "{y:04}{mo:02}{d:02}T{:02}{:02}{:02}Z",
-        s / 3600,
-        (s / 60) % 60,
-        s % 60
-    )
+    timestamp(epoch_ns).strftime("%Y%m%dT%H%M%SZ").to_string()
 }
 
 /// `2026-12-12 17:05:01Z`.
 pub fn readable_utc(epoch_ns: u64) -> String {
-    let secs = (epoch_ns / 1_000_000_000) as i64;
-    let (y, mo, d) = civil_from_days(secs.div_euclid(86_400));
-    let s = secs.rem_euclid(86_400);
-    format!(
-        "{y:04}-{mo:02}-{d:02} {:02}:{:02}:{:02}Z",
-        s / 3600,
-        (s / 60) % 60,
-        s % 60
-    )
+    timestamp(epoch_ns).strftime("%Y-%m-%d %H:%M:%SZ").to_string()
 }
 
 /// Now, in ns since the Unix epoch (0 if the clock is before 1970).
@@ -62,5 +38,7 @@ mod tests {
             readable_utc(1_709_208_000 * 1_000_000_000),
             "2024-02-29 12:00:00Z"
         );
+        // The last second of u64 ns: `date -u -d @18446744073` = 2554-07-21 23:34:33 UTC.
+        assert_eq!(readable_utc(u64::MAX), "2554-07-21 23:34:33Z");
     }
 }

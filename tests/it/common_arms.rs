@@ -12,7 +12,6 @@ use serde_json::Value;
 
 pub const BIN: &str = env!("CARGO_BIN_EXE_saac");
 
-
 /// The emulated arms of the shipped profiles.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Arm {

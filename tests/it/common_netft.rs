@@ -99,6 +99,12 @@ pub fn sensor_addr(address: &str) -> SocketAddr {
 pub fn run(name: &str, address: &str, text: &str, duration_s: f64) -> NetftRun {
     // A real-time run: in one of the binary's few real-time slots.
     let _slot = crate::realtime::slot();
+    run_in_slot(name, address, text, duration_s)
+}
+
+/// `run`, for a caller that holds a real-time slot already (one that starts something
+/// alongside the run, which must not wait on the slot).
+pub fn run_in_slot(name: &str, address: &str, text: &str, duration_s: f64) -> NetftRun {
     let dir = tempfile::tempdir().unwrap();
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(S1);
     let mut p = profile::parse(text, &path).unwrap_or_else(|e| panic!("{name}: {e}"));

@@ -103,7 +103,6 @@ impl Drop for Emulator {
     }
 }
 
-
 /// `label`: the status bar's cell, up to the address ("arcs ", "arcs ws://").
 fn end_to_end(name: &str, shipped: &str, old_addr: &str, label: &str) {
     let _slot = crate::realtime::slot();

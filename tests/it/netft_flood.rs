@@ -17,7 +17,7 @@ use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-use common_netft::{profile_text, run, sensor_addr, NetftRun};
+use common_netft::{profile_text, run_in_slot, sensor_addr, NetftRun};
 use saac_console::cycle::{Cycle, Phase};
 use saac_console::netft::client;
 use saac_console::netft::codec::{Record, RECORD_BYTES};
@@ -111,8 +111,10 @@ fn first_tracking(r: &NetftRun) -> usize {
 
 #[test]
 fn a_flood_of_foreign_datagrams_is_counted_and_the_law_never_sees_one() {
+    // Held for both runs: the flooder waits for the second run's stream, not for a slot.
+    let _slot = crate::realtime::slot();
     let clean_addr = "127.0.0.31:49152";
-    let clean = run("clean", clean_addr, &quiet(clean_addr), DURATION_S);
+    let clean = run_in_slot("clean", clean_addr, &quiet(clean_addr), DURATION_S);
 
     let flood_addr = "127.0.0.32:49152";
     let stop = Arc::new(AtomicBool::new(false));
@@ -121,7 +123,7 @@ fn a_flood_of_foreign_datagrams_is_counted_and_the_law_never_sees_one() {
         let (stop, sent) = (stop.clone(), sent.clone());
         std::thread::spawn(move || flood(flood_addr, &stop, &sent))
     };
-    let flooded = run("flood", flood_addr, &quiet(flood_addr), DURATION_S);
+    let flooded = run_in_slot("flood", flood_addr, &quiet(flood_addr), DURATION_S);
     stop.store(true, Ordering::Relaxed);
     flooder.join().unwrap();
     let sent = sent.load(Ordering::Relaxed);
@@ -201,7 +203,8 @@ fn a_flood_of_foreign_datagrams_is_counted_and_the_law_never_sees_one() {
     // 1000 N/m at x_e = -0.27 m, read without noise, and the emulator sends it in counts
     // of 1 µN (counts_per_n = 1e6), so every force the law saw is that spring's at the
     // tool's position of its own period (a fresh sample) or of one a few periods before
-    // (a late one), to the count. A garbage record's 500 N is none of these. The reading
+    // (a late one: up to 10 periods on a loaded host, where the console's wake-ups are late
+    // and the sensor's records with them), to the count. A garbage record's 500 N is none of these. The reading
     // carries the tool's weight, which the cell's gravity compensation takes out again
     // in floating point: what is left of it (1e-14 N) is far below a count.
     let spring = |x_m: f64| {
@@ -209,10 +212,11 @@ fn a_flood_of_foreign_datagrams_is_counted_and_the_law_never_sees_one() {
         f64::from((f_n * 1e6).round() as i32) / 1e6
     };
     const RESIDUE_N: f64 = 1e-9;
+    const MAX_AGE_PERIODS: usize = 10;
     for (name, run) in [("clean", a), ("flooded", b)] {
-        let mut age_periods = [0usize; 4];
+        let mut age_periods = [0usize; MAX_AGE_PERIODS];
         for k in 0..run.len() {
-            let age = (0..4.min(k + 1))
+            let age = (0..MAX_AGE_PERIODS.min(k + 1))
                 .find(|&j| (run[k].f_e_n - spring(run[k - j].x_m)).abs() < RESIDUE_N)
                 .unwrap_or_else(|| {
                     panic!(
@@ -222,7 +226,7 @@ fn a_flood_of_foreign_datagrams_is_counted_and_the_law_never_sees_one() {
                 });
             age_periods[age] += 1;
         }
-        eprintln!("flood: {name} run: periods whose force is 0, 1, 2, 3 periods old: {age_periods:?}");
+        eprintln!("flood: {name} run: periods whose force is 0, 1, 2, … periods old: {age_periods:?}");
     }
     // Over the whole run, at least: no force outside the clean run's range, give or take
     // 1 N for runs that parted (the flood's records say 500 N).

@@ -46,7 +46,6 @@ fn s1_text() -> String {
     common_path::s1_text() + "\n[safety]\nstale_periods = 20\nmissed_deadline_burst = 20\n"
 }
 
-
 fn run(text: &str, dir: &Path, name: &str, pace: Pace) -> Run {
     run_s1(text, ControllerKind::Saac, (dir, name), pace, vec![])
 }
