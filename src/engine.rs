@@ -1,6 +1,7 @@
 //! The engine: a dedicated control thread that runs the loop at the profile's period and
 //! hands every period over lock-free; a consumer thread logs it and keeps the metrics.
 
+pub mod build;
 pub mod command;
 pub mod control_loop;
 pub mod setup_moves;

@@ -3,40 +3,35 @@
 use anyhow::Context;
 
 use crate::backend::Backend;
-use crate::control::ControlCore;
 use crate::cycle::Mode;
-use crate::engine::sink::RunSink;
-use crate::engine::{self, Pace, RunSpec};
-use crate::metrics::MetricsAccumulator;
+use crate::engine::build::RunPlan;
+use crate::engine::sink::{NoStore, RunSink};
+use crate::engine::task_runner::TaskRunner;
+use crate::engine::{self, Pace};
 use crate::profile::Profile;
 use crate::report::Report;
 use crate::run_setup::{self, Options};
-use crate::sim::Simulator;
 use crate::timefmt;
 
 /// The profile's simulator run to its duration at fast pace, without a log: its metrics.
 pub fn simulate(profile: &Profile) -> Result<crate::metrics::Metrics, engine::EngineError> {
     let periods = (profile.metrics.duration_s / profile.control.period_s).round() as u64;
-    let core = ControlCore::new(&profile.core_params(), Mode::Run);
-    let spec = RunSpec::new(
-        core,
-        Box::new(Simulator::new(
-            &profile.sim,
-            profile.control.period_s,
-            profile.start.x_m,
-        )),
-        Pace::Fast,
-        Some(periods),
-    );
-    let acc = MetricsAccumulator::new(
-        profile.metrics.window,
-        profile.phase.band_frac,
-        profile.control.period_s,
-    );
-    let mut out = engine::run(spec, RunSink::new(acc, crate::engine::sink::NoStore))?;
+    let (spec, sink) = run_setup::settings(profile).build(fast_on_the_simulator(profile, periods), NoStore);
+    let mut out = engine::run(spec, sink)?;
     match out.take_failure() {
         Some(e) => Err(e),
         None => Ok(out.sink.metrics.finish()),
+    }
+}
+
+/// `periods` of the profile's simulator at fast pace, from the start.
+fn fast_on_the_simulator(profile: &Profile, periods: u64) -> RunPlan {
+    RunPlan {
+        backend: Box::new(run_setup::simulator(profile)),
+        pace: Pace::Fast,
+        periods: Some(periods),
+        mode: Mode::Run,
+        start_epoch_ns: 0,
     }
 }
 
@@ -47,23 +42,21 @@ pub fn simulate_task(profile: &Profile, task: &crate::task::Task) -> anyhow::Res
     let mut profile = profile.clone();
     profile.cell = crate::profile::arm::CellParams::default();
     let runner = run_setup::prepare_task(&mut profile, task)?;
-    let periods = ((2.0 * runner.time_left_s() + task.approach.settle_s + 20.0) / profile.control.period_s)
-        .round() as u64;
-    let core = ControlCore::new(&profile.core_params(), Mode::Run);
-    let sim = Simulator::new(&profile.sim, profile.control.period_s, profile.start.x_m);
-    let mut spec = RunSpec::new(core, Box::new(sim), Pace::Fast, Some(periods));
+    let periods = task_periods(&runner, task, profile.control.period_s);
+    let (mut spec, sink) =
+        run_setup::settings(&profile).build(fast_on_the_simulator(&profile, periods), NoStore);
     spec.stop_when_task_over = true;
     spec.task = Some(runner);
-    let acc = MetricsAccumulator::new(
-        profile.metrics.window,
-        profile.phase.band_frac,
-        profile.control.period_s,
-    );
-    let mut out = engine::run(spec, RunSink::new(acc, crate::engine::sink::NoStore))?;
+    let mut out = engine::run(spec, sink)?;
     match out.take_failure() {
         Some(e) => Err(e.into()),
         None => Ok(out.sink.metrics.finish()),
     }
+}
+
+/// Periods enough for the whole task at its feed, twice over, plus the approach.
+fn task_periods(runner: &TaskRunner, task: &crate::task::Task, period_s: f64) -> u64 {
+    ((2.0 * runner.time_left_s() + task.approach.settle_s + 20.0) / period_s).round() as u64
 }
 
 /// Run the profile's simulator headless and report.
@@ -84,33 +77,28 @@ pub fn run_live(
     let runner = match &task {
         Some(t) => {
             let r = run_setup::prepare_task(&mut profile, t)?;
-            // Time enough for the whole task at its feed, twice over, plus the approach.
-            periods = ((2.0 * r.time_left_s() + t.approach.settle_s + 20.0) / profile.control.period_s)
-                .round() as u64;
+            periods = task_periods(&r, t, profile.control.period_s);
             Some(r)
         }
         None => None,
     };
-    let core = ControlCore::new(&profile.core_params(), Mode::Run);
     let backend: Box<dyn Backend> =
         crate::cell::open::open(&profile, opts.pace).map_err(anyhow::Error::msg)?;
     let backend_name = backend.name();
     let log_frames = run_setup::log_frames(&profile);
-    let mut script = opts.script.clone();
-    script.sort_by(|a, b| a.t_s.total_cmp(&b.t_s));
-    let mut spec = RunSpec::new(core, backend, opts.pace, Some(periods));
-    spec.script = script;
-    spec.start_epoch_ns = start_epoch_ns;
+    let settings = run_setup::settings(&profile);
+    let mut spec = settings.spec(RunPlan {
+        backend,
+        pace: opts.pace,
+        periods: Some(periods),
+        mode: Mode::Run,
+        start_epoch_ns,
+    });
+    spec.script = opts.script.clone();
+    spec.script.sort_by(|a, b| a.t_s.total_cmp(&b.t_s));
     spec.watch_signals = true;
-    spec.rt = profile.realtime;
-    spec.warnings = profile.warnings();
     spec.stop_when_task_over = runner.is_some();
     spec.task = runner;
-    let metrics = MetricsAccumulator::new(
-        profile.metrics.window,
-        profile.phase.band_frac,
-        profile.control.period_s,
-    );
 
     let meta = run_setup::run_meta(
         &profile,
@@ -139,7 +127,7 @@ pub fn run_live(
     };
     let out = engine::run(
         spec,
-        RunSink::new(metrics, writer).with_segments(run_setup::segmenter(&profile)),
+        RunSink::new(settings.metrics(), writer).with_segments(settings.segmenter()),
     );
     // The ring's producer went with the control thread: the clients get the last records.
     if let Some(server) = live {

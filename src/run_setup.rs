@@ -6,6 +6,7 @@ use std::path::{Path, PathBuf};
 use anyhow::Context;
 
 use crate::cycle::ControllerKind;
+use crate::engine::build::RunSettings;
 use crate::engine::sink::RunSink;
 use crate::engine::task_runner::TaskRunner;
 use crate::engine::{Pace, Scheduled};
@@ -13,6 +14,7 @@ use crate::log::{LogError, LogWriter, RunMeta};
 use crate::metrics::segments::Segmenter;
 use crate::profile::{self, Profile};
 use crate::report::Report;
+use crate::sim::Simulator;
 use crate::timefmt;
 
 /// Where the log goes.
@@ -259,7 +261,23 @@ fn fit_task(
 
 /// The report's segmenter for a run of the profile.
 pub fn segmenter(p: &Profile) -> Segmenter {
-    Segmenter::new(p.phase.band_frac, p.control.period_s, p.set_point.f_d_n)
+    settings(p).segmenter()
+}
+
+/// The run's own settings, from its profile: what the run builder takes.
+pub fn settings(p: &Profile) -> RunSettings {
+    RunSettings {
+        core: p.core_params(),
+        metrics_window_s: p.metrics.window,
+        band_frac: p.phase.band_frac,
+        rt: p.realtime,
+        warnings: p.warnings(),
+    }
+}
+
+/// The profile's spring-plate simulator, at its start.
+pub fn simulator(p: &Profile) -> Simulator {
+    Simulator::new(&p.sim, p.control.period_s, p.start.x_m)
 }
 
 /// Whether the run logs the CAN frames (`can.log_frames` on a CAN cell).

@@ -3,15 +3,14 @@
 
 use std::path::Path;
 
-use crate::control::ControlCore;
 use crate::cycle::{ControllerKind, Cycle, Mode};
-use crate::engine::sink::{RunSink, Store, StoreError};
-use crate::engine::{self, Pace, RunSpec};
+use crate::engine::build::RunPlan;
+use crate::engine::sink::{Store, StoreError};
+use crate::engine::{self, Pace};
 use crate::event::Event;
-use crate::metrics::{Metrics, MetricsAccumulator};
+use crate::metrics::Metrics;
 use crate::profile::{self, Profile};
 use crate::review::overview::Overview;
-use crate::sim::Simulator;
 
 /// A simulated run, whole.
 pub struct SimRun {
@@ -72,16 +71,22 @@ pub fn run(profile: &Profile, controller: ControllerKind) -> Result<SimRun, SimE
     let mut p = profile.clone();
     p.control.controller = controller;
     let periods = (p.metrics.duration_s / p.control.period_s).round() as u64;
-    let core = ControlCore::new(&p.core_params(), Mode::Run);
-    let sim = Simulator::new(&p.sim, p.control.period_s, p.start.x_m);
-    let spec = RunSpec::new(core, Box::new(sim), Pace::Fast, Some(periods));
-    let acc = MetricsAccumulator::new(p.metrics.window, p.phase.band_frac, p.control.period_s);
+    let (spec, sink) = crate::run_setup::settings(&p).build(
+        RunPlan {
+            backend: Box::new(crate::run_setup::simulator(&p)),
+            pace: Pace::Fast,
+            periods: Some(periods),
+            mode: Mode::Run,
+            start_epoch_ns: 0,
+        },
+        Keep::default(),
+    );
     let failed = |source| SimError::Run {
         profile: p.name.clone(),
         controller,
         source,
     };
-    let mut out = engine::run(spec, RunSink::new(acc, Keep::default())).map_err(failed)?;
+    let mut out = engine::run(spec, sink).map_err(failed)?;
     if let Some(e) = out.take_failure() {
         return Err(failed(e));
     }

@@ -7,15 +7,13 @@ use std::path::Path;
 use anyhow::Context;
 
 use crate::backend::Backend;
-use crate::control::ControlCore;
 use crate::cycle::Mode;
+use crate::engine::build::RunPlan;
 use crate::engine::sink::{RunSink, Sink, SinkError};
-use crate::engine::{self, Pace, Record, RunSpec};
+use crate::engine::{self, Pace, Record};
 use crate::log::LogWriter;
-use crate::metrics::MetricsAccumulator;
 use crate::profile::Profile;
 use crate::run_setup::{self, LogChoice};
-use crate::sim::Simulator;
 
 pub struct EngineSlice {
     pub errors_us: Vec<f64>,
@@ -73,26 +71,21 @@ pub fn slice(
     };
     let profile = cabinet.as_ref().map_or(profile, |c| &c.profile);
     let start_epoch_ns = crate::timefmt::now_epoch_ns();
-    let core = ControlCore::new(&profile.core_params(), Mode::Run);
     // The simulator, whatever the profile's cell, unless asked: this measures the PC.
     let backend: Box<dyn Backend> = match on {
         On::Cabinet => crate::cell::open::open(profile, Pace::Realtime).map_err(anyhow::Error::msg)?,
-        On::Simulator => Box::new(Simulator::new(
-            &profile.sim,
-            profile.control.period_s,
-            profile.start.x_m,
-        )),
+        On::Simulator => Box::new(run_setup::simulator(profile)),
     };
     let backend_name = backend.name();
-    let mut spec = RunSpec::new(core, backend, Pace::Realtime, Some(periods));
-    spec.start_epoch_ns = start_epoch_ns;
+    let settings = run_setup::settings(profile);
+    let mut spec = settings.spec(RunPlan {
+        backend,
+        pace: Pace::Realtime,
+        periods: Some(periods),
+        mode: Mode::Run,
+        start_epoch_ns,
+    });
     spec.watch_signals = true;
-    spec.rt = profile.realtime;
-    let metrics = MetricsAccumulator::new(
-        profile.metrics.window,
-        profile.phase.band_frac,
-        profile.control.period_s,
-    );
     let meta = run_setup::run_meta(
         profile,
         profile_path,
@@ -104,7 +97,7 @@ pub fn slice(
     );
     let (path, writer) = run_setup::open_log(&LogChoice::File(log_path.to_path_buf()), profile, &meta)?;
     let tap = Tap {
-        inner: RunSink::new(metrics, writer),
+        inner: RunSink::new(settings.metrics(), writer),
         errors_us: Vec::with_capacity(periods as usize),
         compute_us: Vec::with_capacity(periods as usize),
         write_us: Vec::with_capacity(periods as usize),

@@ -20,18 +20,17 @@ use super::keymap;
 use super::script::{Poll, Runner, Step};
 use super::terminal;
 use crate::cell::open as cell_open;
-use crate::control::ControlCore;
 use crate::cycle::Mode;
 use crate::device::LinkStatus;
+use crate::engine::build::RunPlan;
 use crate::engine::sink::RunSink;
-use crate::engine::{signals, Background, Command, Pace, Record, RunSpec};
+use crate::engine::{signals, Background, Command, Pace, Record};
 use crate::event::Level;
 use crate::log::LogWriter;
 use crate::metrics::MetricsAccumulator;
 use crate::profile::Profile;
 use crate::report::Report;
 use crate::run_setup::{self, LogChoice};
-use crate::sim::Simulator;
 use crate::task::plan::Plan;
 use crate::task::Task;
 use crate::timefmt;
@@ -145,11 +144,7 @@ pub fn run(opts: &ConsoleOptions, mut profile: Profile, text: &str) -> anyhow::R
     // The runner was built from the same task, so its plan is sound.
     cfg.task = opts.task.as_ref().and_then(|t| Plan::of(t).ok());
     let mut app = App::new(cfg);
-    let metrics = MetricsAccumulator::new(
-        profile.metrics.window,
-        profile.phase.band_frac,
-        profile.control.period_s,
-    );
+    let metrics = run_setup::settings(&profile).metrics();
     let (cmd_tx, cmd_rx) = rtrb::RingBuffer::<Command>::new(COMMAND_RING);
     let (view_tx, view_rx) = rtrb::RingBuffer::<Record>::new(VIEW_RING);
     let (estop_tx, estop_rx) = rtrb::RingBuffer::<Command>::new(ESTOP_RING);
@@ -189,8 +184,7 @@ pub fn run(opts: &ConsoleOptions, mut profile: Profile, text: &str) -> anyhow::R
     if is_sim {
         // In process: it cannot fail to connect, and the first frame shows it running.
         let p = session.pending_profile()?;
-        let backend: Box<dyn crate::backend::Backend> =
-            Box::new(Simulator::new(&p.sim, p.control.period_s, p.start.x_m));
+        let backend: Box<dyn crate::backend::Backend> = Box::new(run_setup::simulator(p));
         session.start_engine(backend)?;
     } else {
         session.connect()?;
@@ -367,20 +361,19 @@ impl Session {
         let metrics = self.metrics.take().context("the engine was already started")?;
         let profile = &pending.profile;
         // The console waits for Start: nothing moves until the operator says so.
-        let mut spec = RunSpec::new(
-            ControlCore::new(&profile.core_params(), Mode::Idle),
+        let settings = run_setup::settings(profile);
+        let mut spec = settings.spec(RunPlan {
             backend,
-            Pace::Realtime,
-            None,
-        );
+            pace: Pace::Realtime,
+            periods: None,
+            mode: Mode::Idle,
+            start_epoch_ns: pending.start_epoch_ns,
+        });
         spec.commands = Some(cmd_rx);
         spec.estop = Some(estop_rx);
         spec.viewers = vec![view_tx];
         spec.frame_viewers.extend(pending.live_ring);
         spec.watch_signals = true;
-        spec.rt = profile.realtime;
-        spec.warnings = profile.warnings();
-        spec.start_epoch_ns = pending.start_epoch_ns;
         // The console outlives the task: the operator reads the figures, then quits.
         spec.task = pending.runner;
         // Jog and touch-off (j), with the profile's [setup] limits.
@@ -390,7 +383,7 @@ impl Session {
             crate::engine::setup_moves::SetupMoves::new(s.jog_limits(), probe, profile.control.period_s)
                 .map_err(|e| anyhow::anyhow!("[setup]: {e}"))?,
         );
-        let sink = RunSink::new(metrics, pending.writer).with_segments(run_setup::segmenter(profile));
+        let sink = RunSink::new(metrics, pending.writer).with_segments(settings.segmenter());
         self.bg = Some(Background::spawn(spec, sink)?);
         if self.connect_error.take().is_some() || matches!(self.conn, Conn::Connecting(_)) {
             self.app
