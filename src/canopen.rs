@@ -12,7 +12,8 @@ pub mod pdo;
 pub mod sdo;
 pub mod sdo_server;
 pub mod sensor_od;
-pub mod state402;
+// The CiA 402 states are the drive faults' vocabulary, in the core with them.
+pub use saac_core::state402;
 
 /// A frame a node sends: an 11-bit id and up to 8 data bytes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]

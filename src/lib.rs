@@ -2,26 +2,25 @@
 //! polishing cell, after Liu and Li, Robotica 41 (2023) 1991–2011.
 
 // The pure core, under the paths it had before it became its own crate.
-pub use saac_core::{control, cycle, json_f64, sim, task, transit, validate};
+pub use saac_core::{can_frame, control, cycle, event, json_f64, sim, task, transit, validate};
+/// The MCAP log, a crate of its own under its old path.
+pub use saac_log as log;
 
 pub mod app;
 pub mod arcs;
 pub mod arm;
 pub mod backend;
 pub mod can;
-pub mod can_frame;
 pub mod canopen;
 pub mod cell;
 pub mod cli;
 pub mod device;
 pub mod emulate;
 pub mod engine;
-pub mod event;
 pub mod figures;
 pub mod headless;
 pub mod io;
 pub mod live;
-pub mod log;
 pub mod log_store;
 pub mod metrics;
 pub mod netft;

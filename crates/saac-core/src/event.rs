@@ -2,7 +2,7 @@
 //! that the control thread can hand them over on a ring; formatted on the writer side.
 
 use crate::cycle::{ControllerKind, Cycle, Faults, Mode, Phase, TaskState};
-use crate::device::{DriveFault, LinkStatus};
+use crate::device_status::{DriveFault, LinkStatus};
 
 /// Severity, with the numbers of foxglove.Log's `level` enum.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]

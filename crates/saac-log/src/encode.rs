@@ -10,9 +10,9 @@
 //! since the last period reuses its text instead of being formatted again.
 
 use super::schema::{CanFrameMsg, FoxgloveLog, FoxgloveTime, EVENT_FILE};
-use crate::backend::LoggedFrame;
-use crate::cycle::{ControllerKind, Cycle, Faults, Mode, Phase, TaskState};
-use crate::event::{Event, Level};
+use saac_core::can_frame::LoggedFrame;
+use saac_core::cycle::{ControllerKind, Cycle, Faults, Mode, Phase, TaskState};
+use saac_core::event::{Event, Level};
 
 /// The `/saac/event` JSON (foxglove.Log) of one line at `log_time_ns` (ns since the Unix
 /// epoch): what the log writes for an event, and the live view sends.
@@ -288,7 +288,7 @@ impl CycleEncoder {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::log::schema::cycle_schema;
+    use crate::schema::cycle_schema;
     use proptest::prelude::*;
     use serde_json::{Map, Value};
 

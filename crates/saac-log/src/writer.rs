@@ -20,8 +20,8 @@ use super::schema::{
     SCHEMA_VERSION, SCHEMA_VERSION_KEY,
 };
 use super::LogError;
-use crate::cycle::Cycle;
-use crate::event::Event;
+use saac_core::cycle::Cycle;
+use saac_core::event::Event;
 
 /// A killed run loses at most the chunk since the last flush.
 pub const FLUSH_INTERVAL: Duration = Duration::from_secs(1);
@@ -165,7 +165,11 @@ impl LogWriter {
     }
 
     /// One CAN frame, on `/can/rx` or `/can/tx`; ignored without `add_can_channels`.
-    pub fn write_frame(&mut self, f: &crate::backend::LoggedFrame, log_time_ns: u64) -> Result<(), LogError> {
+    pub fn write_frame(
+        &mut self,
+        f: &saac_core::can_frame::LoggedFrame,
+        log_time_ns: u64,
+    ) -> Result<(), LogError> {
         let Some(channels) = self.can_channels else {
             return Ok(());
         };
@@ -205,7 +209,7 @@ impl LogWriter {
     /// period): the same foxglove.Log record as an event.
     pub fn write_message(
         &mut self,
-        level: crate::event::Level,
+        level: saac_core::event::Level,
         name: &str,
         message: String,
         log_time_ns: u64,

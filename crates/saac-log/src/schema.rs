@@ -4,7 +4,7 @@
 use serde::{Deserialize, Serialize};
 use serde_json::{json, Map, Value};
 
-use crate::cycle::{ControllerKind, Faults, Mode, Phase, TaskState};
+use saac_core::cycle::{ControllerKind, Faults, Mode, Phase, TaskState};
 
 pub const CYCLE_TOPIC: &str = "/saac/cycle";
 pub const EVENT_TOPIC: &str = "/saac/event";
@@ -441,8 +441,8 @@ pub fn cycle_schema_text() -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::cycle::Cycle;
-    use crate::json_f64;
+    use saac_core::cycle::Cycle;
+    use saac_core::json_f64;
     use std::collections::BTreeSet;
 
     fn keys(v: &Value) -> BTreeSet<String> {

@@ -14,7 +14,7 @@ use super::schema::{
     version_problem, CanFrameMsg, FoxgloveLog, CAN_RX_TOPIC, CAN_TX_TOPIC, CYCLE_SCHEMA_NAME, CYCLE_TOPIC,
     EVENT_TOPIC, LOG_SCHEMA_NAME, MESSAGE_ENCODING, SCHEMA_ENCODING, SCHEMA_VERSION_KEY,
 };
-use crate::cycle::Cycle;
+use saac_core::cycle::Cycle;
 
 /// Why reading stopped. Only `Damage` is recovered from by a tolerant read.
 #[derive(Debug)]

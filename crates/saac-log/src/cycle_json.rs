@@ -10,7 +10,7 @@
 
 use super::encode::with_cycle_fields;
 use super::schema::{all_modes, all_phases, all_tasks};
-use crate::cycle::{ControllerKind, Cycle, Faults, Mode, Phase, TaskState};
+use saac_core::cycle::{ControllerKind, Cycle, Faults, Mode, Phase, TaskState};
 
 /// The message's cycle, by the fast reader when it can, else by serde_json.
 pub fn decode(bytes: &[u8]) -> Result<Cycle, serde_json::Error> {
@@ -155,8 +155,8 @@ pub fn fast(bytes: &[u8]) -> Option<Cycle> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::log::encode::CycleEncoder;
-    use crate::sim::rng::Rng;
+    use crate::encode::CycleEncoder;
+    use saac_core::sim::rng::Rng;
 
     /// Bit for bit, NaN included (both readers give the one NaN of `f64::NAN`).
     fn bits(c: &Cycle) -> Vec<u64> {

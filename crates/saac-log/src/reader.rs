@@ -12,7 +12,7 @@ use super::decode::{Decoder, Stop};
 pub use super::decode::{LoggedCanFrame, LoggedEvent};
 use super::meta::RunMeta;
 use super::LogError;
-use crate::cycle::Cycle;
+use saac_core::cycle::Cycle;
 
 /// No record of a saac log comes near this; it bounds what a corrupt length can make the
 /// reader allocate.
