@@ -12,7 +12,6 @@ use serde_json::Value;
 
 pub const BIN: &str = env!("CARGO_BIN_EXE_saac");
 
-
 /// The emulated arms of the shipped profiles.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Arm {
@@ -310,6 +309,32 @@ pub fn run_headless(profile: &Path, task: &str, log: &Path, extra: &[&str]) -> R
     }
 }
 
+/// Whether something listens on TCP `port`, from the kernel's tables: unlike a probe
+/// connection, this leaves the server no client to serve (and see go) first.
+pub fn listening(port: u16) -> bool {
+    let want = format!(":{port:04X}");
+    ["/proc/net/tcp", "/proc/net/tcp6"].iter().any(|table| {
+        let text = std::fs::read_to_string(table).unwrap_or_default();
+        text.lines().skip(1).any(|l| {
+            let f: Vec<&str> = l.split_whitespace().collect();
+            // 0A: TCP_LISTEN.
+            f.len() > 3 && f[1].ends_with(&want) && f[3] == "0A"
+        })
+    })
+}
+
+/// Poll `listening` every 50 ms; fails after `timeout_s`.
+pub fn wait_listening(port: u16, timeout_s: u64) {
+    let t0 = Instant::now();
+    while !listening(port) {
+        assert!(
+            t0.elapsed() < Duration::from_secs(timeout_s),
+            "nothing listened on port {port} within {timeout_s} s"
+        );
+        std::thread::sleep(Duration::from_millis(50));
+    }
+}
+
 /// `saac emulate` on a profile, every device at its address; killed on drop.
 pub struct Emulator(Child);
 
@@ -328,16 +353,7 @@ impl Emulator {
             .stderr(Stdio::null())
             .spawn()
             .unwrap();
-        let t0 = Instant::now();
-        while std::net::TcpStream::connect(("127.0.0.1", port)).is_err() {
-            assert!(
-                t0.elapsed() < Duration::from_secs(20),
-                "the emulator never listened"
-            );
-            std::thread::sleep(Duration::from_millis(50));
-        }
-        // That probe was a client: let the emulator see it go before the run comes.
-        std::thread::sleep(Duration::from_millis(300));
+        wait_listening(port, 30);
         Emulator(child)
     }
 

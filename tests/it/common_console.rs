@@ -1,7 +1,8 @@
 //! Shared checks of a console run's log: the events it must hold, in order, and the
-//! motion it must (not) show.
+//! motion it must (not) show; and waits on what a run shows, with a deadline.
 
 use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
 
 use saac_console::cycle::{Cycle, Mode};
 use saac_console::log::{read_log, LogContents};
@@ -31,6 +32,23 @@ pub fn complete_log(path: &Path) -> LogContents {
         assert_eq!(c.n, i as u64, "a period is missing");
     }
     log
+}
+
+/// What a running console has flushed so far (it flushes once a second), read tolerantly.
+pub fn live_log(path: &Path) -> Option<LogContents> {
+    read_log(path, true).ok()
+}
+
+/// Poll `done` every 50 ms until it holds; fails naming `what` after `timeout_s`.
+pub fn wait_until(what: &str, timeout_s: u64, mut done: impl FnMut() -> bool) {
+    let t0 = Instant::now();
+    while !done() {
+        assert!(
+            t0.elapsed() < Duration::from_secs(timeout_s),
+            "{what}: not within {timeout_s} s"
+        );
+        std::thread::sleep(Duration::from_millis(50));
+    }
 }
 
 /// Every message of `want` appears among the events, in this order.

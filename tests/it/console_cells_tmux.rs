@@ -7,12 +7,12 @@
 //! console whose cell refuses the connection says why, and exits 1 after the quit.
 //! Without tmux: fails on CI (CI set), skips with a message elsewhere.
 
+use crate::common_arms::wait_listening;
 use crate::common_console;
 use crate::common_tmux;
 
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
-use std::time::{Duration, Instant};
 
 use common_console::*;
 use common_tmux::*;
@@ -77,17 +77,8 @@ impl Emulator {
             cmd.arg("--listen").arg(format!("127.0.0.1:{port}"));
         }
         let child = cmd.stdout(Stdio::null()).stderr(Stdio::null()).spawn().unwrap();
-        // Listening once a connection goes through.
-        let t0 = Instant::now();
-        while std::net::TcpStream::connect(("127.0.0.1", port)).is_err() {
-            assert!(
-                t0.elapsed() < Duration::from_secs(20),
-                "the emulator never listened"
-            );
-            std::thread::sleep(Duration::from_millis(50));
-        }
-        // That probe was a client: let the emulator see it go before the console comes.
-        std::thread::sleep(Duration::from_millis(300));
+        // Seen listening in the kernel's table: no probe client for it to serve first.
+        wait_listening(port, 30);
         Emulator(child)
     }
 
@@ -103,6 +94,13 @@ impl Drop for Emulator {
     }
 }
 
+/// The second q during the retract: stop where it is (unless the console already left).
+fn stop_the_retract(tmux: &Tmux, status: &Path) {
+    if !status.exists() {
+        // Unchecked: the console may leave (and its pane close) just now.
+        let _ = tmux.run(&["send-keys", "-t", "saac", "q"]);
+    }
+}
 
 /// `label`: the status bar's cell, up to the address ("arcs ", "arcs ws://").
 fn end_to_end(name: &str, shipped: &str, old_addr: &str, label: &str) {
@@ -128,24 +126,20 @@ fn end_to_end(name: &str, shipped: &str, old_addr: &str, label: &str) {
     tmux.wait_for("TRACKING", 40);
     tmux.wait_for(&format!("{label}127.0.0.1:{port} servo on"), 10);
     tmux.keys("2");
-    tmux.wait_for("│ AAC │", 10);
-    std::thread::sleep(Duration::from_millis(700));
+    // Each law tracks 0.7 s of the run before the next key.
+    let aac = tmux.wait_for("│ AAC │", 20);
+    tmux.wait_run_time(&aac, 0.7, 30);
     tmux.keys("3");
-    tmux.wait_for("│ SAAC │", 10);
-    std::thread::sleep(Duration::from_millis(700));
+    let saac = tmux.wait_for("│ SAAC │", 20);
+    tmux.wait_run_time(&saac, 0.7, 30);
     // The cell goes away mid-run: the console shows it and holds.
     emu.kill();
     let screen = tmux.wait_for(&format!("{label}127.0.0.1:{port} lost"), 10);
     assert!(screen.contains("FAULT"), "{screen}");
     tmux.wait_for("the link to the cell is lost: the loop holds", 10);
-    tmux.keys("q");
-    std::thread::sleep(Duration::from_millis(300));
-    if tmux.screen().contains("Retract to the safe height and quit?") {
-        tmux.keys("y");
-        std::thread::sleep(Duration::from_millis(300));
-    }
+    tmux.quit(&status);
     // Nothing answers a retract now: the second q stops where it is.
-    tmux.keys("q");
+    stop_the_retract(&tmux, &status);
     let code = wait_file(&status, 60);
     assert_eq!(code.trim(), "0", "exit status");
 
@@ -303,9 +297,10 @@ fn a_refused_connection_is_on_screen_in_the_log_and_exits_1() {
     );
     assert!(screen.to_lowercase().contains("refused"), "{screen}");
     // s tries again (still nobody there), and the console stays up.
+    let tries = |s: &str| s.matches("cannot connect").count();
+    let before = tries(&screen);
     tmux.keys("s");
-    std::thread::sleep(Duration::from_millis(500));
-    tmux.wait_for("cannot connect", 20);
+    tmux.wait_until("the second attempt's refusal", 30, |s| tries(s) > before);
     tmux.keys("q");
     let code = wait_file(&status, 30);
     assert_eq!(code.trim(), "1", "exit status");
@@ -361,13 +356,8 @@ fn the_console_drives_the_arcs_cabinet_with_an_rdt_sensor_and_holds_when_it_goes
     emu.kill();
     let screen = tmux.wait_for("FAULT", 10);
     assert!(screen.contains(&label), "{screen}");
-    tmux.keys("q");
-    std::thread::sleep(Duration::from_millis(300));
-    if tmux.screen().contains("Retract to the safe height and quit?") {
-        tmux.keys("y");
-        std::thread::sleep(Duration::from_millis(300));
-    }
-    tmux.keys("q");
+    tmux.quit(&status);
+    stop_the_retract(&tmux, &status);
     let code = wait_file(&status, 60);
     assert_eq!(code.trim(), "0", "exit status");
 

@@ -7,13 +7,15 @@ use crate::common_console;
 use std::fs::File;
 use std::io::{Read, Write};
 use std::os::fd::{AsRawFd, FromRawFd, OwnedFd};
+use std::path::Path;
 use std::process::{Command, Stdio};
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-use common_console::{complete_log, profile, BIN, T_S};
+use common_console::{complete_log, live_log, profile, wait_until, BIN, T_S};
 use saac_console::cycle::Mode;
+use saac_console::log::LogContents;
 use saac_console::timefmt::now_epoch_ns;
 
 /// The figure: the Hold applies within 2 periods of the key byte. The median of
@@ -73,6 +75,44 @@ fn wait_stalled(count: &AtomicU64) -> u64 {
     }
 }
 
+/// Each round: start (or resume) with the terminal flowing, so the hold stops a moving
+/// arm; stop the terminal until the UI is blocked in a write; then Space. Returns when
+/// each Space was written.
+fn rounds(log: &Path, slave: &OwnedFd, keys: &mut File, count: &AtomicU64) -> Vec<u64> {
+    let mut written_ns = Vec::new();
+    for round in 1..=ROUNDS {
+        keys.write_all(b"s").unwrap();
+        // The loop runs again: this round's start and a period run after it, flushed.
+        wait_until("the round's start in the log", 30, || {
+            live_log(log).is_some_and(|l| {
+                events(&l, "command start") >= round && l.cycles.last().is_some_and(|c| c.mode == Mode::Run)
+            })
+        });
+        flow(slave, libc::TCOOFF);
+        let stalled = wait_stalled(count);
+        written_ns.push(now_epoch_ns());
+        keys.write_all(b" ").unwrap();
+        // The hold reaches the log while the terminal is still stopped.
+        wait_until("the round's hold in the log", 30, || {
+            live_log(log).is_some_and(|l| events(&l, "command hold") >= round)
+        });
+        assert_eq!(
+            count.load(Ordering::SeqCst),
+            stalled,
+            "the UI wrote while the pty was stopped: the test did not block it"
+        );
+        flow(slave, libc::TCOON);
+        wait_until("the UI's output after XON", 30, || {
+            count.load(Ordering::SeqCst) > stalled
+        });
+    }
+    written_ns
+}
+
+fn events(log: &LogContents, message: &str) -> usize {
+    log.events.iter().filter(|e| e.message == message).count()
+}
+
 #[test]
 fn space_holds_while_the_terminal_is_blocked() {
     let dir = tempfile::tempdir().unwrap();
@@ -104,43 +144,18 @@ fn space_holds_while_the_terminal_is_blocked() {
         }
     });
     let mut keys = File::from(master);
-    let t0 = Instant::now();
-    while count.load(Ordering::SeqCst) == 0 {
-        assert!(t0.elapsed() < Duration::from_secs(20), "the console never drew");
-        std::thread::sleep(Duration::from_millis(20));
-    }
-    // Each round: start (or resume) with the terminal flowing, so the hold stops a
-    // moving arm; stop the terminal until the UI is blocked in a write; then Space.
-    let mut written_ns = Vec::new();
-    for _ in 0..ROUNDS {
-        keys.write_all(b"s").unwrap();
-        std::thread::sleep(Duration::from_millis(1200));
-        flow(&slave, libc::TCOOFF);
-        let stalled = wait_stalled(&count);
-        written_ns.push(now_epoch_ns());
-        keys.write_all(b" ").unwrap();
-        std::thread::sleep(Duration::from_millis(500));
-        assert_eq!(
-            count.load(Ordering::SeqCst),
-            stalled,
-            "the UI wrote while the pty was stopped: the test did not block it"
-        );
-        flow(&slave, libc::TCOON);
-        std::thread::sleep(Duration::from_millis(300));
-    }
+    wait_until("the console's first draw", 30, || {
+        count.load(Ordering::SeqCst) > 0
+    });
+    let written_ns = rounds(&log_path, &slave, &mut keys, &count);
     // SAFETY: plain syscall on our own child's pid.
     assert_eq!(unsafe { libc::kill(child.id() as libc::pid_t, libc::SIGTERM) }, 0);
-    let t1 = Instant::now();
-    let status = loop {
-        if let Some(s) = child.try_wait().unwrap() {
-            break s;
-        }
-        if t1.elapsed() > Duration::from_secs(15) {
-            let _ = child.kill();
-            panic!("the console did not end on SIGTERM");
-        }
-        std::thread::sleep(Duration::from_millis(20));
-    };
+    let mut status = None;
+    wait_until("the console's end on SIGTERM", 30, || {
+        status = child.try_wait().unwrap();
+        status.is_some()
+    });
+    let status = status.unwrap();
     let mut err = String::new();
     let _ = child.stderr.take().map(|mut e| e.read_to_string(&mut err));
     assert_eq!(status.code(), Some(128 + libc::SIGTERM), "stderr: {err}");

@@ -6,7 +6,6 @@ use crate::common_console;
 
 use std::path::Path;
 use std::process::{Command, Stdio};
-use std::time::Duration;
 
 use common_console::*;
 use saac_console::cycle::Mode;
@@ -125,13 +124,13 @@ fn sigterm_stops_the_console_with_a_complete_log() {
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
-    // Wait for the first flushed chunk, then a little.
-    let t0 = std::time::Instant::now();
-    while std::fs::metadata(&log).map_or(0, |m| m.len()) < 4096 {
-        assert!(t0.elapsed() < Duration::from_secs(20), "no log");
-        std::thread::sleep(Duration::from_millis(20));
-    }
-    std::thread::sleep(Duration::from_millis(1500));
+    // Once the flushed log shows the run under way: the start, and a period running.
+    wait_until("the started run in the log", 30, || {
+        live_log(&log).is_some_and(|l| {
+            l.events.iter().any(|e| e.message == "command start")
+                && l.cycles.iter().any(|c| c.mode == Mode::Run)
+        })
+    });
     // SAFETY: a plain syscall on our own child.
     assert_eq!(unsafe { libc::kill(child.id() as libc::pid_t, libc::SIGTERM) }, 0);
     let out = child.wait_with_output().unwrap();

@@ -8,8 +8,6 @@
 use crate::common_console;
 use crate::common_tmux;
 
-use std::time::{Duration, Instant};
-
 use common_console::*;
 use common_tmux::*;
 use saac_console::cycle::Mode;
@@ -40,17 +38,19 @@ fn keys_drive_the_cell_and_the_log_has_it_all() {
     assert!(small.lines().count() <= 24, "{small}");
     assert!(small.contains("TRACKING"), "{small}");
     tmux.keys("2");
-    tmux.wait_for("│ AAC │", 10);
-    std::thread::sleep(Duration::from_millis(700));
+    // Each law tracks 0.7 s of the run before the next key.
+    let aac = tmux.wait_for("│ AAC │", 20);
+    tmux.wait_run_time(&aac, 0.7, 30);
     tmux.keys("3");
-    tmux.wait_for("│ SAAC │", 10);
-    std::thread::sleep(Duration::from_millis(700));
+    let saac = tmux.wait_for("│ SAAC │", 20);
+    tmux.wait_run_time(&saac, 0.7, 30);
     tmux.keys("+");
     // The profile's f_d is 10 N and a step is 1 N.
     tmux.wait_for("f_d 11.0→11.0 N", 10);
     tmux.keys("Space");
-    tmux.wait_for("HOLD", 10);
-    std::thread::sleep(Duration::from_millis(500));
+    // Held for 0.5 s of the run, so that the log shows the hold holding.
+    let hold = tmux.wait_for("HOLD", 20);
+    tmux.wait_run_time(&hold, 0.5, 30);
     tmux.keys("q");
     tmux.wait_for("Retract to the safe height and quit?", 10);
     tmux.keys("y");
@@ -116,14 +116,7 @@ fn a_closed_terminal_stops_the_loop_and_leaves_a_complete_log() {
     tmux.wait_for("CONTACT", 40);
     // The terminal goes away: tmux hangs up its pane.
     drop(tmux);
-    let t0 = Instant::now();
-    while !gone(pid) {
-        assert!(
-            t0.elapsed() < Duration::from_secs(20),
-            "the console did not exit on SIGHUP"
-        );
-        std::thread::sleep(Duration::from_millis(50));
-    }
+    wait_until("the console's exit on SIGHUP", 30, || gone(pid));
     let back = complete_log(&log);
     assert_events_in_order(&back, &["command start", "command SIGHUP", "run ended"]);
     // The loop stopped holding, with no jump.

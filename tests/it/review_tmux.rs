@@ -6,8 +6,6 @@
 use crate::common_review;
 use crate::common_tmux;
 
-use std::time::{Duration, Instant};
-
 use common_review::{logged_run, MINUTE_NS, START_NS};
 use common_tmux::Tmux;
 use saac_console::cycle::ControllerKind;
@@ -59,18 +57,11 @@ fn an_engineer_reviews_and_compares_in_a_terminal() {
     t.keys("q");
     t.wait_for("sorted by start", 20);
     t.keys("q");
-    let t0 = Instant::now();
-    let status = loop {
-        if let Ok(s) = std::fs::read_to_string(&done) {
-            break s;
-        }
-        assert!(
-            t0.elapsed() < Duration::from_secs(10),
-            "the review did not quit:\n{}",
-            t.screen()
-        );
-        std::thread::sleep(Duration::from_millis(100));
-    };
+    let mut status = String::new();
+    t.wait_until("the review's exit", 30, |_| {
+        status = std::fs::read_to_string(&done).unwrap_or_default();
+        status.ends_with('\n')
+    });
     assert_eq!(status.trim(), "exit 0");
     // The alternate screen is left: the shell's screen is back, without the review.
     let s = t.screen();

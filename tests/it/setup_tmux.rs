@@ -16,11 +16,7 @@ use common_tmux::{wait_file, Tmux};
 const SURFACE_Z_M: f64 = 0.337;
 
 fn quit(tmux: &Tmux, status: &std::path::Path) {
-    tmux.keys("q");
-    std::thread::sleep(std::time::Duration::from_millis(300));
-    if tmux.screen().contains("Retract to the safe height and quit?") {
-        tmux.keys("y");
-    }
+    tmux.quit(status);
     let code = wait_file(status, 60);
     assert_eq!(code.trim(), "0", "exit status");
 }

@@ -47,11 +47,7 @@ fn line_soft_patch_runs_on_the_emulated_cabinet_and_rdt_sensor_from_s_to_done() 
     let end = tmux.wait_for("done", 60);
     assert!(end.contains("100 %"), "{end}");
     assert!(end.contains("30/30 mm"), "{end}");
-    tmux.keys("q");
-    std::thread::sleep(std::time::Duration::from_millis(300));
-    if tmux.screen().contains("Retract to the safe height and quit?") {
-        tmux.keys("y");
-    }
+    tmux.quit(&status);
     let code = wait_file(&status, 60);
     assert_eq!(code.trim(), "0", "exit status");
 
