@@ -72,7 +72,7 @@ pub fn write(s: &Sheet, od: &Dictionary) -> String {
     let _ = write!(
         out,
         "; {}\n; Written by saac-console from the emulated drive's object dictionary\n\
-         ; (src/canopen/drive_od.rs); tests/canopen_eds.rs keeps the two the same.\n\n",
+         ; (src/canopen/drive_od.rs); tests/it/canopen_eds.rs keeps the two the same.\n\n",
         s.description
     );
     let _ = write!(

@@ -75,7 +75,7 @@ pub fn page(cases: &[Case], runs: &[Vec<SimRun>], figures: &[(String, Figure)]) 
     let mut s = String::from(
         "# The paper's figures, regenerated\n\n\
          Written by `saac figures --out docs/figures` from the shipped profiles (`profiles/paper-*.toml`) \
-         and this code's simulator; `tests/figures.rs` checks that the command reproduces these files.\n\n\
+         and this code's simulator; `tests/it/figures.rs` checks that the command reproduces these files.\n\n\
          Each cell gives this code's figure, then the paper's in parentheses (Liu & Li 2023, Table I for \
          S1–S4, Table II for the experiment on the AUBO-i5; — where the paper gives none). Contact: from \
          the start to the first contact. Settling: until the force stays within ±5 % of f_d, counted from contact \

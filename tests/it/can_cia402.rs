@@ -4,7 +4,7 @@
 //! leaves it, over the console's NMT reset); SYNC
 //! without the counter is answered every period; the drives are enabled only on Start,
 //! one transition a SYNC, without a jump, quick-stop on a fault hold, and a drive that
-//! faults is a fault (tests/can_enable_steps.rs: the steps, their timeout, a drop-out).
+//! faults is a fault (tests/it/can_enable_steps.rs: the steps, their timeout, a drop-out).
 
 use std::path::Path;
 

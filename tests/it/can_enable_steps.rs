@@ -35,7 +35,7 @@ const QUICK_STOP: u16 = 0x0007 | 0x0010 | 0x0200;
 const PERIOD_S: f64 = 0.005;
 
 /// S1 on six emulated CiA 402 drives and the bus's F/T node, in process, with `emulator`
-/// as the `[emulator]` table's lines (the mapping is S1's fine one: tests/can_full_path.rs),
+/// as the `[emulator]` table's lines (the mapping is S1's fine one: tests/it/can_full_path.rs),
 /// and the warnings of the report made again from its log (`saac report`).
 fn run(emulator: &str, name: &str) -> (Run, Vec<String>) {
     let text = s1_text()

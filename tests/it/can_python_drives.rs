@@ -7,7 +7,7 @@
 //! never switches on times out with one line naming it, and nothing moves.
 //!
 //! Only the arm's link is under test (no force loop: the drives move no simulated arm);
-//! S1 with strict drives runs on the project's emulator (tests/can_enable_steps.rs).
+//! S1 with strict drives runs on the project's emulator (tests/it/can_enable_steps.rs).
 //! Ignored where `canopen` was missing when it was built (build.rs).
 
 use std::io::{BufRead, BufReader, Read};

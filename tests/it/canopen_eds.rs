@@ -1,7 +1,7 @@
 //! The shipped EDS (`profiles/cia402-joint.eds`) is the emulated drive's dictionary as
-//! `eds::write` gives it. `SAAC_WRITE_EDS=1 cargo test --test canopen_eds` writes it anew
+//! `eds::write` gives it. `SAAC_WRITE_EDS=1 cargo test --test it canopen_eds::` writes it anew
 //! after a change to `src/canopen/drive_od.rs`; python `canopen` reads the same file in
-//! tests/canopen_python_peer.rs and checks it against the drive by SDO.
+//! tests/it/canopen_python_peer.rs and checks it against the drive by SDO.
 
 use std::path::Path;
 
@@ -17,7 +17,7 @@ fn the_shipped_eds_is_the_drive_s_dictionary() {
     let got = std::fs::read_to_string(&path).unwrap_or_default();
     assert!(
         got == want,
-        "{EDS_PATH} is not the drive's dictionary: SAAC_WRITE_EDS=1 cargo test --test canopen_eds writes it"
+        "{EDS_PATH} is not the drive's dictionary: SAAC_WRITE_EDS=1 cargo test --test it canopen_eds:: writes it"
     );
     // What a CANopen tool needs of a CiA 402 CSP drive, in the file itself.
     for line in [

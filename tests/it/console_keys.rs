@@ -1,5 +1,5 @@
 //! The console driven by a key file, off-screen: no terminal, no tmux, so it runs
-//! everywhere. The same keys as tests/console_tmux.rs; the log must hold the same events.
+//! everywhere. The same keys as tests/it/console_tmux.rs; the log must hold the same events.
 //! Also: what the console refuses before it starts.
 
 use crate::common_console;

@@ -459,7 +459,7 @@ fn an_interrupted_streak_starts_again() {
 
 #[test]
 fn an_estimate_clamp_falls_back_to_ac_by_hand() {
-    // The first two periods of S1 under SAAC (tests/core_by_hand.rs), with k̂ clamped to
+    // The first two periods of S1 under SAAC (tests/it/core_by_hand.rs), with k̂ clamped to
     // [1499.9999, 1600]. Period 0: ε = 0, nothing changes. Period 1 would take k̂ to
     // 1499.999 655 998, below the clamp: the update is dropped, k̂ = 1500 and x̂ = −0.25
     // stay, AC takes x_d = −0.25 − 1/150, and the input is AC's u = e_f = 10 N:

@@ -5,7 +5,7 @@
 //! stops reading: the server must drop it (its line on stderr names it), while the run
 //! loses nothing: no log period dropped, no viewer record dropped, no missed deadline.
 //!
-//! This VM's host takes the CPUs away for several ms at random (tests/netft_full_path.rs
+//! This VM's host takes the CPUs away for several ms at random (tests/it/netft_full_path.rs
 //! measures it). A bare probe thread on the control thread's CPU measures those stalls in
 //! the same run, with their wall-clock time: every missed deadline of the run (a period
 //! in the log that woke more than a period late) must have a stall of the probe at the

@@ -218,7 +218,7 @@ fn create_makes_parent_dirs_and_never_overwrites() {
 }
 
 /// An hour at 5 ms. Ignored by default (slow in a debug build); run with
-/// `cargo test --release --test log_roundtrip -- --ignored --nocapture`.
+/// `cargo test --release --test it log_roundtrip:: -- --ignored --nocapture`.
 #[test]
 #[ignore]
 fn an_hour_of_periods_reads_back() {

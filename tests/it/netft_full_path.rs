@@ -40,8 +40,8 @@ const MAX_AGE_US: f64 = 2000.0;
 /// S1, with the safe reactions to a late loop or stale feedback widened to 100 ms (and the
 /// RDT link's `stale_s` below): this
 /// VM's host takes both CPUs away for 15–60 ms several times a minute (the probe below
-/// measures it), which is the reactions' own tests' business (tests/deadline_burst.rs,
-/// tests/netft_faults.rs), not this data-path comparison's.
+/// measures it), which is the reactions' own tests' business (tests/it/deadline_burst.rs,
+/// tests/it/netft_faults.rs), not this data-path comparison's.
 fn s1_text() -> String {
     common_path::s1_text() + "\n[safety]\nstale_periods = 20\nmissed_deadline_burst = 20\n"
 }
@@ -365,7 +365,7 @@ fn can_netft(rate_hz: f64) {
     let base = s1_text();
     let (sim, noise) = in_process(&base, dir.path());
     // S1's sensor noise is 1e-4 N: the mapping is finer than the shipped one, as in
-    // tests/can_full_path.rs.
+    // tests/it/can_full_path.rs.
     let text = format!(
         "{base}\n[cell]\narm = \"can\"\nsensor = \"netft\"\n\n[arm]\nwork_origin_m = [-0.40, -0.12, 0.60]\n\n\
          [can]\ntransport = \"inproc\"\nemulated = true\nmissing_periods = 20\nposition_rad_per_count = 1e-8\n\

@@ -1,6 +1,6 @@
 //! Linux SocketCAN through the `socketcan` crate: blocking reads with a timeout, error
 //! frames switched on. The conversions are pure and unit-tested; the socket itself needs a
-//! kernel with CAN (see tests/socketcan_vcan.rs).
+//! kernel with CAN (see tests/it/socketcan_vcan.rs).
 
 use std::os::fd::AsRawFd;
 use std::time::Instant;
