@@ -3,7 +3,7 @@
 //! second at 200 Hz) with 0, 1 and 8 clients subscribed to `/saac/cycle` and `/saac/event`.
 //! Each field changes every period, so the encoder's cache helps as little as it can.
 //!
-//! `cargo bench --bench live`
+//! `cargo bench --features bench --bench live`
 
 use std::hint::black_box;
 use std::sync::Arc;

@@ -17,7 +17,7 @@
 //! - `encode_serde` / `encode_fast`: the JSON of a period alone, serde_json and ours;
 //! - `bare`: fixed arithmetic, the yardstick.
 //!
-//! `cargo bench --bench log` (LOG_BENCH_ROUNDS=15).
+//! `cargo bench --features bench --bench log` (LOG_BENCH_ROUNDS=15).
 
 use std::collections::BTreeMap;
 use std::fs::File;

@@ -8,7 +8,7 @@
 //! socket and decodes it with the same codec. The emulator streams to whoever asked last,
 //! so each slice starts with a start request from the side whose turn it is.
 //!
-//! `cargo bench --bench netft [-- --quick]`; SAAC_NETFT_BENCH_S sets the seconds of each
+//! `cargo bench --features bench --bench netft [-- --quick]`; SAAC_NETFT_BENCH_S sets the seconds of each
 //! side (default 10, quick 2).
 
 use std::net::{SocketAddr, UdpSocket};

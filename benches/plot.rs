@@ -4,7 +4,7 @@
 //! shared with other builds shows as a ratio that holds still. The goal: under 2 s for
 //! the whole plot. A bench that prints, not a timed test.
 //!
-//! `cargo bench --bench plot` (PLOT_BENCH_ROUNDS=N, default 5). The log is made once
+//! `cargo bench --features bench --bench plot` (PLOT_BENCH_ROUNDS=N, default 5). The log is made once
 //! with `saac run --headless --profile profiles/paper-s1.toml --duration 3600 --log …`
 //! and kept under the target directory.
 

@@ -2,7 +2,7 @@
 //! its first screen, the time of the whole load, and the time per frame while the cursor
 //! scrubs, at full-run zoom and zoomed in. A bench that prints, not a timed test.
 //!
-//! `CARGO_TARGET_DIR=… cargo bench --bench review`. The log is made once with
+//! `CARGO_TARGET_DIR=… cargo bench --features bench --bench review`. The log is made once with
 //! `saac run --headless --profile profiles/spring-plate.toml --duration 3600 --log …`
 //! (about 7 s) and kept under the target directory.
 

@@ -1,6 +1,6 @@
 //! Soak: an hour of control time (720,000 periods) on the spring plate at fast pace with
 //! the MCAP log on. Samples the process's resident memory while it runs, then reads the
-//! log back and counts its periods. `cargo bench --bench soak` (SOAK_SECONDS=3600).
+//! log back and counts its periods. `cargo bench --features bench --bench soak` (SOAK_SECONDS=3600).
 
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};

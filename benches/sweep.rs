@@ -5,7 +5,7 @@
 //! the same 500 points as bare loops (core and simulator stepped directly, no engine
 //! thread, ring or metrics), on the same rayon pool. The ratio is the engine's overhead.
 //!
-//! `cargo bench --bench sweep`; SAAC_SWEEP_BENCH_ROUNDS sets the rounds (default 3).
+//! `cargo bench --features bench --bench sweep`; SAAC_SWEEP_BENCH_ROUNDS sets the rounds (default 3).
 
 use std::path::Path;
 use std::time::Instant;

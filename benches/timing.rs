@@ -4,7 +4,7 @@
 //! --offscreen`), each with the profile's [realtime] settings and its log on; then
 //! `saac timing --load` on the same profile. The figures come from each run's own log.
 //!
-//! `cargo bench --bench timing` (TIMING_ROUNDS=3, ROUND_SECONDS=10, TIMING_SECONDS=30).
+//! `cargo bench --features bench --bench timing` (TIMING_ROUNDS=3, ROUND_SECONDS=10, TIMING_SECONDS=30).
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
