@@ -7,7 +7,7 @@ pub mod frame;
 pub use saac_core::kinematics;
 pub mod period_wrench;
 pub mod plant;
-pub mod probe;
+pub use saac_core::probe;
 pub mod start_pose;
 pub mod trace;
 pub mod wrench;

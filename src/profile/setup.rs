@@ -98,3 +98,17 @@ impl Default for SetupParams {
         }
     }
 }
+
+impl SetupParams {
+    /// The touch-off of `[setup]` at `period_s`, over `range_m`.
+    pub fn probe(&self, period_s: f64, range_m: f64) -> crate::arm::probe::ProbeSettings {
+        crate::arm::probe::ProbeSettings {
+            speed_m_per_s: self.probe_speed_m_per_s,
+            accel_m_per_s2: self.probe_accel_m_per_s2,
+            force_n: self.probe_force_n,
+            range_m,
+            backoff_m: self.backoff_m,
+            period_s,
+        }
+    }
+}

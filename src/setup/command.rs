@@ -10,7 +10,6 @@ use serde_json::json;
 use super::cell_common::{load, open, print, runtime, usage, CmdError};
 use super::plane::{self, FittedFrame};
 use super::session::{mm3, Session, Touch};
-use crate::arm::probe::ProbeSettings;
 use crate::cli::{CellArgs, CellCmd, FrameArg};
 use crate::profile::frame_file::FrameFile;
 use crate::profile::truth::parse_numbers;
@@ -94,7 +93,7 @@ fn probe(c: &CellArgs, range_mm: Option<f64>) -> Result<(), CmdError> {
     let p = load(c)?;
     let range = range_m(&p, range_mm)?;
     let mut s = open(c, &p)?;
-    let touch = s.touch_off(ProbeSettings::of(&p.setup, p.control.period_s, range));
+    let touch = s.touch_off(p.setup.probe(p.control.period_s, range));
     let tip = s.tip_m();
     s.close();
     match touch.map_err(|e| runtime(format!("touch-off stopped: {e}")))? {
@@ -187,7 +186,7 @@ fn teach(
 /// Over each point at the tool's height, a touch-off, and back up.
 fn touch_each(s: &mut Session, p: &Profile, pts: &[[f64; 2]], range: f64) -> Result<Vec<[f64; 3]>, CmdError> {
     let h = s.command_m()[2];
-    let probe = ProbeSettings::of(&p.setup, p.control.period_s, range);
+    let probe = p.setup.probe(p.control.period_s, range);
     let mut touched = Vec::with_capacity(pts.len());
     for (i, [x, y]) in pts.iter().enumerate() {
         let over = [*x, *y, h];

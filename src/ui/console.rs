@@ -378,7 +378,7 @@ impl Session {
         spec.task = pending.runner;
         // Jog and touch-off (j), with the profile's [setup] limits.
         let s = &profile.setup;
-        let probe = crate::arm::probe::ProbeSettings::of(s, profile.control.period_s, s.probe_range_m);
+        let probe = s.probe(profile.control.period_s, s.probe_range_m);
         spec.setup = Some(
             crate::engine::setup_moves::SetupMoves::new(s.jog_limits(), probe, profile.control.period_s)
                 .map_err(|e| anyhow::anyhow!("[setup]: {e}"))?,

@@ -4,7 +4,6 @@
 
 use std::path::Path;
 
-use saac_console::arm::probe::ProbeSettings;
 use saac_console::backend::Backend;
 use saac_console::control::{ControlCore, CoreCommand, Refused};
 use saac_console::cycle::Mode;
@@ -21,7 +20,7 @@ fn load() -> Profile {
 
 fn setup(p: &Profile) -> SetupMoves {
     let s = &p.setup;
-    let probe = ProbeSettings::of(s, p.control.period_s, s.probe_range_m);
+    let probe = s.probe(p.control.period_s, s.probe_range_m);
     SetupMoves::new(s.jog_limits(), probe, p.control.period_s).unwrap()
 }
 

@@ -8,7 +8,6 @@ use crate::common_alloc;
 use std::path::Path;
 
 use common_alloc::allocations;
-use saac_console::arm::probe::ProbeSettings;
 use saac_console::backend::Backend;
 use saac_console::control::{ControlCore, CoreCommand};
 use saac_console::cycle::Mode;
@@ -29,7 +28,7 @@ fn load(name: &str, edits: &[(&str, &str)]) -> Profile {
 /// Two jogs, a touch-off and a held jog, as the loop runs them: the events that ended them.
 fn moves(p: &Profile, b: &mut dyn Backend) -> (u64, Vec<EventKind>) {
     let s = &p.setup;
-    let probe = ProbeSettings::of(s, p.control.period_s, s.probe_range_m);
+    let probe = s.probe(p.control.period_s, s.probe_range_m);
     let mut setup = SetupMoves::new(s.jog_limits(), probe, p.control.period_s).unwrap();
     let mut core = ControlCore::new(&p.core_params(), Mode::Idle);
     let mut ends = Vec::with_capacity(8);

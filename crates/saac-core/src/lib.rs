@@ -11,6 +11,7 @@ pub mod event;
 pub mod json_f64;
 pub mod kinematics;
 pub mod metrics;
+pub mod probe;
 pub mod sim;
 pub mod state402;
 pub mod task;

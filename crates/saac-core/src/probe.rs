@@ -15,20 +15,6 @@ pub struct ProbeSettings {
     pub period_s: f64,
 }
 
-impl ProbeSettings {
-    /// The profile's `[setup]` touch-off at `period_s`, over `range_m`.
-    pub fn of(s: &crate::profile::setup::SetupParams, period_s: f64, range_m: f64) -> ProbeSettings {
-        ProbeSettings {
-            speed_m_per_s: s.probe_speed_m_per_s,
-            accel_m_per_s2: s.probe_accel_m_per_s2,
-            force_n: s.probe_force_n,
-            range_m,
-            backoff_m: s.backoff_m,
-            period_s,
-        }
-    }
-}
-
 /// Where a touch-off is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum ProbeState {
