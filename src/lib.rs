@@ -3,37 +3,30 @@
 
 // The pure core, under the paths it had before it became its own crate.
 pub use saac_core::{can_frame, control, cycle, event, json_f64, sim, task, transit, validate};
+/// The control loop and what it stands on, a crate of its own, under the old paths.
+pub use saac_engine::{backend, device, engine, io, log_store, pacer, panic_message, rt, timefmt};
 /// The MCAP log, a crate of its own under its old path.
 pub use saac_log as log;
 
 pub mod app;
 pub mod arcs;
 pub mod arm;
-pub mod backend;
 pub mod can;
 pub mod canopen;
 pub mod cell;
 pub mod cli;
-pub mod device;
 pub mod emulate;
-pub mod engine;
 pub mod figures;
 pub mod headless;
-pub mod io;
 pub mod live;
-pub mod log_store;
 pub mod metrics;
 pub mod netft;
-pub mod pacer;
-pub mod panic_message;
 pub mod plot;
 pub mod profile;
 pub mod report;
 pub mod review;
-pub mod rt;
 pub mod run_setup;
 pub mod setup;
 pub mod sweep;
-pub mod timefmt;
 pub mod timing;
 pub mod ui;

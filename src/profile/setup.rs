@@ -101,8 +101,8 @@ impl Default for SetupParams {
 
 impl SetupParams {
     /// The touch-off of `[setup]` at `period_s`, over `range_m`.
-    pub fn probe(&self, period_s: f64, range_m: f64) -> crate::arm::probe::ProbeSettings {
-        crate::arm::probe::ProbeSettings {
+    pub fn probe(&self, period_s: f64, range_m: f64) -> saac_core::probe::ProbeSettings {
+        saac_core::probe::ProbeSettings {
             speed_m_per_s: self.probe_speed_m_per_s,
             accel_m_per_s2: self.probe_accel_m_per_s2,
             force_n: self.probe_force_n,

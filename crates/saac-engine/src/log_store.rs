@@ -1,9 +1,9 @@
 //! The MCAP writer as the engine's store.
 
-use crate::cycle::Cycle;
 use crate::engine::sink::{Store, StoreError};
-use crate::event::Event;
-use crate::log::LogWriter;
+use saac_core::cycle::Cycle;
+use saac_core::event::Event;
+use saac_log::LogWriter;
 
 impl Store for LogWriter {
     fn cycle(&mut self, c: &Cycle, log_time_ns: u64) -> Result<(), StoreError> {

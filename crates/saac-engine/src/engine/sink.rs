@@ -1,18 +1,18 @@
 //! Where the periods go off the control thread: the metrics, the log, a viewer.
 
 use super::{Command, Record};
-use crate::control::CoreCommand;
-use crate::cycle::Cycle;
-use crate::event::{self, Event, EventKind};
-use crate::metrics::segments::Segmenter;
-use crate::metrics::MetricsAccumulator;
+use saac_core::control::CoreCommand;
+use saac_core::cycle::Cycle;
+use saac_core::event::{self, Event, EventKind};
+use saac_core::metrics::segments::Segmenter;
+use saac_core::metrics::MetricsAccumulator;
 
 /// Why a store could not keep a record.
 #[derive(Debug, thiserror::Error)]
 pub enum StoreError {
     /// The log file refused it; the log's error names the file and the reason.
     #[error(transparent)]
-    Log(#[from] crate::log::LogError),
+    Log(#[from] saac_log::LogError),
 }
 
 /// Why a sink stopped taking records (the run goes on; later records are dropped).
@@ -161,7 +161,7 @@ impl<D: Store> Sink for RunSink<D> {
 mod tests {
     use super::*;
     use crate::engine::EngineError;
-    use crate::log::LogError;
+    use saac_log::LogError;
 
     /// A log that refuses everything.
     struct Refusing;

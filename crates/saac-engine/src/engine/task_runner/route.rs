@@ -5,10 +5,10 @@
 //! limits; a Start after it goes on from where it stopped; a retract aborts the task.
 //! Every plan is made in place: nothing here allocates after `new`.
 
-use crate::control::ControlCore;
-use crate::cycle::Mode;
-use crate::task::route::Route;
-use crate::transit::{Sample, Transit, TransitError, MAX_LEGS};
+use saac_core::control::ControlCore;
+use saac_core::cycle::Mode;
+use saac_core::task::route::Route;
+use saac_core::transit::{Sample, Transit, TransitError, MAX_LEGS};
 
 /// Where the route is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -5,12 +5,12 @@
 //! (`place`, within its box) and the cell (`set_lateral`). A hold stops either within
 //! its deceleration limits. Nothing allocates after `new`.
 
-use crate::arm::probe::{Probe, ProbeSettings, ProbeState};
 use crate::backend::Backend;
-use crate::control::{ControlCore, Feedback, Refused};
-use crate::cycle::Mode;
-use crate::event::EventKind;
-use crate::transit::{Limits, Transit, TransitError};
+use saac_core::control::{ControlCore, Feedback, Refused};
+use saac_core::cycle::Mode;
+use saac_core::event::EventKind;
+use saac_core::probe::{Probe, ProbeSettings, ProbeState};
+use saac_core::transit::{Limits, Transit, TransitError};
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Moving {

@@ -2,10 +2,10 @@
 //! script (`--switch T:CTRL`, `--command T:CMD[=VALUE]`).
 
 use super::task_runner::TaskCommand;
-use crate::control::{CoreCommand, Refused};
-use crate::cycle::ControllerKind;
-use crate::event::{Event, EventKind, Label};
-use crate::profile::Gains;
+use saac_core::control::params::Gains;
+use saac_core::control::{CoreCommand, Refused};
+use saac_core::cycle::ControllerKind;
+use saac_core::event::{Event, EventKind, Label};
 
 /// One of the live-tunable gains.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

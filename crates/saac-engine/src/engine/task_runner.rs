@@ -7,12 +7,12 @@
 
 pub mod route;
 
-use crate::control::{ControlCore, CoreCommand};
-use crate::cycle::{Mode, Phase, TaskPart, TaskState};
-use crate::task::motion::{Motion, Progress};
-use crate::task::path::strokes;
-use crate::task::spec::{Along, ForceSchedule, Invalid, Task};
 use route::{RouteRun, Stage};
+use saac_core::control::{ControlCore, CoreCommand};
+use saac_core::cycle::{Mode, Phase, TaskPart, TaskState};
+use saac_core::task::motion::{Motion, Progress};
+use saac_core::task::path::strokes;
+use saac_core::task::spec::{Along, ForceSchedule, Invalid, Task};
 
 /// Operator commands for a task.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -11,13 +11,13 @@ use super::setup_moves::SetupMoves;
 use super::task_runner::TaskRunner;
 use super::{signals, Record, RunSpec};
 use crate::backend::Backend;
-use crate::control::{ControlCore, CoreCommand, Feedback, Refused};
-use crate::cycle::{BackendPart, Cycle, Faults, Mode, TaskPart, TimingPart};
-use crate::event::EventKind;
 use crate::pacer::{monotonic_ns, Pace, Pacer};
 use crate::rt;
 use inputs::{Inputs, MAX_COMMANDS_PER_PERIOD};
 use out::Out;
+use saac_core::control::{ControlCore, CoreCommand, Feedback, Refused};
+use saac_core::cycle::{BackendPart, Cycle, Faults, Mode, TaskPart, TimingPart};
+use saac_core::event::EventKind;
 use watch::{Deadline, DeadlineWatch, FeedbackWatch};
 
 /// What the loop counted while it ran.

@@ -1,6 +1,6 @@
 //! The loop's own watchdogs: a burst of missed deadlines, and feedback that stops coming.
 
-use crate::control::Feedback;
+use saac_core::control::Feedback;
 
 /// What the deadline watch asks of the loop this period.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -4,9 +4,9 @@
 //! made once a period from the control thread, so none waits on a socket: an implementor
 //! hands data to and from its I/O tasks through lock-free structures (`crate::io`).
 
-use crate::arm::kinematics::Joints;
-use crate::can_frame::LoggedFrame;
-use crate::cycle::{Faults, Mode};
+use saac_core::can_frame::LoggedFrame;
+use saac_core::cycle::{Faults, Mode};
+use saac_core::kinematics::Joints;
 
 // The link and drive states are the events' vocabulary: they live in the core with the
 // events that name them.

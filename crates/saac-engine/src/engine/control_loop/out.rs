@@ -2,7 +2,7 @@
 //! frames too to the frame viewers.
 
 use super::super::{Pace, Record};
-use crate::event::{Event, EventKind};
+use saac_core::event::{Event, EventKind};
 
 pub(super) struct Out {
     log: rtrb::Producer<Record>,

@@ -2,12 +2,12 @@
 //! of devices (`crate::cell`). Chosen at run time from the profile by `crate::cell::open`,
 //! so one binary holds every backend.
 
-use crate::control::Feedback;
-use crate::cycle::Faults;
 use crate::device::LinkStatus;
-use crate::sim::Simulator;
+use saac_core::control::Feedback;
+use saac_core::cycle::Faults;
+use saac_core::sim::Simulator;
 
-pub use crate::can_frame::LoggedFrame;
+pub use saac_core::can_frame::LoggedFrame;
 
 /// Something a backend can do beyond the tool axis; a run that needs one the backend
 /// lacks is refused before it starts.
@@ -80,7 +80,7 @@ pub trait Backend: Send {
     fn rearm(&mut self) {}
     /// The run's mode changed (and whether faults are latched): a cell whose drives must
     /// be enabled (CiA 402) enables them on Run, quick-stops them on a fault hold.
-    fn mode(&mut self, _mode: crate::cycle::Mode, _faulted: bool) {}
+    fn mode(&mut self, _mode: saac_core::cycle::Mode, _faulted: bool) {}
     /// Leave the cell safe at the end of a run (a real cell: stop the drives holding).
     /// Implementors also make `Drop` safe, for a control thread that panicked.
     fn shutdown(&mut self) {}
@@ -105,7 +105,7 @@ pub trait Backend: Send {
     }
     /// The next emergency message a node sent (CANopen EMCY), or the next CiA 402 drive
     /// the master stopped trusting, for the log; `None` when there are no more this period.
-    fn take_emcy(&mut self) -> Option<crate::event::EventKind> {
+    fn take_emcy(&mut self) -> Option<saac_core::event::EventKind> {
         None
     }
     /// Hand over the frames of this period for the log (only when the profile asks for it).
@@ -116,8 +116,8 @@ pub trait Backend: Send {
         true
     }
     /// The arm's joints and the tool tip in the work frame, for a cell that has joints.
-    fn arm_part(&self) -> crate::cycle::ArmPart {
-        crate::cycle::ArmPart::NONE
+    fn arm_part(&self) -> saac_core::cycle::ArmPart {
+        saac_core::cycle::ArmPart::NONE
     }
 }
 

@@ -12,11 +12,11 @@ pub mod task_runner;
 use std::thread;
 
 use crate::backend::Backend;
-use crate::control::ControlCore;
-use crate::cycle::Cycle;
-use crate::event::Event;
 pub use command::{Command, Confirmation, Scheduled};
 pub use control_loop::LoopStats;
+use saac_core::control::ControlCore;
+use saac_core::cycle::Cycle;
+use saac_core::event::Event;
 // The engine runs at a pace; a run spec names it, so it is part of the engine's API.
 pub use crate::pacer::Pace;
 pub use sink::Sink;

@@ -6,12 +6,12 @@
 use super::sink::{RunSink, Store};
 use super::{Pace, RunSpec};
 use crate::backend::Backend;
-use crate::control::params::CoreParams;
-use crate::control::ControlCore;
-use crate::cycle::Mode;
-use crate::metrics::segments::Segmenter;
-use crate::metrics::MetricsAccumulator;
 use crate::rt::RtSettings;
+use saac_core::control::params::CoreParams;
+use saac_core::control::ControlCore;
+use saac_core::cycle::Mode;
+use saac_core::metrics::segments::Segmenter;
+use saac_core::metrics::MetricsAccumulator;
 
 /// What a run needs: the core's parameters, how its metrics are measured, and how its
 /// control thread runs.
