@@ -22,6 +22,20 @@ pub fn check_gains(g: &Gains) -> Check {
 impl Profile {
     pub fn validate(&self) -> Check {
         validate::name(&self.name)?;
+        self.validate_control()?;
+        self.validate_estimates()?;
+        let safe_key = self.validate_set_point_and_start()?;
+        self.validate_limits(safe_key)?;
+        self.validate_phase()?;
+        self.validate_metrics()?;
+        self.validate_safety()?;
+        self.validate_sim()?;
+        self.validate_cell()?;
+        self.validate_can()
+    }
+
+    /// The period, the gains, the tracking schedule and the real-time priority.
+    fn validate_control(&self) -> Check {
         let c = &self.control;
         positive("control.period_s", c.period_s)?;
         if c.period_s > 1.0 {
@@ -51,6 +65,12 @@ impl Profile {
                 return Err(Invalid::new("realtime.fifo_priority", prio, "must be 1 to 99"));
             }
         }
+        Ok(())
+    }
+
+    /// The estimator's start and clamps, AC's reference and the ė_f filter.
+    fn validate_estimates(&self) -> Check {
+        let c = &self.control;
         range("control.k_hat_range_n_per_m", c.k_hat_range_n_per_m)?;
         if c.k_hat_range_n_per_m[0] <= 0.0 {
             return Err(Invalid::new(
@@ -91,28 +111,31 @@ impl Profile {
                 ));
             }
         }
+        Ok(())
+    }
 
-        let f_d = self.set_point.f_d_n;
-        positive("set_point.f_d_n", f_d)?;
+    /// The set-point and the start; returns the key that sets the retract height, for
+    /// the limits' messages.
+    fn validate_set_point_and_start(&self) -> Result<&'static str, Invalid> {
+        positive("set_point.f_d_n", self.set_point.f_d_n)?;
         if let Some(r) = self.set_point.f_d_rate_n_per_s {
             positive("set_point.f_d_rate_n_per_s", r)?;
         }
-
         finite("start.x_m", self.start.x_m)?;
         if let Some(s) = self.start.safe_x_m {
             finite("start.safe_x_m", s)?;
         }
         positive("start.retract_speed_m_per_s", self.start.retract_speed_m_per_s)?;
-        // The key that sets the retract height, for messages.
-        let safe_key = if self.start.safe_x_m.is_some() {
+        Ok(if self.start.safe_x_m.is_some() {
             "start.safe_x_m"
         } else {
             "the safe height (start.x_m)"
-        };
+        })
+    }
 
-        self.validate_limits(safe_key)?;
-
-        let p = &self.phase;
+    /// The phase detector's thresholds and dwells.
+    fn validate_phase(&self) -> Check {
+        let (p, f_d) = (&self.phase, self.set_point.f_d_n);
         positive("phase.contact_n", p.contact_n)?;
         if p.contact_n >= f_d {
             return Err(Invalid::new(
@@ -137,8 +160,11 @@ impl Profile {
             return Err(Invalid::new("phase.band_frac", Num(p.band_frac), "must be < 1"));
         }
         non_negative("phase.dwell_s", p.dwell_s)?;
-        non_negative("phase.release_dwell_s", p.release_dwell_s)?;
+        non_negative("phase.release_dwell_s", p.release_dwell_s)
+    }
 
+    /// The metrics' window inside the run's length.
+    fn validate_metrics(&self) -> Check {
         let m = &self.metrics;
         range("metrics.window", m.window)?;
         if m.window[0] < 0.0 {
@@ -156,7 +182,11 @@ impl Profile {
                 format!("ends after metrics.duration_s = {}", Num(m.duration_s)),
             ));
         }
+        Ok(())
+    }
 
+    /// The thresholds of the engine's safe reactions.
+    fn validate_safety(&self) -> Check {
         let sf = &self.safety;
         if sf.stale_periods == 0 {
             return Err(Invalid::new("safety.stale_periods", 0, "must be >= 1"));
@@ -172,10 +202,7 @@ impl Profile {
                 "must be 1 to 64 (misses within the last 64 periods)",
             ));
         }
-
-        self.validate_sim()?;
-        self.validate_cell()?;
-        self.validate_can()
+        Ok(())
     }
 
     fn validate_limits(&self, safe_key: &str) -> Check {
@@ -232,6 +259,30 @@ impl Profile {
             .check()
             .map_err(|(key, v, why)| Invalid::new(key, v, why))?;
         finite("sim.x_e_m", s.x_e_m)?;
+        self.validate_stiffness()?;
+        // Before the plate and servo checks, which divide by it.
+        if !(1..=1000).contains(&s.substeps) {
+            return Err(Invalid::new("sim.substeps", s.substeps, "must be 1 to 1000"));
+        }
+        let h_s = self.control.period_s / f64::from(s.substeps);
+        self.validate_plate(h_s)?;
+        self.validate_servo(h_s)?;
+        finite("sim.sensor.bias_n", s.sensor.bias_n)?;
+        non_negative("sim.sensor.noise_n", s.sensor.noise_n)?;
+        if let Some(hz) = s.sensor.cutoff_hz {
+            positive("sim.sensor.cutoff_hz", hz)?;
+        }
+        // Written out with a profile (and so read back from a log's copy).
+        if let Some(j) = s.servoj {
+            positive_finite("sim.servoj.lookahead_s", j.lookahead_s)?;
+            positive_finite("sim.servoj.gain", j.gain)?;
+        }
+        self.validate_faults()
+    }
+
+    /// `[sim.stiffness]`: k_e stays > 0 and its steps go forward in time.
+    fn validate_stiffness(&self) -> Check {
+        let s = &self.sim;
         match &s.stiffness {
             StiffnessSchedule::Constant { k_n_per_m } => positive("sim.stiffness.k_n_per_m", *k_n_per_m)?,
             StiffnessSchedule::Sinusoid {
@@ -276,11 +327,12 @@ impl Profile {
                 }
             }
         }
-        // Before the plate and servo checks, which divide by it.
-        if !(1..=1000).contains(&s.substeps) {
-            return Err(Invalid::new("sim.substeps", s.substeps, "must be 1 to 1000"));
-        }
-        let h = self.control.period_s / f64::from(s.substeps);
+        Ok(())
+    }
+
+    /// A spring plate integrates stably at the sub-step `h_s`.
+    fn validate_plate(&self, h_s: f64) -> Check {
+        let s = &self.sim;
         if let Environment::SpringPlate {
             plate_mass_kg,
             plate_damping_n_s_per_m,
@@ -303,7 +355,7 @@ impl Profile {
             // Explicit integration of the stiff contact needs ω·h well below 1, and the
             // damping c·h/m below 2 (with margin).
             let omega = ((contact_stiffness_n_per_m + s.stiffness.max_n_per_m()) / plate_mass_kg).sqrt();
-            let wh = omega * h;
+            let wh = omega * h_s;
             if wh > 0.3 {
                 return Err(Invalid::new(
                     "sim.substeps",
@@ -311,7 +363,7 @@ impl Profile {
                     format!("too few for this plate: ω·h = {wh:.2} > 0.3; raise it or soften the contact"),
                 ));
             }
-            let ch = (plate_damping_n_s_per_m + contact_damping_n_s_per_m) * h / plate_mass_kg;
+            let ch = (plate_damping_n_s_per_m + contact_damping_n_s_per_m) * h_s / plate_mass_kg;
             if ch > 1.0 {
                 return Err(Invalid::new(
                     "sim.substeps",
@@ -320,6 +372,12 @@ impl Profile {
                 ));
             }
         }
+        Ok(())
+    }
+
+    /// The servo integrates stably at the sub-step `h_s`, and its delay fits the buffer.
+    fn validate_servo(&self, h_s: f64) -> Check {
+        let s = &self.sim;
         let delay = match s.servo {
             Servo::Ideal { delay_periods } => delay_periods,
             Servo::SecondOrder {
@@ -329,7 +387,7 @@ impl Profile {
             } => {
                 positive("sim.servo.bandwidth_hz", bandwidth_hz)?;
                 positive("sim.servo.damping_ratio", damping_ratio)?;
-                let wh = 2.0 * std::f64::consts::PI * bandwidth_hz * h;
+                let wh = 2.0 * std::f64::consts::PI * bandwidth_hz * h_s;
                 if wh > 0.3 {
                     return Err(Invalid::new(
                         "sim.servo.bandwidth_hz",
@@ -347,17 +405,7 @@ impl Profile {
                 format!("must be <= {MAX_DELAY_PERIODS}"),
             ));
         }
-        finite("sim.sensor.bias_n", s.sensor.bias_n)?;
-        non_negative("sim.sensor.noise_n", s.sensor.noise_n)?;
-        if let Some(hz) = s.sensor.cutoff_hz {
-            positive("sim.sensor.cutoff_hz", hz)?;
-        }
-        // Written out with a profile (and so read back from a log's copy).
-        if let Some(j) = s.servoj {
-            positive_finite("sim.servoj.lookahead_s", j.lookahead_s)?;
-            positive_finite("sim.servoj.gain", j.gain)?;
-        }
-        self.validate_faults()
+        Ok(())
     }
 
     /// `[[sim.fault]]`: times in control time, and a `value` exactly where the kind uses one
