@@ -123,22 +123,7 @@ pub fn build(runs: &[RunInput], opts: &Options) -> Result<Figure, PlotError> {
     }
     let (offsets, lo, hi) = aligned(runs, opts.align)?;
     let [t0, t1] = opts.window_s.unwrap_or([lo, hi]);
-    // The window of each run in its own time.
-    let windows: Vec<&[Cycle]> = runs
-        .iter()
-        .zip(&offsets)
-        .map(|(r, off)| cycle::window(r.cycles, t0 + off, t1 + off))
-        .collect();
-    if windows.iter().all(|w| w.is_empty()) {
-        return Err(PlotError::Data(format!(
-            "the window {t0}–{t1} s holds no period of any run (they span {lo:.3}–{hi:.3} s{})",
-            if opts.align == Align::Contact {
-                " from contact"
-            } else {
-                ""
-            }
-        )));
-    }
+    let windows = windows(runs, &offsets, [t0, t1], [lo, hi], opts.align)?;
     // One period alone still gets a time axis.
     let x_range = if t1 > t0 { [t0, t1] } else { [t0, t0 + 1e-3] };
     let task_maps: Vec<Option<(String, super::chart::Map)>> = runs
@@ -146,16 +131,7 @@ pub fn build(runs: &[RunInput], opts: &Options) -> Result<Figure, PlotError> {
         .zip(&windows)
         .map(|(r, w)| task_map::of(r.task_toml, w, r.band_frac))
         .collect();
-    let signals: Vec<Signal> = match &opts.signals {
-        Some(s) => s.clone(),
-        None => Signal::ALL
-            .into_iter()
-            .filter(|&s| match s {
-                Signal::TaskMap => task_maps.iter().any(Option::is_some),
-                _ => windows.iter().any(|w| has_data(s, w)),
-            })
-            .collect(),
-    };
+    let signals = chosen_signals(opts, &windows, &task_maps);
     let time_groups: Vec<Group> = Group::TIME
         .into_iter()
         .filter(|g| signals.iter().any(|s| s.group() == *g))
@@ -188,16 +164,7 @@ pub fn build(runs: &[RunInput], opts: &Options) -> Result<Figure, PlotError> {
         (&shades, &markers),
     );
     if maps {
-        for (r, m) in runs.iter().zip(task_maps) {
-            if let Some((title, map)) = m {
-                let mut p = Panel::new(
-                    format!("{title} · {}: mean |e_f| where the tool pressed", r.label),
-                    "lateral y, m",
-                );
-                p.map = Some(map);
-                panels.push(p);
-            }
-        }
+        panels.extend(map_panels(runs, task_maps));
     }
     if panels.is_empty() {
         return Err(PlotError::Data(
@@ -207,10 +174,7 @@ pub fn build(runs: &[RunInput], opts: &Options) -> Result<Figure, PlotError> {
     Ok(Figure {
         title: opts.title.clone(),
         subtitle: opts.subtitle.clone(),
-        x_label: match (opts.align, runs.iter().any(|r| r.align_s.is_some())) {
-            (_, true) | (Align::Contact, _) => "time from contact, s".into(),
-            (Align::Start, false) => "time, s".into(),
-        },
+        x_label: x_label(runs, opts.align),
         x_range,
         shade_title: match runs {
             [_, _, ..] if !shades.is_empty() => format!("phases of {}:", runs[0].label),
@@ -220,6 +184,74 @@ pub fn build(runs: &[RunInput], opts: &Options) -> Result<Figure, PlotError> {
         width_px,
         height_px,
     })
+}
+
+/// The window `[t0, t1]` (aligned) of each run in its own time; an error when it holds
+/// no period of any run (they span `[lo, hi]`).
+fn windows<'a>(
+    runs: &[RunInput<'a>],
+    offsets: &[f64],
+    [t0, t1]: [f64; 2],
+    [lo, hi]: [f64; 2],
+    align: Align,
+) -> Result<Vec<&'a [Cycle]>, PlotError> {
+    let windows: Vec<&[Cycle]> = runs
+        .iter()
+        .zip(offsets)
+        .map(|(r, off)| cycle::window(r.cycles, t0 + off, t1 + off))
+        .collect();
+    if windows.iter().all(|w| w.is_empty()) {
+        return Err(PlotError::Data(format!(
+            "the window {t0}–{t1} s holds no period of any run (they span {lo:.3}–{hi:.3} s{})",
+            if align == Align::Contact {
+                " from contact"
+            } else {
+                ""
+            }
+        )));
+    }
+    Ok(windows)
+}
+
+/// The signals asked for, else every one some run has data for in its window.
+fn chosen_signals(
+    opts: &Options,
+    windows: &[&[Cycle]],
+    task_maps: &[Option<(String, super::chart::Map)>],
+) -> Vec<Signal> {
+    match &opts.signals {
+        Some(s) => s.clone(),
+        None => Signal::ALL
+            .into_iter()
+            .filter(|&s| match s {
+                Signal::TaskMap => task_maps.iter().any(Option::is_some),
+                _ => windows.iter().any(|w| has_data(s, w)),
+            })
+            .collect(),
+    }
+}
+
+/// A map panel per run that has a task map.
+fn map_panels(runs: &[RunInput], task_maps: Vec<Option<(String, super::chart::Map)>>) -> Vec<Panel> {
+    let mut panels = Vec::new();
+    for (r, m) in runs.iter().zip(task_maps) {
+        if let Some((title, map)) = m {
+            let mut p = Panel::new(
+                format!("{title} · {}: mean |e_f| where the tool pressed", r.label),
+                "lateral y, m",
+            );
+            p.map = Some(map);
+            panels.push(p);
+        }
+    }
+    panels
+}
+
+fn x_label(runs: &[RunInput], align: Align) -> String {
+    match (align, runs.iter().any(|r| r.align_s.is_some())) {
+        (_, true) | (Align::Contact, _) => "time from contact, s".into(),
+        (Align::Start, false) => "time, s".into(),
+    }
 }
 
 /// Each run's offset (run time of its t = 0) and the aligned span of them all.
@@ -307,11 +339,16 @@ fn time_panels(
     for &g in groups {
         let (title, y_label) = g.labels();
         let mut p = Panel::new(title, y_label);
+        let mut estimates = Vec::new();
         for (k, (r, s)) in runs.iter().zip(samples).enumerate() {
             for &sig in signals.iter().filter(|s| s.group() == g) {
+                if sig == Signal::FHat {
+                    estimates.push(p.series.len());
+                }
                 p.series.push(series(sig, r, k, runs.len(), s, offsets[k]));
             }
         }
+        fit_force_range(&mut p, &estimates);
         // Asked for, but not in these logs (an arm's joints in a simulator's log): the
         // panel stays, labelled, and says so rather than show a blank grid.
         if p.y_extent().is_none() {
@@ -322,6 +359,43 @@ fn time_panels(
         panels.push(p);
     }
     panels
+}
+
+/// The force panel's y range follows f_e, f_d and its band: f̂_e = k̂(x̂ − x), which runs
+/// far below zero once the tool is off the part, would squash the tracking into a line.
+/// So f̂_e (the series at `estimates`) is clipped at the panel's edges instead. A panel
+/// of f̂_e alone keeps its own extent.
+fn fit_force_range(p: &mut Panel, estimates: &[usize]) {
+    if estimates.is_empty() {
+        return;
+    }
+    let measured = p
+        .series
+        .iter()
+        .enumerate()
+        .filter(|(i, _)| !estimates.contains(i))
+        .map(|(_, s)| s);
+    let Some(e) = super::chart::extent(measured) else {
+        return;
+    };
+    let (lo, hi) = super::paint::padded(Some(e));
+    p.y_range = Some((lo, hi));
+    for &i in estimates {
+        if let Data::Line(pts) = &mut p.series[i].data {
+            for (_, y) in pts.iter_mut().filter(|(_, y)| y.is_finite()) {
+                *y = y.clamp(lo, hi);
+            }
+        }
+    }
+}
+
+/// A signal's value as drawn at `c`: f̂_e is 0 out of contact, where no contact force
+/// can be negative (it is k̂(x̂ − x), a spring the tool no longer touches).
+fn drawn(sig: Signal, c: &Cycle) -> f64 {
+    match sig {
+        Signal::FHat if c.phase == Phase::Free => 0.0,
+        s => s.drawn(c),
+    }
 }
 
 fn series(sig: Signal, r: &RunInput, k: usize, runs: usize, samples: &[Cycle], off: f64) -> Series {
@@ -346,11 +420,81 @@ fn series(sig: Signal, r: &RunInput, k: usize, runs: usize, samples: &[Cycle], o
                 .collect(),
         )
     } else {
-        Data::Line(samples.iter().map(|c| (c.t_s - off, sig.drawn(c))).collect())
+        Data::Line(samples.iter().map(|c| (c.t_s - off, drawn(sig, c))).collect())
     };
     Series {
         label,
         data,
         style: style::of(sig, k, runs),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn cyc(t_s: f64, phase: Phase, f_e_n: f64, f_hat_n: f64) -> Cycle {
+        Cycle {
+            t_s,
+            phase,
+            f_e_n,
+            f_d_n: 10.0,
+            f_hat_n,
+            ..Cycle::default()
+        }
+    }
+
+    fn force_panel(cycles: &[Cycle], signals: Vec<Signal>) -> Panel {
+        let opts = Options {
+            signals: Some(signals),
+            ..Options::default()
+        };
+        let fig = build(&[RunInput::new("run", cycles)], &opts).expect("a figure");
+        fig.panels.into_iter().next().expect("the force panel")
+    }
+
+    fn line(p: &Panel, label: &str) -> Vec<f64> {
+        let s = p.series.iter().find(|s| s.label == label).expect("the series");
+        match &s.data {
+            Data::Line(pts) => pts.iter().map(|&(_, y)| y).collect(),
+            Data::Band(_) => panic!("{label} is a band"),
+        }
+    }
+
+    /// A console run that retracts: f̂_e = k̂(x̂ − x) at −125 N off the part.
+    #[test]
+    fn the_force_panel_follows_f_e_f_d_and_the_band_and_clips_f_hat() {
+        let cycles = [
+            cyc(0.000, Phase::Free, 0.0, -125.0),
+            cyc(0.005, Phase::Contact, 5.0, 30.0),
+            cyc(0.010, Phase::Tracking, 10.4, -5.0),
+            cyc(0.015, Phase::Tracking, 9.8, 10.0),
+            cyc(0.020, Phase::Free, 0.0, -125.0),
+        ];
+        let p = force_panel(&cycles, vec![Signal::FE, Signal::FD, Signal::Band, Signal::FHat]);
+        // f_e spans 0–10.4 N, the band ±5 % of 10 N 9.5–10.5 N: 0–10.5 N, padded by
+        // 6 % of 10.5 = 0.63 N each side.
+        let (lo, hi) = p.y_range.expect("the force panel sets its range");
+        assert!((lo - -0.63).abs() < 1e-12 && (hi - 11.13).abs() < 1e-12, "{lo} {hi}");
+        // Out of contact 0; in contact clipped at the edges (30 → 11.13, −5 → −0.63).
+        let f_hat = line(&p, "f_hat_e");
+        let want = [0.0, 11.13, -0.63, 10.0, 0.0];
+        assert_eq!(f_hat.len(), want.len());
+        for (got, want) in f_hat.iter().zip(want) {
+            assert!((got - want).abs() < 1e-12, "{f_hat:?}");
+        }
+        // The measured force is drawn as it is.
+        assert_eq!(line(&p, "f_e"), [0.0, 5.0, 10.4, 9.8, 0.0]);
+    }
+
+    #[test]
+    fn f_hat_alone_keeps_its_own_extent() {
+        let cycles = [
+            cyc(0.000, Phase::Contact, 5.0, 30.0),
+            cyc(0.005, Phase::Tracking, 10.0, -5.0),
+        ];
+        let p = force_panel(&cycles, vec![Signal::FHat]);
+        assert_eq!(p.y_range, None);
+        assert_eq!(p.y_extent(), Some((-5.0, 30.0)));
     }
 }

@@ -91,6 +91,9 @@ pub struct Panel {
     pub markers: Vec<Marker>,
     /// `Some`: a map panel (its series, shades and markers are not drawn).
     pub map: Option<Map>,
+    /// The y axis's range when the panel sets it (the force panel); `None`: its series'
+    /// extent, padded.
+    pub y_range: Option<(f64, f64)>,
 }
 
 impl Panel {
@@ -102,30 +105,36 @@ impl Panel {
             shades: Vec::new(),
             markers: Vec::new(),
             map: None,
+            y_range: None,
         }
     }
 
     /// The finite y values of its series, lowest and highest (`None` without any).
     pub fn y_extent(&self) -> Option<(f64, f64)> {
-        let mut lo = f64::INFINITY;
-        let mut hi = f64::NEG_INFINITY;
-        let mut see = |v: f64| {
-            if v.is_finite() {
-                lo = lo.min(v);
-                hi = hi.max(v);
-            }
-        };
-        for s in &self.series {
-            match &s.data {
-                Data::Line(p) => p.iter().for_each(|&(_, y)| see(y)),
-                Data::Band(p) => p.iter().for_each(|&(_, a, b)| {
-                    see(a);
-                    see(b)
-                }),
-            }
-        }
-        (lo <= hi).then_some((lo, hi))
+        extent(&self.series)
     }
+}
+
+/// The finite y values of `series`, lowest and highest (`None` without any).
+pub fn extent<'a>(series: impl IntoIterator<Item = &'a Series>) -> Option<(f64, f64)> {
+    let mut lo = f64::INFINITY;
+    let mut hi = f64::NEG_INFINITY;
+    let mut see = |v: f64| {
+        if v.is_finite() {
+            lo = lo.min(v);
+            hi = hi.max(v);
+        }
+    };
+    for s in series {
+        match &s.data {
+            Data::Line(p) => p.iter().for_each(|&(_, y)| see(y)),
+            Data::Band(p) => p.iter().for_each(|&(_, a, b)| {
+                see(a);
+                see(b)
+            }),
+        }
+    }
+    (lo <= hi).then_some((lo, hi))
 }
 
 /// Panels stacked top to bottom; the time panels share `x_range`.

@@ -127,7 +127,7 @@ fn time_panel<DB: DrawingBackend>(
     top: bool,
 ) -> Result<(), PlotError> {
     let [x0, x1] = fig.x_range;
-    let (y0, y1) = padded(p.y_extent());
+    let (y0, y1) = p.y_range.unwrap_or_else(|| padded(p.y_extent()));
     let mut chart = ChartBuilder::on(plot)
         .margin_top(2)
         .margin_right(10)
