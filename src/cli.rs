@@ -208,7 +208,8 @@ pub struct SweepArgs {
     #[arg(long)]
     pub seeds: Option<String>,
     /// Run length of each point in seconds (default: the profile's).
-    #[arg(long, allow_negative_numbers = true)]
+    // Hyphen values (`-inf` too, not only negative numbers) reach our bound's message.
+    #[arg(long, allow_hyphen_values = true)]
     pub duration: Option<f64>,
     /// Run this task at every point (to its end, on the profile's simulator); the
     /// pass-mean and pass-max figures are its worst pass's mean and max |e_f|.
@@ -337,7 +338,8 @@ pub struct TimingArgs {
     #[arg(long)]
     pub profile: Option<PathBuf>,
     /// Seconds of measurement, split between the two loops (1 to 3600).
-    #[arg(long, default_value_t = 30.0, allow_negative_numbers = true)]
+    // Hyphen values (`-inf` too, not only negative numbers) reach our bound's message.
+    #[arg(long, default_value_t = 30.0, allow_hyphen_values = true)]
     pub duration: f64,
     /// Keep the other cores busy with spinning threads meanwhile.
     #[arg(long)]

@@ -1,7 +1,5 @@
 //! `saac run --headless`: a whole run without a terminal UI, then its report.
 
-use anyhow::Context;
-
 use crate::backend::Backend;
 use crate::control::ControlCore;
 use crate::cycle::Mode;
@@ -123,9 +121,7 @@ pub fn run_live(
     );
     let (log_path, mut writer) = run_setup::open_log(&opts.log, &profile, &meta)?;
     if let (true, Some(w)) = (log_frames, writer.as_mut()) {
-        // The error names the file.
-        w.add_can_channels()
-            .context("cannot add the CAN channels to the log")?;
+        run_setup::add_can_channels(w)?;
     }
     let live = match live {
         Some(l) => {

@@ -88,6 +88,10 @@ pub struct Profile {
     /// Bus faults of the cell emulator (`saac emulate`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub emulator: Option<can::EmulatorParams>,
+    /// The largest force of the run's task, N, once a task is fitted (never in a file):
+    /// the force ceiling follows it.
+    #[serde(skip)]
+    pub task_force_max_n: Option<f64>,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -119,6 +123,11 @@ impl Default for MetricsParams {
     }
 }
 
+/// The arm's force rating, N: the AUBO-i5's rated payload, 5 kg, as a weight (× 9.80665
+/// m/s²). AUBO's data sheet gives no push force; the payload is the force it is rated to
+/// hold at the flange.
+pub const ARM_FORCE_RATING_N: f64 = 5.0 * 9.806_65;
+
 /// The shortest stable servoJoint lookahead times the square root of its gain, s (the
 /// sweep's boundary, docs/cells.md).
 pub const MIN_LOOKAHEAD_SQRT_GAIN_S: f64 = 0.82;
@@ -133,7 +142,20 @@ impl Profile {
             limits: self.limits,
             phase: self.phase,
             safety: self.safety,
+            f_d_max_n: self.force_ceiling_n(),
         }
+    }
+
+    /// The force ceiling a set-point must stay below, N: `limits.force_max_n`, or for a
+    /// profile without one twice the largest force its set-point or its task asks, never
+    /// above the arm's rating (a typo such as `fd=1e9` must not push 1e9 N into a part).
+    pub fn force_ceiling_n(&self) -> f64 {
+        self.limits.force_max_n.unwrap_or_else(|| {
+            let asked_n = self
+                .task_force_max_n
+                .map_or(self.set_point.f_d_n, |t| t.max(self.set_point.f_d_n));
+            (2.0 * asked_n).min(ARM_FORCE_RATING_N)
+        })
     }
 
     /// The simulator of a profile with a cabinet (`[arcs]`) smooths its command through
@@ -173,5 +195,48 @@ impl Profile {
     /// AC's reference: the profile's, or the one the initial estimates imply (eq. 19).
     pub fn ac_x_d_m(&self) -> f64 {
         self.core_params().ac_x_d_m()
+    }
+}
+
+#[cfg(test)]
+mod ceiling_tests {
+    use super::*;
+    use std::path::Path;
+
+    fn shipped(name: &str) -> Profile {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("profiles");
+        load(&dir.join(name)).expect("a shipped profile").0
+    }
+
+    fn with_task(mut p: Profile, task: &str) -> Profile {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("profiles/tasks");
+        let t = crate::task::load(&dir.join(task)).expect("a shipped task");
+        crate::run_setup::prepare_task(&mut p, &t).expect("the task fits");
+        p
+    }
+
+    #[test]
+    fn a_profile_without_limits_gets_twice_what_it_asks_below_the_arms_rating() {
+        // paper-s1: f_d = 10 N, no [limits]: 2 × 10 = 20 N.
+        let s1 = shipped("paper-s1.toml");
+        assert_eq!(s1.limits.force_max_n, None);
+        assert_eq!(s1.force_ceiling_n(), 20.0);
+        assert_eq!(s1.core_params().f_d_max_n, 20.0);
+        // paper-s3: f_d = 20 N: 40 N.
+        assert_eq!(shipped("paper-s3.toml").force_ceiling_n(), 40.0);
+        // S1 with line-wavy's task, 10 N stepping to 15 N: 2 × 15 = 30 N.
+        assert_eq!(with_task(s1.clone(), "line-wavy.toml").force_ceiling_n(), 30.0);
+        // S3 asked for 30 N by a task: 60 N, cut to the AUBO-i5's 5 kg × 9.80665 = 49.03325 N.
+        let mut s3 = shipped("paper-s3.toml");
+        s3.task_force_max_n = Some(30.0);
+        assert!((s3.force_ceiling_n() - 49.033_25).abs() < 1e-9);
+    }
+
+    #[test]
+    fn a_task_profile_with_limits_keeps_its_force_limit() {
+        // wavy-plate: limits.force_max_n = 40 N, its task asks 15 N at most.
+        let p = with_task(shipped("wavy-plate.toml"), "line-wavy.toml");
+        assert_eq!(p.task_force_max_n, Some(15.0));
+        assert_eq!(p.force_ceiling_n(), 40.0);
     }
 }

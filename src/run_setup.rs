@@ -206,12 +206,16 @@ fn fit_task(
     )
     .map_err(anyhow::Error::msg)?;
     // Every force of the schedule must be one the core takes and the phase detector sees.
+    profile.task_force_max_n = t.force.points.iter().map(|[_, f_n]| *f_n).reduce(f64::max);
     let (contact_n, max_n) = (profile.phase.contact_n, profile.limits.force_max_n);
+    let ceiling_n = profile.force_ceiling_n();
     for (i, [_, f_n]) in t.force.points.iter().enumerate() {
         let why = if *f_n <= contact_n {
             format!("must exceed the profile's phase.contact_n = {contact_n} N")
         } else if let Some(m) = max_n.filter(|m| f_n >= m) {
             format!("must be below the profile's limits.force_max_n = {m} N")
+        } else if *f_n >= ceiling_n {
+            format!("must be below the force ceiling {ceiling_n} N (the arm's rating)")
         } else {
             continue;
         };
@@ -267,6 +271,16 @@ pub fn log_frames(p: &Profile) -> bool {
     p.cell.arm == crate::profile::arm::ArmKind::Can && p.can.as_ref().is_some_and(|c| c.log_frames)
 }
 
+/// Adds the CAN frames' channels to a run's log. The log's own error names the file, so
+/// the context does not name it again.
+pub fn add_can_channels(w: &mut LogWriter) -> anyhow::Result<()> {
+    w.add_can_channels().map_err(can_channels_error)
+}
+
+fn can_channels_error(e: LogError) -> anyhow::Error {
+    anyhow::Error::new(e).context("cannot add the CAN channels to the log")
+}
+
 /// The report of a run, written into its log as the "report" record before the log is
 /// finished (summary and index), so that a log browser lists it without reading periods.
 pub fn finish(
@@ -319,4 +333,25 @@ pub fn start_live(
         notes,
     };
     Ok(crate::live::LiveServer::start(listener, setup)?)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_can_channels_error_names_the_log_once() {
+        let path = PathBuf::from("/tmp/run.mcap");
+        let e = LogError::Write {
+            path: path.clone(),
+            cause: mcap::McapError::UnexpectedEof,
+        };
+        let cause = mcap::McapError::UnexpectedEof.to_string();
+        let text = format!("{:#}", can_channels_error(e));
+        assert_eq!(
+            text,
+            format!("cannot add the CAN channels to the log: /tmp/run.mcap: cannot write the log: {cause}")
+        );
+        assert_eq!(text.matches("/tmp/run.mcap").count(), 1);
+    }
 }

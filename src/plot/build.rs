@@ -475,7 +475,10 @@ mod tests {
         // f_e spans 0–10.4 N, the band ±5 % of 10 N 9.5–10.5 N: 0–10.5 N, padded by
         // 6 % of 10.5 = 0.63 N each side.
         let (lo, hi) = p.y_range.expect("the force panel sets its range");
-        assert!((lo - -0.63).abs() < 1e-12 && (hi - 11.13).abs() < 1e-12, "{lo} {hi}");
+        assert!(
+            (lo - -0.63).abs() < 1e-12 && (hi - 11.13).abs() < 1e-12,
+            "{lo} {hi}"
+        );
         // Out of contact 0; in contact clipped at the edges (30 → 11.13, −5 → −0.63).
         let f_hat = line(&p, "f_hat_e");
         let want = [0.0, 11.13, -0.63, 10.0, 0.0];

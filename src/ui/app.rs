@@ -70,7 +70,7 @@ impl AppConfig {
             start_x_m: p.start.x_m,
             safe_x_m: p.safe_x_m(),
             retract_speed_m_per_s: p.start.retract_speed_m_per_s,
-            force_max_n: p.limits.force_max_n,
+            force_max_n: Some(p.force_ceiling_n()),
             f_d_n: p.set_point.f_d_n,
             f_d_step_n: DEFAULT_FORCE_STEP_N,
             gains: p.control.gains,

@@ -124,9 +124,8 @@ pub fn run(opts: &ConsoleOptions, mut profile: Profile, text: &str) -> anyhow::R
         opts.task.as_ref(),
     );
     let (log_path, mut writer) = run_setup::open_log(&opts.log, &profile, &meta)?;
-    if let (true, Some(w), Some(path)) = (run_setup::log_frames(&profile), writer.as_mut(), &log_path) {
-        w.add_can_channels()
-            .with_context(|| format!("cannot add the CAN channels to {}", path.display()))?;
+    if let (true, Some(w)) = (run_setup::log_frames(&profile), writer.as_mut()) {
+        run_setup::add_can_channels(w)?;
     }
     let mut cfg = AppConfig::from_profile(
         &profile,

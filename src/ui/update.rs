@@ -485,6 +485,41 @@ mod tests {
         assert_eq!(app.gains.k_p, 4.0);
     }
 
+    /// paper-s1 has no [limits]: its ceiling is 2 × f_d = 20 N, on the keys as on a
+    /// scripted command.
+    #[test]
+    fn a_profile_without_limits_refuses_set_points_at_its_ceiling() {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("profiles/paper-s1.toml");
+        let (p, _) = crate::profile::load(&path).expect("paper-s1");
+        let mut app = App::new(AppConfig::from_profile(&p, "sim", None));
+        // 10 N → 19 N in steps of 1 N; the tenth step, to 20 N, is refused.
+        for _ in 0..10 {
+            app.update(Action::ForceStep(1));
+        }
+        let sent = app.take_commands();
+        assert_eq!(sent.len(), 9, "{sent:?}");
+        assert_eq!(sent.last(), Some(&Command::Core(CoreCommand::SetForce(19.0))));
+        assert_eq!(
+            app.note,
+            Some((
+                Level::Warning,
+                "refused: f_d = 20: must be below the force limit 20 N".to_string()
+            ))
+        );
+        // Typed: 1e9 N is refused in the form, with the ceiling.
+        app.update(Action::OpenForceEntry);
+        for c in "1e9".chars() {
+            app.update(Action::Input(c));
+        }
+        app.update(Action::Submit);
+        assert!(app.take_commands().is_empty());
+        assert!(matches!(
+            &app.overlay,
+            Overlay::Force(e) if e.field.error.as_deref()
+                == Some("f_d = 1000000000: must be below the force limit 20 N")
+        ));
+    }
+
     #[test]
     fn typed_force_over_the_limit_is_refused_and_the_form_stays() {
         let mut app = App::new(cfg());

@@ -63,3 +63,56 @@ fn a_window_outside_0_to_24_h_is_refused_with_the_bound() {
         refused(&["report", log, "--window", w], &want);
     }
 }
+
+/// `saac timing --duration`: 1 to 3600 s, in our words for `-inf` too (not clap's
+/// "unexpected argument '-i'").
+#[test]
+fn a_timing_duration_outside_1_to_3600_s_is_refused_with_the_bound() {
+    for (d, shown) in [
+        ("-inf", "-inf"),
+        ("0", "0"),
+        ("nan", "NaN"),
+        ("inf", "inf"),
+        ("-5", "-5"),
+        ("3601", "3601"),
+    ] {
+        refused(
+            &["timing", "--duration", d],
+            &format!("--duration {shown}: must be 1 to 3600 seconds"),
+        );
+    }
+}
+
+/// `saac sweep`: its run length (above 0, at most 3600 s), an axis's count and ends, and
+/// the seeds, each refused in our words before any run.
+#[test]
+fn sweep_bounds_are_refused_in_our_words() {
+    let sweep = |extra: &[&str], want: &str| {
+        let mut a = vec!["sweep", "--axis", "k_p=1:2:2"];
+        a.extend(extra);
+        refused(&a, want);
+    };
+    for (d, shown) in [
+        ("-inf", "-inf"),
+        ("0", "0"),
+        ("nan", "NaN"),
+        ("3601", "3601"),
+        ("-5", "-5"),
+    ] {
+        sweep(
+            &["--duration", d],
+            &format!("--duration {shown}: must be above 0 and at most 3600 s"),
+        );
+    }
+    for (axis, want) in [
+        ("k_d_s=1:2:0", "k_d_s: the count must be 1 to 1000, not 0"),
+        ("k_d_s=-inf:1:3", "k_d_s: \"-inf\" is not a finite number"),
+        ("k_d_s=1:nan:3", "k_d_s: \"nan\" is not a finite number"),
+    ] {
+        sweep(&["--axis", axis], want);
+    }
+    sweep(
+        &["--seeds", "5-1"],
+        "--seeds \"5-1\": want A-B with A <= B, at most 100000",
+    );
+}

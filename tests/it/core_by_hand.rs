@@ -425,10 +425,18 @@ fn force_set_point_ramps_at_its_rate() {
     for want in [11.5, 11.0, 10.8, 10.8] {
         assert_close!(step(&mut core).f_d_n, want, 1e-12);
     }
-    for bad in [f64::NAN, f64::INFINITY, -1.0, 0.0, 50.0, 1e9] {
+    for bad in [f64::NAN, f64::INFINITY, -1.0, 0.0] {
         assert!(
             matches!(core.command(CoreCommand::SetForce(bad)), Err(Refused::Invalid(_))),
             "f_d = {bad} accepted"
+        );
+    }
+    // At or above limits.force_max_n: refused with the limit.
+    for over in [50.0, 1e9] {
+        assert_eq!(
+            core.command(CoreCommand::SetForce(over)),
+            Err(Refused::AboveCeiling(50.0)),
+            "f_d = {over}"
         );
     }
     assert_eq!(core.f_d_target_n(), 10.8);
@@ -439,8 +447,9 @@ fn force_set_point_ramps_at_its_rate() {
 fn force_set_point_without_rate_steps() {
     let mut core = ControlCore::new(&s1("saac").core_params(), Mode::Run);
     core.step(0.0, START);
-    core.command(CoreCommand::SetForce(20.0)).expect("20 N");
-    assert_eq!(core.step(T_S, START).f_d_n, 20.0);
+    // Below S1's force ceiling, 2 × 10 = 20 N (it has no [limits]).
+    core.command(CoreCommand::SetForce(19.0)).expect("19 N");
+    assert_eq!(core.step(T_S, START).f_d_n, 19.0);
 }
 
 // ---------------------------------------------------------------------------------------

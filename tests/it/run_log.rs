@@ -254,6 +254,34 @@ fn an_independent_reader_finds_one_message_per_period_in_a_real_run() {
     );
 }
 
+/// A profile without [limits] (paper-s1: f_d = 10 N) has a force ceiling of 2 × 10 =
+/// 20 N: `fd=1e9` is refused as a profile's force limit refuses it, with the ceiling.
+#[test]
+fn a_set_point_above_the_ceiling_of_a_profile_without_limits_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let prof = profile_path("paper-s1.toml");
+    let args = [
+        "run",
+        "--headless",
+        "--profile",
+        prof.to_str().unwrap(),
+        "--duration",
+        "4",
+        "--command",
+        "3:fd=1e9",
+        "--command",
+        "3.5:fd=19.5",
+        "--no-log",
+        "--report",
+        "json",
+    ];
+    let run = run_json(&args, dir.path());
+    assert_eq!(
+        run["warnings"],
+        serde_json::json!(["refused fd=1000000000 at 3.000 s: f_d must be below the force limit 20 N"])
+    );
+}
+
 /// A scripted command the loop refuses is a warning of the report, with its value, time
 /// and reason (and of `saac report` on the log, by name); the run goes on and exits 0.
 #[test]
@@ -278,7 +306,7 @@ fn a_refused_command_is_a_warning_of_the_report() {
     let run = run_json(&args, dir.path());
     assert_eq!(
         run["warnings"],
-        serde_json::json!(["refused fd=1000000000 at 3.000 s: f_d must be below the force limit"])
+        serde_json::json!(["refused fd=1000000000 at 3.000 s: f_d must be below the force limit 40 N"])
     );
     // The log keeps the refusal's name only (its format is unchanged).
     let report = run_json(&["report", log.to_str().unwrap(), "--json"], dir.path());

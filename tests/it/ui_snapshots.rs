@@ -206,3 +206,50 @@ fn refused_real_time_shows_in_the_status_bar_with_its_fix() {
     let plain = format!("{}", screen(&app(Story::Track, 12.0), 160, 48));
     assert!(!plain.contains("real-time refused"));
 }
+
+/// Every shipped profile's status line fits 80 columns with f_d and the phase whole: the
+/// other cells give way (the netft cabinet's address and F/T cell used to push f_d off).
+#[test]
+fn the_status_line_of_every_shipped_profile_keeps_f_d_and_the_phase_at_80_columns() {
+    use saac_console::device::LinkStatus;
+    use saac_console::engine::Record;
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("profiles");
+    let mut paths: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+        .collect();
+    paths.sort();
+    assert!(paths.len() >= 19, "{paths:?}");
+    for path in paths {
+        let (p, _) = saac_console::profile::load(&path).unwrap();
+        let info = saac_console::cell::open::info(&p);
+        let log = format!("logs/20260101T120000Z-{}-saac.mcap", p.name);
+        let cfg = saac_console::ui::AppConfig::from_profile(&p, &info.label(), Some(log));
+        let mut a = App::new(cfg);
+        for mut r in common_ui::records(Story::Track, 12.0) {
+            // The widest case: a streaming sensor's cell on every profile.
+            if let Record::Cycle { cycle: c, .. } = &mut r {
+                c.sensor_rate_hz = 7000.0;
+                c.sensor_age_us = 1234.0;
+                c.sensor_lost = 12;
+            }
+            a.ingest(&r);
+        }
+        if !p.cell.is_sim() {
+            a.set_link(LinkStatus::ServoOn);
+        }
+        let shot = format!("{}", screen(&a, 80, 24));
+        // The status bar's first line is the one above its log and faults line.
+        let lines: Vec<&str> = shot.lines().collect();
+        let second = lines
+            .iter()
+            .position(|l| l.contains("│ faults"))
+            .unwrap_or_else(|| panic!("{}: no status bar in\n{shot}", p.name));
+        let line = lines[second - 1];
+        // The synthetic run tracks 10 N; the target is the profile's f_d.
+        let f_d = format!("f_d 10.0→{:.1} N", p.set_point.f_d_n);
+        assert!(line.contains(&f_d), "{}: {line}", p.name);
+        assert!(line.contains("TRACKING"), "{}: {line}", p.name);
+    }
+}

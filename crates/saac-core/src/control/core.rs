@@ -55,6 +55,9 @@ pub enum Refused {
     Faulted,
     #[error("tare only in free space or before the first start")]
     NotFree,
+    /// A set-point at or above the force ceiling, N (`CoreParams::f_d_max_n`).
+    #[error("f_d must be below the force limit {0} N")]
+    AboveCeiling(f64),
 }
 
 /// Parameters the core keeps from the profile.
@@ -65,6 +68,8 @@ struct Params {
     safe_x_m: f64,
     retract_speed_m_per_s: f64,
     force_max_n: Option<f64>,
+    /// The highest set-point the core takes (exclusive), N.
+    f_d_max_n: f64,
     sensor_range_n: Option<f64>,
     position_range_m: Option<[f64; 2]>,
     safety: SafetyParams,
@@ -164,6 +169,7 @@ impl ControlCore {
                 safe_x_m: p.safe_x_m(),
                 retract_speed_m_per_s: p.start.retract_speed_m_per_s,
                 force_max_n: p.limits.force_max_n,
+                f_d_max_n: p.f_d_max_n,
                 sensor_range_n: p.limits.sensor_range_n,
                 position_range_m: p.limits.position_range_m,
                 safety: p.safety,
@@ -344,10 +350,8 @@ impl ControlCore {
                 if !(f.is_finite() && f > 0.0) {
                     return Err(Refused::Invalid("f_d must be a finite force > 0"));
                 }
-                if let Some(max) = self.params.force_max_n {
-                    if f >= max {
-                        return Err(Refused::Invalid("f_d must be below the force limit"));
-                    }
+                if f >= self.params.f_d_max_n {
+                    return Err(Refused::AboveCeiling(self.params.f_d_max_n));
                 }
                 self.f_d.target = f;
             }

@@ -291,6 +291,9 @@ pub struct CoreParams {
     pub limits: Limits,
     pub phase: PhaseParams,
     pub safety: SafetyParams,
+    /// The force ceiling: a set-point at or above it is refused, N (the profile's
+    /// `limits.force_max_n`, else one the profile derives from what it asks).
+    pub f_d_max_n: f64,
 }
 
 impl CoreParams {
