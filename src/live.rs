@@ -8,10 +8,12 @@
 //! - `topics`: the channels (the log's topics and schemas) and a record's messages;
 //! - `fanout`: the clients, their subscriptions and queues;
 //! - `drain`: the ring drain;
+//! - `handshakes`: the pending handshakes, capped by address;
 //! - `server`: the accept loop and a client's task.
 
 pub mod drain;
 pub mod fanout;
+pub mod handshakes;
 pub mod protocol;
 pub mod server;
 pub mod topics;

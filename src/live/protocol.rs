@@ -7,8 +7,24 @@ use std::collections::BTreeMap;
 use serde::Serialize;
 use serde_json::Value;
 
-/// The subprotocol a client must offer (and the server selects).
+/// The Foxglove WebSocket protocol v1, whose spec (foxglove/ws-protocol) this follows.
 pub const SUBPROTOCOL: &str = "foxglove.websocket.v1";
+/// The name the Foxglove SDK's servers use for the same protocol family.
+pub const SDK_SUBPROTOCOL: &str = "foxglove.sdk.v1";
+/// What the server accepts, preferred first: the one whose spec it implements wins
+/// when a client offers both, whatever the client's order.
+pub const SUBPROTOCOLS: [&str; 2] = [SUBPROTOCOL, SDK_SUBPROTOCOL];
+
+/// The subprotocol to select among a handshake's `Sec-WebSocket-Protocol` values (each
+/// a comma-separated list), if the client offered one of ours.
+pub fn choose_subprotocol<'a>(headers: impl IntoIterator<Item = &'a str>) -> Option<&'static str> {
+    let offered: Vec<&str> = headers
+        .into_iter()
+        .flat_map(|h| h.split(','))
+        .map(str::trim)
+        .collect();
+    SUBPROTOCOLS.into_iter().find(|ours| offered.contains(ours))
+}
 /// Opcode of a binary Message Data frame.
 pub const MESSAGE_DATA_OPCODE: u8 = 0x01;
 /// Opcode, u32 subscription id, u64 log time.
@@ -132,6 +148,24 @@ fn u32_field(v: &Value, key: &str, what: &str) -> Result<u32, String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_ws_protocol_is_preferred_and_the_sdk_name_accepted() {
+        let v1 = "foxglove.websocket.v1";
+        let sdk = "foxglove.sdk.v1";
+        assert_eq!(choose_subprotocol([v1]), Some(v1));
+        assert_eq!(choose_subprotocol([sdk]), Some(sdk));
+        assert_eq!(
+            choose_subprotocol(["foxglove.sdk.v1, foxglove.websocket.v1"]),
+            Some(v1)
+        );
+        assert_eq!(choose_subprotocol(["x", " foxglove.sdk.v1 "]), Some(sdk));
+        assert_eq!(
+            choose_subprotocol(["foxglove.websocket.v2, foxglove.sdk.v2"]),
+            None
+        );
+        assert_eq!(choose_subprotocol([]), None);
+    }
 
     #[test]
     fn message_data_header_is_opcode_then_little_endian_id_and_time() {

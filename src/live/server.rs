@@ -14,15 +14,16 @@ use tokio_tungstenite::tungstenite::Message;
 use tokio_tungstenite::WebSocketStream;
 
 use super::fanout::{ClientEnd, Fanout};
-use super::protocol::{self, ClientOp, StatusLevel, SUBPROTOCOL};
+use super::handshakes::{Evicted, Pending, Place};
+use super::protocol::{self, ClientOp, StatusLevel, SUBPROTOCOLS};
 
 /// A client message (subscribe, unsubscribe) is small; anything bigger is refused.
 pub const MAX_CLIENT_MESSAGE_BYTES: usize = 64 * 1024;
-/// A connection that has not finished its handshake by then is closed.
-const HANDSHAKE_TIMEOUT: Duration = Duration::from_secs(5);
-/// Handshakes at once; more connections are closed at once (a flood of silent ones
-/// cannot hold the server's descriptors for `HANDSHAKE_TIMEOUT` each).
-const MAX_HANDSHAKES: usize = 64;
+/// A connection that has not finished its handshake by then is closed (a real client
+/// takes ms, even over a network); with the caps in `handshakes`, a flood holds little.
+pub const HANDSHAKE_TIMEOUT: Duration = Duration::from_millis(1500);
+/// After a failed accept (out of descriptors and the like): a pause, not a spin.
+const ACCEPT_RETRY: Duration = Duration::from_millis(50);
 /// How long a close frame may take to go out to a client that is being dropped.
 const CLOSE_TIMEOUT: Duration = Duration::from_millis(200);
 /// The kernel's send buffer a client gets: a client that stops reading fills it and
@@ -36,24 +37,22 @@ pub struct Hello {
     pub max_clients: usize,
 }
 
+/// Never ends: an accept error (EMFILE, a connection reset while queued) is waited out.
 pub async fn accept_loop(listener: TcpListener, fanout: Fanout, hello: std::sync::Arc<Hello>) {
-    let handshakes = std::sync::Arc::new(tokio::sync::Semaphore::new(MAX_HANDSHAKES));
+    let pending = Pending::default();
     loop {
         let (stream, addr) = match listener.accept().await {
             Ok(s) => s,
-            // Out of descriptors and the like: wait a little rather than spin.
             Err(_) => {
-                tokio::time::sleep(Duration::from_millis(50)).await;
+                tokio::time::sleep(ACCEPT_RETRY).await;
                 continue;
             }
         };
-        let Ok(permit) = handshakes.clone().try_acquire_owned() else {
-            continue;
-        };
+        let (place, evicted) = pending.admit(addr.ip());
         let _ = stream.set_nodelay(true);
         small_send_buffer(&stream);
         let (fanout, hello) = (fanout.clone(), hello.clone());
-        tokio::spawn(async move { serve(stream, addr, fanout, &hello, permit).await });
+        tokio::spawn(async move { serve(stream, addr, fanout, &hello, place, evicted).await });
     }
 }
 
@@ -79,24 +78,23 @@ fn config() -> WebSocketConfig {
         .max_frame_size(Some(MAX_CLIENT_MESSAGE_BYTES))
 }
 
-/// Selects our subprotocol, or refuses the upgrade with a 400 saying which one it needs
-/// (as the Foxglove SDK's server does).
+/// Selects one of our subprotocols, or refuses the upgrade with a 400 saying which it
+/// needs (as the Foxglove SDK's server does).
 #[allow(clippy::result_large_err)] // tungstenite's callback type
 fn choose_subprotocol(req: &Request, mut res: Response) -> Result<Response, ErrorResponse> {
     let offered = req
         .headers()
         .get_all("sec-websocket-protocol")
         .iter()
-        .filter_map(|h| h.to_str().ok())
-        .flat_map(|h| h.split(','))
-        .any(|p| p.trim() == SUBPROTOCOL);
-    if offered {
+        .filter_map(|h| h.to_str().ok());
+    if let Some(chosen) = protocol::choose_subprotocol(offered) {
         res.headers_mut()
-            .insert("sec-websocket-protocol", HeaderValue::from_static(SUBPROTOCOL));
+            .insert("sec-websocket-protocol", HeaderValue::from_static(chosen));
         return Ok(res);
     }
     let mut refusal = ErrorResponse::new(Some(format!(
-        "saac live view: the client must offer the WebSocket subprotocol {SUBPROTOCOL}\n"
+        "saac live view: the client must offer the WebSocket subprotocol {}\n",
+        SUBPROTOCOLS.join(" or ")
     )));
     *refusal.status_mut() = StatusCode::BAD_REQUEST;
     Err(refusal)
@@ -107,15 +105,21 @@ async fn serve(
     addr: SocketAddr,
     fanout: Fanout,
     hello: &Hello,
-    handshake_permit: tokio::sync::OwnedSemaphorePermit,
+    place: Place,
+    evicted: Evicted,
 ) {
     let handshake =
         tokio_tungstenite::accept_hdr_async_with_config(stream, choose_subprotocol, Some(config()));
+    let done = tokio::select! {
+        r = tokio::time::timeout(HANDSHAKE_TIMEOUT, handshake) => r,
+        // A newer connection from the same address took this place: drop this one.
+        _ = evicted => return,
+    };
     // A wrong subprotocol, garbage instead of HTTP, a silent peer: nothing to serve.
-    let Ok(Ok(mut ws)) = tokio::time::timeout(HANDSHAKE_TIMEOUT, handshake).await else {
+    let Ok(Ok(mut ws)) = done else {
         return;
     };
-    drop(handshake_permit);
+    drop(place);
     let Some(end) = fanout.join(addr) else {
         let reason = format!(
             "saac live view: {} clients connected already; try later",

@@ -5,8 +5,9 @@
 use crate::common_cli;
 
 use std::collections::BTreeMap;
+use std::io::Read;
 use std::sync::{Arc, Mutex};
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 use futures_util::{SinkExt, StreamExt};
 use saac_console::cycle::Cycle;
@@ -76,6 +77,11 @@ impl Served {
 }
 
 async fn connect_with(url: &str, protocol: Option<&str>) -> Result<Ws, WsError> {
+    connect_selecting(url, protocol).await.map(|(ws, _)| ws)
+}
+
+/// A client's handshake, and the subprotocol the server selected.
+async fn connect_selecting(url: &str, protocol: Option<&str>) -> Result<(Ws, Option<String>), WsError> {
     let mut req = url.into_client_request().unwrap();
     if let Some(p) = protocol {
         req.headers_mut()
@@ -83,9 +89,12 @@ async fn connect_with(url: &str, protocol: Option<&str>) -> Result<Ws, WsError> 
     }
     let host = url.trim_start_matches("ws://");
     let stream = TcpStream::connect(host).await.unwrap();
-    tokio_tungstenite::client_async(req, stream)
-        .await
-        .map(|(ws, _)| ws)
+    let (ws, res) = tokio_tungstenite::client_async(req, stream).await?;
+    let selected = res
+        .headers()
+        .get("sec-websocket-protocol")
+        .map(|v| v.to_str().unwrap().to_string());
+    Ok((ws, selected))
 }
 
 /// A client that offered the subprotocol, past serverInfo and advertise.
@@ -139,6 +148,7 @@ fn a_client_without_the_subprotocol_is_refused_with_400() {
                     assert_eq!(res.status(), 400, "{offered:?}");
                     let body = String::from_utf8_lossy(res.body().as_deref().unwrap_or_default()).to_string();
                     assert!(body.contains("foxglove.websocket.v1"), "{body}");
+                    assert!(body.contains("foxglove.sdk.v1"), "{body}");
                 }
                 other => panic!("{offered:?}: refused with 400, got {:?}", other.map(|_| ())),
             }
@@ -443,4 +453,143 @@ fn a_non_loopback_address_warns_and_the_bound_port_is_printed() {
         err.lines().any(|l| l.starts_with("live: ws://127.0.0.1:")),
         "{err}"
     );
+}
+
+/// Half-open handshakes: a partial request head, never finished.
+const FLOOD: usize = 100;
+const PARTIAL_HEAD: &[u8] = b"GET / HTTP/1.1\r\nHost: 127.0.0.1\r\n";
+
+fn half_open(addr: std::net::SocketAddr) -> std::net::TcpStream {
+    let mut s = std::net::TcpStream::connect(addr).unwrap();
+    std::io::Write::write_all(&mut s, PARTIAL_HEAD).unwrap();
+    s.set_nonblocking(true).unwrap();
+    s
+}
+
+/// Whether the server has closed `s` (EOF or reset); a real read, not a cached readiness.
+fn closed_by_server(s: &mut std::net::TcpStream) -> bool {
+    let mut buf = [0u8; 256];
+    loop {
+        match s.read(&mut buf) {
+            Ok(0) => return true,
+            // An answer to a half request would be a bug, but it is not a close.
+            Ok(_) => continue,
+            Err(e) if e.kind() == std::io::ErrorKind::WouldBlock => return false,
+            Err(_) => return true,
+        }
+    }
+}
+
+/// A viewer's connect, handshake and serverInfo, retried as a viewer would: (attempts,
+/// time to serverInfo). Gives up after 12 s.
+async fn served_viewer(url: &str) -> (u32, Duration, Ws) {
+    let t0 = Instant::now();
+    let mut attempts = 0;
+    loop {
+        attempts += 1;
+        let tried = tokio::time::timeout(Duration::from_secs(6), async {
+            let mut ws = connect_with(url, Some("foxglove.websocket.v1")).await.ok()?;
+            match ws.next().await {
+                Some(Ok(Message::Text(t))) if t.as_str().contains("\"serverInfo\"") => Some(ws),
+                _ => None,
+            }
+        })
+        .await;
+        if let Ok(Some(ws)) = tried {
+            return (attempts, t0.elapsed(), ws);
+        }
+        assert!(
+            t0.elapsed() < Duration::from_secs(12),
+            "no viewer served within 12 s"
+        );
+        tokio::time::sleep(Duration::from_millis(20)).await;
+    }
+}
+
+#[test]
+fn a_flood_of_half_open_handshakes_does_not_lock_a_viewer_out_and_is_closed() {
+    let s = serve();
+    let addr = s.server.addr();
+    let t0 = Instant::now();
+    let mut flood: Vec<_> = (0..FLOOD).map(|_| half_open(addr)).collect();
+    let (attempts, to_served, ws) = rt().block_on(served_viewer(&s.url()));
+    let open_then = flood.iter_mut().map(closed_by_server).filter(|&c| !c).count();
+    eprintln!(
+        "flood of {FLOOD} half-open handshakes: viewer served in {} ms ({attempts} attempt(s)); \
+         {open_then} of them still open then",
+        to_served.as_millis()
+    );
+    assert_eq!(attempts, 1, "the viewer was refused first");
+    // Well under the handshake timeout: nobody waited for the flood to time out.
+    assert!(to_served < Duration::from_millis(1000), "{to_served:?}");
+    assert!(open_then >= 1, "the flood was over before the viewer was served");
+    // The server closes every one: over the address's cap at once, the rest at the
+    // handshake timeout, all within 3 s.
+    let mut closed_at = vec![None; FLOOD];
+    while closed_at.iter().any(Option::is_none) && t0.elapsed() < Duration::from_secs(3) {
+        for (c, at) in flood.iter_mut().zip(closed_at.iter_mut()) {
+            if at.is_none() && closed_by_server(c) {
+                *at = Some(t0.elapsed());
+            }
+        }
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    let closed: Vec<Duration> = closed_at.iter().flatten().copied().collect();
+    assert_eq!(closed.len(), FLOOD, "closed by the server within 3 s");
+    let at_once = closed.iter().filter(|&&d| d < Duration::from_millis(500)).count();
+    let last = closed.iter().max().copied().unwrap_or_default();
+    eprintln!(
+        "{at_once} closed within 500 ms, the last at {} ms",
+        last.as_millis()
+    );
+    // 4 pending a address: at least the other 96 go at once.
+    assert!(at_once >= FLOOD - 4, "{at_once}");
+    // The still pending ones went at the timeout (1.5 s), not before.
+    assert!(last > Duration::from_millis(1000), "{last:?}");
+    // The viewer is still served.
+    drop(ws);
+    drop(s);
+}
+
+#[test]
+fn a_client_offering_only_foxglove_sdk_v1_is_served_under_that_name() {
+    let mut s = serve();
+    rt().block_on(async {
+        let (mut ws, selected) = connect_selecting(&s.url(), Some("foxglove.sdk.v1"))
+            .await
+            .unwrap();
+        assert_eq!(selected.as_deref(), Some("foxglove.sdk.v1"));
+        let info = next_json(&mut ws).await;
+        assert_eq!(info["op"], "serverInfo");
+        assert_eq!(info["sessionId"], "1");
+        let adv = next_json(&mut ws).await;
+        let topics: Vec<&str> = adv["channels"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|c| c["topic"].as_str().unwrap())
+            .collect();
+        assert_eq!(topics, ["/saac/cycle", "/saac/event"]);
+        // The same Message Data as under foxglove.websocket.v1.
+        send_text(
+            &mut ws,
+            r#"{"op":"subscribe","subscriptions":[{"id":5,"channelId":1}]}"#,
+        )
+        .await;
+        tokio::time::sleep(Duration::from_millis(50)).await;
+        let n = s.push_cycle();
+        let Message::Binary(b) = next(&mut ws).await else {
+            panic!("Message Data");
+        };
+        assert_eq!((b[0], u32::from_le_bytes(b[1..5].try_into().unwrap())), (0x01, 5));
+        assert_eq!(u64::from_le_bytes(b[5..13].try_into().unwrap()), 1_000_000 + n);
+        // Both offered, in either order: foxglove.websocket.v1, whose spec is followed.
+        for offer in [
+            "foxglove.sdk.v1, foxglove.websocket.v1",
+            "foxglove.websocket.v1, foxglove.sdk.v1",
+        ] {
+            let (_ws, selected) = connect_selecting(&s.url(), Some(offer)).await.unwrap();
+            assert_eq!(selected.as_deref(), Some("foxglove.websocket.v1"), "{offer}");
+        }
+    });
 }

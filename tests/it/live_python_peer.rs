@@ -1,7 +1,8 @@
 //! An independent peer: PyPI `websockets` as a Foxglove WebSocket client of a real-time
 //! headless run's live view (tests/python/live_peer.py). One client checks serverInfo
 //! and the advertised channels and reads /saac/cycle and /saac/event to the end; its
-//! cycles must be the log's (PyPI `mcap`), byte for byte, by log time. A second client
+//! cycles must be the log's (PyPI `mcap`), byte for byte, by log time. One offering only
+//! `foxglove.sdk.v1` gets that subprotocol and the same channels. A further client
 //! stops reading: the server must drop it (its line on stderr names it), while the run
 //! loses nothing: no log period dropped, no viewer record dropped, no missed deadline.
 //!
@@ -157,6 +158,9 @@ fn attempt(dir: &Path, k: u32) -> (Value, std::path::PathBuf) {
         "{stderr}"
     );
     assert_eq!(live["stuck_closed"], true, "the stuck client's connection ended");
+    // A client offering only foxglove.sdk.v1 got it, and the same channels.
+    assert_eq!(live["sdk_client"]["subprotocol"], "foxglove.sdk.v1");
+    assert_eq!(live["sdk_client"]["channels"], live["channels"]);
     let cycles = live["cycles"].as_array().unwrap();
     let stuck_n = live["stuck_received"].as_u64().unwrap();
     assert!(

@@ -28,6 +28,8 @@ except ImportError as e:
     sys.exit(2)
 
 SUBPROTOCOL = "foxglove.websocket.v1"
+# The Foxglove SDK's name for the protocol; the server must accept it alone too.
+SDK_SUBPROTOCOL = "foxglove.sdk.v1"
 EXPECTED = {"/saac/cycle": "saac.Cycle", "/saac/event": "foxglove.Log"}
 # The whole run and a margin; the run itself lasts --duration.
 READ_LIMIT_S = 120.0
@@ -81,6 +83,14 @@ async def collect(url, out_path):
               f"advertised {[(t, c['schemaName']) for t, c in channels.items()]}")
         by_sub = await subscribe(good, channels)
 
+        # A client offering only the SDK's name: selected, and the same hello.
+        async with connect(url, subprotocols=[SDK_SUBPROTOCOL], max_size=None) as sdk:
+            check(sdk.subprotocol == SDK_SUBPROTOCOL, f"sdk client: subprotocol {sdk.subprotocol}")
+            sdk_info, sdk_channels = await hello(sdk)
+            check(sdk_info == info, f"sdk client: serverInfo {sdk_info}")
+            sdk_seen = {"subprotocol": sdk.subprotocol,
+                        "channels": {t: c["schemaName"] for t, c in sdk_channels.items()}}
+
         # The stuck client: a 4 KiB receive buffer and a paused transport once one message
         # waits (max_queue=1), and it never reads again until the end.
         raw = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
@@ -122,6 +132,7 @@ async def collect(url, out_path):
         "cycles": live["/saac/cycle"],
         "events": live["/saac/event"],
         "statuses": statuses,
+        "sdk_client": sdk_seen,
         "stuck_addr": stuck_addr,
         "stuck_received": stuck_n,
         "stuck_closed": stuck_closed,
