@@ -542,7 +542,7 @@ fn a_flood_of_half_open_handshakes_does_not_lock_a_viewer_out_and_is_closed() {
         "{at_once} closed within 500 ms, the last at {} ms",
         last.as_millis()
     );
-    // 4 pending a address: at least the other 96 go at once.
+    // 4 pending an address: at least the other 96 go at once (the newest closes the oldest).
     assert!(at_once >= FLOOD - 4, "{at_once}");
     // The still pending ones went at the timeout (1.5 s), not before.
     assert!(last > Duration::from_millis(1000), "{last:?}");
