@@ -1,12 +1,13 @@
 #!/usr/bin/env python3
 """Lists the functions longer than a limit, brace to brace, in the given folders.
 
-    python3 scripts/long_functions.py [--max 80] [--top N] src/engine src/control
+    python3 scripts/long_functions.py [--max 80] [--top N] src crates
 
 Exit 1 if any is over the limit. Test modules (`mod tests`) count like any other code.
 A folder under `src/` also means the same folder under each workspace crate's `crates/*/src/`
 (`src/control` is `crates/saac-core/src/control` since the core became its own crate); a
-folder found nowhere is an error, so that a moved module is not checked as empty.
+folder found nowhere is an error, so that a moved module is not checked as empty. A file
+reached through several folders (`src` and `crates`) is counted once.
 """
 
 import re
@@ -65,15 +66,16 @@ def main():
         k = args.index("--top")
         top = int(args[k + 1])
         del args[k : k + 2]
-    found = []
+    paths = set()
     for folder in args or ["src"]:
         where = folders(folder)
         if not where:
             print(f"{folder}: no such folder (nor under crates/*/)")
             return 2
-        paths = sorted({p for w in where for p in w.rglob("*.rs")})
-        for path in paths:
-            found.extend((n, name, path, line) for name, line, n in functions(path))
+        paths.update(p.resolve().relative_to(Path.cwd().resolve()) for w in where for p in w.rglob("*.rs"))
+    found = []
+    for path in sorted(paths):
+        found.extend((n, name, path, line) for name, line, n in functions(path))
     found.sort(reverse=True)
     for n, name, path, line in found[:top]:
         print(f"{n:4} lines  {path}:{line}  {name}")
