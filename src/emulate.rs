@@ -14,8 +14,9 @@ use crate::arm::period_wrench::PeriodWrench;
 use crate::arm::trace::ForceTrace;
 use crate::cli::EmulateArgs;
 use crate::engine::signals;
+use crate::io::latest;
 use crate::netft::emulator::{EmulatorSetup, RdtEmulator};
-use crate::netft::feed::WrenchFeed;
+use crate::netft::feed::{SensedPeriod, WrenchFeed};
 use crate::pacer::{monotonic_ns, sleep_until_ns};
 use crate::profile::arcs::ArcsParams;
 use crate::profile::arm::{ArmKind, SensorKind};
@@ -109,39 +110,8 @@ pub fn run(args: EmulateArgs) -> Result<(), EmulateError> {
     )
     .map_err(EmulateError::Usage)?;
     let devices = devices(&p);
-    if devices.is_empty() {
-        return Err(EmulateError::Usage(format!(
-            "{}: saac emulate needs an [arcs] table, a [can] table or (with cell.sensor = \"netft\") a \
-             [netft] table for the cell it plays",
-            args.profile.display()
-        )));
-    }
-    if args.listen.is_some() && devices.len() > 1 {
-        return Err(EmulateError::Usage(format!(
-            "--listen: {} plays {} devices; each listens at the profile's address",
-            args.profile.display(),
-            devices.len()
-        )));
-    }
-    if let Some(r) = args.rdt_rate_hz {
-        if !(RATE_RANGE_HZ[0]..=RATE_RANGE_HZ[1]).contains(&r) {
-            return Err(EmulateError::Usage(format!(
-                "--rdt-rate-hz {r}: must be {} to {}",
-                RATE_RANGE_HZ[0], RATE_RANGE_HZ[1]
-            )));
-        }
-    }
-    let mut bound = Vec::new();
-    for (d, addr) in devices {
-        let addr = args.listen.clone().unwrap_or(addr);
-        let what = if args.listen.is_some() {
-            "--listen".to_owned()
-        } else {
-            format!("{}'s address", d.name())
-        };
-        let (s, local) = bind(&d, &addr, &what)?;
-        bound.push((d, s, local));
-    }
+    check_args(&args, devices.len())?;
+    let bound = bind_all(&args, devices)?;
     if let Err(e) = signals::install(false) {
         eprintln!("warning: cannot catch SIGINT/SIGTERM: {e}");
     }
@@ -158,84 +128,200 @@ pub fn run(args: EmulateArgs) -> Result<(), EmulateError> {
         (Device::Can, ArmKind::Can) => Some("the CAN cell's wrench"),
         _ => None,
     });
-    // Written, not printed: a reader that has gone away is no reason to panic.
-    let mut out = std::io::stdout();
-    let shown = args.profile.display().to_string();
+    let mut s = Serving {
+        p: &p,
+        args: &args,
+        stop: &stop,
+        tx: &tx,
+        out: std::io::stdout(),
+        shown: args.profile.display().to_string(),
+    };
     let mut others = 0usize;
-    let runtime = |e: String| EmulateError::Runtime(e);
     for (d, socket, local) in bound {
         match (d, socket) {
             (Device::Arcs(a), Socket::Tcp(listener)) => {
-                let mut cell = crate::arcs::emulator::CellSetup::new(&p, &a, &p.arm);
-                if let (Some((feed, _)), ArmKind::Arcs) = (&rdt, p.cell.arm) {
-                    cell = cell.with_rdt(feed.clone());
-                }
-                let e = crate::arcs::emulator::Emulator::start(listener, cell, args.once, stop.clone())
-                    .map_err(runtime)?;
-                let how = match a.transport {
-                    crate::profile::arcs::ArcsTransport::Tcp => "TCP, the SDK's framing and login".to_owned(),
-                    crate::profile::arcs::ArcsTransport::Websocket => {
-                        format!("WebSocket ws://{local}/, no login")
-                    }
-                };
-                let _ = writeln!(out, "saac emulate: ARCS on {local} ({how}; profile {shown})");
-                spawn("saac-arcs-wait", tx.clone(), "ARCS", move || e.wait())?;
+                s.start_arcs(&a, listener, local, rdt.as_ref().map(|(feed, _)| feed))?;
                 others += 1;
             }
             (Device::Can, Socket::Tcp(listener)) => {
-                let bus = p.can.as_ref().map_or("can0", |c| c.bus.as_str()).to_owned();
-                let _ = writeln!(
-                    out,
-                    "saac emulate: CAN on {local} (socketcand, bus {bus}; profile {shown})"
-                );
-                let feed = match (&rdt, p.cell.arm) {
-                    (Some((feed, _)), ArmKind::Can) => Some(feed.clone()),
-                    _ => None,
-                };
-                let (p, once, flag) = (p.clone(), args.once, stop.clone());
-                spawn("saac-can-emu", tx.clone(), "CAN", move || {
-                    let stopped = || flag.load(Ordering::Relaxed);
-                    crate::can::emulator::run_server_with(&listener, &p, once, &stopped, feed)
-                })?;
+                s.start_can(listener, local, rdt.as_ref().map(|(feed, _)| feed))?;
                 others += 1;
             }
             (Device::Rdt(n), Socket::Udp(socket)) => {
                 let Some((feed, reader)) = rdt.take() else {
-                    return Err(runtime("the RDT sensor has no wrench feed".into()));
+                    return Err(EmulateError::Runtime("the RDT sensor has no wrench feed".into()));
                 };
-                let mut setup = EmulatorSetup::played(&n, &p);
-                if let Some(r) = args.rdt_rate_hz {
-                    setup.rate_hz = r;
-                }
-                let rate_hz = setup.rate_hz;
-                let e = RdtEmulator::start(socket, reader, setup)
-                    .map_err(|e| runtime(format!("cannot play the RDT sensor: {e}")))?;
-                let source = feeder.unwrap_or("the simulator at the start pose");
-                let _ = writeln!(
-                    out,
-                    "saac emulate: RDT on {local} (UDP, {rate_hz} Hz, {} counts/N, {} counts/N·m; {source}; \
-                     profile {shown})",
-                    n.counts_per_n, n.counts_per_nm
-                );
-                if feeder.is_none() {
-                    let (p, flag) = (p.clone(), stop.clone());
-                    std::thread::Builder::new()
-                        .name("saac-emulate-sim".into())
-                        .spawn(move || hold_at_start(&p, &feed, &flag))
-                        .map_err(|e| runtime(format!("cannot start the simulator's thread: {e}")))?;
-                }
-                let (once, flag) = (args.once, stop.clone());
-                spawn("saac-rdt-wait", tx.clone(), "RDT", move || {
-                    Ok(serve_rdt(e, once, &flag))
-                })?;
+                s.start_rdt(&n, socket, local, (feed, reader), feeder)?;
             }
-            (d, _) => return Err(runtime(format!("{}: wrong kind of socket", d.name()))),
+            (d, _) => {
+                return Err(EmulateError::Runtime(format!(
+                    "{}: wrong kind of socket",
+                    d.name()
+                )))
+            }
         }
     }
+    let mut out = s.out;
     let _ = out.flush();
     drop(tx);
-    // Until a signal, or with --once until every device has served its client (the RDT
-    // sensor, beside others, until they have).
+    wait_for_ends(&ends, &stop, others, args.once, &mut out)
+}
+
+/// The command line's own checks, before any address is bound.
+fn check_args(args: &EmulateArgs, devices: usize) -> Result<(), EmulateError> {
+    if devices == 0 {
+        return Err(EmulateError::Usage(format!(
+            "{}: saac emulate needs an [arcs] table, a [can] table or (with cell.sensor = \"netft\") a \
+             [netft] table for the cell it plays",
+            args.profile.display()
+        )));
+    }
+    if args.listen.is_some() && devices > 1 {
+        return Err(EmulateError::Usage(format!(
+            "--listen: {} plays {} devices; each listens at the profile's address",
+            args.profile.display(),
+            devices
+        )));
+    }
+    if let Some(r) = args.rdt_rate_hz {
+        if !(RATE_RANGE_HZ[0]..=RATE_RANGE_HZ[1]).contains(&r) {
+            return Err(EmulateError::Usage(format!(
+                "--rdt-rate-hz {r}: must be {} to {}",
+                RATE_RANGE_HZ[0], RATE_RANGE_HZ[1]
+            )));
+        }
+    }
+    Ok(())
+}
+
+/// Every device's socket, at `--listen` or the profile's address.
+fn bind_all(
+    args: &EmulateArgs,
+    devices: Vec<(Device, String)>,
+) -> Result<Vec<(Device, Socket, SocketAddr)>, EmulateError> {
+    let mut bound = Vec::new();
+    for (d, addr) in devices {
+        let addr = args.listen.clone().unwrap_or(addr);
+        let what = if args.listen.is_some() {
+            "--listen".to_owned()
+        } else {
+            format!("{}'s address", d.name())
+        };
+        let (s, local) = bind(&d, &addr, &what)?;
+        bound.push((d, s, local));
+    }
+    Ok(bound)
+}
+
+/// What starting each device needs: the profile, the flags, where ends go, the output.
+struct Serving<'a> {
+    p: &'a Profile,
+    args: &'a EmulateArgs,
+    stop: &'a Arc<AtomicBool>,
+    tx: &'a mpsc::Sender<(&'static str, DeviceEnd)>,
+    // Written, not printed: a reader that has gone away is no reason to panic.
+    out: std::io::Stdout,
+    shown: String,
+}
+
+impl Serving<'_> {
+    fn start_arcs(
+        &mut self,
+        a: &ArcsParams,
+        listener: TcpListener,
+        local: SocketAddr,
+        rdt: Option<&WrenchFeed>,
+    ) -> Result<(), EmulateError> {
+        let p = self.p;
+        let mut cell = crate::arcs::emulator::CellSetup::new(p, a, &p.arm);
+        if let (Some(feed), ArmKind::Arcs) = (rdt, p.cell.arm) {
+            cell = cell.with_rdt(feed.clone());
+        }
+        let e = crate::arcs::emulator::Emulator::start(listener, cell, self.args.once, self.stop.clone())
+            .map_err(EmulateError::Runtime)?;
+        let how = match a.transport {
+            crate::profile::arcs::ArcsTransport::Tcp => "TCP, the SDK's framing and login".to_owned(),
+            crate::profile::arcs::ArcsTransport::Websocket => format!("WebSocket ws://{local}/, no login"),
+        };
+        let shown = &self.shown;
+        let _ = writeln!(self.out, "saac emulate: ARCS on {local} ({how}; profile {shown})");
+        spawn("saac-arcs-wait", self.tx.clone(), "ARCS", move || e.wait())
+    }
+
+    fn start_can(
+        &mut self,
+        listener: TcpListener,
+        local: SocketAddr,
+        rdt: Option<&WrenchFeed>,
+    ) -> Result<(), EmulateError> {
+        let p = self.p;
+        let bus = p.can.as_ref().map_or("can0", |c| c.bus.as_str()).to_owned();
+        let shown = &self.shown;
+        let _ = writeln!(
+            self.out,
+            "saac emulate: CAN on {local} (socketcand, bus {bus}; profile {shown})"
+        );
+        let feed = match (rdt, p.cell.arm) {
+            (Some(feed), ArmKind::Can) => Some(feed.clone()),
+            _ => None,
+        };
+        let (p, once, flag) = (p.clone(), self.args.once, self.stop.clone());
+        spawn("saac-can-emu", self.tx.clone(), "CAN", move || {
+            let stopped = || flag.load(Ordering::Relaxed);
+            crate::can::emulator::run_server_with(&listener, &p, once, &stopped, feed)
+        })
+    }
+
+    /// `feeder` names the arm's device that feeds the sensor; without one the simulator
+    /// holds the arm at the start pose.
+    fn start_rdt(
+        &mut self,
+        n: &NetftParams,
+        socket: UdpSocket,
+        local: SocketAddr,
+        (feed, reader): (WrenchFeed, latest::Reader<SensedPeriod>),
+        feeder: Option<&str>,
+    ) -> Result<(), EmulateError> {
+        let runtime = |e: String| EmulateError::Runtime(e);
+        let p = self.p;
+        let mut setup = EmulatorSetup::played(n, p);
+        if let Some(r) = self.args.rdt_rate_hz {
+            setup.rate_hz = r;
+        }
+        let rate_hz = setup.rate_hz;
+        let e = RdtEmulator::start(socket, reader, setup)
+            .map_err(|e| runtime(format!("cannot play the RDT sensor: {e}")))?;
+        let source = feeder.unwrap_or("the simulator at the start pose");
+        let shown = &self.shown;
+        let _ = writeln!(
+            self.out,
+            "saac emulate: RDT on {local} (UDP, {rate_hz} Hz, {} counts/N, {} counts/N·m; {source}; \
+             profile {shown})",
+            n.counts_per_n, n.counts_per_nm
+        );
+        if feeder.is_none() {
+            let (p, flag) = (p.clone(), self.stop.clone());
+            std::thread::Builder::new()
+                .name("saac-emulate-sim".into())
+                .spawn(move || hold_at_start(&p, &feed, &flag))
+                .map_err(|e| runtime(format!("cannot start the simulator's thread: {e}")))?;
+        }
+        let (once, flag) = (self.args.once, self.stop.clone());
+        spawn("saac-rdt-wait", self.tx.clone(), "RDT", move || {
+            Ok(serve_rdt(e, once, &flag))
+        })
+    }
+}
+
+/// Until a signal, or with --once until every device has served its client (the RDT
+/// sensor, beside others, until they have). `others` counts the devices other than it.
+fn wait_for_ends(
+    ends: &mpsc::Receiver<(&'static str, DeviceEnd)>,
+    stop: &AtomicBool,
+    mut others: usize,
+    once: bool,
+    out: &mut std::io::Stdout,
+) -> Result<(), EmulateError> {
     let mut failure = None;
     loop {
         if signals::requested().is_some() {
@@ -256,7 +342,7 @@ pub fn run(args: EmulateArgs) -> Result<(), EmulateError> {
                 }
                 if name != "RDT" {
                     others -= 1;
-                    if others == 0 && args.once {
+                    if others == 0 && once {
                         stop.store(true, Ordering::Relaxed);
                     }
                 }
