@@ -261,6 +261,16 @@ impl Task {
     pub fn validate(&self) -> Result<(), Invalid> {
         validate::name(&self.name)?;
         self.validate_heights()?;
+        self.validate_approach()?;
+        self.validate_force()?;
+        self.validate_feed()?;
+        let kind = self.path.geometry()?;
+        validate_geometry(&kind)?;
+        validate_length(&kind)?;
+        self.validate_finish()
+    }
+
+    fn validate_approach(&self) -> Result<(), Invalid> {
         if !self.approach.start_height_m.is_finite() {
             return Err(Invalid::new(
                 "approach.start_height_m",
@@ -273,6 +283,11 @@ impl Task {
         if !(settle.is_finite() && (0.0..=60.0).contains(&settle)) {
             return Err(Invalid::new("approach.settle_s", settle, "must be in [0, 60] s"));
         }
+        Ok(())
+    }
+
+    /// The force profile's points: from 0, increasing, each with a positive force.
+    fn validate_force(&self) -> Result<(), Invalid> {
         let f = &self.force;
         if f.points.is_empty() {
             return Err(Invalid::new(
@@ -297,6 +312,11 @@ impl Task {
             positive_finite(&key, fd)?;
             last = w;
         }
+        Ok(())
+    }
+
+    /// The feed, and an acceleration that stops it within [`BRAKE_MAX_M`].
+    fn validate_feed(&self) -> Result<(), Invalid> {
         let (feed, accel) = (self.path.feed_m_per_s, self.path.accel_max_m_per_s2);
         positive_finite("path.feed_m_per_s", feed)?;
         if feed > FEED_MAX_M_PER_S {
@@ -321,86 +341,10 @@ impl Task {
                 ),
             ));
         }
-        let kind = self.path.geometry()?;
-        match &kind {
-            PathKind::Raster {
-                origin_m,
-                size_m,
-                pitch_m,
-            } => {
-                in_reach("path.origin_m", *origin_m)?;
-                in_reach("path.size_m", *size_m)?;
-                in_reach("path.size_m", [origin_m[0] + size_m[0], origin_m[1] + size_m[1]])?;
-                positive_finite("path.size_m", size_m[0])?;
-                if !(size_m[1].is_finite() && size_m[1] >= 0.0) {
-                    return Err(Invalid::new(
-                        "path.size_m",
-                        size_m[1],
-                        "the y size must be >= 0 (0: one line)",
-                    ));
-                }
-                positive_finite("path.pitch_m", *pitch_m)?;
-                if size_m[1] > 0.0 && *pitch_m > size_m[1] {
-                    return Err(Invalid::new(
-                        "path.pitch_m",
-                        pitch_m,
-                        "is wider than the rectangle (size_m's y): use a line, or a smaller pitch",
-                    ));
-                }
-                if size_m[1] / pitch_m > 10_000.0 {
-                    return Err(Invalid::new(
-                        "path.pitch_m",
-                        pitch_m,
-                        "gives more than 10,000 lines",
-                    ));
-                }
-            }
-            PathKind::Line { from_m, to_m } => {
-                in_reach("path.from_m", *from_m)?;
-                in_reach("path.to_m", *to_m)?;
-                if from_m == to_m {
-                    return Err(Invalid::new(
-                        "path.to_m",
-                        format!("[{}, {}]", to_m[0], to_m[1]),
-                        "equals path.from_m: a line needs length",
-                    ));
-                }
-            }
-            PathKind::Waypoints { points_m } => {
-                if points_m.len() < 2 {
-                    return Err(Invalid::new(
-                        "path.points_m",
-                        points_m.len(),
-                        "needs at least two points",
-                    ));
-                }
-                if points_m.len() > 10_000 {
-                    return Err(Invalid::new(
-                        "path.points_m",
-                        points_m.len(),
-                        "more than 10,000 points",
-                    ));
-                }
-                for (i, p) in points_m.iter().enumerate() {
-                    in_reach(&format!("path.points_m[{i}]"), *p)?;
-                }
-            }
-        }
-        let length_m: f64 = strokes(&kind).iter().map(|s| s.length_m()).sum();
-        if length_m < 1e-3 {
-            return Err(Invalid::new(
-                "path",
-                format!("{:.3} mm", length_m * 1e3),
-                "has no length (at least 1 mm)",
-            ));
-        }
-        if length_m > PATH_MAX_M {
-            return Err(Invalid::new(
-                "path",
-                format!("{length_m:.1} m"),
-                format!("is longer than {PATH_MAX_M} m"),
-            ));
-        }
+        Ok(())
+    }
+
+    fn validate_finish(&self) -> Result<(), Invalid> {
         let dwell = self.finish.dwell_s;
         if !(dwell.is_finite() && (0.0..=DWELL_MAX_S).contains(&dwell)) {
             return Err(Invalid::new(
@@ -418,4 +362,93 @@ impl Task {
         }
         Ok(())
     }
+}
+
+/// Each kind of path within reach, and with lines or points in a sane number.
+fn validate_geometry(kind: &PathKind) -> Result<(), Invalid> {
+    match kind {
+        PathKind::Raster {
+            origin_m,
+            size_m,
+            pitch_m,
+        } => {
+            in_reach("path.origin_m", *origin_m)?;
+            in_reach("path.size_m", *size_m)?;
+            in_reach("path.size_m", [origin_m[0] + size_m[0], origin_m[1] + size_m[1]])?;
+            positive_finite("path.size_m", size_m[0])?;
+            if !(size_m[1].is_finite() && size_m[1] >= 0.0) {
+                return Err(Invalid::new(
+                    "path.size_m",
+                    size_m[1],
+                    "the y size must be >= 0 (0: one line)",
+                ));
+            }
+            positive_finite("path.pitch_m", *pitch_m)?;
+            if size_m[1] > 0.0 && *pitch_m > size_m[1] {
+                return Err(Invalid::new(
+                    "path.pitch_m",
+                    pitch_m,
+                    "is wider than the rectangle (size_m's y): use a line, or a smaller pitch",
+                ));
+            }
+            if size_m[1] / pitch_m > 10_000.0 {
+                return Err(Invalid::new(
+                    "path.pitch_m",
+                    pitch_m,
+                    "gives more than 10,000 lines",
+                ));
+            }
+        }
+        PathKind::Line { from_m, to_m } => {
+            in_reach("path.from_m", *from_m)?;
+            in_reach("path.to_m", *to_m)?;
+            if from_m == to_m {
+                return Err(Invalid::new(
+                    "path.to_m",
+                    format!("[{}, {}]", to_m[0], to_m[1]),
+                    "equals path.from_m: a line needs length",
+                ));
+            }
+        }
+        PathKind::Waypoints { points_m } => {
+            if points_m.len() < 2 {
+                return Err(Invalid::new(
+                    "path.points_m",
+                    points_m.len(),
+                    "needs at least two points",
+                ));
+            }
+            if points_m.len() > 10_000 {
+                return Err(Invalid::new(
+                    "path.points_m",
+                    points_m.len(),
+                    "more than 10,000 points",
+                ));
+            }
+            for (i, p) in points_m.iter().enumerate() {
+                in_reach(&format!("path.points_m[{i}]"), *p)?;
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The whole run through the path: at least 1 mm, at most [`PATH_MAX_M`].
+fn validate_length(kind: &PathKind) -> Result<(), Invalid> {
+    let length_m: f64 = strokes(kind).iter().map(|s| s.length_m()).sum();
+    if length_m < 1e-3 {
+        return Err(Invalid::new(
+            "path",
+            format!("{:.3} mm", length_m * 1e3),
+            "has no length (at least 1 mm)",
+        ));
+    }
+    if length_m > PATH_MAX_M {
+        return Err(Invalid::new(
+            "path",
+            format!("{length_m:.1} m"),
+            format!("is longer than {PATH_MAX_M} m"),
+        ));
+    }
+    Ok(())
 }
