@@ -300,28 +300,22 @@ impl CanMap {
                 d[0] = counter;
                 (self.sync_id, if self.sync_counter { SYNC_LEN } else { 0 })
             }
+            Message::EndOfAnswers { counter } => {
+                d[0] = counter;
+                (self.done_id, SYNC_LEN)
+            }
             Message::DriveTarget {
                 joint,
                 controlword,
                 counts,
-            } => {
-                let node = *self.joint_nodes.get(joint).ok_or(EncodeError::Joint(joint))?;
-                d[0..2].copy_from_slice(&controlword.to_le_bytes());
-                d[2..6].copy_from_slice(&counts.to_le_bytes());
-                (self.rpdo_base + u16::from(node), DRIVE_PDO_LEN)
-            }
+            } => self.put_drive_pdo(&mut d, self.rpdo_base, joint, controlword, counts)?,
             Message::DriveActual {
                 joint,
                 statusword,
                 counts,
-            } => {
-                let node = *self.joint_nodes.get(joint).ok_or(EncodeError::Joint(joint))?;
-                d[0..2].copy_from_slice(&statusword.to_le_bytes());
-                d[2..6].copy_from_slice(&counts.to_le_bytes());
-                (self.tpdo_base + u16::from(node), DRIVE_PDO_LEN)
-            }
+            } => self.put_drive_pdo(&mut d, self.tpdo_base, joint, statusword, counts)?,
             Message::JointTarget { joint, counts } => {
-                let node = *self.joint_nodes.get(joint).ok_or(EncodeError::Joint(joint))?;
+                let node = self.joint_node(joint)?;
                 put_i32(self.order, &mut d[0..4], counts);
                 (self.rpdo_base + u16::from(node), JOINT_RPDO_LEN)
             }
@@ -330,153 +324,190 @@ impl CanMap {
                 counts,
                 status,
                 counter,
-            } => {
-                let node = *self.joint_nodes.get(joint).ok_or(EncodeError::Joint(joint))?;
-                put_i32(self.order, &mut d[0..4], counts);
-                put_u16(self.order, &mut d[4..6], status);
-                d[6] = counter;
-                (self.tpdo_base + u16::from(node), JOINT_TPDO_LEN)
-            }
+            } => self.put_joint_actual(&mut d, joint, counts, status, counter)?,
             Message::Wrench {
                 part,
                 counts,
                 status,
                 counter,
-            } => {
-                let base = *self.ft_tpdo_bases.get(part).ok_or(EncodeError::Part(part))?;
-                put_i24(self.order, &mut d[0..3], counts[0]);
-                put_i24(self.order, &mut d[3..6], counts[1]);
-                d[6] = status;
-                d[7] = counter;
-                (base + u16::from(self.ft_node), FT_TPDO_LEN)
-            }
+            } => self.put_wrench(&mut d, part, counts, status, counter)?,
             Message::Heartbeat { node, state } => {
-                if !self.is_node(node) {
-                    return Err(EncodeError::Node(node));
-                }
+                self.bus_node(node)?;
                 d[0] = state.byte();
                 (self.heartbeat_base + u16::from(node), HEARTBEAT_LEN)
             }
             Message::Nmt { command, node } => {
-                if node != 0 && !self.is_node(node) {
-                    return Err(EncodeError::Node(node));
+                if node != 0 {
+                    self.bus_node(node)?;
                 }
                 d[0] = command.byte();
                 d[1] = node;
                 (self.nmt_id, NMT_LEN)
             }
-            Message::Emcy { node, code, register } => {
-                if !self.is_node(node) {
-                    return Err(EncodeError::Node(node));
-                }
-                // CiA 301 fixes EMCY as little-endian whatever the PDOs use.
-                d[0..2].copy_from_slice(&code.to_le_bytes());
-                d[2] = register;
-                (self.emcy_base + u16::from(node), EMCY_LEN)
-            }
-            Message::EndOfAnswers { counter } => {
-                d[0] = counter;
-                (self.done_id, SYNC_LEN)
-            }
+            Message::Emcy { node, code, register } => self.put_emcy(&mut d, node, code, register)?,
             Message::RegisterRead {
                 joint,
                 register,
                 bytes,
-            } => {
-                let node = *self.joint_nodes.get(joint).ok_or(EncodeError::Joint(joint))?;
-                d[0] = aubo_command::READ;
-                d[1] = register;
-                d[2] = bytes;
-                (u16::from(node), 3)
-            }
+            } => self.put_register(&mut d, 0, joint, aubo_command::READ, register, &[bytes])?,
             Message::RegisterWrite {
                 joint,
                 register,
                 ack,
                 value,
                 bytes,
-            } => {
-                let node = *self.joint_nodes.get(joint).ok_or(EncodeError::Joint(joint))?;
-                let n = usize::from(bytes.clamp(1, 4));
-                d[0] = if ack {
-                    aubo_command::WRITE_ACK
-                } else {
-                    aubo_command::WRITE
-                };
-                d[1] = register;
-                d[2..2 + n].copy_from_slice(&value.to_le_bytes()[..n]);
-                (u16::from(node), 2 + n)
-            }
+            } => self.put_register_write(&mut d, joint, register, ack, value, bytes)?,
             Message::RegisterReply {
                 joint,
                 command,
                 register,
                 value,
                 bytes,
-            } => {
-                let node = *self.joint_nodes.get(joint).ok_or(EncodeError::Joint(joint))?;
-                d[0] = command;
-                d[1] = register;
-                let len = if command == aubo_command::READ {
-                    let n = usize::from(bytes.clamp(1, 4));
-                    d[2..2 + n].copy_from_slice(&value.to_le_bytes()[..n]);
-                    2 + n
-                } else {
-                    3
-                };
-                (AUBO_REPLY_BASE as u16 + u16::from(node), len)
-            }
+            } => self.put_register_reply(&mut d, joint, command, register, value, bytes)?,
         };
         // Ids were validated 11-bit; a profile that slipped past fails here, not on the bus.
         CanFrame::new(id, &d[..len]).map_err(|_| EncodeError::Node(0))
+    }
+
+    fn joint_node(&self, joint: usize) -> Result<u8, EncodeError> {
+        self.joint_nodes
+            .get(joint)
+            .copied()
+            .ok_or(EncodeError::Joint(joint))
+    }
+
+    fn bus_node(&self, node: u8) -> Result<(), EncodeError> {
+        if self.is_node(node) {
+            Ok(())
+        } else {
+            Err(EncodeError::Node(node))
+        }
+    }
+
+    /// A CiA 402 PDO (RPDO1 or TPDO1 by `base`): the control or status word, the position.
+    fn put_drive_pdo(
+        &self,
+        d: &mut [u8; 8],
+        base: u16,
+        joint: usize,
+        word: u16,
+        counts: i32,
+    ) -> Result<(u16, usize), EncodeError> {
+        let node = self.joint_node(joint)?;
+        d[0..2].copy_from_slice(&word.to_le_bytes());
+        d[2..6].copy_from_slice(&counts.to_le_bytes());
+        Ok((base + u16::from(node), DRIVE_PDO_LEN))
+    }
+
+    fn put_joint_actual(
+        &self,
+        d: &mut [u8; 8],
+        joint: usize,
+        counts: i32,
+        status: u16,
+        counter: u8,
+    ) -> Result<(u16, usize), EncodeError> {
+        let node = self.joint_node(joint)?;
+        put_i32(self.order, &mut d[0..4], counts);
+        put_u16(self.order, &mut d[4..6], status);
+        d[6] = counter;
+        Ok((self.tpdo_base + u16::from(node), JOINT_TPDO_LEN))
+    }
+
+    fn put_wrench(
+        &self,
+        d: &mut [u8; 8],
+        part: usize,
+        counts: [i32; 2],
+        status: u8,
+        counter: u8,
+    ) -> Result<(u16, usize), EncodeError> {
+        let base = *self.ft_tpdo_bases.get(part).ok_or(EncodeError::Part(part))?;
+        put_i24(self.order, &mut d[0..3], counts[0]);
+        put_i24(self.order, &mut d[3..6], counts[1]);
+        d[6] = status;
+        d[7] = counter;
+        Ok((base + u16::from(self.ft_node), FT_TPDO_LEN))
+    }
+
+    fn put_emcy(
+        &self,
+        d: &mut [u8; 8],
+        node: u8,
+        code: u16,
+        register: u8,
+    ) -> Result<(u16, usize), EncodeError> {
+        self.bus_node(node)?;
+        // CiA 301 fixes EMCY as little-endian whatever the PDOs use.
+        d[0..2].copy_from_slice(&code.to_le_bytes());
+        d[2] = register;
+        Ok((self.emcy_base + u16::from(node), EMCY_LEN))
+    }
+
+    /// An AUBO joint frame at `base` + the joint's id: command, register, then `payload`.
+    fn put_register(
+        &self,
+        d: &mut [u8; 8],
+        base: u16,
+        joint: usize,
+        command: u8,
+        register: u8,
+        payload: &[u8],
+    ) -> Result<(u16, usize), EncodeError> {
+        let node = self.joint_node(joint)?;
+        d[0] = command;
+        d[1] = register;
+        d[2..2 + payload.len()].copy_from_slice(payload);
+        Ok((base + u16::from(node), 2 + payload.len()))
+    }
+
+    /// A write of `bytes` (1 to 4) of `value`, little-endian.
+    fn put_register_write(
+        &self,
+        d: &mut [u8; 8],
+        joint: usize,
+        register: u8,
+        ack: bool,
+        value: i32,
+        bytes: u8,
+    ) -> Result<(u16, usize), EncodeError> {
+        let command = if ack {
+            aubo_command::WRITE_ACK
+        } else {
+            aubo_command::WRITE
+        };
+        let n = usize::from(bytes.clamp(1, 4));
+        self.put_register(d, 0, joint, command, register, &value.to_le_bytes()[..n])
+    }
+
+    /// A read's value (DLC 3 to 6), or a write's acknowledge (DLC 3).
+    fn put_register_reply(
+        &self,
+        d: &mut [u8; 8],
+        joint: usize,
+        command: u8,
+        register: u8,
+        value: i32,
+        bytes: u8,
+    ) -> Result<(u16, usize), EncodeError> {
+        let base = AUBO_REPLY_BASE as u16;
+        if command == aubo_command::READ {
+            let n = usize::from(bytes.clamp(1, 4));
+            self.put_register(d, base, joint, command, register, &value.to_le_bytes()[..n])
+        } else {
+            self.put_register(d, base, joint, command, register, &[0])
+        }
     }
 
     pub fn decode(&self, f: &CanFrame) -> Result<Message, DecodeError> {
         let id = f.id();
         let slot = self.slots.get(usize::from(id)).copied().unwrap_or(Slot::Free);
         let d = f.data();
-        let want = |expected: usize| {
-            if d.len() == expected {
-                Ok(())
-            } else {
-                Err(DecodeError::Length {
-                    id,
-                    expected,
-                    got: d.len(),
-                })
-            }
-        };
+        let want = |expected: usize| want_len(id, d, expected);
         match slot {
             Slot::Free => Err(DecodeError::UnknownId(id)),
-            Slot::Sync if !self.sync_counter => {
-                // Without the counter (our own SYNC, echoed): counter 0.
-                want(0)?;
-                Ok(Message::Sync { counter: 0 })
-            }
-            Slot::Sync => {
-                want(SYNC_LEN)?;
-                if d[0] == 0 || d[0] > SYNC_COUNTER_MAX {
-                    return Err(DecodeError::Value {
-                        id,
-                        what: "SYNC counter outside 1..240",
-                    });
-                }
-                Ok(Message::Sync { counter: d[0] })
-            }
-            Slot::Nmt => {
-                want(NMT_LEN)?;
-                let command = NmtCommand::from_byte(d[0]).ok_or(DecodeError::Value {
-                    id,
-                    what: "unknown NMT command",
-                })?;
-                if d[1] != 0 && !self.is_node(d[1]) {
-                    return Err(DecodeError::Value {
-                        id,
-                        what: "NMT for a node not on this bus",
-                    });
-                }
-                Ok(Message::Nmt { command, node: d[1] })
-            }
+            Slot::Sync => self.decode_sync(id, d),
+            Slot::Nmt => self.decode_nmt(id, d),
             Slot::JointRpdo(j) => {
                 want(JOINT_RPDO_LEN)?;
                 Ok(Message::JointTarget {
@@ -509,52 +540,8 @@ impl CanMap {
                     counts: i32::from_le_bytes([d[2], d[3], d[4], d[5]]),
                 })
             }
-            Slot::AuboRequest(j) => {
-                let joint = usize::from(j);
-                match (d.first().copied(), d.len()) {
-                    (Some(aubo_command::READ), 3) if (1..=4).contains(&d[2]) => Ok(Message::RegisterRead {
-                        joint,
-                        register: d[1],
-                        bytes: d[2],
-                    }),
-                    (Some(c @ (aubo_command::WRITE_ACK | aubo_command::WRITE)), 3..=6) => {
-                        Ok(Message::RegisterWrite {
-                            joint,
-                            register: d[1],
-                            ack: c == aubo_command::WRITE_ACK,
-                            value: le_value(&d[2..]),
-                            bytes: (d.len() - 2) as u8,
-                        })
-                    }
-                    _ => Err(DecodeError::Value {
-                        id,
-                        what: "not an AUBO joint request (0x01 read, DLC 3; 0x02/0x03 write, DLC 3-6)",
-                    }),
-                }
-            }
-            Slot::AuboReply(j) => {
-                let joint = usize::from(j);
-                match (d.first().copied(), d.len()) {
-                    (Some(aubo_command::READ), 3..=6) => Ok(Message::RegisterReply {
-                        joint,
-                        command: aubo_command::READ,
-                        register: d[1],
-                        value: le_value(&d[2..]),
-                        bytes: (d.len() - 2) as u8,
-                    }),
-                    (Some(aubo_command::WRITE_ACK), 3) => Ok(Message::RegisterReply {
-                        joint,
-                        command: aubo_command::WRITE_ACK,
-                        register: d[1],
-                        value: 0,
-                        bytes: 0,
-                    }),
-                    _ => Err(DecodeError::Value {
-                        id,
-                        what: "not an AUBO joint reply (0x01 with 1-4 bytes, or a write acknowledge)",
-                    }),
-                }
-            }
+            Slot::AuboRequest(j) => decode_aubo_request(id, usize::from(j), d),
+            Slot::AuboReply(j) => decode_aubo_reply(id, usize::from(j), d),
             Slot::FtTpdo(k) => {
                 want(FT_TPDO_LEN)?;
                 Ok(Message::Wrench {
@@ -585,6 +572,37 @@ impl CanMap {
                 })
             }
         }
+    }
+
+    fn decode_sync(&self, id: u16, d: &[u8]) -> Result<Message, DecodeError> {
+        if !self.sync_counter {
+            // Without the counter (our own SYNC, echoed): counter 0.
+            want_len(id, d, 0)?;
+            return Ok(Message::Sync { counter: 0 });
+        }
+        want_len(id, d, SYNC_LEN)?;
+        if d[0] == 0 || d[0] > SYNC_COUNTER_MAX {
+            return Err(DecodeError::Value {
+                id,
+                what: "SYNC counter outside 1..240",
+            });
+        }
+        Ok(Message::Sync { counter: d[0] })
+    }
+
+    fn decode_nmt(&self, id: u16, d: &[u8]) -> Result<Message, DecodeError> {
+        want_len(id, d, NMT_LEN)?;
+        let command = NmtCommand::from_byte(d[0]).ok_or(DecodeError::Value {
+            id,
+            what: "unknown NMT command",
+        })?;
+        if d[1] != 0 && !self.is_node(d[1]) {
+            return Err(DecodeError::Value {
+                id,
+                what: "NMT for a node not on this bus",
+            });
+        }
+        Ok(Message::Nmt { command, node: d[1] })
     }
 
     /// Counts for joint `j`'s angle; `None` for a non-finite angle or one the i32 cannot
@@ -642,6 +660,64 @@ impl CanMap {
             };
         }
         w
+    }
+}
+
+fn want_len(id: u16, d: &[u8], expected: usize) -> Result<(), DecodeError> {
+    if d.len() == expected {
+        Ok(())
+    } else {
+        Err(DecodeError::Length {
+            id,
+            expected,
+            got: d.len(),
+        })
+    }
+}
+
+/// From the console to AUBO joint `joint`: a register read or write.
+fn decode_aubo_request(id: u16, joint: usize, d: &[u8]) -> Result<Message, DecodeError> {
+    match (d.first().copied(), d.len()) {
+        (Some(aubo_command::READ), 3) if (1..=4).contains(&d[2]) => Ok(Message::RegisterRead {
+            joint,
+            register: d[1],
+            bytes: d[2],
+        }),
+        (Some(c @ (aubo_command::WRITE_ACK | aubo_command::WRITE)), 3..=6) => Ok(Message::RegisterWrite {
+            joint,
+            register: d[1],
+            ack: c == aubo_command::WRITE_ACK,
+            value: le_value(&d[2..]),
+            bytes: (d.len() - 2) as u8,
+        }),
+        _ => Err(DecodeError::Value {
+            id,
+            what: "not an AUBO joint request (0x01 read, DLC 3; 0x02/0x03 write, DLC 3-6)",
+        }),
+    }
+}
+
+/// From AUBO joint `joint` (0x100 + its id): a read's value or a write's acknowledge.
+fn decode_aubo_reply(id: u16, joint: usize, d: &[u8]) -> Result<Message, DecodeError> {
+    match (d.first().copied(), d.len()) {
+        (Some(aubo_command::READ), 3..=6) => Ok(Message::RegisterReply {
+            joint,
+            command: aubo_command::READ,
+            register: d[1],
+            value: le_value(&d[2..]),
+            bytes: (d.len() - 2) as u8,
+        }),
+        (Some(aubo_command::WRITE_ACK), 3) => Ok(Message::RegisterReply {
+            joint,
+            command: aubo_command::WRITE_ACK,
+            register: d[1],
+            value: 0,
+            bytes: 0,
+        }),
+        _ => Err(DecodeError::Value {
+            id,
+            what: "not an AUBO joint reply (0x01 with 1-4 bytes, or a write acknowledge)",
+        }),
     }
 }
 
