@@ -64,26 +64,62 @@ impl Report {
 
     pub fn to_text(&self) -> String {
         let m = &self.metrics;
-        let mut s = String::new();
-        let mut line = |k: &str, v: String| s.push_str(&format!("{k:<22} {v}\n"));
-        line("profile", self.profile.clone());
-        line("controller", m.controller.to_string());
+        let mut text = String::new();
+        let s = &mut text;
+        line(s, "profile", self.profile.clone());
+        line(s, "controller", m.controller.to_string());
         line(
+            s,
             "duration",
             format!("{:.3} s ({} periods)", m.duration_s, m.cycles),
         );
+        self.figures_text(s);
+        line(s, "k̂_e final", format!("{:.3} N/m", m.k_hat_final));
+        line(s, "x̂_e final", format!("{:.6} m", m.x_hat_final));
+        line(s, "faults", m.faults_text());
+        if !m.switches.is_empty() {
+            let sw = m
+                .switches
+                .iter()
+                .map(|w| format!("{}→{} at {:.3} s", w.from, w.to, w.t_s))
+                .collect::<Vec<_>>();
+            line(s, "switches", sw.join(", "));
+        }
+        timing_text(s, &m.timing);
+        for w in &self.warnings {
+            line(s, "warning", w.clone());
+        }
+        line(s, "log", self.log.clone().unwrap_or_else(|| "none".into()));
+        if let Some(t) = m.task_final {
+            let how = match t {
+                crate::cycle::TaskState::Done => "done".to_string(),
+                crate::cycle::TaskState::Aborted => "aborted".to_string(),
+                other => format!("not finished ({} at the end of the run)", other.name()),
+            };
+            s.push_str(&format!("{:<22} {how}\n", "task"));
+        }
+        s.push_str(&segments_text::table(&self.segments));
+        passes_text(s, &m.passes);
+        text
+    }
+
+    /// The figures over the window, or why there are none for the whole run.
+    fn figures_text(&self, s: &mut String) {
+        let m = &self.metrics;
         if m.waited_for_start && !m.window_on_path {
             // From t = 0 these would time the wait for Start: the segments below have them.
             line(
+                s,
                 "window",
                 "none: the run waited for Start; figures by segment below".into(),
             );
         } else {
-            line("contact at", opt(m.t_contact_s, "s"));
-            line("settled after contact", opt(m.t_settle_s, "s"));
-            line("settled from start", opt(m.t_settle_from_start_s, "s"));
-            line("overshoot", format!("{:.4} N", m.overshoot_n));
+            line(s, "contact at", opt(m.t_contact_s, "s"));
+            line(s, "settled after contact", opt(m.t_settle_s, "s"));
+            line(s, "settled from start", opt(m.t_settle_from_start_s, "s"));
+            line(s, "overshoot", format!("{:.4} N", m.overshoot_n));
             line(
+                s,
                 "window",
                 if m.window_on_path {
                     format!("the path, {} periods", m.window_cycles)
@@ -94,23 +130,26 @@ impl Report {
                     )
                 },
             );
-            line("MSE", opt(m.mse_n2, "N²"));
-            line("mean |e_f|", opt(m.mean_abs_error_n, "N"));
-            line("max |e_f|", opt(m.max_abs_error_n, "N"));
+            line(s, "MSE", opt(m.mse_n2, "N²"));
+            line(s, "mean |e_f|", opt(m.mean_abs_error_n, "N"));
+            line(s, "max |e_f|", opt(m.max_abs_error_n, "N"));
             if let Some(t) = &m.true_force {
                 line(
+                    s,
                     "MSE, true force",
                     format!("{:.4e} N² ({} periods)", t.mse_n2, t.periods),
                 );
-                line("mean |e|, true force", format!("{:.4} N", t.mean_abs_error_n));
-                line("max |e|, true force", format!("{:.4} N", t.max_abs_error_n));
+                line(s, "mean |e|, true force", format!("{:.4} N", t.mean_abs_error_n));
+                line(s, "max |e|, true force", format!("{:.4} N", t.max_abs_error_n));
                 line(
+                    s,
                     "sensor error f_e−f",
                     format!("{:.4e} N² mean square", t.sensor_mse_n2),
                 );
             }
             if let Some(n) = &self.sensor_noise {
                 line(
+                    s,
                     "sensor noise floor",
                     format!(
                         "a²/3 = {:.4e} N², after its filter {:.4e} N²",
@@ -119,72 +158,55 @@ impl Report {
                 );
             }
         }
-        line("k̂_e final", format!("{:.3} N/m", m.k_hat_final));
-        line("x̂_e final", format!("{:.6} m", m.x_hat_final));
-        line("faults", m.faults_text());
-        if !m.switches.is_empty() {
-            let sw = m
-                .switches
-                .iter()
-                .map(|w| format!("{}→{} at {:.3} s", w.from, w.to, w.t_s))
-                .collect::<Vec<_>>();
-            line("switches", sw.join(", "));
+    }
+}
+
+fn line(s: &mut String, k: &str, v: String) {
+    s.push_str(&format!("{k:<22} {v}\n"));
+}
+
+fn timing_text(s: &mut String, t: &crate::metrics::Timing) {
+    line(
+        s,
+        "period error",
+        format!(
+            "p50 {:.1} µs, p99 {:.1} µs, max {:.1} µs",
+            t.period_error_p50_us, t.period_error_p99_us, t.period_error_max_us
+        ),
+    );
+    line(
+        s,
+        "compute",
+        format!(
+            "p50 {:.1} µs, p99 {:.1} µs, max {:.1} µs",
+            t.compute_p50_us, t.compute_p99_us, t.compute_max_us
+        ),
+    );
+    line(
+        s,
+        "compute stages p99",
+        format!(
+            "read {:.1} µs, step {:.1} µs, write {:.1} µs",
+            t.read_p99_us, t.step_p99_us, t.write_p99_us
+        ),
+    );
+    line(s, "missed deadlines", t.missed_deadlines.to_string());
+    line(
+        s,
+        "dropped periods",
+        format!("log {}, viewers {}", t.dropped, t.viewer_dropped),
+    );
+}
+
+fn passes_text(s: &mut String, passes: &[crate::metrics::passes::PassMetrics]) {
+    if !passes.is_empty() {
+        s.push_str("pass   start s   time s   mean |e_f| N   max |e_f| N   contact losses\n");
+        for p in passes {
+            s.push_str(&format!(
+                "{:>4} {:>9.3} {:>8.3} {:>14.4} {:>13.4} {:>16}\n",
+                p.pass, p.t_start_s, p.duration_s, p.mean_abs_error_n, p.max_abs_error_n, p.contact_losses
+            ));
         }
-        let t = &m.timing;
-        line(
-            "period error",
-            format!(
-                "p50 {:.1} µs, p99 {:.1} µs, max {:.1} µs",
-                t.period_error_p50_us, t.period_error_p99_us, t.period_error_max_us
-            ),
-        );
-        line(
-            "compute",
-            format!(
-                "p50 {:.1} µs, p99 {:.1} µs, max {:.1} µs",
-                t.compute_p50_us, t.compute_p99_us, t.compute_max_us
-            ),
-        );
-        line(
-            "compute stages p99",
-            format!(
-                "read {:.1} µs, step {:.1} µs, write {:.1} µs",
-                t.read_p99_us, t.step_p99_us, t.write_p99_us
-            ),
-        );
-        line("missed deadlines", t.missed_deadlines.to_string());
-        line(
-            "dropped periods",
-            format!("log {}, viewers {}", t.dropped, t.viewer_dropped),
-        );
-        for w in &self.warnings {
-            line("warning", w.clone());
-        }
-        line("log", self.log.clone().unwrap_or_else(|| "none".into()));
-        if let Some(t) = m.task_final {
-            let how = match t {
-                crate::cycle::TaskState::Done => "done".to_string(),
-                crate::cycle::TaskState::Aborted => "aborted".to_string(),
-                other => format!("not finished ({} at the end of the run)", other.name()),
-            };
-            s.push_str(&format!("{:<22} {how}\n", "task"));
-        }
-        s.push_str(&segments_text::table(&self.segments));
-        if !m.passes.is_empty() {
-            s.push_str("pass   start s   time s   mean |e_f| N   max |e_f| N   contact losses\n");
-            for p in &m.passes {
-                s.push_str(&format!(
-                    "{:>4} {:>9.3} {:>8.3} {:>14.4} {:>13.4} {:>16}\n",
-                    p.pass,
-                    p.t_start_s,
-                    p.duration_s,
-                    p.mean_abs_error_n,
-                    p.max_abs_error_n,
-                    p.contact_losses
-                ));
-            }
-        }
-        s
     }
 }
 
