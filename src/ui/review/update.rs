@@ -227,99 +227,13 @@ impl Review {
             let Some(run) = runs.get(&v.path) else {
                 return;
             };
-            let c = &run.cycles;
-            let extent = run.extent_s();
-            let period = period_of(run);
-            let (n_events, n_segments) = run
-                .finished
-                .as_ref()
-                .map_or((0, 0), |f| (f.events.len(), f.segments.len()));
-            let task = run.finished.as_ref().and_then(|f| f.task.as_ref());
-            let s = &mut v.scrub;
             match a {
-                Act::Left => s.step(c, -1.0),
-                Act::Right => s.step(c, 1.0),
-                Act::FineLeft => s.by_periods(c, -1),
-                Act::FineRight => s.by_periods(c, 1),
-                Act::PageUp => s.page(c, -1.0),
-                Act::PageDown => s.page(c, 1.0),
-                Act::Home => s.home(),
-                Act::End => s.end(c),
-                Act::ZoomIn => s.zoom(c, extent, period, true),
-                Act::ZoomOut => s.zoom(c, extent, period, false),
-                Act::WholeRun => s.whole_run(),
-                Act::Focus | Act::FocusBack => {
-                    let order = [Focus::Chart, Focus::Events, Focus::Segments];
-                    let i = order.iter().position(|f| *f == v.focus).unwrap_or(0);
-                    let step = if a == Act::Focus { 1 } else { 2 };
-                    v.focus = order[(i + step) % 3];
-                }
-                Act::Up | Act::Down => {
-                    let up = a == Act::Up;
-                    let (sel, n) = match v.focus {
-                        Focus::Chart => return,
-                        Focus::Events => (&mut v.event, n_events),
-                        Focus::Segments => (&mut v.segment, n_segments),
-                        Focus::Task => (&mut v.pass, task.map_or(0, |t| t.passes.len())),
-                    };
-                    *sel = if up {
-                        sel.saturating_sub(1)
-                    } else {
-                        (*sel + 1).min(n.saturating_sub(1))
-                    };
-                }
-                Act::Enter => {
-                    let Some(f) = &run.finished else { return };
-                    match v.focus {
-                        Focus::Chart => {}
-                        Focus::Events => {
-                            if let Some(e) = f.events.get(v.event) {
-                                s.jump(c, e.index);
-                            }
-                        }
-                        Focus::Segments => {
-                            if let Some(g) = f.segments.get(v.segment) {
-                                let part = c.get(g.start..g.end).unwrap_or(&[]);
-                                let contact = g
-                                    .t_contact_s
-                                    .map_or(0, |t| part.partition_point(|x| x.t_s < g.t0_s + t));
-                                s.show(c, g.t0_s, g.t1_s.max(g.t0_s + 50.0 * period), g.start + contact);
-                            }
-                        }
-                        Focus::Task => {
-                            // The pass whole (first to last period), the cursor at its start.
-                            if let Some(p) = task.and_then(|t| t.passes.get(v.pass)) {
-                                let start = c.partition_point(|x| x.t_s < p.t_start_s);
-                                let end = p.t_start_s + (p.duration_s - period).max(50.0 * period);
-                                s.show(c, p.t_start_s, end, start);
-                            }
-                        }
-                    }
-                }
-                Act::Task => {
-                    if task.is_none() {
-                        no_task = Some(if run.is_loaded() {
-                            "this run has no polishing task"
-                        } else {
-                            "the task shows once the log is loaded"
-                        });
-                    } else if v.focus == Focus::Task {
-                        v.focus = Focus::Chart;
-                    } else {
-                        v.focus = Focus::Task;
-                        // The pass the cursor is in, or the first.
-                        let pass = c.get(s.cursor).map_or(0, |x| x.pass);
-                        v.pass = task.and_then(|t| t.pass_index(pass)).unwrap_or(v.pass);
-                    }
-                }
-                Act::Mark => {
-                    let segment = (v.focus == Focus::Segments && n_segments > 0).then_some(v.segment);
-                    mark = Some(Mark {
-                        path: v.path.clone(),
-                        segment,
-                    });
-                }
-                _ => {}
+                Act::Focus | Act::FocusBack => next_focus(v, a == Act::Focus),
+                Act::Up | Act::Down => move_selection(v, run, a == Act::Up),
+                Act::Enter => show_selected(v, run),
+                Act::Task => no_task = toggle_task(v, run),
+                Act::Mark => mark = Some(mark_of(v, run)),
+                _ => scrub(&mut v.scrub, run, a),
             }
         }
         match a {
@@ -430,5 +344,118 @@ impl Review {
         if let Some(View::Compare(v)) = self.stack.last_mut() {
             v.window = new;
         }
+    }
+}
+
+/// The scrub keys: the cursor and the window over the run's periods.
+fn scrub(s: &mut Scrub, run: &RunData, a: Act) {
+    let c = &run.cycles;
+    let extent = run.extent_s();
+    let period = period_of(run);
+    match a {
+        Act::Left => s.step(c, -1.0),
+        Act::Right => s.step(c, 1.0),
+        Act::FineLeft => s.by_periods(c, -1),
+        Act::FineRight => s.by_periods(c, 1),
+        Act::PageUp => s.page(c, -1.0),
+        Act::PageDown => s.page(c, 1.0),
+        Act::Home => s.home(),
+        Act::End => s.end(c),
+        Act::ZoomIn => s.zoom(c, extent, period, true),
+        Act::ZoomOut => s.zoom(c, extent, period, false),
+        Act::WholeRun => s.whole_run(),
+        _ => {}
+    }
+}
+
+/// Tab and shift-Tab: chart, events, segments (the task pane is reached with `t`).
+fn next_focus(v: &mut RunView, forward: bool) {
+    let order = [Focus::Chart, Focus::Events, Focus::Segments];
+    let i = order.iter().position(|f| *f == v.focus).unwrap_or(0);
+    let step = if forward { 1 } else { 2 };
+    v.focus = order[(i + step) % 3];
+}
+
+/// Up and down in the focused list; the chart has none.
+fn move_selection(v: &mut RunView, run: &RunData, up: bool) {
+    let (n_events, n_segments) = run
+        .finished
+        .as_ref()
+        .map_or((0, 0), |f| (f.events.len(), f.segments.len()));
+    let task = run.finished.as_ref().and_then(|f| f.task.as_ref());
+    let (sel, n) = match v.focus {
+        Focus::Chart => return,
+        Focus::Events => (&mut v.event, n_events),
+        Focus::Segments => (&mut v.segment, n_segments),
+        Focus::Task => (&mut v.pass, task.map_or(0, |t| t.passes.len())),
+    };
+    *sel = if up {
+        sel.saturating_sub(1)
+    } else {
+        (*sel + 1).min(n.saturating_sub(1))
+    };
+}
+
+/// Enter: the selected event, segment or pass in the chart.
+fn show_selected(v: &mut RunView, run: &RunData) {
+    let Some(f) = &run.finished else { return };
+    let c = &run.cycles;
+    let period = period_of(run);
+    let s = &mut v.scrub;
+    match v.focus {
+        Focus::Chart => {}
+        Focus::Events => {
+            if let Some(e) = f.events.get(v.event) {
+                s.jump(c, e.index);
+            }
+        }
+        Focus::Segments => {
+            if let Some(g) = f.segments.get(v.segment) {
+                let part = c.get(g.start..g.end).unwrap_or(&[]);
+                let contact = g
+                    .t_contact_s
+                    .map_or(0, |t| part.partition_point(|x| x.t_s < g.t0_s + t));
+                s.show(c, g.t0_s, g.t1_s.max(g.t0_s + 50.0 * period), g.start + contact);
+            }
+        }
+        Focus::Task => {
+            // The pass whole (first to last period), the cursor at its start.
+            if let Some(p) = f.task.as_ref().and_then(|t| t.passes.get(v.pass)) {
+                let start = c.partition_point(|x| x.t_s < p.t_start_s);
+                let end = p.t_start_s + (p.duration_s - period).max(50.0 * period);
+                s.show(c, p.t_start_s, end, start);
+            }
+        }
+    }
+}
+
+/// `t`: the task pane in or out; without a task, the note saying why.
+fn toggle_task(v: &mut RunView, run: &RunData) -> Option<&'static str> {
+    let task = run.finished.as_ref().and_then(|f| f.task.as_ref());
+    if task.is_none() {
+        return Some(if run.is_loaded() {
+            "this run has no polishing task"
+        } else {
+            "the task shows once the log is loaded"
+        });
+    }
+    if v.focus == Focus::Task {
+        v.focus = Focus::Chart;
+    } else {
+        v.focus = Focus::Task;
+        // The pass the cursor is in, or the first.
+        let pass = run.cycles.get(v.scrub.cursor).map_or(0, |x| x.pass);
+        v.pass = task.and_then(|t| t.pass_index(pass)).unwrap_or(v.pass);
+    }
+    None
+}
+
+/// `m`: the run, or the selected segment when the segments have the focus.
+fn mark_of(v: &RunView, run: &RunData) -> Mark {
+    let n_segments = run.finished.as_ref().map_or(0, |f| f.segments.len());
+    let segment = (v.focus == Focus::Segments && n_segments > 0).then_some(v.segment);
+    Mark {
+        path: v.path.clone(),
+        segment,
     }
 }
