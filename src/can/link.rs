@@ -228,28 +228,7 @@ impl LinkState {
                 register,
                 value,
                 ..
-            } => {
-                use super::protocol::{aubo_command, aubo_register};
-                match (command, register) {
-                    (aubo_command::READ, aubo_register::ACTUAL_POSITION) => {
-                        // Polled: a reply after this period's requests answers them.
-                        if counter.is_none() {
-                            self.stale += 1;
-                        } else if let Some(slot) = answers.joints.get_mut(joint) {
-                            *slot = Some((value, 0));
-                        }
-                    }
-                    (aubo_command::READ, aubo_register::ERROR) if value != 0 => {
-                        self.faults.insert(Faults::NODE_FAULT);
-                    }
-                    (aubo_command::WRITE_ACK, aubo_register::ENABLE) => {
-                        if let Some(a) = answers.enable_acks.get_mut(joint) {
-                            *a = true;
-                        }
-                    }
-                    _ => {}
-                }
-            }
+            } => self.register_reply(joint, command, register, value, counter, answers),
             Message::Wrench { .. } if self.used <= FT_INDEX => {}
             Message::Wrench {
                 part,
@@ -264,33 +243,8 @@ impl LinkState {
                     }
                 }
             }
-            Message::Heartbeat { node, state } => {
-                if let Some(i) = self.index(node).filter(|i| *i < self.used) {
-                    let was = self.state[i];
-                    self.last_heartbeat[i] = now;
-                    self.last_heartbeat_period[i] = self.period;
-                    self.state[i] = Some(state);
-                    // Leaving operational (a stop, a reset: boot-up) is a lost node.
-                    if was == Some(NmtState::Operational) && state != NmtState::Operational {
-                        self.faults.insert(Faults::HEARTBEAT);
-                    }
-                }
-            }
-            Message::Emcy { node, code, register } => {
-                let watched = self.index(node).is_none_or(|i| i < self.used);
-                if !watched {
-                    return;
-                }
-                if code != 0 {
-                    self.faults.insert(Faults::NODE_FAULT);
-                }
-                if self.emcy_len < EMCY_HELD {
-                    self.emcy[self.emcy_len] = (node, code, register);
-                    self.emcy_len += 1;
-                } else {
-                    self.emcy_dropped += 1;
-                }
-            }
+            Message::Heartbeat { node, state } => self.heartbeat(node, state, now),
+            Message::Emcy { node, code, register } => self.emcy(node, code, register),
             Message::EndOfAnswers { counter: c } => {
                 if Some(c) == counter {
                     answers.done = true;
@@ -303,6 +257,69 @@ impl LinkState {
             | Message::RegisterRead { .. }
             | Message::RegisterWrite { .. }
             | Message::Nmt { .. } => {}
+        }
+    }
+
+    /// An AUBO joint's reply: its position (polled), its error register, an enable's ack.
+    fn register_reply(
+        &mut self,
+        joint: usize,
+        command: u8,
+        register: u8,
+        value: i32,
+        counter: Option<u8>,
+        answers: &mut Answers,
+    ) {
+        use super::protocol::{aubo_command, aubo_register};
+        match (command, register) {
+            (aubo_command::READ, aubo_register::ACTUAL_POSITION) => {
+                // Polled: a reply after this period's requests answers them.
+                if counter.is_none() {
+                    self.stale += 1;
+                } else if let Some(slot) = answers.joints.get_mut(joint) {
+                    *slot = Some((value, 0));
+                }
+            }
+            (aubo_command::READ, aubo_register::ERROR) if value != 0 => {
+                self.faults.insert(Faults::NODE_FAULT);
+            }
+            (aubo_command::WRITE_ACK, aubo_register::ENABLE) => {
+                if let Some(a) = answers.enable_acks.get_mut(joint) {
+                    *a = true;
+                }
+            }
+            _ => {}
+        }
+    }
+
+    fn heartbeat(&mut self, node: u8, state: NmtState, now: Instant) {
+        if let Some(i) = self.index(node).filter(|i| *i < self.used) {
+            let was = self.state[i];
+            self.last_heartbeat[i] = now;
+            self.last_heartbeat_period[i] = self.period;
+            self.state[i] = Some(state);
+            // Leaving operational (a stop, a reset: boot-up) is a lost node.
+            if was == Some(NmtState::Operational) && state != NmtState::Operational {
+                self.faults.insert(Faults::HEARTBEAT);
+            }
+        }
+    }
+
+    /// An EMCY of a watched node (or of one not in the cell): a fault unless code 0, held
+    /// for the log while there is room.
+    fn emcy(&mut self, node: u8, code: u16, register: u8) {
+        let watched = self.index(node).is_none_or(|i| i < self.used);
+        if !watched {
+            return;
+        }
+        if code != 0 {
+            self.faults.insert(Faults::NODE_FAULT);
+        }
+        if self.emcy_len < EMCY_HELD {
+            self.emcy[self.emcy_len] = (node, code, register);
+            self.emcy_len += 1;
+        } else {
+            self.emcy_dropped += 1;
         }
     }
 }
