@@ -15,7 +15,8 @@ use crate::arm::kinematics::{Arm, Joints};
 use crate::arm::plant::ArmPlant;
 use crate::can::link::{FT_INDEX, NODES};
 use crate::can::protocol::{
-    ft_status, joint_status, CanMap, Message, NmtCommand, NmtState, FT_FRAMES, JOINTS,
+    aubo_command, aubo_register, ft_status, joint_status, CanMap, Message, NmtCommand, NmtState, FT_FRAMES,
+    JOINTS,
 };
 use crate::can_frame::CanFrame;
 use crate::canopen::drive::{Drive, SDO_REQUEST_BASE, SDO_RESPONSE_BASE};
@@ -326,107 +327,108 @@ impl Cell {
 
     /// A request to an AUBO joint (register protocol; nothing else is on its bus).
     fn on_aubo_frame(&mut self, f: &CanFrame, out: &mut Vec<Outgoing>) {
-        use crate::can::protocol::{aubo_command, aubo_register};
-        let reply = |joint: usize, command: u8, register: u8, value: i32, bytes: u8| Message::RegisterReply {
-            joint,
-            command,
-            register,
-            value,
-            bytes,
-        };
         match self.map.decode(f) {
             Ok(Message::RegisterRead {
                 joint,
                 register,
                 bytes,
-            }) => {
-                let value = match register {
-                    aubo_register::ACTUAL_POSITION => {
-                        // The period's first poll, without a period's writes since the last
-                        // step (the start, or a period whose targets did not all come):
-                        // the targets held act now, and all measure.
-                        if joint == 0 && !self.aubo.as_ref().is_some_and(|a| a.stepped) {
-                            self.aubo_step();
-                        }
-                        if joint == 0 {
-                            if let Some(a) = self.aubo.as_mut() {
-                                a.stepped = false;
-                            }
-                        }
-                        let q = self
-                            .aubo
-                            .as_ref()
-                            .and_then(|a| a.measured.as_ref())
-                            .map(|m| m.q_actual[joint]);
-                        match q.and_then(|q| self.map.position_counts(joint, q)) {
-                            Some(c) => c,
-                            // The simulator's dropout silences the joints.
-                            None => return,
-                        }
-                    }
-                    aubo_register::ENCODER_LINES => self.aubo.as_ref().map_or(0, |a| a.lines as i32),
-                    // No error; other registers read as zero.
-                    _ => 0,
-                };
-                if let Ok(frame) = self
-                    .map
-                    .encode(&reply(joint, aubo_command::READ, register, value, bytes))
-                {
-                    self.answer_frame(joint, frame, out);
-                }
-                if register == aubo_register::ACTUAL_POSITION && joint == JOINTS - 1 {
-                    self.push(
-                        &Message::EndOfAnswers {
-                            counter: self.own_counter,
-                        },
-                        out,
-                    );
-                }
-            }
+            }) => self.aubo_read(joint, register, bytes, out),
             Ok(Message::RegisterWrite {
                 joint,
                 register,
                 ack,
                 value,
                 ..
-            }) => {
-                let enabled = self.aubo.as_ref().is_some_and(|a| a.enabled[joint]);
-                match register {
-                    aubo_register::TARGET_POSITION => {
-                        if let (true, Some(q), Some(t)) = (
-                            enabled,
-                            self.map.position_rad(joint, value),
-                            self.q_target.get_mut(joint),
-                        ) {
-                            *t = q;
-                        }
-                        // A register write acts at once: the last joint's target ends the
-                        // period's writes, and the arm moves on them from here (an RDT
-                        // sensor then streams the new force while the period runs out).
-                        if joint == JOINTS - 1 {
-                            self.aubo_step();
-                            if let Some(a) = self.aubo.as_mut() {
-                                a.stepped = true;
-                            }
-                        }
-                    }
-                    aubo_register::ENABLE => {
-                        if let Some(a) = self.aubo.as_mut() {
-                            a.enabled[joint] = value != 0;
-                        }
-                    }
-                    _ => {}
+            }) => self.aubo_write(joint, register, ack, value, out),
+            _ => {}
+        }
+    }
+
+    /// A register read: the position ends the period's polls after the last joint.
+    fn aubo_read(&mut self, joint: usize, register: u8, bytes: u8, out: &mut Vec<Outgoing>) {
+        let value = match register {
+            aubo_register::ACTUAL_POSITION => match self.aubo_position(joint) {
+                Some(c) => c,
+                // The simulator's dropout silences the joints.
+                None => return,
+            },
+            aubo_register::ENCODER_LINES => self.aubo.as_ref().map_or(0, |a| a.lines as i32),
+            // No error; other registers read as zero.
+            _ => 0,
+        };
+        if let Ok(frame) = self
+            .map
+            .encode(&register_reply(joint, aubo_command::READ, register, value, bytes))
+        {
+            self.answer_frame(joint, frame, out);
+        }
+        if register == aubo_register::ACTUAL_POSITION && joint == JOINTS - 1 {
+            self.push(
+                &Message::EndOfAnswers {
+                    counter: self.own_counter,
+                },
+                out,
+            );
+        }
+    }
+
+    /// Joint `joint`'s measured position in counts; `None` in the simulator's dropout.
+    fn aubo_position(&mut self, joint: usize) -> Option<i32> {
+        // The period's first poll, without a period's writes since the last
+        // step (the start, or a period whose targets did not all come):
+        // the targets held act now, and all measure.
+        if joint == 0 && !self.aubo.as_ref().is_some_and(|a| a.stepped) {
+            self.aubo_step();
+        }
+        if joint == 0 {
+            if let Some(a) = self.aubo.as_mut() {
+                a.stepped = false;
+            }
+        }
+        let q = self
+            .aubo
+            .as_ref()
+            .and_then(|a| a.measured.as_ref())
+            .map(|m| m.q_actual[joint]);
+        q.and_then(|q| self.map.position_counts(joint, q))
+    }
+
+    /// A register write: a target (while enabled) or the enable, acknowledged if asked.
+    fn aubo_write(&mut self, joint: usize, register: u8, ack: bool, value: i32, out: &mut Vec<Outgoing>) {
+        let enabled = self.aubo.as_ref().is_some_and(|a| a.enabled[joint]);
+        match register {
+            aubo_register::TARGET_POSITION => {
+                if let (true, Some(q), Some(t)) = (
+                    enabled,
+                    self.map.position_rad(joint, value),
+                    self.q_target.get_mut(joint),
+                ) {
+                    *t = q;
                 }
-                if ack {
-                    if let Ok(frame) = self
-                        .map
-                        .encode(&reply(joint, aubo_command::WRITE_ACK, register, 0, 0))
-                    {
-                        self.answer_frame(joint, frame, out);
+                // A register write acts at once: the last joint's target ends the
+                // period's writes, and the arm moves on them from here (an RDT
+                // sensor then streams the new force while the period runs out).
+                if joint == JOINTS - 1 {
+                    self.aubo_step();
+                    if let Some(a) = self.aubo.as_mut() {
+                        a.stepped = true;
                     }
                 }
             }
+            aubo_register::ENABLE => {
+                if let Some(a) = self.aubo.as_mut() {
+                    a.enabled[joint] = value != 0;
+                }
+            }
             _ => {}
+        }
+        if ack {
+            if let Ok(frame) =
+                self.map
+                    .encode(&register_reply(joint, aubo_command::WRITE_ACK, register, 0, 0))
+            {
+                self.answer_frame(joint, frame, out);
+            }
         }
     }
 
@@ -637,5 +639,15 @@ impl Cell {
             frame,
             delay_s: e.late_s,
         });
+    }
+}
+
+fn register_reply(joint: usize, command: u8, register: u8, value: i32, bytes: u8) -> Message {
+    Message::RegisterReply {
+        joint,
+        command,
+        register,
+        value,
+        bytes,
     }
 }
