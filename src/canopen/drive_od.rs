@@ -81,9 +81,17 @@ fn mapping(index: u16, name: &'static str, items: &[Mapped], od: &mut Dictionary
 /// target more than `step_limit` counts from the last one (or from the position, when
 /// enabling) is a fault.
 pub fn dictionary(node: u8, heartbeat_ms: u16, step_limit: u32) -> Dictionary {
+    let mut od = Dictionary::default();
+    communication_objects(&mut od, node, heartbeat_ms);
+    pdo_objects(&mut od, node);
+    drive_objects(&mut od, step_limit);
+    od
+}
+
+/// CiA 301's communication objects: identity, SYNC, EMCY, heartbeats.
+fn communication_objects(od: &mut Dictionary, node: u8, heartbeat_ms: u16) {
     use Access::*;
     use DataType::*;
-    let mut od = Dictionary::default();
     od.var(0x1000, "Device type", U32, Const, i64::from(DEVICE_TYPE), false);
     od.var(0x1001, "Error register", U8, ReadOnly, 0, true);
     od.var(0x1005, "COB-ID SYNC", U32, ReadWrite, 0x80, false);
@@ -121,6 +129,12 @@ pub fn dictionary(node: u8, heartbeat_ms: u16, step_limit: u32) -> Dictionary {
         0,
         false,
     );
+}
+
+/// RPDO1 and TPDO1: their COB-IDs at the node, and their mappings.
+fn pdo_objects(od: &mut Dictionary, node: u8) {
+    use Access::*;
+    use DataType::*;
     let comm = |cob: u16| {
         [
             sub(
@@ -140,7 +154,7 @@ pub fn dictionary(node: u8, heartbeat_ms: u16, step_limit: u32) -> Dictionary {
         ReadOnly,
         &comm(0x200),
     );
-    mapping(RPDO_MAP, "RPDO1 mapping parameter", &RPDO1, &mut od);
+    mapping(RPDO_MAP, "RPDO1 mapping parameter", &RPDO1, od);
     od.record(
         TPDO_COMM,
         "TPDO1 communication parameter",
@@ -148,7 +162,13 @@ pub fn dictionary(node: u8, heartbeat_ms: u16, step_limit: u32) -> Dictionary {
         ReadOnly,
         &comm(0x180),
     );
-    mapping(TPDO_MAP, "TPDO1 mapping parameter", &TPDO1, &mut od);
+    mapping(TPDO_MAP, "TPDO1 mapping parameter", &TPDO1, od);
+}
+
+/// CiA 402's drive objects, and the step guard (manufacturer-specific).
+fn drive_objects(od: &mut Dictionary, step_limit: u32) {
+    use Access::*;
+    use DataType::*;
     od.var(0x603F, "Error code", U16, ReadOnly, 0, true);
     od.var(0x6040, "Controlword", U16, ReadWrite, 0, true);
     od.var(0x6041, "Statusword", U16, ReadOnly, 0, true);
@@ -185,5 +205,4 @@ pub fn dictionary(node: u8, heartbeat_ms: u16, step_limit: u32) -> Dictionary {
         i64::from(SUPPORTS_CSP),
         false,
     );
-    od
 }
