@@ -23,31 +23,7 @@ impl Profile {
     }
 
     fn check_can(&self, c: &CanParams) -> Check {
-        match c.transport {
-            TransportKind::Socketcan => {
-                if c.interface.is_empty() || c.interface.len() > 15 {
-                    return Err(Invalid::new(
-                        "can.interface",
-                        format!("{:?}", c.interface),
-                        "needs a Linux interface name of 1 to 15 characters, e.g. \"can0\"",
-                    ));
-                }
-            }
-            TransportKind::Socketcand => {
-                let port_ok = c
-                    .address
-                    .rsplit_once(':')
-                    .is_some_and(|(host, port)| !host.is_empty() && port.parse::<u16>().is_ok());
-                if !port_ok {
-                    return Err(Invalid::new(
-                        "can.address",
-                        format!("{:?}", c.address),
-                        "needs HOST:PORT, e.g. \"127.0.0.1:29536\"",
-                    ));
-                }
-            }
-            TransportKind::Inproc => {}
-        }
+        check_transport(c)?;
         self.check_ids(c)?;
         if c.protocol == JointProtocol::Saac && c.sync_counter == Some(false) {
             return Err(Invalid::new(
@@ -60,21 +36,31 @@ impl Profile {
         positive("can.force_n_per_count", c.force_n_per_count)?;
         positive("can.torque_nm_per_count", c.torque_nm_per_count)?;
         if c.protocol == JointProtocol::AuboJoints {
-            if let Some(i) = c.aubo.gear.iter().position(|g| *g == 0) {
-                return Err(Invalid::new(
-                    format!("can.aubo.gear[{i}]"),
-                    0,
-                    "a gear ratio is 1 or more",
-                ));
-            }
-            if c.aubo.encoder_lines == 0 {
-                return Err(Invalid::new(
-                    "can.aubo.encoder_lines",
-                    0,
-                    "an encoder has 1 line or more",
-                ));
-            }
+            check_aubo(c)?;
         }
+        self.check_count_reach(c)?;
+        positive("can.rx_timeout_s", c.rx_timeout_s)?;
+        if c.rx_timeout_s >= self.control.period_s {
+            return Err(Invalid::new(
+                "can.rx_timeout_s",
+                Num(c.rx_timeout_s),
+                format!(
+                    "must be shorter than control.period_s = {} s: the period must end in time",
+                    Num(self.control.period_s)
+                ),
+            ));
+        }
+        if c.missing_periods == 0 {
+            return Err(Invalid::new("can.missing_periods", 0, "must be >= 1"));
+        }
+        positive("can.heartbeat_timeout_s", c.heartbeat_timeout_s)?;
+        positive("can.startup_timeout_s", c.startup_timeout_s)?;
+        self.check_drive_watch(c)
+    }
+
+    /// Counts coarse enough that an i32 reaches the joint limit and an i24 the sensor's
+    /// range.
+    fn check_count_reach(&self, c: &CanParams) -> Check {
         if c.position_rad_per_count * f64::from(i32::MAX - 1) <= self.arm.joint_limit_rad {
             return Err(Invalid::new(
                 "can.position_rad_per_count",
@@ -96,23 +82,7 @@ impl Profile {
                 ));
             }
         }
-        positive("can.rx_timeout_s", c.rx_timeout_s)?;
-        if c.rx_timeout_s >= self.control.period_s {
-            return Err(Invalid::new(
-                "can.rx_timeout_s",
-                Num(c.rx_timeout_s),
-                format!(
-                    "must be shorter than control.period_s = {} s: the period must end in time",
-                    Num(self.control.period_s)
-                ),
-            ));
-        }
-        if c.missing_periods == 0 {
-            return Err(Invalid::new("can.missing_periods", 0, "must be >= 1"));
-        }
-        positive("can.heartbeat_timeout_s", c.heartbeat_timeout_s)?;
-        positive("can.startup_timeout_s", c.startup_timeout_s)?;
-        self.check_drive_watch(c)
+        Ok(())
     }
 
     /// The CiA 402 master's watch of its drives: long enough for a command's answer, and
@@ -317,4 +287,53 @@ impl Profile {
         }
         Ok(())
     }
+}
+
+/// The interface name (SocketCAN) or HOST:PORT (socketcand).
+fn check_transport(c: &CanParams) -> Check {
+    match c.transport {
+        TransportKind::Socketcan => {
+            if c.interface.is_empty() || c.interface.len() > 15 {
+                return Err(Invalid::new(
+                    "can.interface",
+                    format!("{:?}", c.interface),
+                    "needs a Linux interface name of 1 to 15 characters, e.g. \"can0\"",
+                ));
+            }
+        }
+        TransportKind::Socketcand => {
+            let port_ok = c
+                .address
+                .rsplit_once(':')
+                .is_some_and(|(host, port)| !host.is_empty() && port.parse::<u16>().is_ok());
+            if !port_ok {
+                return Err(Invalid::new(
+                    "can.address",
+                    format!("{:?}", c.address),
+                    "needs HOST:PORT, e.g. \"127.0.0.1:29536\"",
+                ));
+            }
+        }
+        TransportKind::Inproc => {}
+    }
+    Ok(())
+}
+
+/// AUBO's joints: gears and encoder lines that are not zero.
+fn check_aubo(c: &CanParams) -> Check {
+    if let Some(i) = c.aubo.gear.iter().position(|g| *g == 0) {
+        return Err(Invalid::new(
+            format!("can.aubo.gear[{i}]"),
+            0,
+            "a gear ratio is 1 or more",
+        ));
+    }
+    if c.aubo.encoder_lines == 0 {
+        return Err(Invalid::new(
+            "can.aubo.encoder_lines",
+            0,
+            "an encoder has 1 line or more",
+        ));
+    }
+    Ok(())
 }
