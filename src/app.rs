@@ -284,7 +284,8 @@ fn live_listener(addr: Option<&str>) -> Result<Option<std::net::TcpListener>, Ap
     Ok(Some(listener))
 }
 
-fn run_console(args: RunArgs) -> Result<(), AppError> {
+/// The headless run's options, refused in the console (which runs until the operator quits).
+fn refuse_headless_options(args: &RunArgs) -> Result<(), AppError> {
     let headless_only = [
         (args.duration.is_some(), "--duration"),
         (args.pace.is_some(), "--pace"),
@@ -300,23 +301,30 @@ fn run_console(args: RunArgs) -> Result<(), AppError> {
             )));
         }
     }
+    Ok(())
+}
+
+/// The `--keys` script, parsed.
+fn keys_script(args: &RunArgs) -> Result<Option<Vec<script::Step>>, AppError> {
+    let Some(path) = &args.keys else {
+        return Ok(None);
+    };
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| AppError::usage(format!("--keys {}: {e}", path.display())))?;
+    script::parse(&text)
+        .map(Some)
+        .map_err(|e| AppError::usage(format!("--keys {}: {e}", path.display())))
+}
+
+fn run_console(args: RunArgs) -> Result<(), AppError> {
+    refuse_headless_options(&args)?;
     let offscreen = args
         .offscreen
         .as_deref()
         .map(crate::cli::parse_size)
         .transpose()
         .map_err(AppError::usage)?;
-    let script = match &args.keys {
-        None => None,
-        Some(path) => {
-            let text = std::fs::read_to_string(path)
-                .map_err(|e| AppError::usage(format!("--keys {}: {e}", path.display())))?;
-            Some(
-                script::parse(&text)
-                    .map_err(|e| AppError::usage(format!("--keys {}: {e}", path.display())))?,
-            )
-        }
-    };
+    let script = keys_script(&args)?;
     if offscreen.is_none() && !std::io::stdout().is_terminal() {
         return Err(AppError::usage(
             "the console needs a terminal: use `saac run --headless` for a run without one, \

@@ -129,13 +129,20 @@ pub fn run_live(
     if let Some(server) = live {
         server.finish();
     }
-    let mut out = out?;
-    // Finish the log before reporting any failure: a failed run keeps its record.
+    finish_run(out?, &profile, log_path)
+}
+
+/// The report of a run that ended, its log finished first: a failed run keeps its record.
+fn finish_run(
+    mut out: engine::RunOutcome<RunSink<Option<crate::log::LogWriter>>>,
+    profile: &Profile,
+    log_path: Option<std::path::PathBuf>,
+) -> anyhow::Result<RunResult> {
     let failure = out.take_failure();
     let signal = out.stats.and_then(|s| s.signal);
     let report = run_setup::finish(
         &profile.name,
-        crate::report::NoiseFloor::of(&profile),
+        crate::report::NoiseFloor::of(profile),
         out.sink,
         log_path.as_deref(),
     )?;

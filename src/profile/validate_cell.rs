@@ -197,65 +197,76 @@ impl Profile {
                 "must be 1 to 1000 periods",
             ));
         }
-        // AUBO documents these ranges for servoJoint.
-        if !(a.lookahead_time_s.is_finite() && (0.03..=0.2).contains(&a.lookahead_time_s)) {
-            return Err(Invalid::new(
-                "arcs.lookahead_time_s",
-                Num(a.lookahead_time_s),
-                "must be 0.03 to 0.2 s (AUBO's servoJoint range)",
-            ));
-        }
-        if !(a.gain.is_finite() && (100.0..=200.0).contains(&a.gain)) {
-            return Err(Invalid::new(
-                "arcs.gain",
-                Num(a.gain),
-                "must be 100 to 200 (AUBO's servoJoint range)",
-            ));
-        }
-        if !(1024..=(64 << 20)).contains(&a.max_message_bytes) {
-            return Err(Invalid::new(
-                "arcs.max_message_bytes",
-                a.max_message_bytes,
-                "must be 1024 to 67108864 bytes",
-            ));
-        }
-        if a.tare_periods > 10_000 {
-            return Err(Invalid::new(
-                "arcs.tare_periods",
-                a.tare_periods,
-                "must be at most 10000 periods",
-            ));
-        }
-        if a.fault.len() > MAX_ARCS_FAULTS {
-            return Err(Invalid::new(
-                "arcs.fault",
-                format!("{} entries", a.fault.len()),
-                format!("at most {MAX_ARCS_FAULTS}"),
-            ));
-        }
-        for (i, f) in a.fault.iter().enumerate() {
-            let key = |k: &str| format!("arcs.fault[{i}].{k}");
-            if !(f.at.is_finite() && f.at >= 0.0) {
-                return Err(Invalid::new(key("at"), Num(f.at), "must be >= 0 s"));
-            }
-            if !(f.duration.is_finite() && f.duration >= 0.0 && f.duration <= 3600.0) {
-                return Err(Invalid::new(
-                    key("duration"),
-                    Num(f.duration),
-                    "must be 0 to 3600 s",
-                ));
-            }
-            let needs_time = matches!(f.kind, ArcsFaultKind::Stall | ArcsFaultKind::NotServo);
-            if needs_time && f.duration <= 0.0 {
-                return Err(Invalid::new(
-                    key("duration"),
-                    Num(f.duration),
-                    format!("a {} fault needs a duration > 0 s", f.kind.name()),
-                ));
-            }
-        }
-        Ok(())
+        check_arcs_servo(a)?;
+        check_arcs_faults(a)
     }
+}
+
+/// servoJoint's lookahead and gain, the message cap and the tare.
+fn check_arcs_servo(a: &ArcsParams) -> Check {
+    // AUBO documents these ranges for servoJoint.
+    if !(a.lookahead_time_s.is_finite() && (0.03..=0.2).contains(&a.lookahead_time_s)) {
+        return Err(Invalid::new(
+            "arcs.lookahead_time_s",
+            Num(a.lookahead_time_s),
+            "must be 0.03 to 0.2 s (AUBO's servoJoint range)",
+        ));
+    }
+    if !(a.gain.is_finite() && (100.0..=200.0).contains(&a.gain)) {
+        return Err(Invalid::new(
+            "arcs.gain",
+            Num(a.gain),
+            "must be 100 to 200 (AUBO's servoJoint range)",
+        ));
+    }
+    if !(1024..=(64 << 20)).contains(&a.max_message_bytes) {
+        return Err(Invalid::new(
+            "arcs.max_message_bytes",
+            a.max_message_bytes,
+            "must be 1024 to 67108864 bytes",
+        ));
+    }
+    if a.tare_periods > 10_000 {
+        return Err(Invalid::new(
+            "arcs.tare_periods",
+            a.tare_periods,
+            "must be at most 10000 periods",
+        ));
+    }
+    Ok(())
+}
+
+/// The emulator's scripted faults.
+fn check_arcs_faults(a: &ArcsParams) -> Check {
+    if a.fault.len() > MAX_ARCS_FAULTS {
+        return Err(Invalid::new(
+            "arcs.fault",
+            format!("{} entries", a.fault.len()),
+            format!("at most {MAX_ARCS_FAULTS}"),
+        ));
+    }
+    for (i, f) in a.fault.iter().enumerate() {
+        let key = |k: &str| format!("arcs.fault[{i}].{k}");
+        if !(f.at.is_finite() && f.at >= 0.0) {
+            return Err(Invalid::new(key("at"), Num(f.at), "must be >= 0 s"));
+        }
+        if !(f.duration.is_finite() && f.duration >= 0.0 && f.duration <= 3600.0) {
+            return Err(Invalid::new(
+                key("duration"),
+                Num(f.duration),
+                "must be 0 to 3600 s",
+            ));
+        }
+        let needs_time = matches!(f.kind, ArcsFaultKind::Stall | ArcsFaultKind::NotServo);
+        if needs_time && f.duration <= 0.0 {
+            return Err(Invalid::new(
+                key("duration"),
+                Num(f.duration),
+                format!("a {} fault needs a duration > 0 s", f.kind.name()),
+            ));
+        }
+    }
+    Ok(())
 }
 
 fn check_netft(n: &NetftParams) -> Check {

@@ -126,23 +126,7 @@ pub fn run(opts: &ConsoleOptions, mut profile: Profile, text: &str) -> anyhow::R
     if let (true, Some(w)) = (run_setup::log_frames(&profile), writer.as_mut()) {
         run_setup::add_can_channels(w)?;
     }
-    let mut cfg = AppConfig::from_profile(
-        &profile,
-        &info.label(),
-        log_path.as_ref().map(|p| p.display().to_string()),
-    );
-    cfg.setup = Some(crate::ui::jog::SetupConfig {
-        work: crate::arm::frame::WorkFrame::of(&profile.arm),
-        frame_out: opts
-            .profile_path
-            .parent()
-            .unwrap_or(std::path::Path::new("."))
-            .join("frames")
-            .join(format!("{}.toml", profile.name)),
-    });
-    // The runner was built from the same task, so its plan is sound.
-    cfg.task = opts.task.as_ref().and_then(|t| Plan::of(t).ok());
-    let mut app = App::new(cfg);
+    let mut app = App::new(app_config(opts, &profile, &info.label(), log_path.as_deref()));
     let metrics = run_setup::settings(&profile).metrics();
     let (cmd_tx, cmd_rx) = rtrb::RingBuffer::<Command>::new(COMMAND_RING);
     let (view_tx, view_rx) = rtrb::RingBuffer::<Record>::new(VIEW_RING);
@@ -188,7 +172,45 @@ pub fn run(opts: &ConsoleOptions, mut profile: Profile, text: &str) -> anyhow::R
     } else {
         session.connect()?;
     }
-    let (ui_error, screen) = match opts.offscreen {
+    let (ui_error, screen) = drive(&mut session, opts.offscreen)?;
+    let outcome = session.finish(log_path)?;
+    Ok(ConsoleOutcome {
+        ui_error: ui_error.or(outcome.1),
+        screen,
+        ..outcome.0
+    })
+}
+
+/// The console's configuration: the profile's, with the jog panel's work frame and where
+/// `w` saves a taught frame, and the task's plan.
+fn app_config(
+    opts: &ConsoleOptions,
+    profile: &Profile,
+    label: &str,
+    log_path: Option<&std::path::Path>,
+) -> AppConfig {
+    let mut cfg = AppConfig::from_profile(profile, label, log_path.map(|p| p.display().to_string()));
+    cfg.setup = Some(crate::ui::jog::SetupConfig {
+        work: crate::arm::frame::WorkFrame::of(&profile.arm),
+        frame_out: opts
+            .profile_path
+            .parent()
+            .unwrap_or(std::path::Path::new("."))
+            .join("frames")
+            .join(format!("{}.toml", profile.name)),
+    });
+    // The runner was built from the same task, so its plan is sound.
+    cfg.task = opts.task.as_ref().and_then(|t| Plan::of(t).ok());
+    cfg
+}
+
+/// The UI loop on an off-screen terminal of `offscreen` (w, h) or on the real one: the
+/// UI's error, if any, and the last screen off-screen.
+fn drive(
+    session: &mut Session,
+    offscreen: Option<(u16, u16)>,
+) -> anyhow::Result<(Option<String>, Option<String>)> {
+    Ok(match offscreen {
         Some((w, h)) => {
             let mut t = Terminal::new(TestBackend::new(w, h)).context("off-screen terminal")?;
             let err = session.drive(&mut t, None);
@@ -203,12 +225,6 @@ pub fn run(opts: &ConsoleOptions, mut profile: Profile, text: &str) -> anyhow::R
             }
             Err(e) => (Some(format!("cannot set up the terminal: {e}")), None),
         },
-    };
-    let outcome = session.finish(log_path)?;
-    Ok(ConsoleOutcome {
-        ui_error: ui_error.or(outcome.1),
-        screen,
-        ..outcome.0
     })
 }
 
