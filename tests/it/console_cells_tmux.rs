@@ -349,10 +349,13 @@ fn the_console_drives_the_arcs_cabinet_with_an_rdt_sensor_and_holds_when_it_goes
     let label = format!("arcs+netft 127.0.0.1:{arcs_port} + 127.0.0.1:{rdt_port}");
     tmux.wait_for(&label, 20);
     tmux.wait_for("connected: s starts the force loop", 20);
-    // The profile's 1 kHz stream, on the status bar.
-    tmux.wait_for("F/T 1.0 kHz age", 10);
+    // The profile's 1 kHz stream, on the status bar (at 160 columns its age gives way to
+    // the two addresses).
+    tmux.wait_for("F/T 1.0 kHz", 10);
     tmux.keys("s");
-    tmux.wait_for("TRACKING", 40);
+    let tracking = tmux.wait_for("TRACKING", 40);
+    // A second of tracking on the stream (the run's own clock) before the cabinet goes.
+    tmux.wait_run_time(&tracking, 1.0, 30);
     emu.kill();
     let screen = tmux.wait_for("FAULT", 10);
     assert!(screen.contains(&label), "{screen}");

@@ -112,7 +112,9 @@ fn first_tracking(r: &NetftRun) -> usize {
 #[test]
 fn a_flood_of_foreign_datagrams_is_counted_and_the_law_never_sees_one() {
     // Held for both runs: the flooder waits for the second run's stream, not for a slot.
-    let _slot = crate::realtime::slot();
+    // All of them: the comparison is of the records' timing, and a second cell beside it
+    // delays the sensor's records by tens of periods on this 2-core host.
+    let _slots = crate::realtime::all_slots();
     let clean_addr = "127.0.0.31:49152";
     let clean = run_in_slot("clean", clean_addr, &quiet(clean_addr), DURATION_S);
 
@@ -203,7 +205,7 @@ fn a_flood_of_foreign_datagrams_is_counted_and_the_law_never_sees_one() {
     // 1000 N/m at x_e = -0.27 m, read without noise, and the emulator sends it in counts
     // of 1 µN (counts_per_n = 1e6), so every force the law saw is that spring's at the
     // tool's position of its own period (a fresh sample) or of one a few periods before
-    // (a late one: up to 10 periods on a loaded host, where the console's wake-ups are late
+    // (a late one: up to 40 periods on a loaded host, where the console's wake-ups are late
     // and the sensor's records with them), to the count. A garbage record's 500 N is none of these. The reading
     // carries the tool's weight, which the cell's gravity compensation takes out again
     // in floating point: what is left of it (1e-14 N) is far below a count.
@@ -212,7 +214,7 @@ fn a_flood_of_foreign_datagrams_is_counted_and_the_law_never_sees_one() {
         f64::from((f_n * 1e6).round() as i32) / 1e6
     };
     const RESIDUE_N: f64 = 1e-9;
-    const MAX_AGE_PERIODS: usize = 10;
+    const MAX_AGE_PERIODS: usize = 40;
     for (name, run) in [("clean", a), ("flooded", b)] {
         let mut age_periods = [0usize; MAX_AGE_PERIODS];
         for k in 0..run.len() {

@@ -11,24 +11,36 @@ const CELLS: usize = 2;
 static TAKEN: Mutex<usize> = Mutex::new(0);
 static FREED: Condvar = Condvar::new();
 
-/// A held slot; dropping it frees it.
-pub struct Slot(());
+/// Held slots; dropping them frees them.
+pub struct Slot(usize);
+
+/// Wait for `n` free slots and take them at once (never one by one: two takers of
+/// several would each hold some and wait for the other's).
+fn take(n: usize) -> Slot {
+    let mut taken = TAKEN.lock().unwrap_or_else(|e| e.into_inner());
+    while *taken + n > CELLS {
+        taken = FREED.wait(taken).unwrap_or_else(|e| e.into_inner());
+    }
+    *taken += n;
+    Slot(n)
+}
 
 /// Wait for a free slot.
 pub fn slot() -> Slot {
-    let mut taken = TAKEN.lock().unwrap_or_else(|e| e.into_inner());
-    while *taken >= CELLS {
-        taken = FREED.wait(taken).unwrap_or_else(|e| e.into_inner());
-    }
-    *taken += 1;
-    Slot(())
+    take(1)
+}
+
+/// Every slot: the machine's real-time share to one cell, for a test that compares its
+/// records' timing to the bit.
+pub fn all_slots() -> Slot {
+    take(CELLS)
 }
 
 impl Drop for Slot {
     fn drop(&mut self) {
         let mut taken = TAKEN.lock().unwrap_or_else(|e| e.into_inner());
-        *taken -= 1;
-        FREED.notify_one();
+        *taken -= self.0;
+        FREED.notify_all();
     }
 }
 

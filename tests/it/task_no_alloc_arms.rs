@@ -125,6 +125,8 @@ fn a_task_on_aubos_joint_registers_with_rdt_does_not_allocate() {
             ("address = \"127.0.0.1:49152\"", "address = \"127.0.0.1:0\""),
         ],
     );
+    // Its RDT sensor streams in wall time: a real-time cell.
+    let _slot = crate::realtime::slot();
     let mut b = saac_console::cell::open_can::cell(&p, Pace::Fast).unwrap();
     assert_no_allocation("AUBO joints + RDT", &mut b, &p);
 }

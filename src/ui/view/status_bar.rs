@@ -72,8 +72,10 @@ enum Slot {
 const GIVE_WAY: [Slot; 11] = [
     Slot::Stages,
     Slot::Sensor,
-    Slot::Backend,
+    // The loop's late p99 before the cell's addresses: after a fault the operator needs
+    // to read which link was lost.
     Slot::Timing,
+    Slot::Backend,
     Slot::Profile,
     Slot::Sensor,
     Slot::UiLost,
