@@ -88,6 +88,124 @@ impl Fit {
     }
 }
 
+/// What each screen cell shows: whether the path crosses it, and the largest error on it.
+struct Grid {
+    cols: usize,
+    path: Vec<bool>,
+    err_n: Vec<Option<f64>>,
+}
+
+impl Grid {
+    fn new(cols: usize, rows: usize) -> Grid {
+        Grid {
+            cols,
+            path: vec![false; cols * rows],
+            err_n: vec![None; cols * rows],
+        }
+    }
+
+    /// Keeps the largest error a cell has been given.
+    fn raise(&mut self, i: usize, err_n: f64) {
+        self.err_n[i] = Some(self.err_n[i].map_or(err_n, |o: f64| o.max(err_n)));
+    }
+}
+
+impl PathMap<'_> {
+    /// Strokes sampled at a quarter of a column, so none skips a cell.
+    fn trace_strokes(&self, fit: &Fit, grid: &mut Grid) {
+        for s in self.strokes {
+            let n = ((s.length_m() / (fit.col_m / 4.0)).ceil() as usize).clamp(1, 100_000);
+            for k in 0..=n {
+                if let Some((c, r)) = fit.cell(s.at(s.length_m() * k as f64 / n as f64)) {
+                    grid.path[r * grid.cols + c] = true;
+                }
+            }
+        }
+    }
+
+    /// A map cell may span several screen cells: it colours those of them on a stroke,
+    /// and always the one at its centre (a path without a plan has no strokes).
+    fn mark_errors(&self, fit: &Fit, grid: &mut Grid) {
+        let (nx, ny) = self.map.size();
+        let (lo, hi) = (self.map.lo_m(), self.map.hi_m());
+        // A hair inside the cell, so that its edges do not spill into the next screen cell.
+        let inset = 1.0 - 1e-9;
+        let half = [
+            inset * (hi[0] - lo[0]) / (2 * nx) as f64,
+            inset * (hi[1] - lo[1]) / (2 * ny) as f64,
+        ];
+        let cols = grid.cols;
+        for (ix, iy, cell) in self.map.filled() {
+            let Some(e) = cell.mean_abs_n() else { continue };
+            let m = self.map.centre_m(ix, iy);
+            if let Some((c, r)) = fit.cell(m) {
+                grid.raise(r * cols + c, e);
+                grid.path[r * cols + c] = true;
+            }
+            let corners = (
+                fit.cell([m[0] - half[0], m[1] + half[1]]),
+                fit.cell([m[0] + half[0], m[1] - half[1]]),
+            );
+            if let (Some((c0, r0)), Some((c1, r1))) = corners {
+                for r in r0..=r1 {
+                    for c in c0..=c1 {
+                        let i = r * cols + c;
+                        if grid.path[i] {
+                            grid.raise(i, e);
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    fn draw_grid(&self, grid: &Grid, rows: usize, inner: Rect, buf: &mut Buffer) {
+        for r in 0..rows {
+            for c in 0..grid.cols {
+                let i = r * grid.cols + c;
+                let (sym, style) = match grid.err_n[i] {
+                    Some(e) => {
+                        let (s, colour) = level(e, self.band_n);
+                        (s, Style::new().fg(colour))
+                    }
+                    None if grid.path[i] => ("·", Style::new().fg(Color::DarkGray)),
+                    None => continue,
+                };
+                buf[(inner.x + c as u16, inner.y + r as u16)]
+                    .set_symbol(sym)
+                    .set_style(style);
+            }
+        }
+    }
+
+    fn draw_tool(&self, fit: &Fit, inner: Rect, buf: &mut Buffer) {
+        if let Some((c, r)) = self.tool_m.and_then(|p| fit.cell(p)) {
+            buf[(inner.x + c as u16, inner.y + r as u16)]
+                .set_symbol("◆")
+                .set_style(Style::new().fg(Color::Cyan).add_modifier(Modifier::BOLD));
+        }
+    }
+
+    /// On the inner area's last row.
+    fn draw_legend(&self, inner: Rect, buf: &mut Buffer) {
+        let b = self.band_n;
+        let legend = Line::from(vec![
+            Span::styled("▒", Style::new().fg(Color::Green)),
+            Span::raw(format!("≤{} ", short(b))),
+            Span::styled("▓", Style::new().fg(Color::Yellow)),
+            Span::raw(format!("≤{} ", short(2.0 * b))),
+            Span::styled("█", Style::new().fg(Color::Red)),
+            Span::raw(format!(">{} N ", short(2.0 * b))),
+            Span::styled("◆", Style::new().fg(Color::Cyan)),
+            Span::raw("tool"),
+        ]);
+        let at = Rect::new(inner.x, inner.y + inner.height - 1, inner.width, 1);
+        Paragraph::new(legend)
+            .style(Style::new().fg(Color::Gray))
+            .render(at, buf);
+    }
+}
+
 impl Widget for PathMap<'_> {
     fn render(self, area: Rect, buf: &mut Buffer) {
         let block = Block::bordered().title(self.title.clone());
@@ -99,93 +217,13 @@ impl Widget for PathMap<'_> {
         let legend_h = u16::from(inner.height >= 3);
         let (cols, rows) = (inner.width as usize, (inner.height - legend_h) as usize);
         let fit = Fit::new(self.map.lo_m(), self.map.hi_m(), cols, rows);
-        let mut path = vec![false; cols * rows];
-        let mut err: Vec<Option<f64>> = vec![None; cols * rows];
-        let mut mark = |p: [f64; 2], e: Option<f64>| {
-            if let Some((c, r)) = fit.cell(p) {
-                let i = r * cols + c;
-                path[i] = true;
-                if let Some(e) = e {
-                    err[i] = Some(err[i].map_or(e, |o: f64| o.max(e)));
-                }
-            }
-        };
-        // Strokes sampled at a quarter of a column, so none skips a cell.
-        for s in self.strokes {
-            let n = ((s.length_m() / (fit.col_m / 4.0)).ceil() as usize).clamp(1, 100_000);
-            for k in 0..=n {
-                mark(s.at(s.length_m() * k as f64 / n as f64), None);
-            }
-        }
-        // A map cell may span several screen cells: it colours those of them on a stroke,
-        // and always the one at its centre (a path without a plan has no strokes).
-        let (nx, ny) = self.map.size();
-        let (lo, hi) = (self.map.lo_m(), self.map.hi_m());
-        // A hair inside the cell, so that its edges do not spill into the next screen cell.
-        let inset = 1.0 - 1e-9;
-        let half = [
-            inset * (hi[0] - lo[0]) / (2 * nx) as f64,
-            inset * (hi[1] - lo[1]) / (2 * ny) as f64,
-        ];
-        for (ix, iy, cell) in self.map.filled() {
-            let Some(e) = cell.mean_abs_n() else { continue };
-            let m = self.map.centre_m(ix, iy);
-            if let Some((c, r)) = fit.cell(m) {
-                err[r * cols + c] = Some(err[r * cols + c].map_or(e, |o| o.max(e)));
-                path[r * cols + c] = true;
-            }
-            let corners = (
-                fit.cell([m[0] - half[0], m[1] + half[1]]),
-                fit.cell([m[0] + half[0], m[1] - half[1]]),
-            );
-            if let (Some((c0, r0)), Some((c1, r1))) = corners {
-                for r in r0..=r1 {
-                    for c in c0..=c1 {
-                        let i = r * cols + c;
-                        if path[i] {
-                            err[i] = Some(err[i].map_or(e, |o| o.max(e)));
-                        }
-                    }
-                }
-            }
-        }
-        for r in 0..rows {
-            for c in 0..cols {
-                let i = r * cols + c;
-                let (sym, style) = match err[i] {
-                    Some(e) => {
-                        let (s, colour) = level(e, self.band_n);
-                        (s, Style::new().fg(colour))
-                    }
-                    None if path[i] => ("·", Style::new().fg(Color::DarkGray)),
-                    None => continue,
-                };
-                buf[(inner.x + c as u16, inner.y + r as u16)]
-                    .set_symbol(sym)
-                    .set_style(style);
-            }
-        }
-        if let Some((c, r)) = self.tool_m.and_then(|p| fit.cell(p)) {
-            buf[(inner.x + c as u16, inner.y + r as u16)]
-                .set_symbol("◆")
-                .set_style(Style::new().fg(Color::Cyan).add_modifier(Modifier::BOLD));
-        }
+        let mut grid = Grid::new(cols, rows);
+        self.trace_strokes(&fit, &mut grid);
+        self.mark_errors(&fit, &mut grid);
+        self.draw_grid(&grid, rows, inner, buf);
+        self.draw_tool(&fit, inner, buf);
         if legend_h == 1 {
-            let b = self.band_n;
-            let legend = Line::from(vec![
-                Span::styled("▒", Style::new().fg(Color::Green)),
-                Span::raw(format!("≤{} ", short(b))),
-                Span::styled("▓", Style::new().fg(Color::Yellow)),
-                Span::raw(format!("≤{} ", short(2.0 * b))),
-                Span::styled("█", Style::new().fg(Color::Red)),
-                Span::raw(format!(">{} N ", short(2.0 * b))),
-                Span::styled("◆", Style::new().fg(Color::Cyan)),
-                Span::raw("tool"),
-            ]);
-            let at = Rect::new(inner.x, inner.y + inner.height - 1, inner.width, 1);
-            Paragraph::new(legend)
-                .style(Style::new().fg(Color::Gray))
-                .render(at, buf);
+            self.draw_legend(inner, buf);
         }
     }
 }
