@@ -88,108 +88,31 @@ impl Review {
     /// Every column of the list, each in its forms, fullest first.
     fn list_columns(&self, head: &dyn Fn(&str, SortKey) -> String) -> Vec<Column> {
         let es = &self.list.entries;
-        let each = |f: &dyn Fn(&Entry) -> String| es.iter().map(f).collect::<Vec<_>>();
-        let red = Style::new().fg(Color::Red);
-        let faults = |text: &dyn Fn(&Entry) -> String| {
-            es.iter()
-                .map(|e| {
-                    if e.faults.is_empty() {
-                        ("—".to_string(), Style::new())
-                    } else {
-                        (text(e), red)
-                    }
-                })
-                .collect()
-        };
-        let file_name = |e: &Entry| {
-            e.path
-                .file_name()
-                .map_or_else(String::new, |n| n.to_string_lossy().into_owned())
-        };
-        let two = |full: &str, short: &str, cells: Vec<String>, droppable| Column {
-            forms: vec![Form::plain(full, cells.clone()), Form::plain(short, cells)],
-            droppable,
-        };
-        let one = |form: Form, droppable| Column {
-            forms: vec![form],
-            droppable,
-        };
-        vec![
-            Column {
-                forms: vec![
-                    Form::plain(head("start (UTC)", SortKey::Start), each(&|e| start(e, true))),
-                    Form::plain(head("start UTC", SortKey::Start), each(&|e| start(e, false))),
-                ],
-                droppable: false,
-            },
-            one(
-                Form {
-                    head: head("profile", SortKey::Profile),
-                    // A log that says nothing of itself is known by its file name.
-                    cells: es
-                        .iter()
-                        .map(|e| match &e.profile {
-                            Some(p) => (p.clone(), Style::new()),
-                            None => (file_name(e), Style::new().fg(Color::DarkGray)),
-                        })
-                        .collect(),
-                },
-                false,
-            ),
-            two(
-                "backend",
-                "bk",
-                each(&|e| e.backend.clone().unwrap_or_else(|| "—".into())),
-                true,
-            ),
-            Column {
-                forms: vec![
-                    Form::plain(
-                        head("duration", SortKey::Duration),
-                        each(&|e| duration(e.duration_s)),
-                    ),
-                    Form::plain(head("dur", SortKey::Duration), each(&|e| duration(e.duration_s))),
-                ],
-                droppable: false,
-            },
-            two("controllers", "ctrl", each(&|e| e.controllers.join("→")), true),
-            Column {
-                forms: vec![
-                    Form {
-                        head: head("faults", SortKey::Faults),
-                        cells: faults(&|e| e.faults.join(",")),
-                    },
-                    Form {
-                        head: head("flt", SortKey::Faults),
-                        cells: faults(&|e| e.faults.len().to_string()),
-                    },
-                ],
-                droppable: false,
-            },
-            two(
-                "contact s",
-                "contact",
-                each(&|e| fmt::opt(e.t_contact_s, 3)),
-                true,
-            ),
-            two("settle s", "settle", each(&|e| fmt::opt(e.t_settle_s, 3)), true),
-            one(
-                Form::plain(head("MSE N²", SortKey::Mse), each(&|e| sci(e.mse_n2))),
-                false,
-            ),
-            one(
-                Form::plain("max|e_f| N", each(&|e| fmt::opt(e.max_abs_error_n, 4))),
-                true,
-            ),
-            one(Form::plain("file", each(&file_name)), true),
-        ]
+        let mut columns = run_columns(es, head);
+        columns.extend(outcome_columns(es, head));
+        columns
     }
 
     pub(crate) fn render_list(&self, area: Rect, buf: &mut Buffer) {
         let [title, table, detail] =
             Layout::vertical([Constraint::Length(1), Constraint::Min(3), Constraint::Length(2)]).areas(area);
+        self.render_list_title(title, buf);
+        self.render_list_table(table, buf);
+        self.render_list_detail(detail, buf);
+    }
+
+    /// The arrow beside the sort key, pointing the way it sorts.
+    fn sort_arrow(&self) -> &'static str {
+        if self.list.descending {
+            "▼"
+        } else {
+            "▲"
+        }
+    }
+
+    fn render_list_title(&self, area: Rect, buf: &mut Buffer) {
         let l = &self.list;
-        let arrow = if l.descending { "▼" } else { "▲" };
+        let arrow = self.sort_arrow();
         Paragraph::new(Line::from(vec![
             Span::styled(" saac review ", Style::new().add_modifier(Modifier::BOLD)),
             Span::raw(format!(
@@ -202,8 +125,12 @@ impl Review {
                 l.sort.name()
             )),
         ]))
-        .render(title, buf);
+        .render(area, buf);
+    }
 
+    fn render_list_table(&self, area: Rect, buf: &mut Buffer) {
+        let l = &self.list;
+        let arrow = self.sort_arrow();
         let head = |name: &str, key: SortKey| {
             if key == l.sort {
                 format!("{name}{arrow}")
@@ -213,7 +140,7 @@ impl Review {
         };
         let columns = self.list_columns(&head);
         // Inside the borders, less the mark column and the highlight symbol.
-        let room = table.width.saturating_sub(2 + 2 + 1 + LIST_SPACING);
+        let room = area.width.saturating_sub(2 + 2 + 1 + LIST_SPACING);
         let choice = list_columns::fit(&columns, &GIVE_WAY, room, LIST_SPACING);
         let shown: Vec<(&Form, u16)> = columns
             .iter()
@@ -222,23 +149,7 @@ impl Review {
             .collect();
         let header =
             std::iter::once(Cell::from("")).chain(shown.iter().map(|(f, _)| Cell::from(f.head.clone())));
-        let rows: Vec<Row> = l
-            .entries
-            .iter()
-            .enumerate()
-            .map(|(row, e)| {
-                let mark = self.mark_letter(e).map_or(" ".to_string(), |c| c.to_string());
-                let mark = Cell::from(Line::from(vec![
-                    Span::styled(mark, Style::new().fg(Color::Cyan)),
-                    status_mark(&e.status),
-                ]));
-                let cells = shown.iter().map(|(f, _)| {
-                    let (text, style) = &f.cells[row];
-                    Cell::from(text.clone()).style(*style)
-                });
-                Row::new(std::iter::once(mark).chain(cells))
-            })
-            .collect();
+        let rows = self.list_rows(&shown);
         // The last column takes what is left over.
         let last = shown.len().saturating_sub(1);
         let widths: Vec<Constraint> = std::iter::once(Constraint::Length(2))
@@ -258,31 +169,182 @@ impl Review {
                 .row_highlight_style(Style::new().add_modifier(Modifier::REVERSED))
                 .highlight_symbol("▸")
                 .block(Block::bordered()),
-            table,
+            area,
             buf,
             &mut state,
         );
+    }
 
+    /// One row per log: its compare letter and status mark, then the shown columns' cells.
+    fn list_rows(&self, shown: &[(&Form, u16)]) -> Vec<Row<'static>> {
+        self.list
+            .entries
+            .iter()
+            .enumerate()
+            .map(|(row, e)| {
+                let mark = self.mark_letter(e).map_or(" ".to_string(), |c| c.to_string());
+                let mark = Cell::from(Line::from(vec![
+                    Span::styled(mark, Style::new().fg(Color::Cyan)),
+                    status_mark(&e.status),
+                ]));
+                let cells = shown.iter().map(|(f, _)| {
+                    let (text, style) = &f.cells[row];
+                    Cell::from(text.clone()).style(*style)
+                });
+                Row::new(std::iter::once(mark).chain(cells))
+            })
+            .collect()
+    }
+
+    /// The selected log's file and size, and its status.
+    fn render_list_detail(&self, area: Rect, buf: &mut Buffer) {
+        let l = &self.list;
         let lines = match l.entries.get(l.selected) {
             None => vec![Line::from(" no log selected")],
             Some(e) => {
-                let name = e
-                    .path
-                    .file_name()
-                    .map_or_else(String::new, |n| n.to_string_lossy().into_owned());
                 let colour = match e.status {
                     Status::Complete => Color::Reset,
                     Status::Incomplete => Color::Yellow,
                     Status::Unreadable(_) => Color::Red,
                 };
                 vec![
-                    Line::from(format!(" {name} · {}", fmt::bytes(e.file_bytes))),
+                    Line::from(format!(" {} · {}", file_name(e), fmt::bytes(e.file_bytes))),
                     Line::styled(format!(" {}", status_text(&e.status)), Style::new().fg(colour)),
                 ]
             }
         };
-        Paragraph::new(lines).render(detail, buf);
+        Paragraph::new(lines).render(area, buf);
     }
+}
+
+fn file_name(e: &Entry) -> String {
+    e.path
+        .file_name()
+        .map_or_else(String::new, |n| n.to_string_lossy().into_owned())
+}
+
+/// One plain cell per log.
+fn each(es: &[Entry], f: &dyn Fn(&Entry) -> String) -> Vec<String> {
+    es.iter().map(f).collect()
+}
+
+/// A column with a full and a short header over the same cells.
+fn two(full: &str, short: &str, cells: Vec<String>, droppable: bool) -> Column {
+    Column {
+        forms: vec![Form::plain(full, cells.clone()), Form::plain(short, cells)],
+        droppable,
+    }
+}
+
+fn one(form: Form, droppable: bool) -> Column {
+    Column {
+        forms: vec![form],
+        droppable,
+    }
+}
+
+/// What a log ran: its start, profile, backend, length and controllers.
+fn run_columns(es: &[Entry], head: &dyn Fn(&str, SortKey) -> String) -> Vec<Column> {
+    vec![
+        Column {
+            forms: vec![
+                Form::plain(head("start (UTC)", SortKey::Start), each(es, &|e| start(e, true))),
+                Form::plain(head("start UTC", SortKey::Start), each(es, &|e| start(e, false))),
+            ],
+            droppable: false,
+        },
+        one(
+            Form {
+                head: head("profile", SortKey::Profile),
+                // A log that says nothing of itself is known by its file name.
+                cells: es
+                    .iter()
+                    .map(|e| match &e.profile {
+                        Some(p) => (p.clone(), Style::new()),
+                        None => (file_name(e), Style::new().fg(Color::DarkGray)),
+                    })
+                    .collect(),
+            },
+            false,
+        ),
+        two(
+            "backend",
+            "bk",
+            each(es, &|e| e.backend.clone().unwrap_or_else(|| "—".into())),
+            true,
+        ),
+        Column {
+            forms: vec![
+                Form::plain(
+                    head("duration", SortKey::Duration),
+                    each(es, &|e| duration(e.duration_s)),
+                ),
+                Form::plain(
+                    head("dur", SortKey::Duration),
+                    each(es, &|e| duration(e.duration_s)),
+                ),
+            ],
+            droppable: false,
+        },
+        two(
+            "controllers",
+            "ctrl",
+            each(es, &|e| e.controllers.join("→")),
+            true,
+        ),
+    ]
+}
+
+/// How a log went: its faults, timings and errors, and its file.
+fn outcome_columns(es: &[Entry], head: &dyn Fn(&str, SortKey) -> String) -> Vec<Column> {
+    let red = Style::new().fg(Color::Red);
+    let faults = |text: &dyn Fn(&Entry) -> String| {
+        es.iter()
+            .map(|e| {
+                if e.faults.is_empty() {
+                    ("—".to_string(), Style::new())
+                } else {
+                    (text(e), red)
+                }
+            })
+            .collect()
+    };
+    vec![
+        Column {
+            forms: vec![
+                Form {
+                    head: head("faults", SortKey::Faults),
+                    cells: faults(&|e| e.faults.join(",")),
+                },
+                Form {
+                    head: head("flt", SortKey::Faults),
+                    cells: faults(&|e| e.faults.len().to_string()),
+                },
+            ],
+            droppable: false,
+        },
+        two(
+            "contact s",
+            "contact",
+            each(es, &|e| fmt::opt(e.t_contact_s, 3)),
+            true,
+        ),
+        two(
+            "settle s",
+            "settle",
+            each(es, &|e| fmt::opt(e.t_settle_s, 3)),
+            true,
+        ),
+        one(
+            Form::plain(head("MSE N²", SortKey::Mse), each(es, &|e| sci(e.mse_n2))),
+            false,
+        ),
+        one(
+            Form::plain("max|e_f| N", each(es, &|e| fmt::opt(e.max_abs_error_n, 4))),
+            true,
+        ),
+        one(Form::plain("file", each(es, &file_name)), true),
+    ]
 }
 
 #[cfg(test)]
