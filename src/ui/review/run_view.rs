@@ -39,6 +39,14 @@ const WIDE: u16 = 120;
 /// The band drawn before the profile is known.
 const DEFAULT_BAND: f64 = 0.05;
 
+/// Where a run's parts go: the charts, the column beside them and the band under both.
+#[derive(Clone, Copy)]
+struct RunAreas {
+    charts: Rect,
+    side: Rect,
+    bottom: Rect,
+}
+
 impl Review {
     fn header(&self, run: &RunData, area: Rect, buf: &mut Buffer) {
         let entry = self.list.entries.iter().find(|e| e.path == run.path);
@@ -115,8 +123,7 @@ impl Review {
         };
         let wide = area.width >= WIDE;
         let header_h = if self.run_note(run).is_some() { 2 } else { 1 };
-        let finished = run.finished.as_ref();
-        let n_segments = finished.map_or(1, |f| f.segments.len().max(1)) as u16;
+        let n_segments = run.finished.as_ref().map_or(1, |f| f.segments.len().max(1)) as u16;
         let bottom_h = if wide { (n_segments.min(5) + 4).max(6) } else { 6 };
         let [header, main, bottom] = Layout::vertical([
             Constraint::Length(header_h),
@@ -129,8 +136,27 @@ impl Review {
         let side_w = if wide { 48 } else { 30 };
         let [charts, side] =
             Layout::horizontal([Constraint::Min(20), Constraint::Length(side_w)]).areas(main);
+        let areas = RunAreas { charts, side, bottom };
+        let Some(charts) = self.render_task(v, run, areas, wide, buf) else {
+            return;
+        };
+        self.render_charts(v, run, charts, buf);
+        self.render_run_details(v, run, areas, wide, buf);
+    }
+
+    /// A task run's path map and passes: wide, under the charts; narrow and focused, in
+    /// place of the signals and the segments. Gives the area left to the charts, or `None`
+    /// when the narrow task view has drawn the whole run.
+    fn render_task(
+        &self,
+        v: &RunView,
+        run: &RunData,
+        areas: RunAreas,
+        wide: bool,
+        buf: &mut Buffer,
+    ) -> Option<Rect> {
         let cursor_cycle = run.cycles.get(v.scrub.cursor);
-        let task = finished.and_then(|f| f.task.as_ref());
+        let task = run.finished.as_ref().and_then(|f| f.task.as_ref());
         let passes = task.map(|t| PassesTable {
             task: t,
             selected: v.pass,
@@ -138,27 +164,33 @@ impl Review {
             current: cursor_cycle.and_then(|c| t.pass_index(c.pass)),
             wide,
         });
-        let charts = match (task, passes) {
+        match (task, passes) {
             (Some(t), Some(passes)) if wide => {
-                let h = (main.height * 2 / 5).clamp(8, 16);
+                // The charts' area is as tall as the main one.
+                let h = (areas.charts.height * 2 / 5).clamp(8, 16);
                 let [charts, row] =
-                    Layout::vertical([Constraint::Min(8), Constraint::Length(h)]).areas(charts);
+                    Layout::vertical([Constraint::Min(8), Constraint::Length(h)]).areas(areas.charts);
                 let [map, table] =
                     Layout::horizontal([Constraint::Min(20), Constraint::Length(66)]).areas(row);
                 path_map(t, cursor_cycle).render(map, buf);
                 passes.render(table, buf);
-                charts
+                Some(charts)
             }
             (Some(t), Some(passes)) if v.focus == Focus::Task => {
-                self.render_charts(v, run, charts, buf);
-                path_map(t, cursor_cycle).render(side, buf);
-                passes.render(bottom, buf);
-                return;
+                self.render_charts(v, run, areas.charts, buf);
+                path_map(t, cursor_cycle).render(areas.side, buf);
+                passes.render(areas.bottom, buf);
+                None
             }
-            _ => charts,
-        };
-        self.render_charts(v, run, charts, buf);
+            _ => Some(areas.charts),
+        }
+    }
 
+    /// The signals at the cursor beside the charts; the segments (and, wide, the events)
+    /// under them.
+    fn render_run_details(&self, v: &RunView, run: &RunData, areas: RunAreas, wide: bool, buf: &mut Buffer) {
+        let cursor_cycle = run.cycles.get(v.scrub.cursor);
+        let finished = run.finished.as_ref();
         let events = EventsList {
             events: finished.map(|f| f.events.as_slice()),
             selected: v.event,
@@ -179,24 +211,25 @@ impl Review {
             wide,
         };
         if wide {
-            let [signals, ev] = Layout::vertical([Constraint::Length(25), Constraint::Min(3)]).areas(side);
+            let [signals, ev] =
+                Layout::vertical([Constraint::Length(25), Constraint::Min(3)]).areas(areas.side);
             Signals {
                 cycle: cursor_cycle,
                 wide: true,
             }
             .render(signals, buf);
             events.render(ev, buf);
-            segments.render(bottom, buf);
+            segments.render(areas.bottom, buf);
         } else {
             Signals {
                 cycle: cursor_cycle,
                 wide: false,
             }
-            .render(side, buf);
+            .render(areas.side, buf);
             if v.focus == Focus::Events {
-                events.render(bottom, buf);
+                events.render(areas.bottom, buf);
             } else {
-                segments.render(bottom, buf);
+                segments.render(areas.bottom, buf);
             }
         }
     }
