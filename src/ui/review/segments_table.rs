@@ -26,6 +26,68 @@ fn sci(v: Option<f64>) -> String {
     v.map_or_else(|| "—".into(), |x| format!("{x:.2e}"))
 }
 
+/// The column heads, as wide or narrow as the rows.
+fn header(wide: bool) -> String {
+    if wide {
+        format!(
+            "  {:>2}  {:<6} {:>9} {:>9} {:>11} {:>9} {:>12}  {:<15} {:>10} {:>11}",
+            "#",
+            "ctrl",
+            "from s",
+            "to s",
+            "contact s",
+            "settle s",
+            "overshoot N",
+            "steady window s",
+            "MSE N²",
+            "max|e_f| N"
+        )
+    } else {
+        format!(
+            "  {:>2} {:<4} {:>7} {:>7} {:>7} {:>6} {:>7} {:>8} {:>6}",
+            "#", "ctrl", "from s", "to s", "contact", "settle", "over N", "MSE N²", "max|e|"
+        )
+    }
+}
+
+/// Segment `i` (shown from 1) in full, with its steady window.
+fn wide_row(mark: char, i: usize, g: &Segment) -> String {
+    let steady = match g.steady_s {
+        _ if g.on_path => "the path".into(),
+        Some([a, b]) => format!("{a:.2}–{b:.2}"),
+        None => "never settled".into(),
+    };
+    format!(
+        "{mark} {:>2}  {:<6} {:>9} {:>9} {:>11} {:>9} {:>12}  {:<15} {:>10} {:>11}",
+        i + 1,
+        g.controller.name(),
+        fmt::num(g.t0_s, 3),
+        fmt::num(g.t1_s, 3),
+        fmt::opt(g.t_contact_s, 3),
+        fmt::opt(g.t_settle_s, 3),
+        fmt::num(g.overshoot_n, 4),
+        steady,
+        sci(g.mse_n2),
+        fmt::opt(g.max_abs_error_n, 4),
+    )
+}
+
+/// Segment `i` (shown from 1) with fewer digits and no steady window.
+fn narrow_row(mark: char, i: usize, g: &Segment) -> String {
+    format!(
+        "{mark} {:>2} {:<4} {:>7} {:>7} {:>7} {:>6} {:>7} {:>8} {:>6}",
+        i + 1,
+        g.controller.name(),
+        fmt::num(g.t0_s, 2),
+        fmt::num(g.t1_s, 2),
+        fmt::opt(g.t_contact_s, 3),
+        fmt::opt(g.t_settle_s, 2),
+        fmt::num(g.overshoot_n, 3),
+        sci(g.mse_n2),
+        fmt::opt(g.max_abs_error_n, 3),
+    )
+}
+
 impl Widget for SegmentsTable<'_> {
     fn render(self, area: Rect, buf: &mut Buffer) {
         let Some(segments) = self.segments else {
@@ -41,28 +103,8 @@ impl Widget for SegmentsTable<'_> {
             " segments (steady: 2nd half settled) "
         };
         let gray = Style::new().fg(Color::Gray);
-        let header = if self.wide {
-            format!(
-                "  {:>2}  {:<6} {:>9} {:>9} {:>11} {:>9} {:>12}  {:<15} {:>10} {:>11}",
-                "#",
-                "ctrl",
-                "from s",
-                "to s",
-                "contact s",
-                "settle s",
-                "overshoot N",
-                "steady window s",
-                "MSE N²",
-                "max|e_f| N"
-            )
-        } else {
-            format!(
-                "  {:>2} {:<4} {:>7} {:>7} {:>7} {:>6} {:>7} {:>8} {:>6}",
-                "#", "ctrl", "from s", "to s", "contact", "settle", "over N", "MSE N²", "max|e|"
-            )
-        };
         let rows = usize::from(area.height.saturating_sub(3));
-        let mut lines = vec![Line::styled(header, gray)];
+        let mut lines = vec![Line::styled(header(self.wide), gray)];
         for (i, g) in segments
             .iter()
             .enumerate()
@@ -71,37 +113,9 @@ impl Widget for SegmentsTable<'_> {
         {
             let mark = (self.marks)(i).unwrap_or(' ');
             let text = if self.wide {
-                let steady = match g.steady_s {
-                    _ if g.on_path => "the path".into(),
-                    Some([a, b]) => format!("{a:.2}–{b:.2}"),
-                    None => "never settled".into(),
-                };
-                format!(
-                    "{mark} {:>2}  {:<6} {:>9} {:>9} {:>11} {:>9} {:>12}  {:<15} {:>10} {:>11}",
-                    i + 1,
-                    g.controller.name(),
-                    fmt::num(g.t0_s, 3),
-                    fmt::num(g.t1_s, 3),
-                    fmt::opt(g.t_contact_s, 3),
-                    fmt::opt(g.t_settle_s, 3),
-                    fmt::num(g.overshoot_n, 4),
-                    steady,
-                    sci(g.mse_n2),
-                    fmt::opt(g.max_abs_error_n, 4),
-                )
+                wide_row(mark, i, g)
             } else {
-                format!(
-                    "{mark} {:>2} {:<4} {:>7} {:>7} {:>7} {:>6} {:>7} {:>8} {:>6}",
-                    i + 1,
-                    g.controller.name(),
-                    fmt::num(g.t0_s, 2),
-                    fmt::num(g.t1_s, 2),
-                    fmt::opt(g.t_contact_s, 3),
-                    fmt::opt(g.t_settle_s, 2),
-                    fmt::num(g.overshoot_n, 3),
-                    sci(g.mse_n2),
-                    fmt::opt(g.max_abs_error_n, 3),
-                )
+                narrow_row(mark, i, g)
             };
             let style = if self.focused && i == self.selected {
                 Style::new().add_modifier(Modifier::REVERSED)
