@@ -34,22 +34,8 @@ impl App {
 
     pub fn update(&mut self, a: Action) {
         match a {
-            Action::EStop => {
-                self.core(CoreCommand::Hold);
-                self.overlay = Overlay::None;
-                if self.quit == Quit::Retracting {
-                    self.quit = Quit::Running;
-                    self.set_note(Level::Warning, "E-STOP: holding; the quit is cancelled");
-                } else {
-                    self.set_note(Level::Warning, "E-STOP: holding");
-                }
-            }
-            Action::Start => {
-                if self.faults_latched() {
-                    self.set_note(Level::Warning, "faults are latched: clear them first (c)");
-                }
-                self.core(CoreCommand::Start);
-            }
+            Action::EStop => self.e_stop(),
+            Action::Start => self.start_run(),
             Action::Hold => self.core(CoreCommand::Hold),
             Action::Retract => self.core(CoreCommand::Retract),
             Action::Controller(k) => self.core(CoreCommand::SetController(k)),
@@ -64,22 +50,8 @@ impl App {
             }
             Action::Tare => self.core(CoreCommand::Tare(DEFAULT_TARE_PERIODS)),
             Action::ClearFaults => self.core(CoreCommand::ClearFaults),
-            Action::Mark => {
-                self.marks += 1;
-                let label = format!("mark {}", self.marks);
-                self.send(Command::Mark(Label::new(&label)));
-                self.set_note(Level::Info, format!("{label} sent to the log"));
-            }
-            Action::TaskPauseResume => {
-                let c = if self.task_held {
-                    TaskCommand::Resume
-                } else {
-                    TaskCommand::Pause
-                };
-                if self.task_command(c) {
-                    self.task_held = c == TaskCommand::Pause;
-                }
-            }
+            Action::Mark => self.add_mark(),
+            Action::TaskPauseResume => self.pause_or_resume_task(),
             Action::TaskSkip => {
                 self.task_command(TaskCommand::Skip);
             }
@@ -88,12 +60,7 @@ impl App {
                     self.task_held = false;
                 }
             }
-            Action::TogglePause => {
-                self.frozen = match self.frozen {
-                    Some(_) => None,
-                    None => Some(self.history.as_slice().to_vec()),
-                };
-            }
+            Action::TogglePause => self.toggle_freeze(),
             Action::ZoomIn => self.zoom = self.zoom.saturating_sub(1),
             Action::ZoomOut => self.zoom = (self.zoom + 1).min(ZOOM_S.len() - 1),
             Action::ToggleHelp => {
@@ -121,6 +88,54 @@ impl App {
             | Action::Up
             | Action::Down => self.form(a),
         }
+    }
+
+    /// Holds, and cancels a quit that is waiting for the retract.
+    fn e_stop(&mut self) {
+        self.core(CoreCommand::Hold);
+        self.overlay = Overlay::None;
+        if self.quit == Quit::Retracting {
+            self.quit = Quit::Running;
+            self.set_note(Level::Warning, "E-STOP: holding; the quit is cancelled");
+        } else {
+            self.set_note(Level::Warning, "E-STOP: holding");
+        }
+    }
+
+    /// Sent even with faults latched; the note says what to do first.
+    fn start_run(&mut self) {
+        if self.faults_latched() {
+            self.set_note(Level::Warning, "faults are latched: clear them first (c)");
+        }
+        self.core(CoreCommand::Start);
+    }
+
+    /// A numbered mark in the log, to find a moment again in the review.
+    fn add_mark(&mut self) {
+        self.marks += 1;
+        let label = format!("mark {}", self.marks);
+        self.send(Command::Mark(Label::new(&label)));
+        self.set_note(Level::Info, format!("{label} sent to the log"));
+    }
+
+    /// Without a task loaded nothing is sent, so the held flag stays as it was.
+    fn pause_or_resume_task(&mut self) {
+        let c = if self.task_held {
+            TaskCommand::Resume
+        } else {
+            TaskCommand::Pause
+        };
+        if self.task_command(c) {
+            self.task_held = c == TaskCommand::Pause;
+        }
+    }
+
+    /// Freezes the charts on a copy of the history, or lets them run on.
+    fn toggle_freeze(&mut self) {
+        self.frozen = match self.frozen {
+            Some(_) => None,
+            None => Some(self.history.as_slice().to_vec()),
+        };
     }
 
     /// The jog panel's actions: the moves go to the loop, which checks them.
