@@ -373,3 +373,48 @@ mod tests {
         assert_eq!(text.matches("/tmp/run.mcap").count(), 1);
     }
 }
+
+#[cfg(test)]
+/// The force ceiling of profiles without `[limits]` (`Profile::force_ceiling_n`), with
+/// their tasks fitted here.
+mod ceiling_tests {
+    use crate::profile::{load, Profile};
+    use std::path::Path;
+
+    fn shipped(name: &str) -> Profile {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("profiles");
+        load(&dir.join(name)).expect("a shipped profile").0
+    }
+
+    fn with_task(mut p: Profile, task: &str) -> Profile {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("profiles/tasks");
+        let t = crate::task::load(&dir.join(task)).expect("a shipped task");
+        super::prepare_task(&mut p, &t).expect("the task fits");
+        p
+    }
+
+    #[test]
+    fn a_profile_without_limits_gets_twice_what_it_asks_below_the_arms_rating() {
+        // paper-s1: f_d = 10 N, no [limits]: 2 × 10 = 20 N.
+        let s1 = shipped("paper-s1.toml");
+        assert_eq!(s1.limits.force_max_n, None);
+        assert_eq!(s1.force_ceiling_n(), 20.0);
+        assert_eq!(s1.core_params().f_d_max_n, 20.0);
+        // paper-s3: f_d = 20 N: 40 N.
+        assert_eq!(shipped("paper-s3.toml").force_ceiling_n(), 40.0);
+        // S1 with line-wavy's task, 10 N stepping to 15 N: 2 × 15 = 30 N.
+        assert_eq!(with_task(s1.clone(), "line-wavy.toml").force_ceiling_n(), 30.0);
+        // S3 asked for 30 N by a task: 60 N, cut to the AUBO-i5's 5 kg × 9.80665 = 49.03325 N.
+        let mut s3 = shipped("paper-s3.toml");
+        s3.task_force_max_n = Some(30.0);
+        assert!((s3.force_ceiling_n() - 49.033_25).abs() < 1e-9);
+    }
+
+    #[test]
+    fn a_task_profile_with_limits_keeps_its_force_limit() {
+        // wavy-plate: limits.force_max_n = 40 N, its task asks 15 N at most.
+        let p = with_task(shipped("wavy-plate.toml"), "line-wavy.toml");
+        assert_eq!(p.task_force_max_n, Some(15.0));
+        assert_eq!(p.force_ceiling_n(), 40.0);
+    }
+}
