@@ -165,7 +165,12 @@ impl Socketcand {
     }
 
     fn push(&mut self, o: Outbound) -> Result<(), TransportError> {
-        let ended = self.ended.unwrap_or(TransportError::Closed);
+        // Once a receive has said how the connection ended, so does a send: the I/O task
+        // may not have let go of the ring yet (a race the unit test lost under load).
+        if let Some(ended) = self.ended {
+            return Err(ended);
+        }
+        let ended = TransportError::Closed;
         let Some(ring) = self.frames.as_mut() else {
             return Err(ended);
         };
