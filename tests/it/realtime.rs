@@ -1,12 +1,13 @@
-//! Slots for real-time cells (a console and its emulators at wall-clock pace): a few at a
-//! time in this binary. One cell takes about a quarter of a core (measured: two `saac`
-//! processes at 13 % each), so two fit on a 2-core machine beside the other tests; more
-//! would let a late wake-up pick another sensor sample and a comparison to the bit fail.
+//! Slots for real-time cells (a console and its emulators at wall-clock pace) in this
+//! binary. One cell takes about a quarter of a core (measured: two `saac` processes at
+//! 13 % each), but two at once beside the other tests made an RDT stream stall past its
+//! stale limit in a fresh clone's CI (2 of 430 tests, a stale_feedback fault each): one
+//! at a time, as the cell PC runs one console.
 
 use std::sync::{Condvar, Mutex};
 
 /// Real-time cells at once.
-const CELLS: usize = 2;
+const CELLS: usize = 1;
 
 static TAKEN: Mutex<usize> = Mutex::new(0);
 static FREED: Condvar = Condvar::new();
@@ -47,5 +48,5 @@ impl Drop for Slot {
 #[test]
 fn cargo_runs_this_binary_with_more_threads_than_cores() {
     // .cargo/config.toml's [env]: the waiting tests overlap.
-    assert_eq!(std::env::var("RUST_TEST_THREADS").as_deref(), Ok("6"));
+    assert_eq!(std::env::var("RUST_TEST_THREADS").as_deref(), Ok("4"));
 }
