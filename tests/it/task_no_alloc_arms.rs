@@ -34,7 +34,7 @@ fn cell_profile(name: &str, edits: &[(&str, &str)]) -> Profile {
 }
 
 /// `line-soft-patch` on `b`: allocations over the whole task, and the states it went through.
-fn a_task(b: &mut dyn Backend, p: &Profile) -> (u64, [bool; 11]) {
+fn a_task(b: &mut dyn Backend, p: &Profile, realtime: bool) -> (u64, [bool; 11]) {
     let mut p = p.clone();
     let task = saac_console::task::load(&profiles().join("tasks/line-soft-patch.toml")).unwrap();
     let mut runner = saac_console::run_setup::prepare_task(&mut p, &task).unwrap();
@@ -44,8 +44,15 @@ fn a_task(b: &mut dyn Backend, p: &Profile) -> (u64, [bool; 11]) {
     let mut states = [false; 11];
     let mut last_mode = None;
     let mut fb = b.read().ok().flatten().expect("a first reading");
+    let period_ns = (period_s * 1e9) as u64;
+    let t0_ns = saac_console::pacer::monotonic_ns();
     let (n, ()) = allocations(|| {
         for k in 0..12_000u64 {
+            if realtime {
+                // A sensor streaming in wall time: the periods at its pace, as the engine
+                // runs them (a fast loop outruns the stream on a loaded host).
+                saac_console::pacer::sleep_until_ns(t0_ns + k * period_ns);
+            }
             runner.set_arm_following(b.following());
             let out = runner.step(&mut core, period_s);
             states[out.state as usize] = true;
@@ -80,7 +87,11 @@ fn a_task(b: &mut dyn Backend, p: &Profile) -> (u64, [bool; 11]) {
 }
 
 fn assert_no_allocation(arm: &str, b: &mut dyn Backend, p: &Profile) {
-    let (n, states) = a_task(b, p);
+    assert_no_allocation_at(arm, b, p, false);
+}
+
+fn assert_no_allocation_at(arm: &str, b: &mut dyn Backend, p: &Profile, realtime: bool) {
+    let (n, states) = a_task(b, p, realtime);
     // The whole task: the transit, the path, the lift-off and the way home (drives
     // enabled for them), and done.
     for s in [
@@ -128,7 +139,7 @@ fn a_task_on_aubos_joint_registers_with_rdt_does_not_allocate() {
     // Its RDT sensor streams in wall time: a real-time cell.
     let _slot = crate::realtime::slot();
     let mut b = saac_console::cell::open_can::cell(&p, Pace::Fast).unwrap();
-    assert_no_allocation("AUBO joints + RDT", &mut b, &p);
+    assert_no_allocation_at("AUBO joints + RDT", &mut b, &p, true);
 }
 
 #[test]
